@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.20)
+project(protogal VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PROTOGAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PROTOGAL_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+option(PROTOGAL_OPENMP "Use OpenMP" ON)
+option(PROTOGAL_TESTS "Build the test suite" ON)
+option(PROTOGAL_BENCH "Build the benchmarks" ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-O3)
+endif()
+if(PROTOGAL_NATIVE AND NOT PROTOGAL_SANITIZE)
+  add_compile_options(-march=native)
+endif()
+if(PROTOGAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(GSL REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+pkg_check_modules(CFITSIO REQUIRED IMPORTED_TARGET cfitsio)
+find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+if(PROTOGAL_OPENMP)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+endif()
+
+# Provenance: the git commit and date are refreshed at every build, not only at configure.
+add_custom_target(protogal_version ALL
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/protogal_version.hpp
+          -DVERSION=${PROJECT_VERSION} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+          -DSANITIZE=${PROTOGAL_SANITIZE} -DOPENMP=${PROTOGAL_OPENMP}
+          -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/protogal_version.hpp)
+
+add_subdirectory(core)
+add_subdirectory(sim)
+add_subdirectory(ics)
+add_subdirectory(analysis)
+
+if(PROTOGAL_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PROTOGAL_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,11 @@
+add_library(protogal_core STATIC
+  atomic_file.cpp cli.cpp csv.cpp hdf5_util.cpp log.cpp octree.cpp params.cpp particles.cpp
+  snapshot.cpp units.cpp)
+add_dependencies(protogal_core protogal_version)
+target_include_directories(protogal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated
+  ${CLI11_INCLUDE_DIR})
+target_include_directories(protogal_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(protogal_core PUBLIC Eigen3::Eigen yaml-cpp ${HDF5_C_LIBRARIES} GSL::gsl)
+if(PROTOGAL_OPENMP)
+  target_link_libraries(protogal_core PUBLIC OpenMP::OpenMP_CXX)
+endif()

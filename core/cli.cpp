@@ -1,0 +1,54 @@
+#include "cli.hpp"
+
+#include <cstdio>
+
+#include "error.hpp"
+#include "log.hpp"
+
+namespace protogal {
+
+void cli_add_common_options(CLI::App& app, CommonOptions& opts) {
+  app.add_option("-P,--param", opts.overrides,
+                 "override one parameter, Section:key=value (repeatable)")
+      ->type_name("S:K=V");
+  app.add_flag("-v,--verbose", opts.verbose, "more log output (debug level)");
+  app.add_flag("-q,--quiet", opts.quiet, "only warnings and errors");
+  app.add_flag("--help-params", opts.help_params,
+               "list every parameter this program takes, with type, unit and default");
+}
+
+void cli_apply_log_level(const CommonOptions& opts) {
+  if (opts.verbose) log::set_level(log::Level::debug);
+  if (opts.quiet) log::set_level(log::Level::warn);
+}
+
+void cli_load_parameters(Parameters& params, const std::string& file, const CommonOptions& opts) {
+  if (!file.empty()) params.read_file(file);
+  for (const auto& o : opts.overrides) params.set_override(o);
+  params.resolve();
+}
+
+int cli_run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
+  const std::string prog = app.get_name();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "%s: error: %s (see --help)\n", prog.c_str(), e.what());
+    return 2;
+  }
+  try {
+    return body();
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", prog.c_str(), e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: internal error: %s\n", prog.c_str(), e.what());
+    return 1;
+  }
+}
+
+}  // namespace protogal

@@ -1,0 +1,35 @@
+// The command-line contract shared by every protogal executable:
+// --help, an optional YAML parameter file, repeatable -P Section:key=value overrides,
+// -v/-q for the log level, --help-params for the parameter table, and a one-line
+// reason with a non-zero exit on failure.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "params.hpp"
+
+namespace protogal {
+
+struct CommonOptions {
+  std::vector<std::string> overrides;
+  bool verbose = false;
+  bool quiet = false;
+  bool help_params = false;
+};
+
+void cli_add_common_options(CLI::App& app, CommonOptions& opts);
+
+/// Applies -v/-q to the log level.
+void cli_apply_log_level(const CommonOptions& opts);
+
+/// Reads `file` (may be empty: all defaults), applies the overrides and resolves.
+void cli_load_parameters(Parameters& params, const std::string& file, const CommonOptions& opts);
+
+/// Parses the command line with `app` and runs `body`, turning every failure into
+/// "PROGRAM: error: reason" on stderr. Exit codes: 0 success, 1 internal error,
+/// 2 bad input or usage, or whatever `body` returns.
+int cli_run(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
+
+}  // namespace protogal

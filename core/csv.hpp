@@ -1,0 +1,27 @@
+// CSV tables as protogal writes them: '#' comment lines (provenance and units), one
+// line of column names, then numeric rows written with full precision.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace protogal {
+
+struct CsvTable {
+  std::vector<std::string> comments;  ///< without the leading "# "
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+
+  /// Index of a column; throws InputError naming the file when it is missing.
+  size_t column(const std::string& name, const std::string& file = "") const;
+  std::vector<double> values(const std::string& name, const std::string& file = "") const;
+};
+
+/// The header (comments + column line) as text.
+std::string csv_header(const std::vector<std::string>& comments, const std::vector<std::string>& columns);
+/// One row, comma separated, %.17g.
+std::string csv_row(const std::vector<double>& row);
+void write_csv(const std::string& path, const CsvTable& table);
+/// Reads a table written by write_csv (or any CSV with one header line of names).
+CsvTable read_csv(const std::string& path);
+
+}  // namespace protogal

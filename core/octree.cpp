@@ -1,0 +1,179 @@
+#include "octree.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace protogal {
+
+namespace {
+
+constexpr int kMortonBits = 21;  // per dimension: 63-bit keys
+
+/// Spreads the low 21 bits of v so that there are two zero bits between each.
+uint64_t spread_bits(uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+}  // namespace
+
+void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
+                   const std::vector<double>& softening_support, int leaf_size) {
+  const size_t n = pos.size();
+  if (n == 0) throw std::invalid_argument("Octree::build: no particles");
+  if (n >= UINT32_MAX) throw std::invalid_argument("Octree::build: too many particles");
+  leaf_size_ = std::max(1, leaf_size);
+
+  Vec3 lo = pos[0], hi = pos[0];
+  for (const auto& p : pos) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double side = std::max((hi - lo).maxCoeff(), 1e-300) * (1.0 + 1e-9);
+  const Vec3 c = 0.5 * (lo + hi);
+  const double root_lo[3] = {c[0] - 0.5 * side, c[1] - 0.5 * side, c[2] - 0.5 * side};
+  const double scale = double(1u << kMortonBits) / side;
+
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i) {
+    uint64_t k = 0;
+    for (int d = 0; d < 3; ++d) {
+      const double s = (pos[i][d] - root_lo[d]) * scale;
+      const uint64_t cell = std::min<uint64_t>((1u << kMortonBits) - 1, static_cast<uint64_t>(std::max(0.0, s)));
+      k |= spread_bits(cell) << (2 - d);
+    }
+    keyed[i] = {k, static_cast<uint32_t>(i)};
+  }
+  // Ties broken by index: the same input always gives the same tree.
+  std::sort(keyed.begin(), keyed.end());
+
+  order_.resize(n);
+  keys_.resize(n);
+  x_.resize(n); y_.resize(n); z_.resize(n); m_.resize(n); h_.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    const uint32_t i = keyed[k].second;
+    order_[k] = i;
+    keys_[k] = keyed[k].first;
+    x_[k] = pos[i][0]; y_[k] = pos[i][1]; z_[k] = pos[i][2];
+    m_[k] = mass[i];
+    h_[k] = softening_support[i];
+  }
+
+  nodes_.clear();
+  nodes_.reserve(2 * n / leaf_size_ + 16);
+  const double center[3] = {c[0], c[1], c[2]};
+  build_node(0, static_cast<uint32_t>(n), 0, center, 0.5 * side);
+  compute_moments();
+}
+
+uint32_t Octree::build_node(uint32_t begin, uint32_t end, int level, const double center[3], double half) {
+  const uint32_t idx = static_cast<uint32_t>(nodes_.size());
+  nodes_.emplace_back();
+  {
+    OctreeNode& nd = nodes_.back();
+    for (int d = 0; d < 3; ++d) nd.center[d] = center[d];
+    nd.half_side = half;
+    nd.begin = begin;
+    nd.end = end;
+    nd.leaf = (end - begin <= static_cast<uint32_t>(leaf_size_) || level >= kMortonBits) ? 1 : 0;
+  }
+  if (!nodes_[idx].leaf) {
+    const int shift = 3 * (kMortonBits - 1 - level);
+    uint32_t start = begin;
+    for (uint32_t octant = 0; octant < 8 && start < end; ++octant) {
+      // Keys are sorted, so the particles of each octant are one contiguous run.
+      const uint32_t stop = static_cast<uint32_t>(
+          std::partition_point(keys_.begin() + start, keys_.begin() + end,
+                               [&](uint64_t k) { return ((k >> shift) & 7u) <= octant; }) -
+          keys_.begin());
+      if (stop > start) {
+        double cc[3];
+        for (int d = 0; d < 3; ++d) {
+          const int bit = (octant >> (2 - d)) & 1;
+          cc[d] = center[d] + (bit ? 0.5 : -0.5) * half;
+        }
+        build_node(start, stop, level + 1, cc, 0.5 * half);
+      }
+      start = stop;
+    }
+  }
+  nodes_[idx].skip = static_cast<uint32_t>(nodes_.size());
+  return idx;
+}
+
+void Octree::compute_moments() {
+  // Children follow their parent in depth-first order, so a reverse sweep sees every
+  // child before its parent.
+  for (size_t ii = nodes_.size(); ii-- > 0;) {
+    OctreeNode& nd = nodes_[ii];
+    double m = 0, cx = 0, cy = 0, cz = 0, hmax = 0;
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (int k = 0; k < 6; ++k) nd.quad[k] = 0;
+    if (nd.leaf) {
+      for (uint32_t k = nd.begin; k < nd.end; ++k) {
+        m += m_[k];
+        cx += m_[k] * x_[k]; cy += m_[k] * y_[k]; cz += m_[k] * z_[k];
+        hmax = std::max(hmax, h_[k]);
+        const double p[3] = {x_[k], y_[k], z_[k]};
+        for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], p[d]); hi[d] = std::max(hi[d], p[d]); }
+      }
+    } else {
+      for (uint32_t c = ii + 1; c < nd.skip; c = nodes_[c].skip) {
+        const OctreeNode& ch = nodes_[c];
+        m += ch.mass;
+        cx += ch.mass * ch.com[0]; cy += ch.mass * ch.com[1]; cz += ch.mass * ch.com[2];
+        hmax = std::max(hmax, ch.max_softening);
+        for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], ch.lo[d]); hi[d] = std::max(hi[d], ch.hi[d]); }
+      }
+    }
+    if (m > 0) { cx /= m; cy /= m; cz /= m; }
+    else { cx = nd.center[0]; cy = nd.center[1]; cz = nd.center[2]; }
+    nd.mass = m;
+    nd.com[0] = cx; nd.com[1] = cy; nd.com[2] = cz;
+    nd.max_softening = hmax;
+    for (int d = 0; d < 3; ++d) { nd.lo[d] = lo[d]; nd.hi[d] = hi[d]; }
+    auto add_point = [&](double w, double dx, double dy, double dz) {
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      nd.quad[0] += w * (3 * dx * dx - r2);
+      nd.quad[1] += w * (3 * dx * dy);
+      nd.quad[2] += w * (3 * dx * dz);
+      nd.quad[3] += w * (3 * dy * dy - r2);
+      nd.quad[4] += w * (3 * dy * dz);
+      nd.quad[5] += w * (3 * dz * dz - r2);
+    };
+    if (nd.leaf) {
+      for (uint32_t k = nd.begin; k < nd.end; ++k) add_point(m_[k], x_[k] - cx, y_[k] - cy, z_[k] - cz);
+    } else {
+      // Parallel-axis theorem: each child's own quadrupole plus its mass at its centre.
+      for (uint32_t c = ii + 1; c < nd.skip; c = nodes_[c].skip) {
+        const OctreeNode& ch = nodes_[c];
+        for (int k = 0; k < 6; ++k) nd.quad[k] += ch.quad[k];
+        add_point(ch.mass, ch.com[0] - cx, ch.com[1] - cy, ch.com[2] - cz);
+      }
+    }
+  }
+}
+
+std::vector<uint32_t> Octree::groups(int max_particles) const {
+  std::vector<uint32_t> out;
+  for (uint32_t i = 0; i < nodes_.size();) {
+    const OctreeNode& nd = nodes_[i];
+    if (nd.leaf || nd.end - nd.begin <= static_cast<uint32_t>(max_particles)) {
+      out.push_back(i);
+      i = nd.skip;
+    } else {
+      ++i;
+    }
+  }
+  return out;
+}
+
+}  // namespace protogal

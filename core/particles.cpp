@@ -1,0 +1,52 @@
+#include "particles.hpp"
+
+#include <stdexcept>
+
+namespace protogal {
+
+size_t ParticleStore::count(int t) const {
+  size_t n = 0;
+  for (auto x : type) n += (x == t);
+  return n;
+}
+
+std::array<uint64_t, num_types> ParticleStore::counts() const {
+  std::array<uint64_t, num_types> c{};
+  for (auto x : type) ++c[x];
+  return c;
+}
+
+void ParticleStore::resize(size_t n, size_t n_gas) {
+  type.resize(n);
+  id.resize(n);
+  mass.resize(n);
+  pos.resize(n, Vec3::Zero());
+  vel.resize(n, Vec3::Zero());
+  acc.resize(n, Vec3::Zero());
+  pot.resize(n, 0.0);
+  softening_class.resize(n, 0);
+  time_bin.resize(n, -1);
+  internal_energy.resize(n_gas, 0.0);
+  density.resize(n_gas, 0.0);
+  smoothing_length.resize(n_gas, 0.0);
+}
+
+void ParticleStore::check_consistent() const {
+  const size_t n = size();
+  if (type.size() != n || mass.size() != n || pos.size() != n || vel.size() != n ||
+      acc.size() != n || pot.size() != n || softening_class.size() != n || time_bin.size() != n)
+    throw std::logic_error("particle store arrays differ in length");
+  for (size_t i = 1; i < n; ++i)
+    if (type[i] < type[i - 1]) throw std::logic_error("particle store not ordered by type");
+  const size_t ng = count(type_gas);
+  if (internal_energy.size() != ng || density.size() != ng || smoothing_length.size() != ng)
+    throw std::logic_error("gas arrays do not match the number of gas particles");
+}
+
+double ParticleStore::total_mass() const {
+  double m = 0;
+  for (double x : mass) m += x;
+  return m;
+}
+
+}  // namespace protogal

@@ -1,0 +1,46 @@
+// The one particle store: structure of arrays, particles ordered by type (gas first),
+// so the tree, the physics modules and the snapshot writer all see the same arrays.
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace protogal {
+
+using Vec3 = Eigen::Vector3d;
+
+/// GADGET particle types: 0 gas, 1 dark matter, 2-3 extra collisionless, 4 stars, 5 BH.
+inline constexpr int num_types = 6;
+inline constexpr int type_gas = 0;
+inline constexpr int type_dm = 1;
+
+struct ParticleStore {
+  std::vector<uint8_t> type;
+  std::vector<uint64_t> id;
+  std::vector<double> mass;
+  std::vector<Vec3> pos;   ///< internal length units (comoving in cosmological runs)
+  std::vector<Vec3> vel;   ///< internal velocity units
+  std::vector<Vec3> acc;   ///< internal units, from the last force computation
+  std::vector<double> pot; ///< specific potential, internal units (excludes self-energy)
+  std::vector<uint8_t> softening_class;  ///< index into the per-class softening table
+  std::vector<int8_t> time_bin;          ///< -1 until the integrator assigns one
+
+  // Gas fields: valid for the first count(type_gas) particles.
+  std::vector<double> internal_energy;   ///< specific, internal units
+  std::vector<double> density;
+  std::vector<double> smoothing_length;
+
+  size_t size() const { return id.size(); }
+  size_t count(int t) const;
+  /// Number of particles of each type, in store order.
+  std::array<uint64_t, num_types> counts() const;
+  /// Resizes every array; gas arrays get `n_gas` entries.
+  void resize(size_t n, size_t n_gas);
+  /// Throws std::logic_error if arrays disagree in length or types are out of order.
+  void check_consistent() const;
+  double total_mass() const;
+};
+
+}  // namespace protogal

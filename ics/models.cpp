@@ -1,0 +1,24 @@
+#include "models.hpp"
+
+#include "error.hpp"
+#include "king.hpp"
+
+namespace protogal {
+
+const std::vector<IcModel>& ic_models() {
+  static const std::vector<IcModel> models = {
+      {"king", "King (1966) model in G = M = 1, <v^2> = 1 units (paper Sect. 4.1)", king_declare_params, king_make},
+  };
+  return models;
+}
+
+const IcModel& ic_model(const std::string& name) {
+  std::string known;
+  for (const auto& m : ic_models()) {
+    if (m.name == name) return m;
+    known += (known.empty() ? "" : ", ") + m.name;
+  }
+  throw InputError("unknown model '" + name + "' (known models: " + known + ")");
+}
+
+}  // namespace protogal

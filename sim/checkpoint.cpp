@@ -1,0 +1,149 @@
+// Checkpoints: the whole integrator state in one HDF5 file, so that a resumed run takes
+// exactly the same steps as an uninterrupted one (same thread count) and ends bit-identical.
+#include <cmath>
+#include <filesystem>
+
+#include "atomic_file.hpp"
+#include "error.hpp"
+#include "hdf5_util.hpp"
+#include "log.hpp"
+#include "simulation.hpp"
+
+namespace protogal {
+
+namespace {
+
+constexpr int32_t kCheckpointVersion = 1;
+
+std::vector<double> flatten(const std::vector<Vec3>& v) {
+  std::vector<double> out(3 * v.size());
+  for (size_t i = 0; i < v.size(); ++i)
+    for (int k = 0; k < 3; ++k) out[3 * i + k] = v[i][k];
+  return out;
+}
+
+std::vector<Vec3> unflatten(const std::vector<double>& d) {
+  std::vector<Vec3> v(d.size() / 3);
+  for (size_t i = 0; i < v.size(); ++i) v[i] = Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+  return v;
+}
+
+template <class T>
+std::vector<int32_t> widen(const std::vector<T>& v) {
+  return std::vector<int32_t>(v.begin(), v.end());
+}
+
+}  // namespace
+
+std::string Simulation::checkpoint_path() const { return out_dir_ + "/restart/restart.hdf5"; }
+
+void Simulation::write_checkpoint() {
+  const double t0 = wall_seconds();
+  const std::string path = checkpoint_path();
+  ensure_parent_directory(path);
+  AtomicPath out(path);
+  {
+    h5::Handle f = h5::create_file(out.temp());
+    h5::Handle s = h5::create_group(f.get(), "State");
+    h5::write_attr(s.get(), "CheckpointVersion", kCheckpointVersion);
+    h5::write_attr(s.get(), "segment", int64_t(st_.segment));
+    h5::write_attr(s.get(), "tick", int64_t(st_.tick));
+    h5::write_attr(s.get(), "top_steps", int64_t(st_.top_steps));
+    h5::write_attr(s.get(), "dt_top", st_.dt_top);
+    h5::write_attr(s.get(), "step", int64_t(st_.step));
+    h5::write_attr(s.get(), "next_snapshot", int64_t(st_.next_snapshot));
+    h5::write_attr(s.get(), "next_stat_time", st_.next_stat_time);
+    h5::write_attr(s.get(), "energy_bytes", int64_t(st_.energy_bytes));
+    h5::write_attr(s.get(), "timesteps_bytes", int64_t(st_.timesteps_bytes));
+    h5::write_attr(s.get(), "wall_seconds", wall_seconds());
+    h5::write_attr(s.get(), "cpu_seconds", cpu_seconds());
+    h5::write_attr(s.get(), "sync_times", sync_times_);
+    h5::write_attr(s.get(), "parameters", params_.to_yaml());
+    h5::write_attr(s.get(), "box_size", snap_.header.box_size);
+
+    const ParticleStore& p = snap_.particles;
+    h5::Handle g = h5::create_group(f.get(), "Particles");
+    const size_t n = p.size(), ng = p.count(type_gas);
+    h5::write_dataset(g.get(), "type", widen(p.type).data(), n);
+    h5::write_dataset(g.get(), "id", p.id.data(), n);
+    h5::write_dataset(g.get(), "mass", p.mass.data(), n, 1);
+    h5::write_dataset(g.get(), "pos", flatten(p.pos).data(), n, 3);
+    h5::write_dataset(g.get(), "vel", flatten(p.vel).data(), n, 3);
+    h5::write_dataset(g.get(), "acc", flatten(p.acc).data(), n, 3);
+    h5::write_dataset(g.get(), "pot", p.pot.data(), n, 1);
+    h5::write_dataset(g.get(), "softening_class", widen(p.softening_class).data(), n);
+    h5::write_dataset(g.get(), "time_bin", widen(p.time_bin).data(), n);
+    h5::write_dataset(g.get(), "internal_energy", p.internal_energy.data(), ng, 1);
+    h5::write_dataset(g.get(), "density", p.density.data(), ng, 1);
+    h5::write_dataset(g.get(), "smoothing_length", p.smoothing_length.data(), ng, 1);
+  }
+  // Keep the previous checkpoint until the new one is complete.
+  std::error_code ec;
+  if (std::filesystem::exists(path)) std::filesystem::rename(path, path + ".bak", ec);
+  out.commit();
+  timers_.io += wall_seconds() - t0;
+  log::info(log::format("t = %.6g: checkpoint %s", time(), path.c_str()));
+}
+
+void Simulation::resume() {
+  const std::string path = checkpoint_path();
+  const std::string w = "'" + path + "'";
+  h5::Handle f = h5::open_file(path);
+  h5::Handle s = h5::open_group(f.get(), "State", path);
+  if (h5::read_attr_int(s.get(), "CheckpointVersion", w) != kCheckpointVersion)
+    throw InputError(w + ": checkpoint written by an incompatible protogal version");
+  st_.segment = static_cast<int>(h5::read_attr_int(s.get(), "segment", w));
+  st_.tick = h5::read_attr_int(s.get(), "tick", w);
+  st_.top_steps = h5::read_attr_int(s.get(), "top_steps", w);
+  st_.dt_top = h5::read_attr_double(s.get(), "dt_top", w);
+  st_.step = static_cast<uint64_t>(h5::read_attr_int(s.get(), "step", w));
+  st_.next_snapshot = static_cast<int>(h5::read_attr_int(s.get(), "next_snapshot", w));
+  st_.next_stat_time = h5::read_attr_double(s.get(), "next_stat_time", w);
+  st_.energy_bytes = static_cast<uint64_t>(h5::read_attr_int(s.get(), "energy_bytes", w));
+  st_.timesteps_bytes = static_cast<uint64_t>(h5::read_attr_int(s.get(), "timesteps_bytes", w));
+  st_.wall_before = h5::read_attr_double(s.get(), "wall_seconds", w);
+  st_.cpu_before = h5::read_attr_double(s.get(), "cpu_seconds", w);
+  sync_times_ = h5::read_attr_doubles(s.get(), "sync_times", w);
+  sync_is_output_.assign(sync_times_.size(), 1);
+  snap_.header = SnapshotHeader{};
+  snap_.header.box_size = h5::read_attr_double(s.get(), "box_size", w);
+  snap_.header.units = units_;
+  if (std::fabs(sync_times_.back() - params_.real("TimeIntegration", "time_end")) >
+      1e-12 * std::max(1.0, std::fabs(sync_times_.back())))
+    log::warn(log::format("the checkpoint runs to t = %g; TimeIntegration:time_end from the parameters is ignored",
+                          sync_times_.back()));
+
+  h5::Handle g = h5::open_group(f.get(), "Particles", path);
+  const size_t n = h5::dataset_shape(g.get(), "id", w).rows;
+  const auto types = h5::read_i32s(g.get(), "type", n, w);
+  size_t ng = 0;
+  for (auto t : types) ng += (t == type_gas);
+  ParticleStore& p = snap_.particles;
+  p.resize(n, ng);
+  p.type.assign(types.begin(), types.end());
+  p.id = h5::read_u64s(g.get(), "id", n, w);
+  p.mass = h5::read_doubles(g.get(), "mass", n, 1, w);
+  p.pos = unflatten(h5::read_doubles(g.get(), "pos", n, 3, w));
+  p.vel = unflatten(h5::read_doubles(g.get(), "vel", n, 3, w));
+  p.acc = unflatten(h5::read_doubles(g.get(), "acc", n, 3, w));
+  p.pot = h5::read_doubles(g.get(), "pot", n, 1, w);
+  const auto sc = h5::read_i32s(g.get(), "softening_class", n, w);
+  p.softening_class.assign(sc.begin(), sc.end());
+  const auto tb = h5::read_i32s(g.get(), "time_bin", n, w);
+  p.time_bin.assign(tb.begin(), tb.end());
+  p.internal_energy = h5::read_doubles(g.get(), "internal_energy", ng, 1, w);
+  p.density = h5::read_doubles(g.get(), "density", ng, 1, w);
+  p.smoothing_length = h5::read_doubles(g.get(), "smoothing_length", ng, 1, w);
+  p.check_consistent();
+
+  energy_.open(out_dir_ + "/energy.csv", units_, st_.energy_bytes, true);
+  const std::string ts = out_dir_ + "/timesteps.csv";
+  std::error_code ec;
+  std::filesystem::resize_file(ts, st_.timesteps_bytes, ec);
+  if (ec) throw InputError("cannot truncate '" + ts + "' to its length at the checkpoint: " + ec.message());
+  timesteps_.open(ts, std::ios::app);
+  log::info(log::format("resumed from %s at t = %.6g, step %llu", path.c_str(), time(),
+                        static_cast<unsigned long long>(st_.step)));
+}
+
+}  // namespace protogal

@@ -1,0 +1,73 @@
+// Self-gravity: Barnes-Hut tree walk with quadrupole moments and cubic-spline softening,
+// and direct summation as the reference (tests, small N).
+//
+// The walk is grouped: particles of one small tree node share one interaction list,
+// built with the opening criterion measured from the group's bounding box (so every
+// member sees at least the accuracy a lone particle at the box edge would), then each
+// member sums its list in single precision with positions relative to the group centre.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "octree.hpp"
+#include "params.hpp"
+#include "particles.hpp"
+
+namespace protogal {
+
+enum class OpeningCriterion { barnes_hut, relative };
+
+struct GravityParams {
+  double G = 1;
+  double theta = 0.5;                   ///< Barnes-Hut opening angle l/d
+  OpeningCriterion opening = OpeningCriterion::barnes_hut;
+  double force_tolerance = 0.005;       ///< relative criterion: alpha in G M l^2 / r^4 <= alpha |a_old|
+  int group_size = 32;
+  int leaf_size = 8;
+  std::array<double, num_types> softening{};  ///< Plummer-equivalent, internal length units
+
+  static void declare(Parameters& p);
+  static GravityParams from(const Parameters& p, double G);
+};
+
+struct GravityStats {
+  uint64_t node_interactions = 0;
+  uint64_t particle_interactions = 0;
+  uint64_t active = 0;
+  double build_seconds = 0;
+  double walk_seconds = 0;
+};
+
+class Gravity {
+ public:
+  explicit Gravity(GravityParams params) : params_(std::move(params)) {}
+
+  /// Softening support radius (2.8 eps) of every particle, from its softening class.
+  std::vector<double> softening_support(const ParticleStore& p) const;
+  /// Checks that every particle type present has a positive softening.
+  void check_softening(const ParticleStore& p) const;
+
+  /// Builds the tree over all particles at their current positions.
+  void build_tree(const ParticleStore& p);
+  /// Sets acc and pot of the listed particles from the current tree. `use_old_acc`
+  /// enables the relative criterion (it needs the previous accelerations).
+  GravityStats compute(ParticleStore& p, const std::vector<uint32_t>& active, bool use_old_acc);
+
+  const Octree& tree() const { return tree_; }
+  const GravityParams& params() const { return params_; }
+
+ private:
+  GravityParams params_;
+  Octree tree_;
+  double build_seconds_ = 0;
+};
+
+/// Direct O(N^2) summation in double precision over all pairs, for the listed targets.
+void gravity_direct(const std::vector<Vec3>& pos, const std::vector<double>& mass,
+                    const std::vector<double>& support, double G,
+                    const std::vector<uint32_t>& targets, std::vector<Vec3>& acc,
+                    std::vector<double>& pot);
+
+}  // namespace protogal

@@ -1,0 +1,47 @@
+// protogal-sim: evolves particles from GADGET-style HDF5 initial conditions.
+#include <csignal>
+#include <cstdio>
+
+#include "cli.hpp"
+#include "error.hpp"
+#include "log.hpp"
+#include "protogal_version.hpp"
+#include "simulation.hpp"
+
+namespace {
+void on_signal(int sig) { protogal::g_stop_signal.store(sig); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace protogal;
+  CLI::App app{"protogal-sim: TreeSPH simulator (Barnes-Hut gravity, individual time steps).\n"
+               "Reads PARAMS.yml; writes snapshots, energy.csv, timesteps.csv, timing.csv and\n"
+               "used_parameters.yml into Output:directory. Exit status: 0 finished, 2 bad input,\n"
+               "3 stopped early with a checkpoint (resume with --restart).",
+               "protogal-sim"};
+  CommonOptions common;
+  std::string param_file;
+  bool restart = false;
+  app.add_option("params", param_file, "YAML parameter file")->type_name("PARAMS.yml");
+  app.add_flag("--restart", restart, "resume from Output:directory/restart/restart.hdf5");
+  cli_add_common_options(app, common);
+  return cli_run(app, argc, argv, [&]() -> int {
+    cli_apply_log_level(common);
+    Parameters params;
+    Simulation::declare(params);
+    if (common.help_params) {
+      std::fputs(params.describe().c_str(), stdout);
+      return 0;
+    }
+    if (param_file.empty()) throw InputError("no parameter file given (usage: protogal-sim PARAMS.yml)");
+    cli_load_parameters(params, param_file, common);
+    log::info(log::format("protogal %s (git %s)", build::version, build::git_commit));
+    Simulation sim(params);
+    params.write_used(params.string("Output", "directory") + "/used_parameters.yml");
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    if (restart) sim.resume();
+    else sim.start();
+    return sim.run();
+  });
+}

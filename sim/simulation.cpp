@@ -1,0 +1,351 @@
+#include "simulation.hpp"
+
+#include <sys/resource.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "atomic_file.hpp"
+#include "csv.hpp"
+#include "error.hpp"
+#include "log.hpp"
+
+namespace protogal {
+
+std::atomic<int> g_stop_signal{0};
+
+namespace {
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double process_cpu_seconds() {
+  rusage r{};
+  getrusage(RUSAGE_SELF, &r);
+  return r.ru_utime.tv_sec + 1e-6 * r.ru_utime.tv_usec + r.ru_stime.tv_sec + 1e-6 * r.ru_stime.tv_usec;
+}
+
+class ScopedTimer {
+ public:
+  explicit ScopedTimer(double& acc) : acc_(acc), t0_(now_seconds()) {}
+  ~ScopedTimer() { acc_ += now_seconds() - t0_; }
+
+ private:
+  double& acc_;
+  double t0_;
+};
+
+std::vector<double> read_output_list(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("Output:output_list: cannot read '" + path + "'");
+  std::vector<double> t;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    char* end = nullptr;
+    const double v = std::strtod(line.c_str(), &end);
+    if (end == line.c_str() || line.find_first_not_of(" \t\r", end - line.c_str()) != std::string::npos)
+      throw InputError("'" + path + "':" + std::to_string(lineno) + ": expected one time per line, got '" + line + "'");
+    t.push_back(v);
+  }
+  return t;
+}
+
+}  // namespace
+
+void Simulation::declare(Parameters& p) {
+  units_declare_params(p);
+  GravityParams::declare(p);
+  TimestepParams::declare(p);
+  p.declare({.section = "InitialConditions", .key = "file", .type = ParamType::string,
+             .doc = "GADGET-style HDF5 initial conditions (single file, or any piece of a multi-file set)"});
+  p.declare({.section = "TimeIntegration", .key = "time_begin", .type = ParamType::real, .default_value = "0",
+             .unit = "internal time", .doc = "simulation time of the initial conditions"});
+  p.declare({.section = "TimeIntegration", .key = "time_end", .type = ParamType::real, .unit = "internal time",
+             .doc = "time at which the run stops (a final snapshot is written there)"});
+  p.declare({.section = "Output", .key = "directory", .type = ParamType::string, .default_value = "output",
+             .doc = "folder for snapshots, statistics, timing and checkpoints"});
+  p.declare({.section = "Output", .key = "basename", .type = ParamType::string, .default_value = "snap",
+             .doc = "snapshot files are BASENAME_NNNN.hdf5"});
+  p.declare({.section = "Output", .key = "delta_time", .type = ParamType::real, .default_value = "0",
+             .unit = "internal time", .doc = "interval between snapshots (0: only the first and last)", .min = 0.0});
+  p.declare({.section = "Output", .key = "output_list", .type = ParamType::string, .default_value = "",
+             .doc = "text file of output times, one per line ('#' comments); used with or instead of delta_time"});
+  p.declare({.section = "Output", .key = "initial_snapshot", .type = ParamType::boolean, .default_value = "true",
+             .doc = "write snapshot 0 at time_begin, with the initial forces and potentials"});
+  p.declare({.section = "Statistics", .key = "delta_time", .type = ParamType::real, .default_value = "0",
+             .unit = "internal time", .doc = "interval between rows of energy.csv (0: every top step)", .min = 0.0});
+  p.declare({.section = "Restart", .key = "wall_interval_s", .type = ParamType::real, .default_value = "3600",
+             .unit = "s", .doc = "wall-clock interval between checkpoints (0: only on a signal or stop)", .min = 0.0});
+  p.declare({.section = "Restart", .key = "stop_after_steps", .type = ParamType::integer, .default_value = "0",
+             .doc = "write a checkpoint and stop after this many steps (0: never); for tests and job limits",
+             .min = 0.0});
+}
+
+Simulation::Simulation(const Parameters& params)
+    : params_(params),
+      units_(units_from_params(params)),
+      gravity_(GravityParams::from(params, units_from_params(params).G)),
+      ts_(TimestepParams::from(params)) {
+  out_dir_ = params.string("Output", "directory");
+  basename_ = params.string("Output", "basename");
+  stat_interval_ = params.real("Statistics", "delta_time");
+  checkpoint_interval_ = params.real("Restart", "wall_interval_s");
+  stop_after_steps_ = params.integer("Restart", "stop_after_steps");
+  wall_start_ = now_seconds();
+  cpu_start_ = process_cpu_seconds();
+  last_checkpoint_wall_ = last_progress_wall_ = wall_start_;
+  std::filesystem::create_directories(out_dir_);
+}
+
+double Simulation::wall_seconds() const { return st_.wall_before + now_seconds() - wall_start_; }
+double Simulation::cpu_seconds() const { return st_.cpu_before + process_cpu_seconds() - cpu_start_; }
+
+double Simulation::time() const {
+  if (st_.segment + 1 >= int(sync_times_.size())) return sync_times_.back();
+  const double t0 = sync_times_[st_.segment];
+  if (st_.tick == st_.top_steps * bin_ticks(0)) return sync_times_[st_.segment + 1];
+  return t0 + double(st_.tick) * std::ldexp(st_.dt_top, -kMaxBin);
+}
+
+void Simulation::setup_sync_times(double t_begin) {
+  const double t_end = params_.real("TimeIntegration", "time_end");
+  if (!(t_end > t_begin))
+    throw InputError(log::format("TimeIntegration:time_end (%g) must be later than time_begin (%g)", t_end, t_begin));
+  std::vector<double> outputs;
+  const double dt_out = params_.real("Output", "delta_time");
+  if (dt_out > 0)
+    for (long k = 1; t_begin + k * dt_out < t_end * (1 - 1e-12); ++k) outputs.push_back(t_begin + k * dt_out);
+  const std::string list = params_.string("Output", "output_list");
+  if (!list.empty()) {
+    for (double t : read_output_list(list)) {
+      if (t > t_begin && t < t_end) outputs.push_back(t);
+      else log::warn(log::format("output time %g in '%s' is outside (%g, %g); ignored", t, list.c_str(), t_begin, t_end));
+    }
+  }
+  std::sort(outputs.begin(), outputs.end());
+  sync_times_ = {t_begin};
+  for (double t : outputs)
+    if (t - sync_times_.back() > 1e-12 * std::max(1.0, std::fabs(t))) sync_times_.push_back(t);
+  if (t_end - sync_times_.back() <= 1e-12 * std::max(1.0, std::fabs(t_end))) sync_times_.back() = t_end;
+  else sync_times_.push_back(t_end);
+  sync_is_output_.assign(sync_times_.size(), 1);
+}
+
+void Simulation::begin_segment() {
+  const double len = sync_times_[st_.segment + 1] - sync_times_[st_.segment];
+  st_.top_steps = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(len / ts_.max_step * (1 - 1e-12))));
+  st_.dt_top = len / double(st_.top_steps);
+  st_.tick = 0;
+}
+
+void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old_acc) {
+  {
+    ScopedTimer t(timers_.tree);
+    gravity_.build_tree(snap_.particles);
+  }
+  ScopedTimer t(timers_.walk);
+  const GravityStats s = gravity_.compute(snap_.particles, which, use_old_acc);
+  interactions_ += s.node_interactions + s.particle_interactions;
+}
+
+void Simulation::assign_bins_and_open(const std::vector<uint32_t>& which) {
+  ParticleStore& p = snap_.particles;
+  const double dt_tick = std::ldexp(st_.dt_top, -kMaxBin);
+  for (uint32_t i : which) {
+    int bin = 0;
+    if (ts_.individual_steps) {
+      const double eps = gravity_.params().softening[p.softening_class[i]];
+      bin = aligned_bin(bin_for_step(acceleration_timestep(ts_.eta, eps, p.acc[i].norm()), st_.dt_top), st_.tick);
+    }
+    p.time_bin[i] = static_cast<int8_t>(bin);
+    p.vel[i] += (0.5 * double(bin_ticks(bin)) * dt_tick) * p.acc[i];
+  }
+}
+
+void Simulation::start() {
+  const std::string ic = params_.string("InitialConditions", "file");
+  {
+    ScopedTimer t(timers_.io);
+    snap_ = read_snapshot(ic);
+  }
+  ParticleStore& p = snap_.particles;
+  if (p.count(type_gas) > 0)
+    throw InputError("'" + ic + "': holds " + std::to_string(p.count(type_gas)) +
+                     " gas particles (PartType0), but this protogal-sim has no hydrodynamics module yet; "
+                     "it evolves collisionless particles (types 1-5) only");
+  const auto& fu = snap_.header.units;
+  if (snap_.header.units_in_file) {
+    auto differs = [](double a, double b) { return std::fabs(a - b) > 1e-6 * std::fabs(b); };
+    if (differs(fu.length_cm, units_.length_cm) || differs(fu.mass_g, units_.mass_g) ||
+        differs(fu.velocity_cm_per_s, units_.velocity_cm_per_s) || differs(fu.G, units_.G))
+      throw InputError(log::format(
+          "'%s': its units (length %g cm, mass %g g, velocity %g cm/s, G = %g) differ from the Units section "
+          "(length %g cm, mass %g g, velocity %g cm/s, G = %g); set the Units section to match the file",
+          ic.c_str(), fu.length_cm, fu.mass_g, fu.velocity_cm_per_s, fu.G, units_.length_cm, units_.mass_g,
+          units_.velocity_cm_per_s, units_.G));
+  }
+  gravity_.check_softening(p);
+  snap_.header.units = units_;
+  setup_sync_times(params_.real("TimeIntegration", "time_begin"));
+  st_ = RunState{};
+  st_.next_stat_time = sync_times_[0];
+  begin_segment();
+
+  std::vector<uint32_t> all(p.size());
+  for (size_t i = 0; i < p.size(); ++i) all[i] = static_cast<uint32_t>(i);
+  compute_forces(all, false);
+  for (auto& b : p.time_bin) b = 0;
+  energy_.open(out_dir_ + "/energy.csv", units_, 0, false);
+  timesteps_.open(out_dir_ + "/timesteps.csv", std::ios::trunc);
+  const std::string head = csv_header({"one row per step; time in internal units, wall_s in seconds"},
+                                      {"step", "time", "dt", "active", "interactions", "wall_s"});
+  timesteps_ << head;
+  st_.timesteps_bytes = head.size();
+  write_statistics(true);
+  if (params_.boolean("Output", "initial_snapshot")) write_output();
+  else st_.next_snapshot = 1;
+  assign_bins_and_open(all);
+  log::info(log::format("protogal-sim: %zu particles, t = %g .. %g, %zu outputs, top step %g, %d threads", p.size(),
+                        sync_times_.front(), sync_times_.back(), sync_times_.size() - 1, st_.dt_top,
+#ifdef _OPENMP
+                        omp_get_max_threads()
+#else
+                        1
+#endif
+                        ));
+}
+
+bool Simulation::do_step() {
+  ParticleStore& p = snap_.particles;
+  const size_t n = p.size();
+  const double dt_tick = std::ldexp(st_.dt_top, -kMaxBin);
+  // The next time any particle's step ends.
+  int finest = 0;
+  for (auto b : p.time_bin) finest = std::max<int>(finest, b);
+  const int64_t next = (st_.tick / bin_ticks(finest) + 1) * bin_ticks(finest);
+  const double dt_drift = double(next - st_.tick) * dt_tick;
+  std::vector<uint32_t> active;
+  {
+    ScopedTimer t(timers_.integrate);
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; ++i) p.pos[i] += dt_drift * p.vel[i];
+    st_.tick = next;
+    for (size_t i = 0; i < n; ++i)
+      if (next % bin_ticks(p.time_bin[i]) == 0) active.push_back(static_cast<uint32_t>(i));
+  }
+  const uint64_t before = interactions_;
+  compute_forces(active, true);
+  ++st_.step;
+  {
+    ScopedTimer t(timers_.integrate);
+    for (uint32_t i : active) p.vel[i] += (0.5 * double(bin_ticks(p.time_bin[i])) * dt_tick) * p.acc[i];
+  }
+  const std::string row = csv_row({double(st_.step), time(), dt_drift, double(active.size()),
+                                   double(interactions_ - before), wall_seconds()});
+  timesteps_ << row;
+  st_.timesteps_bytes += row.size();
+
+  const bool full_sync = st_.tick % bin_ticks(0) == 0;
+  if (full_sync) {
+    const bool segment_end = st_.tick == st_.top_steps * bin_ticks(0);
+    write_statistics(segment_end);
+    if (segment_end) {
+      write_output();
+      ++st_.segment;
+      if (st_.segment + 1 >= int(sync_times_.size())) return false;
+      begin_segment();
+    }
+  }
+  assign_bins_and_open(active);
+  progress_line(false);
+  return true;
+}
+
+void Simulation::write_statistics(bool force) {
+  const double t = time();
+  if (!force && stat_interval_ > 0 && t < st_.next_stat_time * (1 - 1e-12)) return;
+  ScopedTimer timer(timers_.stats);
+  GlobalStats s = compute_global_stats(snap_.particles);
+  int lo = kMaxBin, hi = 0;
+  std::vector<char> used(kMaxBin + 1, 0);
+  for (auto b : snap_.particles.time_bin) used[std::max<int>(0, b)] = 1;
+  for (int b = 0; b <= kMaxBin; ++b)
+    if (used[b]) { s.levels++; lo = std::min(lo, b); hi = std::max(hi, b); }
+  s.dt_min = std::ldexp(st_.dt_top, -hi);
+  energy_.write(t, s, wall_seconds());
+  st_.energy_bytes = energy_.bytes();
+  if (stat_interval_ > 0)
+    while (st_.next_stat_time <= t * (1 + 1e-12)) st_.next_stat_time += stat_interval_;
+}
+
+void Simulation::write_output() {
+  ScopedTimer t(timers_.io);
+  snap_.header.time = time();
+  const std::string path = log::format("%s/%s_%04d.hdf5", out_dir_.c_str(), basename_.c_str(), st_.next_snapshot);
+  write_snapshot(path, snap_, &params_);
+  log::info(log::format("t = %.6g: wrote %s", snap_.header.time, path.c_str()));
+  ++st_.next_snapshot;
+}
+
+void Simulation::progress_line(bool force) {
+  const double w = now_seconds();
+  if (!force && w - last_progress_wall_ < 10.0) return;
+  last_progress_wall_ = w;
+  const double t = time(), t0 = sync_times_.front(), t1 = sync_times_.back();
+  const double done = (t - t0) / (t1 - t0);
+  const double elapsed = wall_seconds();
+  log::info(log::format("t = %.6g / %.6g (%.1f%%)  step %llu  wall %.1f s  est. left %.0f s", t, t1, 100 * done,
+                        static_cast<unsigned long long>(st_.step), elapsed,
+                        done > 0 ? elapsed * (1 - done) / done : 0.0));
+}
+
+int Simulation::run() {
+  while (true) {
+    const bool more = do_step();
+    if (!more) break;
+    const bool signalled = g_stop_signal.load() != 0;
+    const bool stop_now = stop_after_steps_ > 0 && st_.step >= uint64_t(stop_after_steps_);
+    const bool periodic = checkpoint_interval_ > 0 && now_seconds() - last_checkpoint_wall_ > checkpoint_interval_;
+    if (signalled || stop_now || periodic) {
+      write_checkpoint();
+      last_checkpoint_wall_ = now_seconds();
+      if (signalled || stop_now) {
+        log::info(log::format("stopped at t = %.6g after step %llu%s; resume with --restart", time(),
+                              static_cast<unsigned long long>(st_.step), signalled ? " (signal)" : ""));
+        write_timing();
+        return 3;
+      }
+    }
+  }
+  progress_line(true);
+  write_timing();
+  return 0;
+}
+
+void Simulation::write_timing() const {
+  const double wall = wall_seconds();
+  const double cpu = cpu_seconds();
+  CsvTable t;
+  t.comments = {"where the wall-clock time of this run went (seconds); cpu_s is process CPU time (all threads)",
+                log::format("interactions: %llu", static_cast<unsigned long long>(interactions_))};
+  t.columns = {"wall_s", "cpu_s", "tree_s", "gravity_walk_s", "integrate_s", "statistics_s", "io_s", "steps"};
+  t.rows = {{wall, cpu, timers_.tree, timers_.walk, timers_.integrate, timers_.stats, timers_.io, double(st_.step)}};
+  write_csv(out_dir_ + "/timing.csv", t);
+  log::info(log::format("wall %.2f s, cpu %.2f s: tree %.1f%%, gravity walk %.1f%%, integration %.1f%%, I/O %.1f%%",
+                        wall, cpu, 100 * timers_.tree / wall, 100 * timers_.walk / wall,
+                        100 * timers_.integrate / wall, 100 * timers_.io / wall));
+}
+
+}  // namespace protogal

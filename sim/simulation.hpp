@@ -1,0 +1,92 @@
+// The integrator: kick-drift-kick leapfrog on the block-step hierarchy, with outputs,
+// statistics and checkpoints at exact synchronisation points.
+//
+// The run is cut into segments between consecutive "sync targets" (start, every output
+// time, end); each segment is an integer number of top steps, so every output time is
+// reached exactly with all particles synchronised.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gravity/gravity.hpp"
+#include "params.hpp"
+#include "snapshot.hpp"
+#include "statistics.hpp"
+#include "timestep/timestep.hpp"
+
+namespace protogal {
+
+/// Set by the SIGINT/SIGTERM handler; the run checkpoints and stops after the current step.
+extern std::atomic<int> g_stop_signal;
+
+struct RunState {
+  int segment = 0;          ///< current segment: sync_times[segment] .. sync_times[segment + 1]
+  int64_t tick = 0;         ///< ticks since the segment began
+  int64_t top_steps = 0;    ///< top steps in this segment
+  double dt_top = 0;        ///< length of one top step
+  uint64_t step = 0;        ///< steps taken since the start of the run
+  int next_snapshot = 0;    ///< number of the next snapshot file
+  double next_stat_time = 0;
+  uint64_t energy_bytes = 0, timesteps_bytes = 0;
+  double wall_before = 0;   ///< wall seconds spent before the last restart
+  double cpu_before = 0;    ///< CPU seconds spent before the last restart
+};
+
+struct Timers {
+  double tree = 0, walk = 0, integrate = 0, stats = 0, io = 0;
+};
+
+class Simulation {
+ public:
+  /// Declares every parameter protogal-sim reads.
+  static void declare(Parameters& p);
+
+  explicit Simulation(const Parameters& params);
+
+  /// Reads the initial conditions, computes the first forces, writes snapshot 0.
+  void start();
+  /// Loads the latest checkpoint instead of the initial conditions.
+  void resume();
+  /// Runs to the end. Returns 0 when finished, 3 when stopped early with a checkpoint.
+  int run();
+
+  const ParticleStore& particles() const { return snap_.particles; }
+  double time() const;
+
+ private:
+  void setup_sync_times(double t_begin);
+  void begin_segment();
+  void assign_bins_and_open(const std::vector<uint32_t>& which);
+  void compute_forces(const std::vector<uint32_t>& which, bool use_old_acc);
+  bool do_step();  ///< false when the run has reached its end
+  void write_statistics(bool force);
+  void write_output();
+  void write_checkpoint();
+  std::string checkpoint_path() const;
+  double wall_seconds() const;
+  double cpu_seconds() const;
+  void progress_line(bool force);
+  void write_timing() const;
+
+  const Parameters& params_;
+  UnitSystem units_;
+  Gravity gravity_;
+  TimestepParams ts_;
+  Snapshot snap_;
+  RunState st_;
+  std::vector<double> sync_times_;
+  std::vector<char> sync_is_output_;
+  std::string out_dir_, basename_;
+  double stat_interval_ = 0;
+  double checkpoint_interval_ = 0;
+  int64_t stop_after_steps_ = 0;
+  StatisticsFile energy_;
+  std::ofstream timesteps_;
+  double wall_start_ = 0, cpu_start_ = 0, last_checkpoint_wall_ = 0, last_progress_wall_ = 0;
+  uint64_t interactions_ = 0;
+  Timers timers_;
+};
+
+}  // namespace protogal

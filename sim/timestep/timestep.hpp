@@ -1,0 +1,41 @@
+// Individual time steps on a power-of-two hierarchy (block steps).
+//
+// Time inside one "top step" of length dt_top is counted in integer ticks,
+// 2^kMaxBin of them, so that synchronisation is exact and a restart reproduces the
+// same sequence of steps bit for bit. A particle in bin b takes steps of
+// 2^(kMaxBin - b) ticks, i.e. dt_top / 2^b; a step may only start at a multiple of
+// its own length.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "params.hpp"
+#include "particles.hpp"
+
+namespace protogal {
+
+inline constexpr int kMaxBin = 40;
+
+inline int64_t bin_ticks(int bin) { return int64_t(1) << (kMaxBin - bin); }
+
+struct TimestepParams {
+  double eta = 0.2;             ///< dt_i = eta * sqrt(eps_i / |a_i|)
+  double max_step = 0.01;       ///< largest step (internal time); the top of the hierarchy
+  bool individual_steps = true; ///< false: every particle takes the top step (constant step)
+
+  static void declare(Parameters& p);
+  static TimestepParams from(const Parameters& p);
+};
+
+/// Bin wanted by the acceleration criterion for a step of at most `dt_wanted`, given the
+/// top step `dt_top`: the smallest b with dt_top / 2^b <= dt_wanted (clamped to [0, kMaxBin]).
+int bin_for_step(double dt_wanted, double dt_top);
+
+/// Bin to take at tick `tick` when the criterion asks for `wanted`: a step may only start
+/// at a multiple of its length, so longer steps wait for their boundary.
+int aligned_bin(int wanted, int64_t tick);
+
+/// The acceleration criterion dt = eta * sqrt(eps / |a|) (infinite for a = 0).
+double acceleration_timestep(double eta, double softening, double acc_norm);
+
+}  // namespace protogal
