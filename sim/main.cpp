@@ -37,11 +37,11 @@ int main(int argc, char** argv) {
     cli_load_parameters(params, param_file, common);
     log::info(log::format("protogal %s (git %s)", build::version, build::git_commit));
     Simulation sim(params);
+    if (restart) sim.resume();
+    else sim.start();
     params.write_used(params.string("Output", "directory") + "/used_parameters.yml");
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    if (restart) sim.resume();
-    else sim.start();
     return sim.run();
   });
 }

@@ -3,8 +3,16 @@ include(GoogleTest)
 
 # Unit tests and short physics regressions, one file per module.
 set(PROTOGAL_TEST_SOURCES
-  test_king.cpp)
+  test_params.cpp test_snapshot.cpp test_octree_gravity.cpp test_king.cpp test_timestep.cpp
+  test_integrator.cpp test_energy_analysis.cpp)
 add_executable(protogal_tests ${PROTOGAL_TEST_SOURCES})
-target_link_libraries(protogal_tests PRIVATE protogal_sim protogal_ics GTest::gtest_main)
+target_link_libraries(protogal_tests PRIVATE protogal_sim protogal_ics protogal_analysis GTest::gtest_main)
 target_compile_definitions(protogal_tests PRIVATE PROTOGAL_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
 gtest_discover_tests(protogal_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 300)
+
+# Client test: yt (Debian's python3-yt) opens a protogal snapshot.
+add_test(NAME client_yt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_yt.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(client_yt PROPERTIES TIMEOUT 300)

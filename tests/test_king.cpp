@@ -2,7 +2,11 @@
 // particle distribution against the analytic model, and the stretched grid's quiet start.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
+
+#include "gravity/gravity.hpp"
 
 #include "king.hpp"
 #include "placement.hpp"
@@ -71,12 +75,52 @@ TEST(King, StretchedGridIsQuieterThanRandom) {
 }
 
 TEST(King, RealisationFollowsModel) {
-  Parameters prm;
-  king_declare_params(prm);
-  prm.set("King", "N", "20000");
-  prm.resolve();
-  const Snapshot s = king_make(prm);
+  // N = 20000 as the issue asks. Statistics: KS distance of M(<r); per-bin z-scores of the
+  // mean v^2 in 10 equal-count radial bins against the model's <v^2>(r) averaged over the
+  // same particles (sampling error std(v^2)/sqrt(n)); virial ratio with direct-summation
+  // potentials (softening 1e-3, far below the interparticle spacing).
+  const size_t n = 20000;
   const KingModel m(5);
-  const double ks = ks_distance(s.particles.pos, [&](double r) { return m.mass_within(r); });
-  EXPECT_LT(ks, 1.0 / 20000);
+  for (const char* placement : {"grid", "random"}) {
+    Parameters prm;
+    king_declare_params(prm);
+    prm.set("King", "N", std::to_string(n));
+    prm.set("King", "placement", placement);
+    prm.resolve();
+    const Snapshot s = king_make(prm);
+    const ParticleStore& p = s.particles;
+    const double ks = ks_distance(p.pos, [&](double r) { return m.mass_within(r); });
+    if (std::string(placement) == "grid") EXPECT_LT(ks, 1.0 / double(n)) << placement;
+    else EXPECT_LT(ks, 1.63 / std::sqrt(double(n))) << placement;  // 99% point of the Kolmogorov distribution
+
+    std::vector<size_t> idx(n);
+    std::iota(idx.begin(), idx.end(), size_t(0));
+    std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return p.pos[a].norm() < p.pos[b].norm(); });
+    const size_t bins = 10, per = n / bins;
+    for (size_t b = 0; b < bins; ++b) {
+      double sum = 0, sum2 = 0, model = 0;
+      for (size_t k = b * per; k < (b + 1) * per; ++k) {
+        const double v2 = p.vel[idx[k]].squaredNorm();
+        sum += v2;
+        sum2 += v2 * v2;
+        model += m.mean_v2(p.pos[idx[k]].norm());
+      }
+      const double mean = sum / per, sd = std::sqrt(sum2 / per - mean * mean);
+      const double z = (mean - model / per) / (sd / std::sqrt(double(per)));
+      EXPECT_LT(std::fabs(z), 4.0) << placement << " bin " << b << ": <v^2> = " << mean << ", model " << model / per;
+    }
+
+    std::vector<uint32_t> all(n);
+    std::iota(all.begin(), all.end(), 0u);
+    std::vector<Vec3> acc;
+    std::vector<double> pot;
+    gravity_direct(p.pos, p.mass, std::vector<double>(n, 2.8e-3), 1.0, all, acc, pot);
+    double K = 0, W = 0;
+    for (size_t i = 0; i < n; ++i) {
+      K += 0.5 * p.mass[i] * p.vel[i].squaredNorm();
+      W += 0.5 * p.mass[i] * pot[i];
+    }
+    EXPECT_REL_NEAR(2 * K / std::fabs(W), 1.0, 0.02) << placement;
+    EXPECT_REL_NEAR(K + W, -0.5, 0.02) << placement;
+  }
 }

@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# Bad input reaches the user as one clear line and a non-zero exit, and leaves no file at
+# the output name. Usage: cli_bad_input.sh BIN_DIR
+set -u
+bin=$(cd "$1" && pwd)
+# Debian's interpreter: h5py comes from python3-h5py, not from a pyenv or venv on PATH.
+py=/usr/bin/python3
+[ -x "$py" ] || py=python3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+pass=0
+fail=0
+
+# expect_failure NAME OUTPUT_FILE EXPECTED_SUBSTRING -- COMMAND...
+expect_failure() {
+  local name=$1 out=$2 want=$3
+  shift 4
+  local msg rc
+  msg=$("$@" 2>&1 >/dev/null)
+  rc=$?
+  if [ $rc -eq 0 ]; then
+    echo "FAIL $name: exit status 0"; fail=$((fail + 1)); return
+  fi
+  if ! grep -qF -- "$want" <<<"$msg"; then
+    echo "FAIL $name: message lacks '$want': $msg"; fail=$((fail + 1)); return
+  fi
+  if [ "$(wc -l <<<"$msg")" -gt 2 ]; then
+    echo "FAIL $name: more than a one-line reason: $msg"; fail=$((fail + 1)); return
+  fi
+  if [ -n "$out" ] && ls "$out"* >/dev/null 2>&1; then
+    echo "FAIL $name: left $(ls "$out"*)"; fail=$((fail + 1)); return
+  fi
+  echo "ok   $name: $msg"; pass=$((pass + 1))
+}
+
+"$bin/protogal-ics" king -q -o good.hdf5 -P King:N=200 || { echo "FAIL: cannot make good ICs"; exit 1; }
+
+expect_failure "missing parameter file" ics.hdf5 "cannot read parameter file 'nope.yml'" -- \
+  "$bin/protogal-ics" king nope.yml -o ics.hdf5
+printf 'King:\n  Wnull: 5\n' > unknown.yml
+expect_failure "unknown key" ics.hdf5 "unknown.yml:2: King:Wnull: unknown parameter" -- \
+  "$bin/protogal-ics" king unknown.yml -o ics.hdf5
+printf 'King:\n  N: lots\n' > type.yml
+expect_failure "wrong type" ics.hdf5 "King:N: expected an integer, got 'lots'" -- \
+  "$bin/protogal-ics" king type.yml -o ics.hdf5
+expect_failure "negative particle number" ics.hdf5 "King:N: value -10 out of range" -- \
+  "$bin/protogal-ics" king -o ics.hdf5 -P King:N=-10
+expect_failure "W0 out of range" ics.hdf5 "King:W0: value 40 out of range" -- \
+  "$bin/protogal-ics" king -o ics.hdf5 -P King:W0=40
+expect_failure "unknown model" ics.hdf5 "unknown model 'plumber' (known models: king" -- \
+  "$bin/protogal-ics" plumber -o ics.hdf5
+expect_failure "bad override syntax" ics.hdf5 "must have the form Section:key=value" -- \
+  "$bin/protogal-ics" king -o ics.hdf5 -P King.N=5
+
+sim_yml() {  # sim_yml ICS OUTDIR
+  printf 'InitialConditions:\n  file: %s\nUnits:\n  GravityConstantInternal: 1\nGravity:\n  softening_type1: 0.02\nTimeIntegration:\n  time_end: 0.1\n  max_step: 0.05\nOutput:\n  directory: %s\n' "$1" "$2"
+}
+head -c 3000 good.hdf5 > truncated.hdf5
+sim_yml truncated.hdf5 out_trunc > trunc.yml
+expect_failure "truncated HDF5" out_trunc/snap_0000.hdf5 "truncated.hdf5" -- "$bin/protogal-sim" trunc.yml
+"$py" - <<'PY'
+import h5py, numpy as np
+with h5py.File("noheader.hdf5", "w") as f:
+    g = f.create_group("PartType1"); g["Coordinates"] = np.zeros((3, 3))
+with h5py.File("good.hdf5") as src, h5py.File("mismatch.hdf5", "w") as f:
+    src.copy("Header", f); g = f.create_group("PartType1")
+    for k in ("Velocities", "ParticleIDs", "Masses"): g[k] = src["PartType1/" + k][:]
+    g["Coordinates"] = src["PartType1/Coordinates"][:-1]
+with h5py.File("good.hdf5") as src, h5py.File("dupids.hdf5", "w") as f:
+    src.copy("Header", f); src.copy("PartType1", f)
+    ids = f["PartType1/ParticleIDs"]; a = ids[:]; a[5] = a[6]; ids[...] = a
+PY
+sim_yml noheader.hdf5 out_nohdr > nohdr.yml
+expect_failure "HDF5 without /Header" out_nohdr/snap_0000.hdf5 "missing group /Header" -- "$bin/protogal-sim" nohdr.yml
+sim_yml mismatch.hdf5 out_mis > mis.yml
+expect_failure "mismatched dataset lengths" out_mis/snap_0000.hdf5 "Coordinates has shape (199, 3), expected (200, 3)" -- "$bin/protogal-sim" mis.yml
+sim_yml dupids.hdf5 out_dup > dup.yml
+expect_failure "duplicate particle IDs" out_dup/snap_0000.hdf5 "duplicate particle ID 7" -- "$bin/protogal-sim" dup.yml
+sim_yml good.hdf5 out_g > g.yml
+expect_failure "units differ from the file" out_g/snap_0000.hdf5 "differ from the Units section" -- \
+  "$bin/protogal-sim" g.yml -P Units:GravityConstantInternal=0
+expect_failure "no softening" out_g/snap_0000.hdf5 "Gravity:softening_type1 must be > 0" -- \
+  "$bin/protogal-sim" g.yml -P Gravity:softening_type1=0
+printf 'InitialConditions:\n  file: good.hdf5\n' > req.yml
+expect_failure "missing required key" out_g/snap_0000.hdf5 "missing required parameter TimeIntegration:max_step" -- "$bin/protogal-sim" req.yml
+expect_failure "energy: missing snapshot" diff.csv "no such file" -- \
+  "$bin/protogal-energy" diffusion good.hdf5 absent.hdf5 -o diff.csv
+printf 'time,E_tot\n0,1\n' > short.csv
+expect_failure "energy: statistics without columns" cons.csv "missing column" -- \
+  "$bin/protogal-energy" conservation short.csv -o cons.csv
+
+for exe in protogal-ics protogal-sim protogal-energy; do
+  if "$bin/$exe" --help | grep -q Usage; then pass=$((pass + 1)); else echo "FAIL $exe --help"; fail=$((fail + 1)); fi
+done
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]

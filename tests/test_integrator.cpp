@@ -1,0 +1,149 @@
+// The block-step leapfrog: energy conservation on a King model, outputs exactly at the
+// requested times, the constant-step option, and bit-identical restarts.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "csv.hpp"
+#include "king.hpp"
+#include "log.hpp"
+#include "simulation.hpp"
+#include "test_util.hpp"
+
+using namespace protogal;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string fresh_dir(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / "protogal_test_integrator" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+std::string king_ics(const std::string& dir, size_t n) {
+  Parameters prm;
+  king_declare_params(prm);
+  prm.set("King", "N", std::to_string(n));
+  prm.resolve();
+  const std::string path = dir + "/ics.hdf5";
+  write_snapshot(path, king_make(prm), &prm, false);
+  return path;
+}
+
+/// Simulation parameters for a short King run into `dir`.
+Parameters sim_params(const std::string& dir, const std::string& ics, double t_end) {
+  Parameters p;
+  Simulation::declare(p);
+  p.set("InitialConditions", "file", ics);
+  p.set("Units", "GravityConstantInternal", "1");
+  p.set("Gravity", "softening_type1", "0.02");
+  p.set("Gravity", "theta", "0.7");
+  p.set("TimeIntegration", "time_end", std::to_string(t_end));
+  p.set("TimeIntegration", "max_step", "0.05");
+  p.set("Output", "directory", dir + "/out");
+  p.set("Restart", "wall_interval_s", "0");
+  return p;
+}
+
+struct Quiet {
+  Quiet() { log::set_level(log::Level::warn); }
+  ~Quiet() { log::set_level(log::Level::info); }
+};
+
+}  // namespace
+
+TEST(Integrator, KingEnergyConservationAndExactOutputTimes) {
+  Quiet q;
+  const std::string dir = fresh_dir("energy");
+  const std::string ics = king_ics(dir, 2000);
+  std::ofstream(dir + "/outputs.txt") << "# extra output\n0.3\n2.5\n";
+  Parameters p = sim_params(dir, ics, 1.0);
+  p.set("Output", "delta_time", "0.25");
+  p.set("Output", "output_list", dir + "/outputs.txt");
+  p.resolve();
+  Simulation sim(p);
+  sim.start();
+  ASSERT_EQ(sim.run(), 0);
+  // Outputs: 0, 0.25, 0.3, 0.5, 0.75, 1.0 (2.5 lies beyond the end and is ignored).
+  const double expected[] = {0, 0.25, 0.3, 0.5, 0.75, 1.0};
+  for (int k = 0; k < 6; ++k) {
+    const Snapshot s = read_snapshot(log::format("%s/out/snap_%04d.hdf5", dir.c_str(), k));
+    EXPECT_EQ(s.header.time, expected[k]) << "snapshot " << k;
+  }
+  EXPECT_FALSE(fs::exists(dir + "/out/snap_0006.hdf5"));
+  const CsvTable stats = read_csv(dir + "/out/energy.csv");
+  const auto E = stats.values("E_tot");
+  const auto levels = stats.values("levels");
+  double worst = 0;
+  for (double e : E) worst = std::max(worst, std::fabs(e / E[0] - 1));
+  // Measured 2.2e-4 for this set-up (eta 0.2, theta 0.7, eps 0.02, 2000 particles, 1 time unit).
+  EXPECT_LT(worst, 5e-4);
+  EXPECT_GT(*std::max_element(levels.begin(), levels.end()), 1.0);  // individual steps in use
+  EXPECT_REL_NEAR(stats.values("time").back(), 1.0, 1e-15);
+}
+
+TEST(Integrator, ConstantStepOccupiesOneLevel) {
+  Quiet q;
+  const std::string dir = fresh_dir("constant");
+  Parameters p = sim_params(dir, king_ics(dir, 500), 0.3);
+  p.set("TimeIntegration", "individual_steps", "false");
+  p.set("TimeIntegration", "max_step", "0.01");
+  p.resolve();
+  Simulation sim(p);
+  sim.start();
+  ASSERT_EQ(sim.run(), 0);
+  const CsvTable stats = read_csv(dir + "/out/energy.csv");
+  for (double l : stats.values("levels")) EXPECT_EQ(l, 1.0);
+  for (double dt : stats.values("dt_min")) EXPECT_REL_NEAR(dt, 0.01, 1e-12);
+  EXPECT_EQ(stats.rows.size(), 31u);  // a row per step, plus the initial one
+}
+
+TEST(Integrator, RestartIsBitIdentical) {
+  Quiet q;
+  const std::string dir = fresh_dir("restart");
+  const std::string ics = king_ics(dir, 1000);
+  auto final_snapshot = [](const std::string& d) { return read_snapshot(d + "/out/snap_0002.hdf5"); };
+  {
+    Parameters p = sim_params(dir + "/a", ics, 0.4);
+    p.set("Output", "delta_time", "0.2");
+    p.resolve();
+    Simulation sim(p);
+    sim.start();
+    ASSERT_EQ(sim.run(), 0);
+  }
+  {
+    Parameters p = sim_params(dir + "/b", ics, 0.4);
+    p.set("Output", "delta_time", "0.2");
+    p.set("Restart", "stop_after_steps", "23");  // mid-way through a top step, between outputs
+    p.resolve();
+    Simulation sim(p);
+    sim.start();
+    ASSERT_EQ(sim.run(), 3);
+  }
+  {
+    Parameters p = sim_params(dir + "/b", ics, 0.4);
+    p.set("Output", "delta_time", "0.2");
+    p.resolve();
+    Simulation sim(p);
+    sim.resume();
+    ASSERT_EQ(sim.run(), 0);
+  }
+  const Snapshot a = final_snapshot(dir + "/a"), b = final_snapshot(dir + "/b");
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  EXPECT_EQ(a.header.time, b.header.time);
+  for (size_t i = 0; i < a.particles.size(); ++i) {
+    ASSERT_EQ(a.particles.pos[i], b.particles.pos[i]) << "particle " << i;
+    ASSERT_EQ(a.particles.vel[i], b.particles.vel[i]) << "particle " << i;
+    ASSERT_EQ(a.particles.pot[i], b.particles.pot[i]) << "particle " << i;
+  }
+  // The statistics file continues exactly, apart from the wall-clock column.
+  const CsvTable sa = read_csv(dir + "/a/out/energy.csv"), sb = read_csv(dir + "/b/out/energy.csv");
+  ASSERT_EQ(sa.rows.size(), sb.rows.size());
+  const size_t wall = sa.column("wall_s");
+  for (size_t r = 0; r < sa.rows.size(); ++r)
+    for (size_t c = 0; c < sa.columns.size(); ++c)
+      if (c != wall) ASSERT_EQ(sa.rows[r][c], sb.rows[r][c]) << "row " << r << " column " << sa.columns[c];
+}

@@ -1,0 +1,174 @@
+// Octree structure, spline softening and tree forces against direct summation.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "gravity/gravity.hpp"
+#include "king.hpp"
+#include "softening.hpp"
+#include "test_util.hpp"
+
+using namespace protogal;
+
+namespace {
+
+ParticleStore king_particles(size_t n, const char* placement = "grid") {
+  Parameters prm;
+  king_declare_params(prm);
+  prm.set("King", "N", std::to_string(n));
+  prm.set("King", "placement", placement);
+  prm.resolve();
+  return king_make(prm).particles;
+}
+
+struct Errors {
+  double median, p99, max;
+};
+
+Errors relative_errors(const std::vector<Vec3>& a, const std::vector<Vec3>& ref) {
+  std::vector<double> e(a.size());
+  for (size_t i = 0; i < a.size(); ++i) e[i] = (a[i] - ref[i]).norm() / ref[i].norm();
+  std::sort(e.begin(), e.end());
+  return {e[e.size() / 2], e[size_t(0.99 * double(e.size()))], e.back()};
+}
+
+GravityParams params(double theta, double eps) {
+  GravityParams g;
+  g.G = 1;
+  g.theta = theta;
+  g.softening.fill(eps);
+  return g;
+}
+
+std::vector<uint32_t> all_of(const ParticleStore& p) {
+  std::vector<uint32_t> v(p.size());
+  std::iota(v.begin(), v.end(), 0u);
+  return v;
+}
+
+}  // namespace
+
+TEST(Softening, SplineIsPlummerEquivalentAndContinuous) {
+  const double eps = 0.1, h = kSplineSupportPerPlummer * eps;
+  double f;
+  EXPECT_REL_NEAR(spline_potential_force(0.0, h, f), -1.0 / eps, 1e-12);
+  for (double u : {0.5, 1.0}) {
+    double fl, fr;
+    const double pl = spline_potential_force(std::pow(u * h * (1 - 1e-9), 2), h, fl);
+    const double pr = spline_potential_force(std::pow(u * h * (1 + 1e-9), 2), h, fr);
+    EXPECT_REL_NEAR(pl, pr, 1e-7) << "potential at u = " << u;
+    EXPECT_REL_NEAR(fl, fr, 1e-7) << "force at u = " << u;
+  }
+  // Exactly Newtonian beyond the support; force = -dphi/dr inside it.
+  EXPECT_DOUBLE_EQ(spline_potential_force(4 * h * h, h, f), -1.0 / (2 * h));
+  EXPECT_DOUBLE_EQ(f, 1.0 / (8 * h * h * h));
+  for (double r = 0.05 * h; r < h; r += 0.1 * h) {
+    const double dr = 1e-6 * h;
+    double f0, tmp;
+    spline_potential_force(r * r, h, f0);
+    const double dphi = (spline_potential_force((r + dr) * (r + dr), h, tmp) -
+                         spline_potential_force((r - dr) * (r - dr), h, tmp)) / (2 * dr);
+    EXPECT_REL_NEAR(f0 * r, dphi, 1e-6) << "r/h = " << r / h;
+  }
+}
+
+TEST(Octree, NodesPartitionParticlesAndCarryTheirMass) {
+  const ParticleStore p = king_particles(5000, "random");
+  Octree tree;
+  tree.build(p.pos, p.mass, std::vector<double>(p.size(), 0.01), 8);
+  std::vector<int> seen(p.size(), 0);
+  for (const auto& nd : tree.nodes()) {
+    double m = 0;
+    for (uint32_t k = nd.begin; k < nd.end; ++k) {
+      m += tree.m()[k];
+      for (int d = 0; d < 3; ++d) {
+        const double x = d == 0 ? tree.x()[k] : d == 1 ? tree.y()[k] : tree.z()[k];
+        EXPECT_LE(std::fabs(x - nd.center[d]), nd.half_side * (1 + 1e-12));
+      }
+    }
+    EXPECT_REL_NEAR(nd.mass, m, 1e-12);
+    if (nd.leaf)
+      for (uint32_t k = nd.begin; k < nd.end; ++k) seen[tree.order()[k]]++;
+  }
+  EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
+  size_t covered = 0;
+  for (uint32_t g : tree.groups(32)) covered += tree.nodes()[g].end - tree.nodes()[g].begin;
+  EXPECT_EQ(covered, p.size());
+}
+
+TEST(Gravity, DirectSummationConservesMomentum) {
+  ParticleStore p = king_particles(2000, "random");
+  std::vector<Vec3> acc;
+  std::vector<double> pot;
+  gravity_direct(p.pos, p.mass, std::vector<double>(p.size(), 0.028), 1.0, all_of(p), acc, pot);
+  Vec3 f = Vec3::Zero();
+  double scale = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    f += p.mass[i] * acc[i];
+    scale += p.mass[i] * acc[i].norm();
+  }
+  EXPECT_LT(f.norm() / scale, 1e-14);
+}
+
+TEST(Gravity, TreeMatchesDirectSummation) {
+  // N = 20000 King W0 = 5, Plummer-equivalent softening 0.01. Measured (median, p99):
+  // theta 0.5: 1.9e-4, 8.1e-4; 0.7: 7.6e-4, 3.7e-3; 1.0: 2.9e-3, 1.3e-2. Bounds are the measured
+  // values (median, 99th percentile) rounded up by about 1.5x, so a regression in the
+  // multipoles or the opening test shows; the issue expects a median well below 1e-3 at theta = 0.5.
+  ParticleStore p = king_particles(20000, "random");
+  const auto support = std::vector<double>(p.size(), kSplineSupportPerPlummer * 0.01);
+  std::vector<Vec3> acc_ref;
+  std::vector<double> pot_ref;
+  gravity_direct(p.pos, p.mass, support, 1.0, all_of(p), acc_ref, pot_ref);
+
+  struct Case {
+    double theta, median_max, p99_max;
+  };
+  for (const Case& c : {Case{0.5, 3e-4, 1.2e-3}, Case{0.7, 1.1e-3, 5.5e-3}, Case{1.0, 4.3e-3, 2e-2}}) {
+    Gravity g(params(c.theta, 0.01));
+    g.build_tree(p);
+    g.compute(p, all_of(p), false);
+    const Errors e = relative_errors(p.acc, acc_ref);
+    RecordProperty("median_theta_" + std::to_string(c.theta), std::to_string(e.median));
+    RecordProperty("p99_theta_" + std::to_string(c.theta), std::to_string(e.p99));
+    EXPECT_LT(e.median, c.median_max) << "theta = " << c.theta << " (p99 " << e.p99 << ")";
+    EXPECT_LT(e.p99, c.p99_max) << "theta = " << c.theta << " (median " << e.median << ")";
+    double pot_err = 0;
+    for (size_t i = 0; i < p.size(); ++i) pot_err = std::max(pot_err, std::fabs(p.pot[i] / pot_ref[i] - 1));
+    EXPECT_LT(pot_err, c.p99_max) << "potential, theta = " << c.theta;
+  }
+}
+
+TEST(Gravity, RelativeCriterionUsesOldAccelerations) {
+  ParticleStore p = king_particles(20000, "random");
+  const auto support = std::vector<double>(p.size(), kSplineSupportPerPlummer * 0.01);
+  std::vector<Vec3> acc_ref;
+  std::vector<double> pot_ref;
+  gravity_direct(p.pos, p.mass, support, 1.0, all_of(p), acc_ref, pot_ref);
+  GravityParams gp = params(0.5, 0.01);
+  gp.opening = OpeningCriterion::relative;
+  gp.force_tolerance = 0.002;
+  Gravity g(gp);
+  g.build_tree(p);
+  g.compute(p, all_of(p), false);  // first call: no old accelerations, Barnes-Hut
+  const GravityStats s = g.compute(p, all_of(p), true);
+  const Errors e = relative_errors(p.acc, acc_ref);
+  EXPECT_GT(s.node_interactions, 0u);
+  EXPECT_LT(e.p99, 1e-2) << "median " << e.median;
+}
+
+TEST(Gravity, ActiveSubsetGetsTheSameForces) {
+  ParticleStore p = king_particles(3000, "random");
+  Gravity g(params(0.5, 0.01));
+  g.build_tree(p);
+  g.compute(p, all_of(p), false);
+  const std::vector<Vec3> full = p.acc;
+  std::vector<uint32_t> some;
+  for (uint32_t i = 0; i < p.size(); i += 7) some.push_back(i);
+  for (auto& a : p.acc) a = Vec3::Zero();
+  g.compute(p, some, false);
+  // A smaller group sees a stricter opening test, so forces agree to the tree accuracy.
+  for (uint32_t i : some) EXPECT_LT((p.acc[i] - full[i]).norm() / full[i].norm(), 5e-3);
+  EXPECT_EQ(p.acc[1], Vec3::Zero());
+}
