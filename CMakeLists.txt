@@ -19,6 +19,8 @@ option(PROTOGAL_BENCH "Build the benchmarks" ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
+# sqrt without errno lets the force kernels vectorise; nothing in protogal reads errno after math calls.
+add_compile_options(-fno-math-errno)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3)
 endif()

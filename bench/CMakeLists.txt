@@ -1,1 +1,3 @@
-
+find_package(benchmark REQUIRED)
+add_executable(protogal_bench_gravity bench_gravity.cpp)
+target_link_libraries(protogal_bench_gravity PRIVATE protogal_sim protogal_ics benchmark::benchmark)

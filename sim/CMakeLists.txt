@@ -5,3 +5,8 @@ target_link_libraries(protogal_sim PUBLIC protogal_core)
 
 add_executable(protogal-sim main.cpp)
 target_link_libraries(protogal-sim PRIVATE protogal_sim)
+
+# The force kernels: reciprocal square roots by hardware estimate plus a Newton step,
+# and reassociated SIMD sums. Results stay deterministic (fixed by the compiled code);
+# single-precision accuracy (~1e-7) is far below the tree's own force errors.
+set_source_files_properties(gravity/gravity.cpp PROPERTIES COMPILE_OPTIONS "-ffast-math")

@@ -145,5 +145,7 @@ TEST(Integrator, RestartIsBitIdentical) {
   const size_t wall = sa.column("wall_s");
   for (size_t r = 0; r < sa.rows.size(); ++r)
     for (size_t c = 0; c < sa.columns.size(); ++c)
-      if (c != wall) ASSERT_EQ(sa.rows[r][c], sb.rows[r][c]) << "row " << r << " column " << sa.columns[c];
+      if (c != wall) {
+        ASSERT_EQ(sa.rows[r][c], sb.rows[r][c]) << "row " << r << " column " << sa.columns[c];
+      }
 }

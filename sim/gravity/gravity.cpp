@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -65,90 +66,128 @@ void Gravity::check_softening(const ParticleStore& p) const {
 void Gravity::build_tree(const ParticleStore& p) {
   const auto t0 = std::chrono::steady_clock::now();
   tree_.build(p.pos, p.mass, softening_support(p), params_.leaf_size);
+  // A compact copy of what the walk reads at every node (one cache line per node).
+  const auto& nodes = tree_.nodes();
+  walk_.resize(nodes.size());
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const OctreeNode& nd = nodes[i];
+    WalkNode& w = walk_[i];
+    for (int d = 0; d < 3; ++d) {
+      w.com[d] = float(nd.com[d]);
+      w.lo[d] = std::nextafter(float(nd.lo[d]), -HUGE_VALF);
+      w.hi[d] = std::nextafter(float(nd.hi[d]), HUGE_VALF);
+    }
+    w.side2 = float(4 * nd.half_side * nd.half_side);
+    w.mass = float(nd.mass);
+    w.max_softening = float(nd.max_softening);
+    w.skip = nd.skip;
+    w.count = nd.end - nd.begin;
+    w.leaf = nd.leaf;
+  }
   build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 namespace {
 
+/// Parallel float columns sharing one count, so that appending needs one capacity check.
+template <int K>
+struct Columns {
+  std::array<std::vector<float>, K> col;
+  size_t n = 0;
+  void clear() { n = 0; }
+  /// Makes room for one more row and returns its index.
+  size_t push() {
+    if (n == col[0].size())
+      for (auto& c : col) c.resize(std::max<size_t>(256, 2 * c.size()));
+    return n++;
+  }
+  float* operator[](int k) { return col[k].data(); }
+  const float* operator[](int k) const { return col[k].data(); }
+};
+
 /// Interaction lists of one walk group, in single precision relative to the group centre.
 struct Lists {
-  // accepted nodes: position, mass, traceless quadrupole
-  std::vector<float> nx, ny, nz, nm, q0, q1, q2, q3, q4, q5;
-  // particles that are certainly outside every softening support
-  std::vector<float> px, py, pz, pm;
-  // particles that may be within a softening support (includes the group itself)
-  std::vector<float> sx, sy, sz, sm, sh;
-  std::vector<uint32_t> sk;  // their tree positions, to skip self-interaction
+  Columns<10> nodes;  ///< accepted nodes: x, y, z, mass, traceless quadrupole (xx xy xz yy yz zz)
+  Columns<4> far;     ///< particles certainly outside every softening support: x, y, z, mass
+  Columns<5> near;    ///< particles that may need softening (the group's own included): x, y, z, mass, support
+  std::vector<uint32_t> near_index;  ///< tree positions of `near`, to skip self-interaction
 
   void clear() {
-    for (auto* v : {&nx, &ny, &nz, &nm, &q0, &q1, &q2, &q3, &q4, &q5, &px, &py, &pz, &pm, &sx, &sy, &sz, &sm, &sh})
-      v->clear();
-    sk.clear();
+    nodes.clear();
+    far.clear();
+    near.clear();
+    near_index.clear();
   }
 };
 
-inline double box_gap2(const double alo[3], const double ahi[3], const double blo[3], const double bhi[3]) {
-  double s = 0;
+inline float box_gap2(const float alo[3], const float ahi[3], const float blo[3], const float bhi[3]) {
+  float s = 0;
   for (int d = 0; d < 3; ++d) {
-    const double g = std::max({0.0, blo[d] - ahi[d], alo[d] - bhi[d]});
+    const float g = std::max({0.0f, blo[d] - ahi[d], alo[d] - bhi[d]});
     s += g * g;
   }
   return s;
 }
 
 struct GroupGeometry {
-  double lo[3], hi[3], c[3], ext[3];
-  double hmax = 0;      // largest softening support among the group's targets
-  double amin = 0;      // smallest |a_old| among targets (relative criterion)
+  double c[3];          // centre of the targets' bounding box
+  float lo[3], hi[3], cf[3], ext[3];
+  float hmax = 0;       // largest softening support among the group's targets
+  float amin = 0;       // smallest |a_old| among targets (relative criterion)
 };
 
-void build_lists(const Octree& tree, const GroupGeometry& g, const GravityParams& prm, bool relative,
-                 Lists& L) {
+void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const GroupGeometry& g,
+                 const GravityParams& prm, bool relative, Lists& L) {
   const auto& nodes = tree.nodes();
   const auto& X = tree.x();
   const auto& Y = tree.y();
   const auto& Z = tree.z();
   const auto& M = tree.m();
   const auto& H = tree.softening();
-  const double theta2 = prm.theta * prm.theta;
-  const uint32_t nn = static_cast<uint32_t>(nodes.size());
+  const float theta2 = float(prm.theta * prm.theta);
+  const float GoverAlpha = float(prm.G / prm.force_tolerance);
+  const uint32_t nn = static_cast<uint32_t>(walk.size());
   for (uint32_t i = 0; i < nn;) {
-    const OctreeNode& nd = nodes[i];
+    const WalkNode& w = walk[i];
     // Smallest distance from the group's box to the node's centre of mass.
-    double r2 = 0;
+    float r2 = 0;
     for (int d = 0; d < 3; ++d) {
-      const double t = std::max(0.0, std::fabs(nd.com[d] - g.c[d]) - g.ext[d]);
+      const float t = std::max(0.0f, std::fabs(w.com[d] - g.cf[d]) - g.ext[d]);
       r2 += t * t;
     }
-    const double hs = std::max(nd.max_softening, g.hmax);
-    const bool newtonian = box_gap2(g.lo, g.hi, nd.lo, nd.hi) > hs * hs;
-    const double l = 2 * nd.half_side;
+    const float hs = std::max(w.max_softening, g.hmax);
+    const bool newtonian = box_gap2(g.lo, g.hi, w.lo, w.hi) > hs * hs;
     bool accept = false;
-    if (newtonian && nd.end - nd.begin > 1) {
+    if (newtonian && w.count > 1) {
       if (relative)
-        accept = l * l < r2 && prm.G * nd.mass * l * l <= prm.force_tolerance * g.amin * r2 * r2;
+        accept = w.side2 < r2 && GoverAlpha * w.mass * w.side2 <= g.amin * r2 * r2;
       else
-        accept = l * l < theta2 * r2;
+        accept = w.side2 < theta2 * r2;
     }
     if (accept) {
-      L.nx.push_back(float(nd.com[0] - g.c[0]));
-      L.ny.push_back(float(nd.com[1] - g.c[1]));
-      L.nz.push_back(float(nd.com[2] - g.c[2]));
-      L.nm.push_back(float(nd.mass));
-      L.q0.push_back(float(nd.quad[0])); L.q1.push_back(float(nd.quad[1])); L.q2.push_back(float(nd.quad[2]));
-      L.q3.push_back(float(nd.quad[3])); L.q4.push_back(float(nd.quad[4])); L.q5.push_back(float(nd.quad[5]));
-      i = nd.skip;
-    } else if (nd.leaf) {
-      for (uint32_t k = nd.begin; k < nd.end; ++k) {
-        const float dx = float(X[k] - g.c[0]), dy = float(Y[k] - g.c[1]), dz = float(Z[k] - g.c[2]);
+      const OctreeNode& nd = nodes[i];
+      const size_t k = L.nodes.push();
+      L.nodes[0][k] = float(nd.com[0] - g.c[0]);
+      L.nodes[1][k] = float(nd.com[1] - g.c[1]);
+      L.nodes[2][k] = float(nd.com[2] - g.c[2]);
+      L.nodes[3][k] = float(nd.mass);
+      for (int q = 0; q < 6; ++q) L.nodes[4 + q][k] = float(nd.quad[q]);
+      i = w.skip;
+    } else if (w.leaf) {
+      const OctreeNode& nd = nodes[i];
+      for (uint32_t p = nd.begin; p < nd.end; ++p) {
+        const float dx = float(X[p] - g.c[0]), dy = float(Y[p] - g.c[1]), dz = float(Z[p] - g.c[2]);
         if (newtonian) {
-          L.px.push_back(dx); L.py.push_back(dy); L.pz.push_back(dz); L.pm.push_back(float(M[k]));
+          const size_t k = L.far.push();
+          L.far[0][k] = dx; L.far[1][k] = dy; L.far[2][k] = dz; L.far[3][k] = float(M[p]);
         } else {
-          L.sx.push_back(dx); L.sy.push_back(dy); L.sz.push_back(dz); L.sm.push_back(float(M[k]));
-          L.sh.push_back(float(H[k])); L.sk.push_back(k);
+          const size_t k = L.near.push();
+          L.near[0][k] = dx; L.near[1][k] = dy; L.near[2][k] = dz; L.near[3][k] = float(M[p]);
+          L.near[4][k] = float(H[p]);
+          L.near_index.push_back(p);
         }
       }
-      i = nd.skip;
+      i = w.skip;
     } else {
       ++i;
     }
@@ -158,10 +197,10 @@ void build_lists(const Octree& tree, const GroupGeometry& g, const GravityParams
 /// Sums the lists for one target at (x, y, z) relative to the group centre (G = 1).
 void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t self, double out[4]) {
   float ax = 0, ay = 0, az = 0, phi = 0;
-  const size_t nn = L.nx.size();
-  const float *nx = L.nx.data(), *ny = L.ny.data(), *nz = L.nz.data(), *nm = L.nm.data();
-  const float *q0 = L.q0.data(), *q1 = L.q1.data(), *q2 = L.q2.data(), *q3 = L.q3.data(), *q4 = L.q4.data(),
-              *q5 = L.q5.data();
+  const size_t nn = L.nodes.n;
+  const float *nx = L.nodes[0], *ny = L.nodes[1], *nz = L.nodes[2], *nm = L.nodes[3];
+  const float *q0 = L.nodes[4], *q1 = L.nodes[5], *q2 = L.nodes[6], *q3 = L.nodes[7], *q4 = L.nodes[8],
+              *q5 = L.nodes[9];
 #pragma omp simd reduction(+ : ax, ay, az, phi)
   for (size_t k = 0; k < nn; ++k) {
     const float dx = x - nx[k], dy = y - ny[k], dz = z - nz[k];
@@ -180,8 +219,8 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
     ay += -mr3 * dy + qy * rinv5 - fq * dy;
     az += -mr3 * dz + qz * rinv5 - fq * dz;
   }
-  const size_t np = L.px.size();
-  const float *px = L.px.data(), *py = L.py.data(), *pz = L.pz.data(), *pm = L.pm.data();
+  const size_t np = L.far.n;
+  const float *px = L.far[0], *py = L.far[1], *pz = L.far[2], *pm = L.far[3];
 #pragma omp simd reduction(+ : ax, ay, az, phi)
   for (size_t k = 0; k < np; ++k) {
     const float dx = x - px[k], dy = y - py[k], dz = z - pz[k];
@@ -194,17 +233,18 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
     ay -= mr3 * dy;
     az -= mr3 * dz;
   }
-  const size_t ns = L.sx.size();
+  const size_t ns = L.near.n;
+  const float *sx = L.near[0], *sy = L.near[1], *sz = L.near[2], *sm = L.near[3], *sh = L.near[4];
   for (size_t k = 0; k < ns; ++k) {
-    if (L.sk[k] == self) continue;
-    const float dx = x - L.sx[k], dy = y - L.sy[k], dz = z - L.sz[k];
+    if (L.near_index[k] == self) continue;
+    const float dx = x - sx[k], dy = y - sy[k], dz = z - sz[k];
     const float r2 = dx * dx + dy * dy + dz * dz;
     float f;
-    const float p = spline_potential_force(r2, std::max(h_self, L.sh[k]), f);
-    phi += L.sm[k] * p;
-    ax -= L.sm[k] * f * dx;
-    ay -= L.sm[k] * f * dy;
-    az -= L.sm[k] * f * dz;
+    const float p = spline_potential_force(r2, std::max(h_self, sh[k]), f);
+    phi += sm[k] * p;
+    ax -= sm[k] * f * dx;
+    ay -= sm[k] * f * dy;
+    az -= sm[k] * f * dz;
   }
   out[0] = ax; out[1] = ay; out[2] = az; out[3] = phi;
 }
@@ -243,19 +283,28 @@ GravityStats Gravity::compute(ParticleStore& p, const std::vector<uint32_t>& act
       const OctreeNode& nd = nodes[groups[gg]];
       targets.clear();
       GroupGeometry g;
-      for (int d = 0; d < 3; ++d) { g.lo[d] = HUGE_VAL; g.hi[d] = -HUGE_VAL; }
-      g.amin = HUGE_VAL;
+      double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+      double hmax = 0, amin = HUGE_VAL;
       for (uint32_t k = nd.begin; k < nd.end; ++k) {
         if (!is_active[k]) continue;
         targets.push_back(k);
         const double q[3] = {tree_.x()[k], tree_.y()[k], tree_.z()[k]};
-        for (int d = 0; d < 3; ++d) { g.lo[d] = std::min(g.lo[d], q[d]); g.hi[d] = std::max(g.hi[d], q[d]); }
-        g.hmax = std::max(g.hmax, tree_.softening()[k]);
-        g.amin = std::min(g.amin, p.acc[order[k]].norm());
+        for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], q[d]); hi[d] = std::max(hi[d], q[d]); }
+        hmax = std::max(hmax, tree_.softening()[k]);
+        amin = std::min(amin, p.acc[order[k]].norm());
       }
-      for (int d = 0; d < 3; ++d) { g.c[d] = 0.5 * (g.lo[d] + g.hi[d]); g.ext[d] = 0.5 * (g.hi[d] - g.lo[d]); }
+      for (int d = 0; d < 3; ++d) {
+        g.c[d] = 0.5 * (lo[d] + hi[d]);
+        g.cf[d] = float(g.c[d]);
+        // Round the box outward so that single precision never makes it smaller.
+        g.lo[d] = std::nextafter(float(lo[d]), -HUGE_VALF);
+        g.hi[d] = std::nextafter(float(hi[d]), HUGE_VALF);
+        g.ext[d] = std::nextafter(float(0.5 * (hi[d] - lo[d])), HUGE_VALF);
+      }
+      g.hmax = float(hmax);
+      g.amin = float(amin);
       L.clear();
-      build_lists(tree_, g, params_, relative && g.amin > 0, L);
+      build_lists(tree_, walk_, g, params_, relative && amin > 0, L);
       for (uint32_t k : targets) {
         double out[4];
         sum_lists(L, float(tree_.x()[k] - g.c[0]), float(tree_.y()[k] - g.c[1]), float(tree_.z()[k] - g.c[2]),
@@ -264,8 +313,8 @@ GravityStats Gravity::compute(ParticleStore& p, const std::vector<uint32_t>& act
         p.acc[i] = Vec3(G * out[0], G * out[1], G * out[2]);
         p.pot[i] = G * out[3];
       }
-      node_int += L.nx.size() * targets.size();
-      part_int += (L.px.size() + L.sx.size()) * targets.size() - targets.size();
+      node_int += L.nodes.n * targets.size();
+      part_int += (L.far.n + L.near.n) * targets.size() - targets.size();
     }
   }
   GravityStats s;

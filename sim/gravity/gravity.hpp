@@ -24,8 +24,8 @@ struct GravityParams {
   double theta = 0.5;                   ///< Barnes-Hut opening angle l/d
   OpeningCriterion opening = OpeningCriterion::barnes_hut;
   double force_tolerance = 0.005;       ///< relative criterion: alpha in G M l^2 / r^4 <= alpha |a_old|
-  int group_size = 32;
-  int leaf_size = 8;
+  int group_size = 128;
+  int leaf_size = 16;
   std::array<double, num_types> softening{};  ///< Plummer-equivalent, internal length units
 
   static void declare(Parameters& p);
@@ -38,6 +38,16 @@ struct GravityStats {
   uint64_t active = 0;
   double build_seconds = 0;
   double walk_seconds = 0;
+};
+
+/// What the tree walk reads at every node, in one cache line.
+struct WalkNode {
+  float com[3];
+  float side2;  ///< (node side)^2
+  float lo[3], hi[3];  ///< tight bounding box, rounded outward
+  float mass;
+  float max_softening;
+  uint32_t skip, count, leaf;
 };
 
 class Gravity {
@@ -61,6 +71,7 @@ class Gravity {
  private:
   GravityParams params_;
   Octree tree_;
+  std::vector<WalkNode> walk_;
   double build_seconds_ = 0;
 };
 

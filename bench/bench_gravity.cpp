@@ -1,0 +1,144 @@
+// Gravity benchmarks: tree build and force walk at N = 1e5 and 1e6 on a King W0 = 5 model
+// (theta 0.5, 0.7, 1.0), and the Plummer speed-goal case of issue 2. Each is reported with
+// the accuracy it runs at: median and 99th-percentile relative force error against direct
+// summation for 1000 random target particles (direct sum over all N, double precision).
+#include <benchmark/benchmark.h>
+#include <gsl/gsl_rng.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include "gravity/gravity.hpp"
+#include "king.hpp"
+#include "log.hpp"
+#include "softening.hpp"
+
+using namespace protogal;
+
+namespace {
+
+// A plain single-precision SoA kernel on these 2 cores reaches this many softened
+// interactions per second (issue 2): the ceiling our interaction rate is quoted against.
+constexpr double kCeilingInteractionsPerSecond = 3.7e9;
+
+ParticleStore king_store(size_t n) {
+  log::set_level(log::Level::warn);
+  Parameters prm;
+  king_declare_params(prm);
+  prm.set("King", "N", std::to_string(n));
+  prm.set("King", "placement", "random");
+  prm.resolve();
+  return king_make(prm).particles;
+}
+
+/// Plummer sphere in Henon units: G = M = 1, scale radius 3 pi / 16, truncated at 99.9% of the mass.
+ParticleStore plummer_store(size_t n) {
+  ParticleStore p;
+  p.resize(n, 0);
+  gsl_rng* rng = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(rng, 42);
+  const double a = 3 * M_PI / 16;
+  for (size_t i = 0; i < n; ++i) {
+    const double m = 0.999 * gsl_rng_uniform_pos(rng);
+    const double r = a / std::sqrt(std::pow(m, -2.0 / 3.0) - 1);
+    const double mu = 2 * gsl_rng_uniform(rng) - 1, phi = 2 * M_PI * gsl_rng_uniform(rng);
+    const double s = std::sqrt(1 - mu * mu);
+    p.type[i] = type_dm;
+    p.softening_class[i] = type_dm;
+    p.id[i] = i + 1;
+    p.mass[i] = 1.0 / double(n);
+    p.pos[i] = r * Vec3(s * std::cos(phi), s * std::sin(phi), mu);
+  }
+  gsl_rng_free(rng);
+  return p;
+}
+
+struct Accuracy {
+  double median = 0, p99 = 0;
+};
+
+/// Errors of `p.acc` against direct summation for 1000 random targets.
+Accuracy accuracy(const ParticleStore& p, double eps) {
+  std::vector<uint32_t> targets;
+  gsl_rng* rng = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(rng, 7);
+  for (int k = 0; k < 1000; ++k) targets.push_back(static_cast<uint32_t>(gsl_rng_uniform_int(rng, p.size())));
+  gsl_rng_free(rng);
+  std::vector<Vec3> acc;
+  std::vector<double> pot;
+  gravity_direct(p.pos, p.mass, std::vector<double>(p.size(), kSplineSupportPerPlummer * eps), 1.0, targets, acc, pot);
+  std::vector<double> e;
+  for (uint32_t i : targets) e.push_back((p.acc[i] - acc[i]).norm() / acc[i].norm());
+  std::sort(e.begin(), e.end());
+  return {e[e.size() / 2], e[size_t(0.99 * double(e.size()))]};
+}
+
+const ParticleStore& cached(const std::string& model, size_t n) {
+  static std::map<std::pair<std::string, size_t>, ParticleStore> cache;
+  auto key = std::make_pair(model, n);
+  if (!cache.count(key)) cache[key] = model == "plummer" ? plummer_store(n) : king_store(n);
+  return cache[key];
+}
+
+void run_force(benchmark::State& state, const std::string& model, double eps, OpeningCriterion opening) {
+  ParticleStore p = cached(model, static_cast<size_t>(state.range(0)));
+  GravityParams gp;
+  gp.G = 1;
+  gp.theta = double(state.range(1)) / 100.0;
+  gp.opening = opening;
+  gp.softening.fill(eps);
+  Gravity g(gp);
+  std::vector<uint32_t> all(p.size());
+  std::iota(all.begin(), all.end(), 0u);
+  if (opening == OpeningCriterion::relative) {  // needs old accelerations
+    g.build_tree(p);
+    g.compute(p, all, false);
+  }
+  GravityStats s;
+  double build = 0, walk = 0;
+  for (auto _ : state) {
+    g.build_tree(p);
+    s = g.compute(p, all, opening == OpeningCriterion::relative);
+    build += s.build_seconds;
+    walk += s.walk_seconds;
+  }
+  const double its = double(state.iterations());
+  const double interactions = double(s.node_interactions + s.particle_interactions);
+  const Accuracy acc = accuracy(p, eps);
+  state.counters["particles_per_s"] = benchmark::Counter(double(p.size()) * its, benchmark::Counter::kIsRate);
+  state.counters["interactions_per_s"] = benchmark::Counter(interactions * its, benchmark::Counter::kIsRate);
+  state.counters["interactions_per_particle"] = interactions / double(p.size());
+  state.counters["fraction_of_ceiling"] = interactions / (walk / its) / kCeilingInteractionsPerSecond;
+  state.counters["build_fraction"] = build / (build + walk);
+  state.counters["err_median"] = acc.median;
+  state.counters["err_p99"] = acc.p99;
+}
+
+void BM_KingForce(benchmark::State& state) { run_force(state, "king", 0.01, OpeningCriterion::barnes_hut); }
+void BM_PlummerSpeedGoal(benchmark::State& state) { run_force(state, "plummer", 0.01, OpeningCriterion::barnes_hut); }
+void BM_PlummerRelative(benchmark::State& state) { run_force(state, "plummer", 0.01, OpeningCriterion::relative); }
+
+void BM_TreeBuild(benchmark::State& state) {
+  const ParticleStore& p = cached("king", static_cast<size_t>(state.range(0)));
+  Octree tree;
+  const std::vector<double> h(p.size(), 0.028);
+  for (auto _ : state) tree.build(p.pos, p.mass, h, 8);
+  state.counters["particles_per_s"] = benchmark::Counter(double(p.size()) * double(state.iterations()),
+                                                         benchmark::Counter::kIsRate);
+}
+
+}  // namespace
+
+BENCHMARK(BM_TreeBuild)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KingForce)
+    ->ArgsProduct({{100000, 1000000}, {50, 70, 100}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+// Issue 2's speed goal: N = 1e5 Plummer, eps = 0.01, theta = 0.5, all active, tree build
+// included: >= 5e5 particles/s with a 99th-percentile force error <= 4e-3.
+BENCHMARK(BM_PlummerSpeedGoal)->Args({100000, 50})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PlummerRelative)->Args({100000, 50})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+BENCHMARK_MAIN();
