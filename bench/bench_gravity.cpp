@@ -131,14 +131,15 @@ void BM_TreeBuild(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_TreeBuild)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TreeBuild)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KingForce)
     ->ArgsProduct({{100000, 1000000}, {50, 70, 100}})
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(2);
+    ->Iterations(2)
+    ->UseRealTime();
 // Issue 2's speed goal: N = 1e5 Plummer, eps = 0.01, theta = 0.5, all active, tree build
 // included: >= 5e5 particles/s with a 99th-percentile force error <= 4e-3.
-BENCHMARK(BM_PlummerSpeedGoal)->Args({100000, 50})->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_PlummerRelative)->Args({100000, 50})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PlummerSpeedGoal)->Args({100000, 50})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_PlummerRelative)->Args({100000, 50})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 BENCHMARK_MAIN();

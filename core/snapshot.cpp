@@ -249,6 +249,21 @@ void read_header(hid_t file, const std::string& path, SnapshotHeader& h) {
       h.units.G = h5::read_attr_double(g.get(), "GravityConstantInternal", w);
     break;
   }
+  // SWIFT: /Units with cgs values of the length, mass and time units.
+  if (!h.units_in_file && h5::exists(file, "Units")) {
+    h5::Handle g = h5::open_group(file, "Units", path);
+    const char* L = "Unit length in cgs (U_L)";
+    const char* M = "Unit mass in cgs (U_M)";
+    const char* T = "Unit time in cgs (U_t)";
+    if (h5::attr_exists(g.get(), L) && h5::attr_exists(g.get(), M) && h5::attr_exists(g.get(), T)) {
+      const std::string w = "'" + path + "' /Units";
+      h.units.length_cm = h5::read_attr_doubles(g.get(), L, w)[0];
+      h.units.mass_g = h5::read_attr_doubles(g.get(), M, w)[0];
+      h.units.velocity_cm_per_s = h.units.length_cm / h5::read_attr_doubles(g.get(), T, w)[0];
+      h.units_in_file = true;
+    }
+  }
+  h.G_in_file = h.units.G > 0;
   if (h.units.G <= 0) h.units.G = h.units.G_from_units();
 }
 

@@ -25,6 +25,7 @@ struct SnapshotHeader {
   Cosmology cosmology;
   UnitSystem units;
   bool units_in_file = false;  ///< set by the reader when the file declared its units
+  bool G_in_file = false;      ///< ... and its GravityConstantInternal
 };
 
 struct Snapshot {

@@ -185,11 +185,14 @@ void Simulation::start() {
     throw InputError("'" + ic + "': holds " + std::to_string(p.count(type_gas)) +
                      " gas particles (PartType0), but this protogal-sim has no hydrodynamics module yet; "
                      "it evolves collisionless particles (types 1-5) only");
+  if (snap_.header.comoving || snap_.header.redshift > 0)
+    throw InputError(log::format("'%s': cosmological initial conditions (Redshift = %g) need comoving integration, "
+                                 "which this protogal-sim does not have yet", ic.c_str(), snap_.header.redshift));
   const auto& fu = snap_.header.units;
   if (snap_.header.units_in_file) {
     auto differs = [](double a, double b) { return std::fabs(a - b) > 1e-6 * std::fabs(b); };
     if (differs(fu.length_cm, units_.length_cm) || differs(fu.mass_g, units_.mass_g) ||
-        differs(fu.velocity_cm_per_s, units_.velocity_cm_per_s) || differs(fu.G, units_.G))
+        differs(fu.velocity_cm_per_s, units_.velocity_cm_per_s) || (snap_.header.G_in_file && differs(fu.G, units_.G)))
       throw InputError(log::format(
           "'%s': its units (length %g cm, mass %g g, velocity %g cm/s, G = %g) differ from the Units section "
           "(length %g cm, mass %g g, velocity %g cm/s, G = %g); set the Units section to match the file",

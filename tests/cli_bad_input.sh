@@ -70,7 +70,32 @@ with h5py.File("good.hdf5") as src, h5py.File("mismatch.hdf5", "w") as f:
 with h5py.File("good.hdf5") as src, h5py.File("dupids.hdf5", "w") as f:
     src.copy("Header", f); src.copy("PartType1", f)
     ids = f["PartType1/ParticleIDs"]; a = ids[:]; a[5] = a[6]; ids[...] = a
+# Another code's layout: SWIFT-style (BoxSize 3-vector, /Units with SWIFT's names, float32,
+# no NumFilesPerSnapshot) in N-body units, and a cosmological (z = 30) GADGET-2-style file.
+with h5py.File("good.hdf5") as src, h5py.File("swiftlike.hdf5", "w") as f:
+    h = f.create_group("Header")
+    n = src["Header"].attrs["NumPart_ThisFile"]
+    h.attrs["NumPart_ThisFile"] = n; h.attrs["NumPart_Total"] = n
+    h.attrs["NumPart_Total_HighWord"] = np.zeros(6, "u4"); h.attrs["MassTable"] = np.zeros(6)
+    h.attrs["Time"] = 0.0; h.attrs["BoxSize"] = np.array([10.0, 10.0, 10.0]); h.attrs["Flag_Entropy_ICs"] = 0
+    u = f.create_group("Units")
+    u.attrs["Unit length in cgs (U_L)"] = [3.085678e21]; u.attrs["Unit mass in cgs (U_M)"] = [1.989e43]
+    u.attrs["Unit time in cgs (U_t)"] = [3.085678e16]
+    g = f.create_group("PartType1")
+    for k in ("Coordinates", "Velocities", "Masses"): g[k] = src["PartType1/" + k][:].astype("f4")
+    g["ParticleIDs"] = src["PartType1/ParticleIDs"][:].astype("u4")
+with h5py.File("good.hdf5") as src, h5py.File("cosmo.hdf5", "w") as f:
+    src.copy("PartType1", f); src.copy("Header", f)
+    f["Header"].attrs["Redshift"] = 30.0; f["Header"].attrs["Time"] = 1 / 31.0
 PY
+sim_yml swiftlike.hdf5 out_swift > swift.yml
+if "$bin/protogal-sim" -q swift.yml && [ -f out_swift/snap_0001.hdf5 ]; then
+  echo "ok   runs from SWIFT-style initial conditions"; pass=$((pass + 1))
+else
+  echo "FAIL runs from SWIFT-style initial conditions"; fail=$((fail + 1))
+fi
+sim_yml cosmo.hdf5 out_cosmo > cosmo.yml
+expect_failure "cosmological ICs named" out_cosmo/snap_0000.hdf5 "need comoving integration" -- "$bin/protogal-sim" cosmo.yml
 sim_yml noheader.hdf5 out_nohdr > nohdr.yml
 expect_failure "HDF5 without /Header" out_nohdr/snap_0000.hdf5 "missing group /Header" -- "$bin/protogal-sim" nohdr.yml
 sim_yml mismatch.hdf5 out_mis > mis.yml
@@ -89,6 +114,22 @@ expect_failure "energy: missing snapshot" diff.csv "no such file" -- \
 printf 'time,E_tot\n0,1\n' > short.csv
 expect_failure "energy: statistics without columns" cons.csv "missing column" -- \
   "$bin/protogal-energy" conservation short.csv -o cons.csv
+
+# SIGINT: the run writes a checkpoint, exits with status 3, and --restart finishes it.
+"$bin/protogal-ics" king -q -o sig.hdf5 -P King:N=1000
+sim_yml sig.hdf5 out_sig > sig.yml
+"$bin/protogal-sim" -q sig.yml -P TimeIntegration:time_end=30 &
+pid=$!
+sleep 1
+kill -INT $pid
+wait $pid
+rc=$?
+if [ $rc -eq 3 ] && [ -f out_sig/restart/restart.hdf5 ] && [ ! -f out_sig/snap_0001.hdf5 ] &&
+   "$bin/protogal-sim" -q sig.yml -P TimeIntegration:time_end=30 --restart && [ -f out_sig/snap_0001.hdf5 ]; then
+  echo "ok   SIGINT checkpoints (status 3) and --restart completes the run"; pass=$((pass + 1))
+else
+  echo "FAIL SIGINT checkpoint/restart (status $rc)"; fail=$((fail + 1))
+fi
 
 for exe in protogal-ics protogal-sim protogal-energy; do
   if "$bin/$exe" --help | grep -q Usage; then pass=$((pass + 1)); else echo "FAIL $exe --help"; fail=$((fail + 1)); fi

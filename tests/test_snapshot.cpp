@@ -149,3 +149,80 @@ TEST(Snapshot, RefusesBadFiles) {
   EXPECT_NE(read_error(text).find("not an HDF5 file"), std::string::npos);
   EXPECT_NE(read_error(temp_path("absent.hdf5")).find("no such file"), std::string::npos);
 }
+
+namespace {
+
+/// Files laid out as other codes write them (ECOSYSTEM.md 1-3): GADGET-4 (uint64 counts,
+/// no HighWord, masses in MassTable, cosmology and units only in /Parameters, float32,
+/// uint32 IDs) and SWIFT (BoxSize 3-vector, /Units with SWIFT's names, no
+/// NumFilesPerSnapshot, a Masses dataset).
+void write_foreign(const std::string& path, bool swift, size_t n) {
+  h5::Handle f = h5::create_file(path);
+  {
+    h5::Handle h = h5::create_group(f.get(), "Header");
+    h5::write_attr(h.get(), "NumPart_ThisFile", std::vector<uint64_t>{0, n, 0, 0, 0, 0});
+    h5::write_attr(h.get(), "NumPart_Total", std::vector<uint64_t>{0, n, 0, 0, 0, 0});
+    h5::write_attr(h.get(), "MassTable", std::vector<double>{0, swift ? 0.0 : 2.5, 0, 0, 0, 0});
+    h5::write_attr(h.get(), "Time", 0.0);
+    if (swift) h5::write_attr(h.get(), "BoxSize", std::vector<double>{100, 100, 100});
+    else h5::write_attr(h.get(), "NumFilesPerSnapshot", int32_t(1));
+  }
+  if (swift) {
+    h5::Handle u = h5::create_group(f.get(), "Units");
+    h5::write_attr(u.get(), "Unit length in cgs (U_L)", std::vector<double>{3.085678e24});
+    h5::write_attr(u.get(), "Unit mass in cgs (U_M)", std::vector<double>{1.98841e43});
+    h5::write_attr(u.get(), "Unit time in cgs (U_t)", std::vector<double>{3.085678e19});
+  } else {
+    h5::Handle p = h5::create_group(f.get(), "Parameters");
+    h5::write_attr(p.get(), "Omega0", 0.3);
+    h5::write_attr(p.get(), "OmegaLambda", 0.7);
+    h5::write_attr(p.get(), "HubbleParam", 0.7);
+    h5::write_attr(p.get(), "UnitLength_in_cm", 3.085678e21);
+    h5::write_attr(p.get(), "UnitMass_in_g", 1.989e43);
+    h5::write_attr(p.get(), "UnitVelocity_in_cm_per_s", 1e5);
+  }
+  h5::Handle g = h5::create_group(f.get(), "PartType1");
+  std::vector<float> xyz(3 * n);
+  for (size_t i = 0; i < xyz.size(); ++i) xyz[i] = float(0.5 + 0.25 * std::sin(double(i)));
+  hsize_t dims[2] = {n, 3};
+  h5::Handle space(H5Screate_simple(2, dims, nullptr));
+  for (const char* name : {"Coordinates", "Velocities"}) {
+    h5::Handle ds(H5Dcreate2(g.get(), name, H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    H5Dwrite(ds.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, xyz.data());
+  }
+  std::vector<uint32_t> ids(n);
+  for (size_t i = 0; i < n; ++i) ids[i] = uint32_t(1000 + i);
+  hsize_t d1 = n;
+  h5::Handle s1(H5Screate_simple(1, &d1, nullptr));
+  h5::Handle ds(H5Dcreate2(g.get(), "ParticleIDs", H5T_STD_U32LE, s1.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  H5Dwrite(ds.get(), H5T_NATIVE_UINT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, ids.data());
+  if (swift) {
+    std::vector<double> m(n, 1.0 / double(n));
+    h5::write_dataset(g.get(), "Masses", m.data(), n, 1);
+  }
+}
+
+}  // namespace
+
+TEST(Snapshot, ReadsOtherCodesLayouts) {
+  const std::string g4 = temp_path("gadget4.hdf5");
+  write_foreign(g4, false, 50);
+  const Snapshot a = read_snapshot(g4);
+  ASSERT_EQ(a.particles.size(), 50u);
+  EXPECT_EQ(a.particles.mass[7], 2.5);  // from MassTable
+  EXPECT_EQ(a.particles.id[3], 1003u);
+  EXPECT_EQ(a.particles.pos[2][1], double(float(0.5 + 0.25 * std::sin(7.0))));
+  EXPECT_TRUE(a.header.has_cosmology);
+  EXPECT_EQ(a.header.cosmology.omega_lambda, 0.7);
+  EXPECT_TRUE(a.header.units_in_file);
+
+  const std::string sw = temp_path("swift.hdf5");
+  write_foreign(sw, true, 40);
+  const Snapshot b = read_snapshot(sw);
+  ASSERT_EQ(b.particles.size(), 40u);
+  EXPECT_EQ(b.header.box_size, 100.0);
+  EXPECT_TRUE(b.header.units_in_file);
+  EXPECT_DOUBLE_EQ(b.header.units.length_cm, 3.085678e24);
+  EXPECT_DOUBLE_EQ(b.header.units.velocity_cm_per_s, 1e5);
+  EXPECT_FALSE(b.header.has_cosmology);
+}
