@@ -286,8 +286,18 @@ std::string Parameters::describe() const {
     }
     os << "  " << spec.key << " (" << type_name(spec.type)
        << (spec.unit.empty() ? "" : ", " + spec.unit) << "; "
-       << (spec.default_value ? "default " + *spec.default_value : std::string("required"))
-       << ")\n      " << spec.doc << "\n";
+       << (spec.default_value ? "default " + *spec.default_value : std::string("required"));
+    if (spec.min || spec.max) {
+      os << "; range ";
+      if (spec.min) os << *spec.min << " <= ";
+      os << "value";
+      if (spec.max) os << " <= " << *spec.max;
+    }
+    if (!spec.choices.empty()) {
+      os << "; one of";
+      for (const auto& c : spec.choices) os << " " << c;
+    }
+    os << ")\n      " << spec.doc << "\n";
   }
   return os.str();
 }

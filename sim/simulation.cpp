@@ -249,6 +249,7 @@ bool Simulation::do_step() {
       if (next % bin_ticks(p.time_bin[i]) == 0) active.push_back(static_cast<uint32_t>(i));
   }
   const uint64_t before = interactions_;
+  last_active_ = active.size();
   compute_forces(active, true);
   ++st_.step;
   {
@@ -309,8 +310,9 @@ void Simulation::progress_line(bool force) {
   const double t = time(), t0 = sync_times_.front(), t1 = sync_times_.back();
   const double done = (t - t0) / (t1 - t0);
   const double elapsed = wall_seconds();
-  log::info(log::format("t = %.6g / %.6g (%.1f%%)  step %llu  wall %.1f s  est. left %.0f s", t, t1, 100 * done,
-                        static_cast<unsigned long long>(st_.step), elapsed,
+  log::info(log::format("t = %.6g / %.6g (%.1f%%)  step %llu  active %zu / %zu  wall %.1f s  est. left %.0f s", t, t1,
+                        100 * done, static_cast<unsigned long long>(st_.step), last_active_,
+                        snap_.particles.size(), elapsed,
                         done > 0 ? elapsed * (1 - done) / done : 0.0));
 }
 

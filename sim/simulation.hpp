@@ -86,6 +86,7 @@ class Simulation {
   std::ofstream timesteps_;
   double wall_start_ = 0, cpu_start_ = 0, last_checkpoint_wall_ = 0, last_progress_wall_ = 0;
   uint64_t interactions_ = 0;
+  size_t last_active_ = 0;
   Timers timers_;
 };
 

@@ -16,3 +16,5 @@ set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 300)
 # Client test: yt (Debian's python3-yt) opens a protogal snapshot.
 add_test(NAME client_yt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_yt.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(client_yt PROPERTIES TIMEOUT 300)
+
+add_test(NAME params_doc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/params_doc.sh ${CMAKE_BINARY_DIR}/bin)

@@ -23,9 +23,9 @@ void GravityParams::declare(Parameters& p) {
   p.declare({.section = "Gravity", .key = "ErrTolForceAcc", .type = ParamType::real, .default_value = "0.005",
              .doc = "relative criterion: accept a node if G M l^2 / d^4 <= ErrTolForceAcc |a_old|",
              .min = 1e-8, .max = 1.0});
-  p.declare({.section = "Gravity", .key = "group_size", .type = ParamType::integer, .default_value = "32",
+  p.declare({.section = "Gravity", .key = "group_size", .type = ParamType::integer, .default_value = "128",
              .doc = "particles per walk group (they share one interaction list)", .min = 1.0, .max = 4096.0});
-  p.declare({.section = "Gravity", .key = "leaf_size", .type = ParamType::integer, .default_value = "8",
+  p.declare({.section = "Gravity", .key = "leaf_size", .type = ParamType::integer, .default_value = "16",
              .doc = "maximum particles in a tree leaf", .min = 1.0, .max = 1024.0});
   for (int t = 0; t < num_types; ++t)
     p.declare({.section = "Gravity", .key = "softening_type" + std::to_string(t), .type = ParamType::real,
