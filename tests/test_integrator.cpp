@@ -106,31 +106,20 @@ TEST(Integrator, RestartIsBitIdentical) {
   const std::string dir = fresh_dir("restart");
   const std::string ics = king_ics(dir, 1000);
   auto final_snapshot = [](const std::string& d) { return read_snapshot(d + "/out/snap_0002.hdf5"); };
-  {
-    Parameters p = sim_params(dir + "/a", ics, 0.4);
+  // Runs into `sub`; stop_after_steps 0 means "to the end". Returns the exit status.
+  auto run = [&](const std::string& sub, int stop_after_steps, bool resume) {
+    Parameters p = sim_params(dir + "/" + sub, ics, 0.4);
     p.set("Output", "delta_time", "0.2");
+    p.set("Restart", "stop_after_steps", std::to_string(stop_after_steps));
     p.resolve();
     Simulation sim(p);
-    sim.start();
-    ASSERT_EQ(sim.run(), 0);
-  }
-  {
-    Parameters p = sim_params(dir + "/b", ics, 0.4);
-    p.set("Output", "delta_time", "0.2");
-    p.set("Restart", "stop_after_steps", "23");  // mid-way through a top step, between outputs
-    p.resolve();
-    Simulation sim(p);
-    sim.start();
-    ASSERT_EQ(sim.run(), 3);
-  }
-  {
-    Parameters p = sim_params(dir + "/b", ics, 0.4);
-    p.set("Output", "delta_time", "0.2");
-    p.resolve();
-    Simulation sim(p);
-    sim.resume();
-    ASSERT_EQ(sim.run(), 0);
-  }
+    if (resume) sim.resume();
+    else sim.start();
+    return sim.run();
+  };
+  ASSERT_EQ(run("a", 0, false), 0);
+  ASSERT_EQ(run("b", 23, false), 3);  // stops mid-way through a top step, between outputs
+  ASSERT_EQ(run("b", 0, true), 0);
   const Snapshot a = final_snapshot(dir + "/a"), b = final_snapshot(dir + "/b");
   ASSERT_EQ(a.particles.size(), b.particles.size());
   EXPECT_EQ(a.header.time, b.header.time);

@@ -47,6 +47,15 @@ std::vector<uint32_t> all_of(const ParticleStore& p) {
   return v;
 }
 
+/// Direct-summation accelerations and potentials for every particle, Plummer-equivalent softening eps.
+std::pair<std::vector<Vec3>, std::vector<double>> direct_reference(const ParticleStore& p, double eps) {
+  std::vector<Vec3> acc;
+  std::vector<double> pot;
+  gravity_direct(p.pos, p.mass, std::vector<double>(p.size(), kSplineSupportPerPlummer * eps), 1.0, all_of(p), acc,
+                 pot);
+  return {acc, pot};
+}
+
 }  // namespace
 
 TEST(Softening, SplineIsPlummerEquivalentAndContinuous) {
@@ -117,10 +126,7 @@ TEST(Gravity, TreeMatchesDirectSummation) {
   // values (median, 99th percentile) rounded up by about 1.5x, so a regression in the
   // multipoles or the opening test shows; the issue expects a median well below 1e-3 at theta = 0.5.
   ParticleStore p = king_particles(20000, "random");
-  const auto support = std::vector<double>(p.size(), kSplineSupportPerPlummer * 0.01);
-  std::vector<Vec3> acc_ref;
-  std::vector<double> pot_ref;
-  gravity_direct(p.pos, p.mass, support, 1.0, all_of(p), acc_ref, pot_ref);
+  const auto [acc_ref, pot_ref] = direct_reference(p, 0.01);
 
   struct Case {
     double theta, median_max, p99_max;
@@ -142,10 +148,7 @@ TEST(Gravity, TreeMatchesDirectSummation) {
 
 TEST(Gravity, RelativeCriterionUsesOldAccelerations) {
   ParticleStore p = king_particles(20000, "random");
-  const auto support = std::vector<double>(p.size(), kSplineSupportPerPlummer * 0.01);
-  std::vector<Vec3> acc_ref;
-  std::vector<double> pot_ref;
-  gravity_direct(p.pos, p.mass, support, 1.0, all_of(p), acc_ref, pot_ref);
+  const auto [acc_ref, pot_ref] = direct_reference(p, 0.01);
   GravityParams gp = params(0.5, 0.01);
   gp.opening = OpeningCriterion::relative;
   gp.force_tolerance = 0.002;
