@@ -67,6 +67,8 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
     h_[k] = softening_support[i];
   }
 
+  hs_.assign(n, 0.0);
+  sph_.assign(n, 0);
   nodes_.clear();
   nodes_.reserve(2 * n / leaf_size_ + 16);
   const double center[3] = {c[0], c[1], c[2]};
@@ -139,6 +141,8 @@ void Octree::compute_moments() {
     nd.mass = m;
     nd.com[0] = cx; nd.com[1] = cy; nd.com[2] = cz;
     nd.max_softening = hmax;
+    nd.max_sph_support = 0;
+    nd.sph_count = 0;
     for (int d = 0; d < 3; ++d) { nd.lo[d] = lo[d]; nd.hi[d] = hi[d]; }
     auto add_point = [&](double w, double dx, double dy, double dz) {
       const double r2 = dx * dx + dy * dy + dz * dz;
@@ -159,6 +163,32 @@ void Octree::compute_moments() {
         add_point(ch.mass, ch.com[0] - cx, ch.com[1] - cy, ch.com[2] - cz);
       }
     }
+  }
+}
+
+void Octree::set_sph_support(const std::vector<double>& support, size_t n_sph) {
+  for (size_t k = 0; k < order_.size(); ++k) {
+    const uint32_t i = order_[k];
+    sph_[k] = i < n_sph ? 1 : 0;
+    hs_[k] = i < n_sph ? support[i] : 0.0;
+  }
+  for (size_t ii = nodes_.size(); ii-- > 0;) {
+    OctreeNode& nd = nodes_[ii];
+    double hmax = 0;
+    uint32_t count = 0;
+    if (nd.leaf) {
+      for (uint32_t k = nd.begin; k < nd.end; ++k) {
+        count += sph_[k];
+        hmax = std::max(hmax, hs_[k]);
+      }
+    } else {
+      for (uint32_t c = ii + 1; c < nd.skip; c = nodes_[c].skip) {
+        count += nodes_[c].sph_count;
+        hmax = std::max(hmax, nodes_[c].max_sph_support);
+      }
+    }
+    nd.sph_count = count;
+    nd.max_sph_support = hmax;
   }
 }
 

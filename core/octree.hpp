@@ -5,7 +5,9 @@
 // Nodes are stored depth first, so a subtree is a contiguous index range and a walk
 // needs no stack: from node i, descend to i + 1 or jump past the subtree to skip[i].
 #pragma once
+#include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "particles.hpp"
@@ -20,6 +22,8 @@ struct OctreeNode {
   double mass;
   double quad[6];     ///< traceless quadrupole about com: sum m (3 d_i d_j - d^2 delta_ij), order xx xy xz yy yz zz
   double max_softening;  ///< largest softening support radius of the node's particles
+  double max_sph_support;///< largest SPH kernel support (2h) of the node's gas particles
+  uint32_t sph_count;    ///< number of SPH (gas) particles in the node
   uint32_t begin, end;   ///< particle range in tree order
   uint32_t skip;         ///< index of the first node after this subtree
   uint32_t leaf;         ///< 1 for a leaf (its particles are in [begin, end))
@@ -31,6 +35,22 @@ class Octree {
   /// (the distance beyond which its force is exactly Newtonian).
   void build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
              const std::vector<double>& softening_support, int leaf_size = 8);
+  /// Marks the first `n_sph` store particles (the gas) as SPH particles with kernel
+  /// supports `sph_support[i]` (= 2h), and updates the node maxima. Call after build()
+  /// and whenever smoothing lengths change; the topology is kept.
+  void set_sph_support(const std::vector<double>& sph_support, size_t n_sph);
+
+  /// Calls f(k, r2) for every SPH particle (tree position k) with |x_k - c|^2 = r2 < radius^2.
+  template <class F>
+  void for_each_sph_in_ball(const double c[3], double radius, F&& f) const;
+  /// Calls f(k, r2) for every SPH particle with r2 < max(radius, support_k)^2: the
+  /// neighbours of a symmetric (gather-scatter) SPH pair sum.
+  template <class F>
+  void for_each_sph_pair(const double c[3], double radius, F&& f) const;
+  /// SPH kernel support of the particle at tree position k (0 for non-SPH particles).
+  const std::vector<double>& sph_support() const { return hs_; }
+  /// 1 where the particle at tree position k is an SPH particle.
+  const std::vector<uint8_t>& is_sph() const { return sph_; }
 
   /// Nodes holding at most `max_particles` particles whose parent holds more (or the root):
   /// the units of a grouped tree walk. Disjoint, and together they cover every particle.
@@ -54,8 +74,54 @@ class Octree {
   std::vector<OctreeNode> nodes_;
   std::vector<uint32_t> order_;
   std::vector<uint64_t> keys_;
-  std::vector<double> x_, y_, z_, m_, h_;
+  std::vector<double> x_, y_, z_, m_, h_, hs_;
+  std::vector<uint8_t> sph_;
+
+  template <class F>
+  void sph_walk(const double c[3], double radius, bool symmetric, F&& f) const;
   int leaf_size_ = 8;
 };
+
+template <class F>
+void Octree::sph_walk(const double c[3], double radius, bool symmetric, F&& f) const {
+  const uint32_t nn = static_cast<uint32_t>(nodes_.size());
+  const double r2max = radius * radius;
+  for (uint32_t i = 0; i < nn;) {
+    const OctreeNode& nd = nodes_[i];
+    if (nd.sph_count == 0) {
+      i = nd.skip;
+      continue;
+    }
+    double gap2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      const double g = c[d] < nd.lo[d] ? nd.lo[d] - c[d] : (c[d] > nd.hi[d] ? c[d] - nd.hi[d] : 0.0);
+      gap2 += g * g;
+    }
+    const double reach = symmetric ? std::max(radius, nd.max_sph_support) : radius;
+    if (gap2 >= reach * reach) {
+      i = nd.skip;
+    } else if (nd.leaf) {
+      for (uint32_t k = nd.begin; k < nd.end; ++k) {
+        if (!sph_[k]) continue;
+        const double dx = x_[k] - c[0], dy = y_[k] - c[1], dz = z_[k] - c[2];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 < r2max || (symmetric && r2 < hs_[k] * hs_[k])) f(k, r2);
+      }
+      i = nd.skip;
+    } else {
+      ++i;
+    }
+  }
+}
+
+template <class F>
+void Octree::for_each_sph_in_ball(const double c[3], double radius, F&& f) const {
+  sph_walk(c, radius, false, std::forward<F>(f));
+}
+
+template <class F>
+void Octree::for_each_sph_pair(const double c[3], double radius, F&& f) const {
+  sph_walk(c, radius, true, std::forward<F>(f));
+}
 
 }  // namespace protogal

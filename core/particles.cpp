@@ -26,9 +26,7 @@ void ParticleStore::resize(size_t n, size_t n_gas) {
   pot.resize(n, 0.0);
   softening_class.resize(n, 0);
   time_bin.resize(n, -1);
-  internal_energy.resize(n_gas, 0.0);
-  density.resize(n_gas, 0.0);
-  smoothing_length.resize(n_gas, 0.0);
+  for (auto* a : gas_arrays()) a->resize(n_gas, 0.0);
 }
 
 void ParticleStore::check_consistent() const {
@@ -39,8 +37,8 @@ void ParticleStore::check_consistent() const {
   for (size_t i = 1; i < n; ++i)
     if (type[i] < type[i - 1]) throw std::logic_error("particle store not ordered by type");
   const size_t ng = count(type_gas);
-  if (internal_energy.size() != ng || density.size() != ng || smoothing_length.size() != ng)
-    throw std::logic_error("gas arrays do not match the number of gas particles");
+  for (auto* a : const_cast<ParticleStore*>(this)->gas_arrays())
+    if (a->size() != ng) throw std::logic_error("gas arrays do not match the number of gas particles");
 }
 
 double ParticleStore::total_mass() const {

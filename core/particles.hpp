@@ -30,12 +30,22 @@ struct ParticleStore {
   // Gas fields: valid for the first count(type_gas) particles.
   std::vector<double> internal_energy;   ///< specific, internal units
   std::vector<double> density;
-  std::vector<double> smoothing_length;
+  std::vector<double> smoothing_length;  ///< h; the kernel support is 2h
+  std::vector<double> internal_energy_rate;  ///< du/dt from the last force computation
+  std::vector<double> grad_h_omega;      ///< Omega = 1 + h/(3 rho) d rho/dh
+  std::vector<double> velocity_divergence;
+  std::vector<double> velocity_curl;     ///< |curl v|
+  std::vector<double> signal_velocity;   ///< largest pair signal velocity seen in the last force loop
 
   size_t size() const { return id.size(); }
   size_t count(int t) const;
   /// Number of particles of each type, in store order.
   std::array<uint64_t, num_types> counts() const;
+  /// Every gas-only array, for code that treats them alike (resizing, checkpoints).
+  std::vector<std::vector<double>*> gas_arrays() {
+    return {&internal_energy, &density, &smoothing_length, &internal_energy_rate, &grad_h_omega,
+            &velocity_divergence, &velocity_curl, &signal_velocity};
+  }
   /// Resizes every array; gas arrays get `n_gas` entries.
   void resize(size_t n, size_t n_gas);
   /// Throws std::logic_error if arrays disagree in length or types are out of order.

@@ -1,0 +1,72 @@
+// Smoothed particle hydrodynamics: density and smoothing length, and the pressure and
+// viscous forces, in the "grad-h" internal-energy formulation (Springel & Hernquist 2002,
+// MNRAS 333, 649; Price 2012, J. Comp. Phys. 231, 759), with the M4 kernel of support 2h
+// (Hernquist & Katz 1989) and Monaghan-Gingold artificial viscosity (Monaghan 1992).
+//
+//   rho_i   = sum_j m_j W(r_ij, h_i),  h_i set by (4 pi / 3) (2 h_i)^3 rho_i = N_ngb m_i
+//   Omega_i = 1 + h_i / (3 rho_i) sum_j m_j dW/dh (r_ij, h_i)
+//   dv_i/dt = -sum_j m_j [ P_i/(Omega_i rho_i^2) grad W_ij(h_i) + P_j/(Omega_j rho_j^2) grad W_ij(h_j)
+//                          + Pi_ij grad Wbar_ij ]
+//   du_i/dt = P_i/(Omega_i rho_i^2) sum_j m_j v_ij . grad W_ij(h_i) + 1/2 sum_j m_j Pi_ij v_ij . grad Wbar_ij
+//
+// Every pair term is antisymmetric, so linear momentum and total energy are conserved to
+// rounding by one force evaluation; time integration is the only source of drift.
+// All quantities here are physical (comoving factors come with issue 5).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "octree.hpp"
+#include "params.hpp"
+#include "particles.hpp"
+
+namespace protogal {
+
+struct HydroParams {
+  double gamma = 5.0 / 3.0;
+  double neighbours = 64;            ///< N_ngb: mass-weighted neighbour number in the 2h sphere
+  double neighbour_tolerance = 1e-3; ///< |N_eff - N_ngb| <= tolerance * N_ngb
+  double min_h_over_softening = 0;   ///< h >= this times the gas softening (Plummer-equivalent)
+  double gas_softening = 0;          ///< Plummer-equivalent gas softening (from Gravity)
+  double alpha = 1, beta = 2, eta2 = 0.01;
+  bool balsara = false;
+  double courant = 0.15;             ///< dt_i = courant * 2 h_i / v_sig,i
+  int max_level_difference = 2;      ///< time-step limiter: neighbours at most 2^this longer steps
+
+  static void declare(Parameters& p);
+  static HydroParams from(const Parameters& p, double gas_softening);
+};
+
+/// Gas state at the current time (predicted for particles between their steps), indexed
+/// like the store's gas particles. The integrator fills it before density and forces.
+struct SphState {
+  std::vector<Vec3> v;        ///< velocity
+  std::vector<double> u;      ///< specific internal energy
+  std::vector<double> rho, h, omega;
+  std::vector<double> balsara;///< Balsara factor (1 when the switch is off)
+  std::vector<double> pressure, sound_speed;
+  void resize(size_t n);
+  /// P and c from rho and u (ideal gas), and the Balsara factors from the store.
+  void update_eos(const ParticleStore& p, const HydroParams& prm);
+};
+
+struct HydroStats {
+  uint64_t density_iterations = 0, neighbour_pairs = 0;
+  uint64_t not_converged = 0;  ///< particles whose h iteration stopped at the iteration cap
+};
+
+/// Solves h and rho for the listed gas particles (store indices < n_gas) with the tree's
+/// current positions; sets density, smoothing_length, grad-h Omega, div v and |curl v|
+/// in the store and in `now`. `now.h` of other particles is used for their supports.
+HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_t>& active_gas,
+                       const HydroParams& prm, SphState& now);
+
+/// Adds the hydrodynamic acceleration to p.acc and sets du/dt and the signal velocity for
+/// the listed gas particles, from the state `now` of all gas particles.
+HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+                      const HydroParams& prm, const SphState& now);
+
+/// The Courant step 2 h_i courant / v_sig,i (v_sig from the last force computation).
+double sph_courant_timestep(const ParticleStore& p, size_t i, const HydroParams& prm);
+
+}  // namespace protogal
