@@ -19,10 +19,11 @@ run() {  # run NAME OVERRIDES...
   local t1=$(date +%s.%N)
   awk -F, -v name="$name" -v total="$(echo "$t1 - $t0" | bc)" 'NR==4 {
       printf "%-22s total %.2f s (sim wall %.2f s, cpu %.2f s): tree %.0f%%, walk %.0f%%, integrate %.0f%%, io %.0f%%, %d steps\n",
-             name, total, $1, $2, 100*$3/$1, 100*$4/$1, 100*$5/$1, 100*$7/$1, $8 }' "$name/timing.csv"
+             name, total, $1, $2, 100*$3/$1, 100*$4/$1, 100*$7/$1, 100*$9/$1, $10 }' "$name/timing.csv"
 }
 run individual_steps
-dtmin=$(awk -F, 'NR>3 {print $17}' individual_steps/energy.csv | sort -g | head -1)
+dtmin=$(awk -F, '/^#/ {next} !c {for (i = 1; i <= NF; i++) if ($i == "dt_min") c = i; next} {print $c}' \
+  individual_steps/energy.csv | sort -g | head -1)
 run constant_step -P TimeIntegration:individual_steps=false -P TimeIntegration:max_step="$(echo "5 * $dtmin" | bc -l)"
 a=$(awk -F, 'NR==4{print $1}' individual_steps/timing.csv); b=$(awk -F, 'NR==4{print $1}' constant_step/timing.csv)
 echo "wall-time ratio individual / constant step (5 x smallest individual step): $(echo "scale=3; $a / $b" | bc)"

@@ -1,6 +1,7 @@
 #include "models.hpp"
 
 #include "error.hpp"
+#include "evrard.hpp"
 #include "king.hpp"
 
 namespace protogal {
@@ -8,6 +9,8 @@ namespace protogal {
 const std::vector<IcModel>& ic_models() {
   static const std::vector<IcModel> models = {
       {"king", "King (1966) model in G = M = 1, <v^2> = 1 units (paper Sect. 4.1)", king_declare_params, king_make},
+      {"evrard", "Evrard (1988) cold gas sphere, rho ~ 1/r, G = M = R = 1 (paper Sect. 4.2)", evrard_declare_params,
+       evrard_make},
   };
   return models;
 }

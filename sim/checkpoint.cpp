@@ -13,7 +13,7 @@ namespace protogal {
 
 namespace {
 
-constexpr int32_t kCheckpointVersion = 1;
+constexpr int32_t kCheckpointVersion = 2;
 
 std::vector<double> flatten(const std::vector<Vec3>& v) {
   std::vector<double> out(3 * v.size());
@@ -73,9 +73,13 @@ void Simulation::write_checkpoint() {
     h5::write_dataset(g.get(), "pot", p.pot.data(), n, 1);
     h5::write_dataset(g.get(), "softening_class", widen(p.softening_class).data(), n);
     h5::write_dataset(g.get(), "time_bin", widen(p.time_bin).data(), n);
-    h5::write_dataset(g.get(), "internal_energy", p.internal_energy.data(), ng, 1);
-    h5::write_dataset(g.get(), "density", p.density.data(), ng, 1);
-    h5::write_dataset(g.get(), "smoothing_length", p.smoothing_length.data(), ng, 1);
+    const std::vector<std::vector<double>*> gas = const_cast<ParticleStore&>(p).gas_arrays();
+    for (size_t k = 0; k < gas.size(); ++k)
+      h5::write_dataset(g.get(), "gas" + std::to_string(k), gas[k]->data(), ng, 1);
+    std::vector<uint64_t> b(step_begin_.begin(), step_begin_.end()), e(step_end_.begin(), step_end_.end());
+    h5::write_dataset(g.get(), "step_begin", b.data(), n);
+    h5::write_dataset(g.get(), "step_end", e.data(), n);
+    h5::write_attr(s.get(), "woken", int64_t(woken_));
   }
   // Keep the previous checkpoint until the new one is complete.
   std::error_code ec;
@@ -131,10 +135,14 @@ void Simulation::resume() {
   p.softening_class.assign(sc.begin(), sc.end());
   const auto tb = h5::read_i32s(g.get(), "time_bin", n, w);
   p.time_bin.assign(tb.begin(), tb.end());
-  p.internal_energy = h5::read_doubles(g.get(), "internal_energy", ng, 1, w);
-  p.density = h5::read_doubles(g.get(), "density", ng, 1, w);
-  p.smoothing_length = h5::read_doubles(g.get(), "smoothing_length", ng, 1, w);
+  const std::vector<std::vector<double>*> gas = p.gas_arrays();
+  for (size_t k = 0; k < gas.size(); ++k) *gas[k] = h5::read_doubles(g.get(), "gas" + std::to_string(k), ng, 1, w);
+  const auto b = h5::read_u64s(g.get(), "step_begin", n, w), e = h5::read_u64s(g.get(), "step_end", n, w);
+  step_begin_.assign(b.begin(), b.end());
+  step_end_.assign(e.begin(), e.end());
+  woken_ = static_cast<uint64_t>(h5::read_attr_int(s.get(), "woken", w));
   p.check_consistent();
+  setup_hydro();
 
   energy_.open(out_dir_ + "/energy.csv", units_, st_.energy_bytes, true);
   const std::string ts = out_dir_ + "/timesteps.csv";

@@ -15,6 +15,7 @@
 #include "csv.hpp"
 #include "error.hpp"
 #include "log.hpp"
+#include "softening.hpp"
 
 namespace protogal {
 
@@ -67,6 +68,7 @@ std::vector<double> read_output_list(const std::string& path) {
 void Simulation::declare(Parameters& p) {
   units_declare_params(p);
   GravityParams::declare(p);
+  HydroParams::declare(p);
   TimestepParams::declare(p);
   p.declare({.section = "InitialConditions", .key = "file", .type = ParamType::string,
              .doc = "GADGET-style HDF5 initial conditions (single file, or any piece of a multi-file set)"});
@@ -150,27 +152,129 @@ void Simulation::begin_segment() {
   st_.tick = 0;
 }
 
+void Simulation::setup_hydro() {
+  ParticleStore& p = snap_.particles;
+  const size_t ng = p.count(type_gas);
+  has_gas_ = ng > 0;
+  hydro_ = HydroParams::from(params_, gravity_.params().softening[type_gas]);
+  now_.resize(ng);
+}
+
+void Simulation::predict_gas() {
+  // Gas state at the current tick: a particle between kicks moves on with its last
+  // acceleration and du/dt from the middle of its step, and its density and h follow
+  // the last velocity divergence (as in GADGET-2's drift of SPH quantities).
+  ParticleStore& p = snap_.particles;
+  const size_t ng = p.count(type_gas);
+  const double dt_tick = std::ldexp(st_.dt_top, -kMaxBin);
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < ng; ++i) {
+    const double since_mid = (double(st_.tick) - 0.5 * double(step_begin_[i] + step_end_[i])) * dt_tick;
+    const double since_begin = double(st_.tick - step_begin_[i]) * dt_tick;
+    now_.v[i] = p.vel[i] + since_mid * p.acc[i];
+    now_.u[i] = std::max(0.0, p.internal_energy[i] + since_mid * p.internal_energy_rate[i]);
+    const double div = p.velocity_divergence[i] * since_begin;
+    now_.rho[i] = p.density[i] * std::exp(-div);
+    now_.h[i] = p.smoothing_length[i] * std::exp(div / 3);
+    now_.omega[i] = p.grad_h_omega[i];
+  }
+}
+
 void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old_acc) {
+  ParticleStore& p = snap_.particles;
   {
     ScopedTimer t(timers_.tree);
-    gravity_.build_tree(snap_.particles);
+    gravity_.build_tree(p);
   }
-  ScopedTimer t(timers_.walk);
-  const GravityStats s = gravity_.compute(snap_.particles, which, use_old_acc);
-  interactions_ += s.node_interactions + s.particle_interactions;
+  std::vector<uint32_t> gas;
+  if (has_gas_) {
+    for (uint32_t i : which)
+      if (p.type[i] == type_gas) gas.push_back(i);
+    ScopedTimer t(timers_.density);
+    predict_gas();
+    const HydroStats hs = sph_density(p, gravity_.mutable_tree(), gas, hydro_, now_);
+    if (hs.not_converged > 0)
+      log::warn(log::format("t = %g: smoothing-length iteration did not converge for %llu particles", time(),
+                            static_cast<unsigned long long>(hs.not_converged)));
+    now_.update_eos(p, hydro_);
+  }
+  {
+    ScopedTimer t(timers_.walk);
+    const GravityStats s = gravity_.compute(p, which, use_old_acc);
+    interactions_ += s.node_interactions + s.particle_interactions;
+  }
+  if (has_gas_) {
+    ScopedTimer t(timers_.hydro);
+    sph_forces(p, gravity_.tree(), gas, hydro_, now_, &neighbours_);
+    active_gas_ = gas;
+  }
+}
+
+int Simulation::wanted_bin(uint32_t i) const {
+  if (!ts_.individual_steps) return 0;
+  const ParticleStore& p = snap_.particles;
+  const double eps = gravity_.params().softening[p.softening_class[i]];
+  double dt = acceleration_timestep(ts_.eta, eps, p.acc[i].norm());
+  if (p.type[i] == type_gas) dt = std::min(dt, sph_courant_timestep(p, i, hydro_));
+  return bin_for_step(dt, st_.dt_top);
 }
 
 void Simulation::assign_bins_and_open(const std::vector<uint32_t>& which) {
   ParticleStore& p = snap_.particles;
   const double dt_tick = std::ldexp(st_.dt_top, -kMaxBin);
+  for (uint32_t i : which) p.time_bin[i] = static_cast<int8_t>(wanted_bin(i));
+  if (has_gas_ && ts_.individual_steps) limit_timesteps();
   for (uint32_t i : which) {
-    int bin = 0;
-    if (ts_.individual_steps) {
-      const double eps = gravity_.params().softening[p.softening_class[i]];
-      bin = aligned_bin(bin_for_step(acceleration_timestep(ts_.eta, eps, p.acc[i].norm()), st_.dt_top), st_.tick);
-    }
+    const int bin = aligned_bin(p.time_bin[i], st_.tick);
     p.time_bin[i] = static_cast<int8_t>(bin);
-    p.vel[i] += (0.5 * double(bin_ticks(bin)) * dt_tick) * p.acc[i];
+    step_begin_[i] = st_.tick;
+    step_end_[i] = st_.tick + bin_ticks(bin);
+    const double half = 0.5 * double(bin_ticks(bin)) * dt_tick;
+    p.vel[i] += half * p.acc[i];
+    if (p.type[i] == type_gas) kick_internal_energy(i, half);
+  }
+}
+
+void Simulation::kick_internal_energy(uint32_t i, double dt) {
+  ParticleStore& p = snap_.particles;
+  // Never remove more than half of u in one kick: a strongly expanding particle would
+  // otherwise overshoot to negative energy on its half-step (GADGET-2 does the same).
+  p.internal_energy[i] = std::max(p.internal_energy[i] + dt * p.internal_energy_rate[i], 0.5 * p.internal_energy[i]);
+}
+
+void Simulation::limit_timesteps() {
+  // Saitoh & Makino (2009): a gas particle's neighbours may take steps at most
+  // 2^max_level_difference longer. Active particles adopt that limit from their
+  // neighbours; sleeping neighbours with longer steps are woken up: their step is cut to
+  // end at the next boundary of the allowed length, and their opening kick is corrected
+  // to the shorter step. The neighbour lists come from this step's force loop; the
+  // result is independent of thread count and order (a maximum per particle).
+  ParticleStore& p = snap_.particles;
+  const int d = hydro_.max_level_difference;
+  const double dt_tick = std::ldexp(st_.dt_top, -kMaxBin);
+  for (size_t a = 0; a < active_gas_.size(); ++a) {
+    const uint32_t i = active_gas_[a];
+    int bin = p.time_bin[i];
+    for (uint32_t j : neighbours_[a]) bin = std::max(bin, int(p.time_bin[j]) - d);
+    p.time_bin[i] = static_cast<int8_t>(std::min(bin, kMaxBin));
+  }
+  std::vector<int8_t> required(p.count(type_gas), -1);
+  for (size_t a = 0; a < active_gas_.size(); ++a) {
+    const int allowed = std::max(0, int(p.time_bin[active_gas_[a]]) - d);
+    for (uint32_t j : neighbours_[a])
+      if (step_end_[j] != st_.tick && p.time_bin[j] < allowed) required[j] = std::max<int8_t>(required[j], allowed);
+  }
+  for (size_t j = 0; j < required.size(); ++j) {
+    if (required[j] < 0) continue;
+    const int64_t len = bin_ticks(required[j]);
+    const int64_t new_end = (st_.tick / len + 1) * len;
+    if (new_end >= step_end_[j]) continue;
+    const double correction = 0.5 * double(new_end - step_end_[j]) * dt_tick;  // negative
+    p.vel[j] += correction * p.acc[j];
+    kick_internal_energy(uint32_t(j), correction);
+    step_end_[j] = new_end;
+    p.time_bin[j] = required[j];
+    ++woken_;
   }
 }
 
@@ -181,10 +285,6 @@ void Simulation::start() {
     snap_ = read_snapshot(ic);
   }
   ParticleStore& p = snap_.particles;
-  if (p.count(type_gas) > 0)
-    throw InputError("'" + ic + "': holds " + std::to_string(p.count(type_gas)) +
-                     " gas particles (PartType0), but this protogal-sim has no hydrodynamics module yet; "
-                     "it evolves collisionless particles (types 1-5) only");
   if (snap_.header.comoving || snap_.header.redshift > 0)
     throw InputError(log::format("'%s': cosmological initial conditions (Redshift = %g) need comoving integration, "
                                  "which this protogal-sim does not have yet", ic.c_str(), snap_.header.redshift));
@@ -200,6 +300,11 @@ void Simulation::start() {
           units_.velocity_cm_per_s, units_.G));
   }
   gravity_.check_softening(p);
+  setup_hydro();
+  for (size_t i = 0; i < p.count(type_gas); ++i)
+    if (!(p.internal_energy[i] >= 0))
+      throw InputError(log::format("'%s': gas particle ID %llu has a negative internal energy", ic.c_str(),
+                                   static_cast<unsigned long long>(p.id[i])));
   snap_.header.units = units_;
   setup_sync_times(params_.real("TimeIntegration", "time_begin"));
   st_ = RunState{};
@@ -208,6 +313,8 @@ void Simulation::start() {
 
   std::vector<uint32_t> all(p.size());
   for (size_t i = 0; i < p.size(); ++i) all[i] = static_cast<uint32_t>(i);
+  step_begin_.assign(p.size(), 0);
+  step_end_.assign(p.size(), 0);
   compute_forces(all, false);
   for (auto& b : p.time_bin) b = 0;
   energy_.open(out_dir_ + "/energy.csv", units_, 0, false);
@@ -234,10 +341,7 @@ bool Simulation::do_step() {
   ParticleStore& p = snap_.particles;
   const size_t n = p.size();
   const double dt_tick = std::ldexp(st_.dt_top, -kMaxBin);
-  // The next time any particle's step ends.
-  int finest = 0;
-  for (auto b : p.time_bin) finest = std::max<int>(finest, b);
-  const int64_t next = (st_.tick / bin_ticks(finest) + 1) * bin_ticks(finest);
+  const int64_t next = *std::min_element(step_end_.begin(), step_end_.end());  // the next step to end
   const double dt_drift = double(next - st_.tick) * dt_tick;
   std::vector<uint32_t> active;
   {
@@ -246,7 +350,7 @@ bool Simulation::do_step() {
     for (size_t i = 0; i < n; ++i) p.pos[i] += dt_drift * p.vel[i];
     st_.tick = next;
     for (size_t i = 0; i < n; ++i)
-      if (next % bin_ticks(p.time_bin[i]) == 0) active.push_back(static_cast<uint32_t>(i));
+      if (step_end_[i] == next) active.push_back(static_cast<uint32_t>(i));
   }
   const uint64_t before = interactions_;
   last_active_ = active.size();
@@ -254,7 +358,11 @@ bool Simulation::do_step() {
   ++st_.step;
   {
     ScopedTimer t(timers_.integrate);
-    for (uint32_t i : active) p.vel[i] += (0.5 * double(bin_ticks(p.time_bin[i])) * dt_tick) * p.acc[i];
+    for (uint32_t i : active) {
+      const double half = 0.5 * double(step_end_[i] - step_begin_[i]) * dt_tick;
+      p.vel[i] += half * p.acc[i];
+      if (p.type[i] == type_gas) kick_internal_energy(i, half);
+    }
   }
   const std::string row = csv_row({double(st_.step), time(), dt_drift, double(active.size()),
                                    double(interactions_ - before), wall_seconds()});
@@ -270,9 +378,14 @@ bool Simulation::do_step() {
       ++st_.segment;
       if (st_.segment + 1 >= int(sync_times_.size())) return false;
       begin_segment();
+      std::fill(step_begin_.begin(), step_begin_.end(), 0);
+      std::fill(step_end_.begin(), step_end_.end(), 0);
     }
   }
-  assign_bins_and_open(active);
+  {
+    ScopedTimer t(timers_.integrate);
+    assign_bins_and_open(active);
+  }
   progress_line(false);
   return true;
 }
@@ -345,12 +458,15 @@ void Simulation::write_timing() const {
   CsvTable t;
   t.comments = {"where the wall-clock time of this run went (seconds); cpu_s is process CPU time (all threads)",
                 log::format("interactions: %llu", static_cast<unsigned long long>(interactions_))};
-  t.columns = {"wall_s", "cpu_s", "tree_s", "gravity_walk_s", "integrate_s", "statistics_s", "io_s", "steps"};
-  t.rows = {{wall, cpu, timers_.tree, timers_.walk, timers_.integrate, timers_.stats, timers_.io, double(st_.step)}};
+  t.columns = {"wall_s", "cpu_s", "tree_s", "gravity_walk_s", "sph_density_s", "sph_force_s", "integrate_s",
+               "statistics_s", "io_s", "steps", "woken"};
+  t.rows = {{wall, cpu, timers_.tree, timers_.walk, timers_.density, timers_.hydro, timers_.integrate, timers_.stats,
+             timers_.io, double(st_.step), double(woken_)}};
   write_csv(out_dir_ + "/timing.csv", t);
-  log::info(log::format("wall %.2f s, cpu %.2f s: tree %.1f%%, gravity walk %.1f%%, integration %.1f%%, I/O %.1f%%",
-                        wall, cpu, 100 * timers_.tree / wall, 100 * timers_.walk / wall,
-                        100 * timers_.integrate / wall, 100 * timers_.io / wall));
+  log::info(log::format("wall %.2f s, cpu %.2f s: tree %.1f%%, gravity walk %.1f%%, SPH density %.1f%%, "
+                        "SPH forces %.1f%%, integration %.1f%%, I/O %.1f%%",
+                        wall, cpu, 100 * timers_.tree / wall, 100 * timers_.walk / wall, 100 * timers_.density / wall,
+                        100 * timers_.hydro / wall, 100 * timers_.integrate / wall, 100 * timers_.io / wall));
 }
 
 }  // namespace protogal

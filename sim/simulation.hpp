@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "gravity/gravity.hpp"
+#include "hydro/sph.hpp"
 #include "params.hpp"
 #include "snapshot.hpp"
 #include "statistics.hpp"
@@ -35,7 +36,7 @@ struct RunState {
 };
 
 struct Timers {
-  double tree = 0, walk = 0, integrate = 0, stats = 0, io = 0;
+  double tree = 0, walk = 0, density = 0, hydro = 0, integrate = 0, stats = 0, io = 0;
 };
 
 class Simulation {
@@ -58,7 +59,13 @@ class Simulation {
  private:
   void setup_sync_times(double t_begin);
   void begin_segment();
+  void setup_hydro();
+  void predict_gas();
+  int wanted_bin(uint32_t i) const;
   void assign_bins_and_open(const std::vector<uint32_t>& which);
+  /// The time-step limiter over this step's active gas particles (after the force loop).
+  void limit_timesteps();
+  void kick_internal_energy(uint32_t i, double dt);
   void compute_forces(const std::vector<uint32_t>& which, bool use_old_acc);
   bool do_step();  ///< false when the run has reached its end
   void write_statistics(bool force);
@@ -74,8 +81,12 @@ class Simulation {
   UnitSystem units_;
   Gravity gravity_;
   TimestepParams ts_;
+  HydroParams hydro_;
+  bool has_gas_ = false;
+  SphState now_;  ///< gas state at the current tick (predicted between kicks)
   Snapshot snap_;
   RunState st_;
+  std::vector<int64_t> step_begin_, step_end_;  ///< each particle's current step, in ticks of the segment
   std::vector<double> sync_times_;
   std::vector<char> sync_is_output_;
   std::string out_dir_, basename_;
@@ -87,6 +98,9 @@ class Simulation {
   double wall_start_ = 0, cpu_start_ = 0, last_checkpoint_wall_ = 0, last_progress_wall_ = 0;
   uint64_t interactions_ = 0;
   size_t last_active_ = 0;
+  uint64_t woken_ = 0;  ///< particles whose step the limiter shortened
+  std::vector<uint32_t> active_gas_;                  ///< this step's active gas particles
+  std::vector<std::vector<uint32_t>> neighbours_;     ///< their SPH neighbours (from the force loop)
   Timers timers_;
 };
 

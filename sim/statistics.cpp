@@ -22,13 +22,14 @@ GlobalStats compute_global_stats(const ParticleStore& p) {
     s.angular_momentum += m * p.pos[i].cross(p.vel[i]);
     mx += m * p.pos[i];
   }
+  for (size_t i = 0; i < s.n_gas; ++i) s.thermal += p.mass[i] * p.internal_energy[i];
   s.centre_of_mass = s.mass > 0 ? Vec3(mx / s.mass) : Vec3::Zero();
   return s;
 }
 
 const std::vector<std::string>& StatisticsFile::columns() {
   static const std::vector<std::string> c = {
-      "time", "E_kin", "E_pot", "E_tot", "p_x", "p_y", "p_z", "L_x", "L_y", "L_z",
+      "time", "E_kin", "E_pot", "E_th", "E_tot", "p_x", "p_y", "p_z", "L_x", "L_y", "L_z",
       "x_cm", "y_cm", "z_cm", "N", "N_gas", "levels", "dt_min", "wall_s"};
   return c;
 }
@@ -49,7 +50,7 @@ void StatisticsFile::open(const std::string& path, const UnitSystem& u, uint64_t
     const std::string head = csv_header(
         {"protogal statistics: one row per synchronisation point",
          log::format("units: internal (length %.6e cm, mass %.6e g, velocity %.6e cm/s, time %.6e s, G = %.10g); "
-                     "energies in mass*velocity^2, momenta in mass*velocity, L in mass*length*velocity; "
+                     "energies in mass*velocity^2 (E_th = sum m u over the gas; E_tot = E_kin + E_pot + E_th), momenta in mass*velocity, L in mass*length*velocity; "
                      "E_pot = 1/2 sum m phi; levels = occupied time bins; wall_s in seconds",
                      u.length_cm, u.mass_g, u.velocity_cm_per_s, u.time_s(), u.G)},
         columns());
@@ -60,7 +61,7 @@ void StatisticsFile::open(const std::string& path, const UnitSystem& u, uint64_t
 }
 
 void StatisticsFile::write(double time, const GlobalStats& s, double wall) {
-  const std::string row = csv_row({time, s.kinetic, s.potential, s.total(), s.momentum[0], s.momentum[1],
+  const std::string row = csv_row({time, s.kinetic, s.potential, s.thermal, s.total(), s.momentum[0], s.momentum[1],
                                    s.momentum[2], s.angular_momentum[0], s.angular_momentum[1],
                                    s.angular_momentum[2], s.centre_of_mass[0], s.centre_of_mass[1],
                                    s.centre_of_mass[2], double(s.n), double(s.n_gas), double(s.levels),

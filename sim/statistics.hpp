@@ -12,12 +12,13 @@ namespace protogal {
 
 struct GlobalStats {
   double kinetic = 0, potential = 0;  ///< potential = 1/2 sum m phi
+  double thermal = 0;                 ///< sum m u over the gas
   Vec3 momentum = Vec3::Zero(), angular_momentum = Vec3::Zero(), centre_of_mass = Vec3::Zero();
   double mass = 0;
   uint64_t n = 0, n_gas = 0;
   int levels = 0;        ///< number of occupied time bins
   double dt_min = 0;     ///< smallest step in use
-  double total() const { return kinetic + potential; }
+  double total() const { return kinetic + potential + thermal; }
 };
 
 /// Sums in store order, so the result does not depend on the thread count.

@@ -66,6 +66,8 @@ class Gravity {
   GravityStats compute(ParticleStore& p, const std::vector<uint32_t>& active, bool use_old_acc);
 
   const Octree& tree() const { return tree_; }
+  /// The same tree for the SPH walks, which set its smoothing-length data.
+  Octree& mutable_tree() { return tree_; }
   const GravityParams& params() const { return params_; }
 
  private:

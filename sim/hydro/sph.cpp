@@ -27,8 +27,10 @@ void HydroParams::declare(Parameters& p) {
              .doc = "eta^2 in mu_ij = hbar v.r / (r^2 + eta^2 hbar^2)", .min = 1e-8, .max = 1.0});
   p.declare({.section = "Hydro", .key = "balsara", .type = ParamType::boolean, .default_value = "false",
              .doc = "Balsara (1995) switch on the viscosity (off in the paper-era runs)"});
-  p.declare({.section = "Hydro", .key = "courant", .type = ParamType::real, .default_value = "0.15",
-             .doc = "Courant factor: dt_i = courant * 2 h_i / v_sig,i", .min = 1e-4, .max = 1.0});
+  p.declare({.section = "Hydro", .key = "courant", .type = ParamType::real, .default_value = "0.3",
+             .doc = "Courant factor: dt_i = courant * 2 h_i / v_sig,i (GADGET's CourantFac 0.15 is 0.3 here: "
+                    "its step is 2 CourantFac h_GADGET / v_sig with h_GADGET = 2h)",
+             .min = 1e-4, .max = 1.0});
   p.declare({.section = "Hydro", .key = "max_level_difference", .type = ParamType::integer, .default_value = "2",
              .doc = "time-step limiter (Saitoh & Makino 2009): a gas neighbour's step is at most 2^this "
                     "times longer; longer ones are woken up",
@@ -219,8 +221,9 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
 }
 
 HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
-                      const HydroParams& prm, const SphState& now) {
+                      const HydroParams& prm, const SphState& now, std::vector<std::vector<uint32_t>>* neighbours) {
   const auto& order = tree.order();
+  if (neighbours && neighbours->size() < active_gas.size()) neighbours->resize(active_gas.size());
   uint64_t pairs = 0;
 #pragma omp parallel for schedule(dynamic, 16) reduction(+ : pairs)
   for (size_t a = 0; a < active_gas.size(); ++a) {
@@ -232,9 +235,12 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
     const Vec3 vi = now.v[i];
     Vec3 acc = Vec3::Zero();
     double dudt = 0, vsig_max = 2 * ci;
+    std::vector<uint32_t>* list = neighbours ? &(*neighbours)[a] : nullptr;
+    if (list) list->clear();
     tree.for_each_sph_pair(c, Kernel::support * hi, [&](uint32_t k, double r2) {
       const uint32_t j = order[k];
       if (j == i) return;
+      if (list) list->push_back(j);
       const double r = std::sqrt(r2);
       const Vec3 rij(c[0] - tree.x()[k], c[1] - tree.y()[k], c[2] - tree.z()[k]);
       const Vec3 rhat = rij / r;

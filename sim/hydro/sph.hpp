@@ -30,7 +30,7 @@ struct HydroParams {
   double gas_softening = 0;          ///< Plummer-equivalent gas softening (from Gravity)
   double alpha = 1, beta = 2, eta2 = 0.01;
   bool balsara = false;
-  double courant = 0.15;             ///< dt_i = courant * 2 h_i / v_sig,i
+  double courant = 0.3;              ///< dt_i = courant * 2 h_i / v_sig,i (GADGET CourantFac 0.15)
   int max_level_difference = 2;      ///< time-step limiter: neighbours at most 2^this longer steps
 
   static void declare(Parameters& p);
@@ -62,9 +62,12 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
                        const HydroParams& prm, SphState& now);
 
 /// Adds the hydrodynamic acceleration to p.acc and sets du/dt and the signal velocity for
-/// the listed gas particles, from the state `now` of all gas particles.
+/// the listed gas particles, from the state `now` of all gas particles. When `neighbours`
+/// is given, (*neighbours)[a] receives the store indices of active_gas[a]'s pair neighbours
+/// (for the time-step limiter, which then needs no walk of its own).
 HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
-                      const HydroParams& prm, const SphState& now);
+                      const HydroParams& prm, const SphState& now,
+                      std::vector<std::vector<uint32_t>>* neighbours = nullptr);
 
 /// The Courant step 2 h_i courant / v_sig,i (v_sig from the last force computation).
 double sph_courant_timestep(const ParticleStore& p, size_t i, const HydroParams& prm);
