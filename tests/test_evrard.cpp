@@ -1,0 +1,95 @@
+// The Evrard collapse through the bounce (paper Sect. 4.2; PHYSICS.md 3): energy and
+// momentum conservation, the times of the energy peaks, and individual against constant
+// time steps. N = 1000 keeps this a few seconds.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "csv.hpp"
+#include "evrard.hpp"
+#include "log.hpp"
+#include "simulation.hpp"
+#include "test_util.hpp"
+
+using namespace protogal;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Peaks {
+  double kin, t_kin, th, t_th, max_dE, max_p;
+};
+
+Peaks run_evrard(const std::string& name, bool individual) {
+  log::set_level(log::Level::warn);
+  const auto dir = fs::temp_directory_path() / "protogal_test_evrard" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Parameters ic;
+  evrard_declare_params(ic);
+  ic.set("Evrard", "N", "1000");
+  ic.resolve();
+  const std::string ics = (dir / "ics.hdf5").string();
+  write_snapshot(ics, evrard_make(ic), &ic, false);
+  Parameters p;
+  Simulation::declare(p);
+  p.set("InitialConditions", "file", ics);
+  p.set("Units", "GravityConstantInternal", "1");
+  p.set("Gravity", "softening_type0", "0.02");
+  p.set("TimeIntegration", "time_end", "1.4");
+  p.set("TimeIntegration", "max_step", individual ? "0.02" : "0.0025");
+  p.set("TimeIntegration", "individual_steps", individual ? "true" : "false");
+  p.set("Output", "directory", (dir / "out").string());
+  p.set("Restart", "wall_interval_s", "0");
+  p.resolve();
+  Simulation sim(p);
+  sim.start();
+  EXPECT_EQ(sim.run(), 0);
+  log::set_level(log::Level::info);
+  const CsvTable t = read_csv((dir / "out" / "energy.csv").string());
+  const auto time = t.values("time"), K = t.values("E_kin"), U = t.values("E_th"), E = t.values("E_tot");
+  const auto px = t.values("p_x"), py = t.values("p_y"), pz = t.values("p_z");
+  Peaks pk{0, 0, 0, 0, 0, 0};
+  for (size_t r = 0; r < time.size(); ++r) {
+    if (K[r] > pk.kin) { pk.kin = K[r]; pk.t_kin = time[r]; }
+    if (U[r] > pk.th) { pk.th = U[r]; pk.t_th = time[r]; }
+    pk.max_dE = std::max(pk.max_dE, std::fabs(E[r] / E[0] - 1));
+    pk.max_p = std::max(pk.max_p, std::sqrt(px[r] * px[r] + py[r] * py[r] + pz[r] * pz[r]));
+  }
+  return pk;
+}
+
+}  // namespace
+
+TEST(Evrard, CollapseThroughTheBounce) {
+  const Peaks pk = run_evrard("individual", true);
+  // Measured (Courant 0.3, eta 0.2, theta 0.5): max |dE/E| 2.1e-3; |p| 5e-6 (the tree's forces are not pairwise symmetric;
+  // SPH's are); E_kin peaks at 0.234 at t = 0.86, E_th at 1.26 at t = 1.22.
+  EXPECT_LT(pk.max_dE, 4e-3);
+  EXPECT_LT(pk.max_p, 2e-5);
+  // 1-D unsoftened reference (PHYSICS.md 3.2): E_kin max 0.450 at t = 0.88, E_th max 1.758
+  // at t = 1.07. 3-D SPH at N = 1000 peaks lower and, for the thermal energy, later: the
+  // shock is smeared over ~2h, so the accretion shock converts kinetic energy more slowly.
+  EXPECT_NEAR(pk.t_kin, 0.88, 0.1);
+  EXPECT_NEAR(pk.t_th, 1.07, 0.2);
+  EXPECT_GT(pk.kin, 0.2);
+  EXPECT_LT(pk.kin, 0.45);
+  EXPECT_GT(pk.th, 1.0);
+  EXPECT_LT(pk.th, 1.758);
+}
+
+TEST(Evrard, IndividualStepsAgreeWithConstantStep) {
+  // The constant step (0.0025) is the smallest individual step; measured differences of
+  // the peaks: 0.16% in E_kin, 0.14% in E_th, 0.0025 and 0.01 in their times.
+  const Peaks a = run_evrard("individual_vs", true);
+  const Peaks b = run_evrard("constant_vs", false);
+  for (const auto& [k, v] : {std::pair<const char*, double>{"kin_ind", a.kin}, {"kin_const", b.kin}, {"th_ind", a.th},
+                             {"th_const", b.th}, {"tkin_ind", a.t_kin}, {"tkin_const", b.t_kin},
+                             {"tth_ind", a.t_th}, {"tth_const", b.t_th}, {"dE_const", b.max_dE}})
+    RecordProperty(k, std::to_string(v));
+  EXPECT_REL_NEAR(a.kin, b.kin, 0.01);
+  EXPECT_REL_NEAR(a.th, b.th, 0.01);
+  EXPECT_NEAR(a.t_kin, b.t_kin, 0.02);
+  EXPECT_NEAR(a.t_th, b.t_th, 0.03);
+  EXPECT_LT(b.max_dE, 5e-4);  // measured 6.6e-5
+}
