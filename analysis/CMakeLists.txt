@@ -1,6 +1,9 @@
-add_library(protogal_analysis STATIC energy.cpp)
+add_library(protogal_analysis STATIC energy.cpp profile.cpp)
 target_include_directories(protogal_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(protogal_analysis PUBLIC protogal_core)
+# SPH re-analysis uses the simulator's own density solver: one implementation.
+target_link_libraries(protogal_analysis PUBLIC protogal_core protogal_sim)
 
-add_executable(protogal-energy energy_main.cpp)
-target_link_libraries(protogal-energy PRIVATE protogal_analysis)
+foreach(tool energy profile sampling)
+  add_executable(protogal-${tool} ${tool}_main.cpp)
+  target_link_libraries(protogal-${tool} PRIVATE protogal_analysis)
+endforeach()
