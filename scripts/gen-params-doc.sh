@@ -23,3 +23,11 @@ for model in $("$bin/protogal-ics" --help | awk '/^Models:/{m=1; next} m && /^  
   "$bin/protogal-ics" "$model" --help-params
   echo '```'
 done
+for tool in protogal-profile protogal-sampling; do
+  echo
+  echo "## $tool"
+  echo
+  echo '```'
+  "$bin/$tool" --help-params x -o x
+  echo '```'
+done
