@@ -200,8 +200,15 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
   }
   {
     ScopedTimer t(timers_.walk);
-    const GravityStats s = gravity_.compute(p, which, use_old_acc);
-    interactions_ += s.node_interactions + s.particle_interactions;
+    if (gravity_.params().enabled) {
+      const GravityStats s = gravity_.compute(p, which, use_old_acc);
+      interactions_ += s.node_interactions + s.particle_interactions;
+    } else {
+      for (uint32_t i : which) {
+        p.acc[i] = Vec3::Zero();
+        p.pot[i] = 0;
+      }
+    }
   }
   if (has_gas_) {
     ScopedTimer t(timers_.hydro);
@@ -214,7 +221,8 @@ int Simulation::wanted_bin(uint32_t i) const {
   if (!ts_.individual_steps) return 0;
   const ParticleStore& p = snap_.particles;
   const double eps = gravity_.params().softening[p.softening_class[i]];
-  double dt = acceleration_timestep(ts_.eta, eps, p.acc[i].norm());
+  // Without gravity there is no softening scale: gas steps follow the Courant condition alone.
+  double dt = gravity_.params().enabled ? acceleration_timestep(ts_.eta, eps, p.acc[i].norm()) : HUGE_VAL;
   if (p.type[i] == type_gas) dt = std::min(dt, sph_courant_timestep(p, i, hydro_));
   return bin_for_step(dt, st_.dt_top);
 }

@@ -13,6 +13,8 @@
 namespace protogal {
 
 void GravityParams::declare(Parameters& p) {
+  p.declare({.section = "Gravity", .key = "enabled", .type = ParamType::boolean, .default_value = "true",
+             .doc = "self-gravity on; false for pure hydrodynamics tests (the tree is still built for SPH)"});
   p.declare({.section = "Gravity", .key = "theta", .type = ParamType::real, .default_value = "0.5",
              .doc = "Barnes-Hut opening angle l/d, d measured from the walk group's bounding box "
                     "(the paper's runs used 1.0)",
@@ -37,6 +39,7 @@ void GravityParams::declare(Parameters& p) {
 
 GravityParams GravityParams::from(const Parameters& p, double G) {
   GravityParams g;
+  g.enabled = p.boolean("Gravity", "enabled");
   g.G = G;
   g.theta = p.real("Gravity", "theta");
   g.opening = p.string("Gravity", "opening") == "relative" ? OpeningCriterion::relative
@@ -56,6 +59,7 @@ std::vector<double> Gravity::softening_support(const ParticleStore& p) const {
 }
 
 void Gravity::check_softening(const ParticleStore& p) const {
+  if (!params_.enabled) return;
   const auto counts = p.counts();
   for (int t = 0; t < num_types; ++t)
     if (counts[t] > 0 && !(params_.softening[t] > 0))

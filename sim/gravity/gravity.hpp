@@ -20,6 +20,7 @@ namespace protogal {
 enum class OpeningCriterion { barnes_hut, relative };
 
 struct GravityParams {
+  bool enabled = true;                  ///< false: no self-gravity (hydrodynamics tests)
   double G = 1;
   double theta = 0.5;                   ///< Barnes-Hut opening angle l/d
   OpeningCriterion opening = OpeningCriterion::barnes_hut;
