@@ -50,6 +50,12 @@ inline T kernel_dw(T r, T h) {
   const T hinv2 = hinv * hinv;
   return K::dw(r * hinv) * hinv2 * hinv2;
 }
+/// dW/dr with a precomputed 1/h (the force loop's inner kernel).
+template <class K, class T>
+inline T kernel_dw_hinv(T r, T hinv) {
+  const T hinv2 = hinv * hinv;
+  return K::dw(r * hinv) * hinv2 * hinv2;
+}
 /// dW/dh at fixed r: -(3 W + r dW/dr) / h.
 template <class K, class T>
 inline T kernel_dwdh(T r, T h) {

@@ -47,6 +47,11 @@ class Octree {
   /// neighbours of a symmetric (gather-scatter) SPH pair sum.
   template <class F>
   void for_each_sph_pair(const double c[3], double radius, F&& f) const;
+  /// Calls f(k) for every SPH particle that may lie within `radius` of the box [lo, hi]
+  /// (or, with `symmetric`, within its own support of it): candidates for all the
+  /// targets inside the box at once, so that one walk serves a whole group.
+  template <class F>
+  void for_each_sph_near_box(const double lo[3], const double hi[3], double radius, bool symmetric, F&& f) const;
   /// SPH kernel support of the particle at tree position k (0 for non-SPH particles).
   const std::vector<double>& sph_support() const { return hs_; }
   /// 1 where the particle at tree position k is an SPH particle.
@@ -107,6 +112,33 @@ void Octree::sph_walk(const double c[3], double radius, bool symmetric, F&& f) c
         const double r2 = dx * dx + dy * dy + dz * dz;
         if (r2 < r2max || (symmetric && r2 < hs_[k] * hs_[k])) f(k, r2);
       }
+      i = nd.skip;
+    } else {
+      ++i;
+    }
+  }
+}
+
+template <class F>
+void Octree::for_each_sph_near_box(const double lo[3], const double hi[3], double radius, bool symmetric, F&& f) const {
+  const uint32_t nn = static_cast<uint32_t>(nodes_.size());
+  for (uint32_t i = 0; i < nn;) {
+    const OctreeNode& nd = nodes_[i];
+    if (nd.sph_count == 0) {
+      i = nd.skip;
+      continue;
+    }
+    double gap2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      const double g = std::max({0.0, nd.lo[d] - hi[d], lo[d] - nd.hi[d]});
+      gap2 += g * g;
+    }
+    const double reach = symmetric ? std::max(radius, nd.max_sph_support) : radius;
+    if (gap2 >= reach * reach) {
+      i = nd.skip;
+    } else if (nd.leaf) {
+      for (uint32_t k = nd.begin; k < nd.end; ++k)
+        if (sph_[k]) f(k);
       i = nd.skip;
     } else {
       ++i;

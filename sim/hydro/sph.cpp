@@ -55,7 +55,7 @@ HydroParams HydroParams::from(const Parameters& p, double gas_softening) {
 
 void SphState::resize(size_t n) {
   v.resize(n);
-  for (auto* a : {&u, &rho, &h, &omega, &balsara, &pressure, &sound_speed}) a->resize(n);
+  for (auto* a : {&u, &rho, &h, &omega, &balsara, &pressure, &sound_speed, &hinv, &p_over_rho2}) a->resize(n);
 }
 
 void SphState::update_eos(const ParticleStore& p, const HydroParams& prm) {
@@ -65,6 +65,8 @@ void SphState::update_eos(const ParticleStore& p, const HydroParams& prm) {
     const double uu = std::max(u[i], 0.0);
     pressure[i] = (prm.gamma - 1) * rho[i] * uu;
     sound_speed[i] = std::sqrt(prm.gamma * (prm.gamma - 1) * uu);
+    hinv[i] = 1.0 / h[i];
+    p_over_rho2[i] = pressure[i] / (omega[i] * rho[i] * rho[i]);
     if (prm.balsara) {
       const double div = std::fabs(p.velocity_divergence[i]), curl = p.velocity_curl[i];
       const double denom = div + curl + 1e-4 * sound_speed[i] / std::max(h[i], 1e-300);
@@ -106,6 +108,39 @@ double neighbour_number(double rho, double h, double m) {
 
 }  // namespace
 
+namespace {
+
+constexpr int kSphGroup = 32;  // targets sharing one tree walk
+
+/// The active gas particles (store indices), grouped by small tree nodes in tree order.
+std::vector<std::vector<uint32_t>> group_targets(const Octree& tree, const std::vector<uint32_t>& active_gas) {
+  std::vector<uint8_t> flag(tree.size(), 0);
+  std::vector<uint32_t> pos_of(tree.size());
+  const auto& order = tree.order();
+  for (size_t k = 0; k < order.size(); ++k) pos_of[order[k]] = static_cast<uint32_t>(k);
+  for (uint32_t i : active_gas) flag[pos_of[i]] = 1;
+  std::vector<std::vector<uint32_t>> groups;
+  for (uint32_t g : tree.groups(kSphGroup)) {
+    const OctreeNode& nd = tree.nodes()[g];
+    std::vector<uint32_t> members;
+    for (uint32_t k = nd.begin; k < nd.end; ++k)
+      if (flag[k]) members.push_back(order[k]);
+    if (!members.empty()) groups.push_back(std::move(members));
+  }
+  return groups;
+}
+
+void bounding_box(const ParticleStore& p, const std::vector<uint32_t>& members, double lo[3], double hi[3]) {
+  for (int d = 0; d < 3; ++d) { lo[d] = HUGE_VAL; hi[d] = -HUGE_VAL; }
+  for (uint32_t i : members)
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], p.pos[i][d]);
+      hi[d] = std::max(hi[d], p.pos[i][d]);
+    }
+}
+
+}  // namespace
+
 HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_t>& active_gas,
                        const HydroParams& prm, SphState& now) {
   const size_t n_gas = p.count(type_gas);
@@ -117,7 +152,7 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
   for (size_t i = 0; i < n_gas; ++i) support[i] = Kernel::support * now.h[i];
   tree.set_sph_support(support, n_gas);
 
-  // A starting h for particles that have none: from the mean density of the gas' bounding sphere.
+  // A starting h for particles that have none: from the mean density of the gas' bounding box.
   double h_start = 0;
   {
     Vec3 lo = p.pos[0], hi = p.pos[0];
@@ -128,88 +163,108 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
       m += p.mass[i];
     }
     const double vol = std::max((hi - lo).prod(), 1e-300);
-    const double rho_mean = m / vol;
-    h_start = std::cbrt(3.0 * prm.neighbours * (m / double(std::max<size_t>(n_gas, 1))) / (4 * M_PI * rho_mean)) /
+    h_start = std::cbrt(3.0 * prm.neighbours * (m / double(std::max<size_t>(n_gas, 1))) / (4 * M_PI * m / vol)) /
               Kernel::support;
   }
+  const auto groups = group_targets(tree, active_gas);
+  constexpr double kReach = 1.1;  // candidates gathered to 1.1 x the support, so h may grow 10% without a new walk
 
 #pragma omp parallel reduction(+ : iterations, failures)
   {
-    std::vector<Neighbour> nb;
-#pragma omp for schedule(dynamic, 16)
-    for (size_t a = 0; a < active_gas.size(); ++a) {
-      const uint32_t i = active_gas[a];
-      const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
-      const double mi = p.mass[i];
-      double h = now.h[i] > 0 ? now.h[i] : h_start;
-      double cached_radius = 0;
-      auto gather = [&](double radius) {
-        nb.clear();
-        tree.for_each_sph_in_ball(c, radius, [&](uint32_t k, double r2) {
-          const uint32_t j = order[k];
-          nb.push_back({tree.x()[k] - c[0], tree.y()[k] - c[1], tree.z()[k] - c[2], r2, p.mass[j], j});
-        });
-        cached_radius = radius;
-      };
-      gather(1.25 * Kernel::support * h);
-      // Newton iteration on f(h) = N_eff(h) - N_ngb, safeguarded by bisection once bracketed.
-      double lo = 0, hi = HUGE_VAL;
-      DensitySum s;
-      bool converged = false;
-      int it = 0;
-      for (; it < 100; ++it) {
-        if (Kernel::support * h > cached_radius) gather(1.25 * Kernel::support * h);
+    std::vector<Neighbour> candidates, nb;
+#pragma omp for schedule(dynamic, 2)
+    for (size_t gi = 0; gi < groups.size(); ++gi) {
+      const auto& members = groups[gi];
+      double lo[3], hi[3], hmax = 0;
+      bounding_box(p, members, lo, hi);
+      for (uint32_t i : members) hmax = std::max(hmax, now.h[i] > 0 ? now.h[i] : h_start);
+      const double group_radius = kReach * Kernel::support * hmax;
+      candidates.clear();
+      tree.for_each_sph_near_box(lo, hi, group_radius, false, [&](uint32_t k) {
+        candidates.push_back({tree.x()[k], tree.y()[k], tree.z()[k], 0, p.mass[order[k]], order[k]});
+      });
+      for (uint32_t i : members) {
+        const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
+        const double mi = p.mass[i];
+        double h = now.h[i] > 0 ? now.h[i] : h_start;
+        double cached_radius = 0;
+        // Neighbours within `radius`, from the group's candidates while they reach that far.
+        auto gather = [&](double radius) {
+          nb.clear();
+          if (radius <= group_radius) {
+            const double r2max = radius * radius;
+            for (const auto& q : candidates) {
+              const double dx = q.dx - c[0], dy = q.dy - c[1], dz = q.dz - c[2];
+              const double r2 = dx * dx + dy * dy + dz * dz;
+              if (r2 < r2max) nb.push_back({dx, dy, dz, r2, q.m, q.j});
+            }
+          } else {
+            tree.for_each_sph_in_ball(c, radius, [&](uint32_t k, double r2) {
+              const uint32_t j = order[k];
+              nb.push_back({tree.x()[k] - c[0], tree.y()[k] - c[1], tree.z()[k] - c[2], r2, p.mass[j], j});
+            });
+          }
+          cached_radius = radius;
+        };
+        gather(std::min(group_radius, kReach * Kernel::support * h));
+        // Newton iteration on f(h) = N_eff(h) - N_ngb, safeguarded by bisection once bracketed.
+        double lo_h = 0, hi_h = HUGE_VAL;
+        DensitySum s;
+        bool converged = false;
+        int it = 0;
+        for (; it < 100; ++it) {
+          if (Kernel::support * h > cached_radius) gather(kReach * Kernel::support * h);
+          s = density_sum(nb, h);
+          const double f = neighbour_number(s.rho, h, mi) - prm.neighbours;
+          if (std::fabs(f) <= prm.neighbour_tolerance * prm.neighbours) {
+            converged = true;
+            break;
+          }
+          if (h <= h_min && f > 0) {  // the floor holds more than N_ngb neighbours: keep it
+            converged = true;
+            break;
+          }
+          if (f < 0) lo_h = std::max(lo_h, h);
+          else hi_h = std::min(hi_h, h);
+          // dN/dh = 4 pi (2h)^2 2 rho / m + (4 pi/3)(2h)^3 drho/dh / m
+          const double H = Kernel::support * h;
+          const double dfdh = (4 * M_PI * H * H * Kernel::support * s.rho + 4.0 * M_PI / 3.0 * H * H * H * s.drho_dh) / mi;
+          double hn = dfdh > 0 ? h - f / dfdh : (f < 0 ? 2 * h : 0.5 * h);
+          hn = std::clamp(hn, 0.7 * h, 1.4 * h);
+          if (hi_h < HUGE_VAL && (hn <= lo_h || hn >= hi_h)) hn = lo_h > 0 ? 0.5 * (lo_h + hi_h) : 0.5 * hi_h;
+          if (hi_h < HUGE_VAL && hi_h - lo_h < 1e-12 * hi_h) {
+            converged = true;
+            break;
+          }
+          h = std::max(hn, h_min);
+        }
+        iterations += it + 1;
+        if (!converged) ++failures;
         s = density_sum(nb, h);
-        const double neff = neighbour_number(s.rho, h, mi);
-        const double f = neff - prm.neighbours;
-        if (std::fabs(f) <= prm.neighbour_tolerance * prm.neighbours) {
-          converged = true;
-          break;
+        // Velocity divergence and curl with the predicted velocities (grad-h corrected).
+        const double omega = 1.0 + h / (3.0 * s.rho) * s.drho_dh;
+        double div = 0;
+        Vec3 curl = Vec3::Zero();
+        const double support2 = (Kernel::support * h) * (Kernel::support * h);
+        for (const auto& n : nb) {
+          if (n.r2 >= support2 || n.r2 == 0) continue;
+          const double r = std::sqrt(n.r2);
+          const double dw = kernel_dw<Kernel>(r, h) / r;  // grad_i W = dw * (x_i - x_j)
+          const Vec3 rij(-n.dx, -n.dy, -n.dz);
+          const Vec3 vji = now.v[n.j] - now.v[i];
+          div += n.m * dw * vji.dot(rij);
+          curl += n.m * dw * rij.cross(vji);
         }
-        if (h <= h_min && f > 0) {  // the floor holds more than N_ngb neighbours: keep it
-          converged = true;
-          break;
-        }
-        if (f < 0) lo = std::max(lo, h);
-        else hi = std::min(hi, h);
-        // dN/dh = 4 pi (2h)^2 2 rho / m + (4 pi/3)(2h)^3 drho/dh / m
-        const double H = Kernel::support * h;
-        const double dfdh = (4 * M_PI * H * H * Kernel::support * s.rho + 4.0 * M_PI / 3.0 * H * H * H * s.drho_dh) / mi;
-        double hn = dfdh > 0 ? h - f / dfdh : (f < 0 ? 2 * h : 0.5 * h);
-        hn = std::clamp(hn, 0.7 * h, 1.4 * h);
-        if (hi < HUGE_VAL && (hn <= lo || hn >= hi)) hn = lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi;
-        if (hi < HUGE_VAL && hi - lo < 1e-12 * hi) {
-          converged = true;
-          break;
-        }
-        h = std::max(hn, h_min);
+        const double norm = 1.0 / (omega * s.rho);
+        p.density[i] = s.rho;
+        p.smoothing_length[i] = h;
+        p.grad_h_omega[i] = omega;
+        p.velocity_divergence[i] = div * norm;
+        p.velocity_curl[i] = curl.norm() * norm;
+        now.rho[i] = s.rho;
+        now.h[i] = h;
+        now.omega[i] = omega;
       }
-      iterations += it + 1;
-      if (!converged) ++failures;
-      s = density_sum(nb, h);
-      // Velocity divergence and curl with the predicted velocities (grad-h corrected).
-      const double omega = 1.0 + h / (3.0 * s.rho) * s.drho_dh;
-      double div = 0;
-      Vec3 curl = Vec3::Zero();
-      const double support2 = (Kernel::support * h) * (Kernel::support * h);
-      for (const auto& n : nb) {
-        if (n.r2 >= support2 || n.r2 == 0) continue;
-        const double r = std::sqrt(n.r2);
-        const double dw = kernel_dw<Kernel>(r, h) / r;  // grad_i W = dw * (x_i - x_j)
-        const Vec3 rij(-n.dx, -n.dy, -n.dz);
-        const Vec3 vji = now.v[n.j] - now.v[i];
-        div += n.m * dw * vji.dot(rij);
-        curl += n.m * dw * rij.cross(vji);
-      }
-      const double norm = 1.0 / (omega * s.rho);
-      p.density[i] = s.rho;
-      p.smoothing_length[i] = h;
-      p.grad_h_omega[i] = omega;
-      p.velocity_divergence[i] = div * norm;
-      p.velocity_curl[i] = curl.norm() * norm;
-      now.rho[i] = s.rho;
-      now.h[i] = h;
-      now.omega[i] = omega;
     }
   }
   for (uint32_t i : active_gas) support[i] = Kernel::support * now.h[i];
@@ -224,51 +279,75 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
                       const HydroParams& prm, const SphState& now, std::vector<std::vector<uint32_t>>* neighbours) {
   const auto& order = tree.order();
   if (neighbours && neighbours->size() < active_gas.size()) neighbours->resize(active_gas.size());
+  std::vector<int32_t> slot;  // position of each target in active_gas, for `neighbours`
+  if (neighbours) {
+    slot.assign(p.count(type_gas), -1);
+    for (size_t a = 0; a < active_gas.size(); ++a) slot[active_gas[a]] = static_cast<int32_t>(a);
+  }
+  const auto groups = group_targets(tree, active_gas);
+  const auto& X = tree.x();
+  const auto& Y = tree.y();
+  const auto& Z = tree.z();
+  const auto& HS = tree.sph_support();
   uint64_t pairs = 0;
-#pragma omp parallel for schedule(dynamic, 16) reduction(+ : pairs)
-  for (size_t a = 0; a < active_gas.size(); ++a) {
-    const uint32_t i = active_gas[a];
-    const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
-    const double hi = now.h[i], rhoi = now.rho[i];
-    const double Pi_rho2 = now.pressure[i] / (now.omega[i] * rhoi * rhoi);
-    const double ci = now.sound_speed[i];
-    const Vec3 vi = now.v[i];
-    Vec3 acc = Vec3::Zero();
-    double dudt = 0, vsig_max = 2 * ci;
-    std::vector<uint32_t>* list = neighbours ? &(*neighbours)[a] : nullptr;
-    if (list) list->clear();
-    tree.for_each_sph_pair(c, Kernel::support * hi, [&](uint32_t k, double r2) {
-      const uint32_t j = order[k];
-      if (j == i) return;
-      if (list) list->push_back(j);
-      const double r = std::sqrt(r2);
-      const Vec3 rij(c[0] - tree.x()[k], c[1] - tree.y()[k], c[2] - tree.z()[k]);
-      const Vec3 rhat = rij / r;
-      const double hj = now.h[j], rhoj = now.rho[j];
-      const double dwi = kernel_dw<Kernel>(r, hi), dwj = kernel_dw<Kernel>(r, hj);
-      const double dwbar = 0.5 * (dwi + dwj);
-      const Vec3 vij = vi - now.v[j];
-      const double vdotr = vij.dot(rij);
-      const double cj = now.sound_speed[j];
-      double visc = 0;
-      if (vdotr < 0) {
-        const double hbar = 0.5 * (hi + hj);
-        const double mu = hbar * vdotr / (r2 + prm.eta2 * hbar * hbar);
-        visc = (-prm.alpha * 0.5 * (ci + cj) * mu + prm.beta * mu * mu) / (0.5 * (rhoi + rhoj)) * 0.5 *
-               (now.balsara[i] + now.balsara[j]);
-        vsig_max = std::max(vsig_max, ci + cj - 3 * vdotr / r);
-      } else {
-        vsig_max = std::max(vsig_max, ci + cj);
+#pragma omp parallel reduction(+ : pairs)
+  {
+    std::vector<uint32_t> candidates;
+#pragma omp for schedule(dynamic, 2)
+    for (size_t gi = 0; gi < groups.size(); ++gi) {
+      const auto& members = groups[gi];
+      double lo[3], hi[3], hmax = 0;
+      bounding_box(p, members, lo, hi);
+      for (uint32_t i : members) hmax = std::max(hmax, now.h[i]);
+      candidates.clear();
+      tree.for_each_sph_near_box(lo, hi, Kernel::support * hmax, true, [&](uint32_t k) { candidates.push_back(k); });
+      for (uint32_t i : members) {
+        const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
+        const double hi_ = now.h[i], hinv_i = now.hinv[i], rhoi = now.rho[i];
+        const double Hi2 = (Kernel::support * hi_) * (Kernel::support * hi_);
+        const double Pi_rho2 = now.p_over_rho2[i];
+        const double ci = now.sound_speed[i], bi = now.balsara[i];
+        const double vix = now.v[i][0], viy = now.v[i][1], viz = now.v[i][2];
+        double ax = 0, ay = 0, az = 0, dudt = 0, vsig_max = 2 * ci;
+        std::vector<uint32_t>* list = neighbours ? &(*neighbours)[slot[i]] : nullptr;
+        if (list) list->clear();
+        for (uint32_t k : candidates) {
+          const double dx = c[0] - X[k], dy = c[1] - Y[k], dz = c[2] - Z[k];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          if (r2 >= Hi2 && r2 >= HS[k] * HS[k]) continue;
+          const uint32_t j = order[k];
+          if (j == i) continue;
+          if (list) list->push_back(j);
+          const double r = std::sqrt(r2), rinv = 1.0 / r;
+          const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, now.hinv[j]);
+          const double vx = vix - now.v[j][0], vy = viy - now.v[j][1], vz = viz - now.v[j][2];
+          const double vdotr = vx * dx + vy * dy + vz * dz;
+          const double cj = now.sound_speed[j];
+          double visc = 0;
+          if (vdotr < 0) {
+            const double hbar = 0.5 * (hi_ + now.h[j]);
+            const double mu = hbar * vdotr / (r2 + prm.eta2 * hbar * hbar);
+            visc = (-prm.alpha * 0.5 * (ci + cj) * mu + prm.beta * mu * mu) / (0.5 * (rhoi + now.rho[j])) * 0.5 *
+                   (bi + now.balsara[j]);
+            vsig_max = std::max(vsig_max, ci + cj - 3 * vdotr * rinv);
+          } else {
+            vsig_max = std::max(vsig_max, ci + cj);
+          }
+          const double mj = p.mass[j];
+          const double dwbar = 0.5 * (dwi + dwj);
+          // grad_i W = dW/dr (x_i - x_j) / r
+          const double f = mj * (Pi_rho2 * dwi + now.p_over_rho2[j] * dwj + visc * dwbar) * rinv;
+          ax -= f * dx;
+          ay -= f * dy;
+          az -= f * dz;
+          dudt += mj * (Pi_rho2 * dwi + 0.5 * visc * dwbar) * vdotr * rinv;
+          ++pairs;
+        }
+        p.acc[i] += Vec3(ax, ay, az);
+        p.internal_energy_rate[i] = dudt;
+        p.signal_velocity[i] = vsig_max;
       }
-      const double Pj_rho2 = now.pressure[j] / (now.omega[j] * rhoj * rhoj);
-      const double mj = p.mass[j];
-      acc -= mj * (Pi_rho2 * dwi + Pj_rho2 * dwj + visc * dwbar) * rhat;
-      dudt += mj * (Pi_rho2 * dwi + 0.5 * visc * dwbar) * vij.dot(rhat);
-      ++pairs;
-    });
-    p.acc[i] += acc;
-    p.internal_energy_rate[i] = dudt;
-    p.signal_velocity[i] = vsig_max;
+    }
   }
   HydroStats st;
   st.neighbour_pairs = pairs;

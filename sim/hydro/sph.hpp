@@ -45,6 +45,7 @@ struct SphState {
   std::vector<double> rho, h, omega;
   std::vector<double> balsara;///< Balsara factor (1 when the switch is off)
   std::vector<double> pressure, sound_speed;
+  std::vector<double> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2), for the force loop
   void resize(size_t n);
   /// P and c from rho and u (ideal gas), and the Balsara factors from the store.
   void update_eos(const ParticleStore& p, const HydroParams& prm);
