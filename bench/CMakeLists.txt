@@ -1,3 +1,5 @@
 find_package(benchmark REQUIRED)
-add_executable(protogal_bench_gravity bench_gravity.cpp)
-target_link_libraries(protogal_bench_gravity PRIVATE protogal_sim protogal_ics benchmark::benchmark)
+foreach(b gravity sph)
+  add_executable(protogal_bench_${b} bench_${b}.cpp)
+  target_link_libraries(protogal_bench_${b} PRIVATE protogal_sim protogal_ics benchmark::benchmark)
+endforeach()
