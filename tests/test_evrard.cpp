@@ -7,6 +7,7 @@
 
 #include "csv.hpp"
 #include "evrard.hpp"
+#include "placement.hpp"
 #include "log.hpp"
 #include "simulation.hpp"
 #include "test_util.hpp"
@@ -92,4 +93,66 @@ TEST(Evrard, IndividualStepsAgreeWithConstantStep) {
   EXPECT_NEAR(a.t_kin, b.t_kin, 0.02);
   EXPECT_NEAR(a.t_th, b.t_th, 0.03);
   EXPECT_LT(b.max_dE, 5e-4);  // measured 6.6e-5
+}
+
+TEST(Evrard, StretchedGridIsQuieterThanRandom) {
+  // M(<r) = r^2: KS distance of the realised radii, grid against random (PHYSICS.md 2.5, 3.1).
+  Parameters p;
+  evrard_declare_params(p);
+  p.set("Evrard", "N", "4000");
+  p.resolve();
+  const double ks_grid = ks_distance(evrard_make(p).particles.pos, [](double r) { return std::min(1.0, r * r); });
+  p.set("Evrard", "placement", "random");
+  p.resolve();
+  const double ks_random = ks_distance(evrard_make(p).particles.pos, [](double r) { return std::min(1.0, r * r); });
+  EXPECT_LT(ks_grid, 1.0 / 4000);  // exact up to the half-particle offset
+  EXPECT_GT(ks_random, 0.3 / std::sqrt(4000.0));
+  EXPECT_LT(20 * ks_grid, ks_random);
+}
+
+TEST(Evrard, RestartWithGasIsBitIdentical) {
+  // Hydrodynamics, individual steps and the limiter's wake-ups all resume exactly.
+  log::set_level(log::Level::warn);
+  const auto dir = fs::temp_directory_path() / "protogal_test_evrard" / "restart";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Parameters ic;
+  evrard_declare_params(ic);
+  ic.set("Evrard", "N", "1000");
+  ic.resolve();
+  const std::string ics = (dir / "ics.hdf5").string();
+  write_snapshot(ics, evrard_make(ic), &ic, false);
+  auto run = [&](const std::string& sub, int stop_after, bool resume) {
+    Parameters p;
+    Simulation::declare(p);
+    p.set("InitialConditions", "file", ics);
+    p.set("Units", "GravityConstantInternal", "1");
+    p.set("Gravity", "softening_type0", "0.02");
+    p.set("TimeIntegration", "time_end", "1.2");
+    p.set("TimeIntegration", "max_step", "0.02");
+    p.set("Output", "directory", (dir / sub).string());
+    p.set("Restart", "wall_interval_s", "0");
+    p.set("Restart", "stop_after_steps", std::to_string(stop_after));
+    p.set("Hydro", "max_level_difference", "1");  // a strict limiter, so that it wakes particles up
+    p.resolve();
+    Simulation sim(p);
+    if (resume) sim.resume();
+    else sim.start();
+    return sim.run();
+  };
+  ASSERT_EQ(run("a", 0, false), 0);
+  ASSERT_EQ(run("b", 80, false), 3);  // inside the collapse, between top steps
+  ASSERT_EQ(run("b", 0, true), 0);
+  log::set_level(log::Level::info);
+  const Snapshot a = read_snapshot((dir / "a" / "snap_0001.hdf5").string());
+  const Snapshot b = read_snapshot((dir / "b" / "snap_0001.hdf5").string());
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (size_t i = 0; i < a.particles.size(); ++i) {
+    ASSERT_EQ(a.particles.pos[i], b.particles.pos[i]) << "particle " << i;
+    ASSERT_EQ(a.particles.vel[i], b.particles.vel[i]) << "particle " << i;
+    ASSERT_EQ(a.particles.internal_energy[i], b.particles.internal_energy[i]) << "particle " << i;
+    ASSERT_EQ(a.particles.density[i], b.particles.density[i]) << "particle " << i;
+  }
+  const CsvTable ta = read_csv((dir / "a" / "timing.csv").string());
+  EXPECT_GT(ta.values("woken")[0], 0.0) << "the limiter never woke a particle: the test does not exercise it";
 }
