@@ -1,0 +1,73 @@
+// Radiative cooling of gas in collisional ionisation equilibrium (CIE).
+//
+// One tabulated representation serves every cooling function: nodes in log T holding
+// Lambda_net / n_H^2 [erg cm^3 s^-1] and the mean molecular weight mu(T). It is filled
+// either from the Katz, Weinberg & Hernquist (1996, ApJS 105, 19) primordial H/He rates
+// (no UV background; PHYSICS.md 6.2) or from a Sutherland & Dopita (1993) CIE table read
+// by path (PHYSICS.md 6.1). Between nodes Lambda is a power law in the specific internal
+// energy u, which makes isochoric cooling exactly integrable (Townsend 2009, ApJS 181,
+// 391): the step is exact for any length, so it stays stable and accurate for steps far
+// longer than the cooling time. All quantities here are cgs.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace protogal {
+
+/// Equilibrium abundances per hydrogen nucleus (no UV background), KWH96 eqs. 33-38.
+struct CieAbundances {
+  double n_e, n_H0, n_Hp, n_He0, n_Hep, n_Hepp;
+};
+/// y = n_He / n_H = Y / (4 (1 - Y)); X = 0.76 gives 0.0789.
+CieAbundances kwh_abundances(double T, double y_He);
+/// Lambda_net / n_H^2 [erg cm^3 s^-1] of primordial gas in CIE from the KWH96 processes
+/// (collisional excitation, ionisation, recombination, dielectronic recombination,
+/// free-free; the He0 triplet left out, as in GADGET). Compton cooling scales with n_e, not
+/// n_H^2, so it is no part of this table (it comes with comoving runs, issue 5).
+double kwh_cooling_rate(double T, double y_He);
+
+class CoolingTable {
+ public:
+  /// The KWH96 primordial function, sampled at 0.01 dex from 10^3 to 10^9 K.
+  static CoolingTable primordial(double hydrogen_fraction = 0.76);
+  /// A Sutherland & Dopita (1993) CIE file (columns: log T, ne, nH, nt, log Lambda_net, ...,
+  /// rho24, Ci, mubar). Throws InputError naming the file and line when it does not parse.
+  static CoolingTable sutherland_dopita(const std::string& path);
+
+  const std::vector<double>& log_T() const { return logT_; }
+  const std::vector<double>& log_lambda() const { return logL_; }
+  double hydrogen_fraction() const { return X_; }
+  double T_min() const { return T_.front(); }
+
+  /// Lambda_net / n_H^2 at temperature T (interpolated as used by the integrator; 0 below the table).
+  double lambda(double T) const;
+  /// The same as a function of u [erg/g]: a power law in u between the nodes.
+  double lambda_of_u(double u) const;
+  double mean_molecular_weight(double T) const;
+  /// T from u [erg/g] with mu(T) in equilibrium (solved by bisection; gamma = 5/3 unless set).
+  double temperature(double u) const;
+  double internal_energy(double T) const;
+
+  /// du/dt from cooling alone at density rho [g cm^-3] and u [erg/g].
+  double cooling_rate(double u, double rho) const;
+  /// The characteristic cooling time u / |du/dt| [s].
+  double cooling_time(double u, double rho) const;
+  /// Evolves u over dt [s] at fixed density with radiative cooling exactly (for the
+  /// piecewise power law) and a constant external du/dt (hydrodynamics), split as
+  /// half-heating, exact cooling, half-heating. Never below `u_floor`, never NaN.
+  double integrate(double u, double rho, double dt, double dudt_external, double u_floor) const;
+
+  void set_gamma(double gamma);
+
+ private:
+  void finish();  // builds the u nodes, power-law exponents and the time-evolution function
+  size_t segment(double u) const;
+  double tef(double u) const;       // Y(u) = int_u^{u_top} du' / Lambda(u')
+  double tef_inverse(double y) const;
+
+  double X_ = 0.76, gamma_ = 5.0 / 3.0;
+  std::vector<double> logT_, logL_, T_, L_, mu_;
+  std::vector<double> u_, alpha_, Y_;  // u at the nodes, exponents of Lambda in u, Y at the nodes
+};
+
+}  // namespace protogal

@@ -1,0 +1,151 @@
+// Cooling: the KWH96 primordial function against PHYSICS.md 6.2's cross-check table, the
+// Sutherland & Dopita reader at its nodes, and the exact isochoric integrator against a
+// converged GSL ODE solution for steps from 0.01 to 100 cooling times.
+#include <gtest/gtest.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
+#include <gsl/gsl_rng.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "cooling/cooling.hpp"
+#include "test_util.hpp"
+
+using namespace protogal;
+
+TEST(Cooling, PrimordialMatchesCrossCheckTable) {
+  // PHYSICS.md 6.2, column "KWH X = 0.76": log(Lambda/n_H^2) and n_e/n_H.
+  struct Row {
+    double logT, logL, ne;
+  };
+  const Row rows[] = {{4.0, -26.30, 0.001}, {4.1, -23.76, 0.039}, {4.2, -22.12, 0.41}, {4.25, -21.83, 0.70},
+                      {4.3, -21.80, 0.87},  {4.5, -22.20, 1.04},  {4.9, -22.22, 1.11}, {5.0, -22.27, 1.14},
+                      {6.0, -23.25, 1.16},  {7.0, -23.01, 1.16},  {8.0, -22.60, 1.16}};
+  const double y = 0.24 / (4 * 0.76);
+  const CoolingTable table = CoolingTable::primordial(0.76);
+  for (const Row& r : rows) {
+    const double T = std::pow(10.0, r.logT);
+    EXPECT_NEAR(std::log10(kwh_cooling_rate(T, y)), r.logL, 0.02) << "log T = " << r.logT;
+    EXPECT_NEAR(std::log10(table.lambda(T)), r.logL, 0.02) << "table, log T = " << r.logT;
+    const double ne = kwh_abundances(T, y).n_e;
+    if (r.ne < 0.01) EXPECT_NEAR(ne, r.ne, 0.0006) << "log T = " << r.logT;  // quoted to one digit
+    else EXPECT_NEAR(std::log10(ne), std::log10(r.ne), 0.02) << "log T = " << r.logT;
+  }
+  // mu: neutral (1 + 4y)/(1 + y) = 1.22 and fully ionised (1 + 4y)/(2 + 3y) = 0.588 for X = 0.76.
+  EXPECT_REL_NEAR(table.mean_molecular_weight(5e3), (1 + 4 * y) / (1 + y), 1e-3);
+  EXPECT_REL_NEAR(table.mean_molecular_weight(1e7), (1 + 4 * y) / (2 + 3 * y), 1e-3);
+}
+
+TEST(Cooling, SutherlandDopitaTablesReturnTheirNodes) {
+  const std::string dir = std::string(PROTOGAL_SHARED_DIR) + "/data/sd93";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "Sutherland & Dopita tables not found at " << dir;
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".cie") continue;
+    ++files;
+    const CoolingTable t = CoolingTable::sutherland_dopita(e.path().string());
+    EXPECT_GE(t.log_T().size(), 89u) << e.path();
+    for (size_t k = 0; k < t.log_T().size(); ++k)
+      EXPECT_NEAR(std::log10(t.lambda(std::pow(10.0, t.log_T()[k]))), t.log_lambda()[k], 1e-9)
+          << e.path() << " log T = " << t.log_T()[k];
+    EXPECT_GT(t.hydrogen_fraction(), 0.6) << e.path();  // metals lower X: 0.67 at [Fe/H] = +0.5
+    EXPECT_LT(t.hydrogen_fraction(), 0.8) << e.path();
+    EXPECT_EQ(t.lambda(0.5 * t.T_min()), 0.0);  // no CIE data below the table: no cooling
+  }
+  EXPECT_EQ(files, 8);
+  // m-10 (the paper's 0.1 solar): log Lambda_net = -21.36 at the metal peak, 10^5.35 K (PHYSICS.md 6.1).
+  // rho24 = 2.114 for mzero (PHYSICS.md 6.1): X = m_H / (rho24 1e-24 g) = 0.792.
+  EXPECT_NEAR(CoolingTable::sutherland_dopita(dir + "/mzero.cie").hydrogen_fraction(), 0.792, 0.001);
+  const CoolingTable m10 = CoolingTable::sutherland_dopita(dir + "/m-10.cie");
+  EXPECT_NEAR(std::log10(m10.lambda(std::pow(10.0, 5.35))), -21.36, 0.005);
+  EXPECT_NEAR(m10.mean_molecular_weight(1e4), 1.19, 0.01);
+}
+
+namespace {
+
+struct OdeCtx {
+  const CoolingTable* t;
+  double rho;
+};
+
+/// Time for isochoric cooling from u0 to u1 by a converged ODE integration (rk8pd, 1e-12).
+double ode_cooling_time(const CoolingTable& t, double rho, double u0, double u1) {
+  OdeCtx ctx{&t, rho};
+  gsl_odeiv2_system sys{[](double, const double y[], double f[], void* p) -> int {
+                          const auto* c = static_cast<OdeCtx*>(p);
+                          f[0] = c->t->cooling_rate(y[0], c->rho);
+                          return GSL_SUCCESS;
+                        },
+                        nullptr, 1, &ctx};
+  const double tc = t.cooling_time(u0, rho);
+  gsl_odeiv2_driver* d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, 1e-6 * tc, 1e-12, 1e-12);
+  double time = 0, y[1] = {u0};
+  double dt = 1e-3 * tc;
+  while (true) {
+    double ts = time, ys = y[0];
+    gsl_odeiv2_driver_apply(d, &time, time + dt, y);
+    if (y[0] <= u1) {  // bisect the crossing inside the last interval
+      double lo = ts, hi = time;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        double tm = ts, ym[1] = {ys};
+        gsl_odeiv2_driver_reset(d);
+        gsl_odeiv2_driver_apply(d, &tm, mid, ym);
+        (ym[0] > u1 ? lo : hi) = mid;
+      }
+      gsl_odeiv2_driver_free(d);
+      return 0.5 * (lo + hi);
+    }
+    dt = std::min(2 * dt, 0.05 * t.cooling_time(y[0], rho) + 1e-3 * tc);
+  }
+}
+
+}  // namespace
+
+TEST(Cooling, IsochoricCoolingTimeForAnyStep) {
+  const CoolingTable table = CoolingTable::primordial(0.76);
+  const double rho = 1e-24;  // g cm^-3
+  const double u0 = table.internal_energy(1e7), u1 = table.internal_energy(2e4);
+  const double t_ode = ode_cooling_time(table, rho, u0, u1);
+  const double tc = table.cooling_time(u0, rho);
+  for (double f : {0.01, 0.1, 1.0, 10.0, 100.0}) {
+    const double dt = f * tc;
+    double u = u0, time = 0;
+    int steps = 0;
+    while (true) {
+      const double next = table.integrate(u, rho, dt, 0.0, 0.0);
+      ASSERT_TRUE(std::isfinite(next));
+      if (next <= u1) {  // the crossing inside this step: bisect on the sub-step length
+        double lo = 0, hi = dt;
+        for (int it = 0; it < 60; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (table.integrate(u, rho, mid, 0.0, 0.0) > u1 ? lo : hi) = mid;
+        }
+        time += 0.5 * (lo + hi);
+        break;
+      }
+      u = next;
+      time += dt;
+      ASSERT_LT(++steps, 1000000);
+    }
+    EXPECT_REL_NEAR(time, t_ode, 0.01) << "step = " << f << " cooling times";
+  }
+}
+
+TEST(Cooling, NeverNaNNeverBelowFloor) {
+  const CoolingTable table = CoolingTable::primordial(0.76);
+  gsl_rng* rng = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(rng, 11);
+  const double u_floor = table.internal_energy(1e4);
+  for (int k = 0; k < 20000; ++k) {
+    const double u = std::pow(10.0, 10 + 8 * gsl_rng_uniform(rng));
+    const double rho = std::pow(10.0, -30 + 10 * gsl_rng_uniform(rng));
+    const double dt = std::pow(10.0, 8 + 10 * gsl_rng_uniform(rng));
+    const double heat = (gsl_rng_uniform(rng) - 0.7) * u / dt * 10;
+    const double v = table.integrate(u, rho, dt, heat, u_floor);
+    ASSERT_TRUE(std::isfinite(v)) << "u " << u << " rho " << rho << " dt " << dt << " heat " << heat;
+    ASSERT_GE(v, u_floor);
+  }
+  gsl_rng_free(rng);
+}
