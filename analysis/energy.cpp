@@ -75,7 +75,13 @@ DiffusionFit fit_diffusion(const std::vector<DiffusionPoint>& points) {
 ConservationSummary conservation_from_statistics(const CsvTable& t, const std::string& file) {
   if (t.rows.empty()) throw InputError("'" + file + "': no rows");
   auto col = [&](const char* name) { return t.values(name, file); };
-  const auto time = col("time"), E = col("E_tot"), levels = col("levels"), dt = col("dt_min");
+  const auto time = col("time"), levels = col("levels"), dt = col("dt_min");
+  // With cooling the conserved quantity is E_tot plus the energy radiated so far.
+  auto E = col("E_tot");
+  if (std::find(t.columns.begin(), t.columns.end(), "E_rad") != t.columns.end()) {
+    const auto rad = col("E_rad");
+    for (size_t i = 0; i < E.size(); ++i) E[i] += rad[i];
+  }
   const std::vector<double> p[3] = {col("p_x"), col("p_y"), col("p_z")};
   const std::vector<double> L[3] = {col("L_x"), col("L_y"), col("L_z")};
   const std::vector<double> X[3] = {col("x_cm"), col("y_cm"), col("z_cm")};

@@ -35,7 +35,7 @@ struct DiffusionFit {
 DiffusionFit fit_diffusion(const std::vector<DiffusionPoint>& points);
 
 struct ConservationSummary {
-  double max_rel_energy = 0;      ///< max |E(t) - E(0)| / |E(0)|
+  double max_rel_energy = 0;      ///< max |E(t) - E(0)| / |E(0)|, E = E_tot + E_rad when the table has E_rad
   double max_momentum = 0;        ///< max |p(t) - p(0)|
   double max_angular_momentum = 0;
   double max_com_shift = 0;       ///< max |x_cm(t) - x_cm(0)|

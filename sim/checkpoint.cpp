@@ -57,6 +57,7 @@ void Simulation::write_checkpoint() {
     h5::write_attr(s.get(), "timesteps_bytes", int64_t(st_.timesteps_bytes));
     h5::write_attr(s.get(), "wall_seconds", wall_seconds());
     h5::write_attr(s.get(), "cpu_seconds", cpu_seconds());
+    h5::write_attr(s.get(), "radiated", st_.radiated);
     h5::write_attr(s.get(), "sync_times", sync_times_);
     h5::write_attr(s.get(), "parameters", params_.to_yaml());
     h5::write_attr(s.get(), "box_size", snap_.header.box_size);
@@ -107,6 +108,7 @@ void Simulation::resume() {
   st_.timesteps_bytes = static_cast<uint64_t>(h5::read_attr_int(s.get(), "timesteps_bytes", w));
   st_.wall_before = h5::read_attr_double(s.get(), "wall_seconds", w);
   st_.cpu_before = h5::read_attr_double(s.get(), "cpu_seconds", w);
+  st_.radiated = h5::read_attr_double(s.get(), "radiated", w);
   sync_times_ = h5::read_attr_doubles(s.get(), "sync_times", w);
   sync_is_output_.assign(sync_times_.size(), 1);
   snap_.header = SnapshotHeader{};

@@ -69,6 +69,7 @@ void Simulation::declare(Parameters& p) {
   units_declare_params(p);
   GravityParams::declare(p);
   HydroParams::declare(p);
+  Cooling::declare(p);
   TimestepParams::declare(p);
   p.declare({.section = "InitialConditions", .key = "file", .type = ParamType::string,
              .doc = "GADGET-style HDF5 initial conditions (single file, or any piece of a multi-file set)"});
@@ -99,7 +100,8 @@ Simulation::Simulation(const Parameters& params)
     : params_(params),
       units_(units_from_params(params)),
       gravity_(GravityParams::from(params, units_from_params(params).G)),
-      ts_(TimestepParams::from(params)) {
+      ts_(TimestepParams::from(params)),
+      cooling_(params, units_from_params(params), params.real("Hydro", "gamma")) {
   out_dir_ = params.string("Output", "directory");
   basename_ = params.string("Output", "basename");
   stat_interval_ = params.real("Statistics", "delta_time");
@@ -245,6 +247,13 @@ void Simulation::assign_bins_and_open(const std::vector<uint32_t>& which) {
 
 void Simulation::kick_internal_energy(uint32_t i, double dt) {
   ParticleStore& p = snap_.particles;
+  if (cooling_.enabled() && dt > 0) {
+    // Radiative losses over the half step, exactly, with du/dt from hydrodynamics held fixed.
+    const double adiabatic = p.internal_energy[i] + dt * p.internal_energy_rate[i];
+    p.internal_energy[i] = cooling_.kick(p.internal_energy[i], p.density[i], dt, p.internal_energy_rate[i]);
+    st_.radiated += p.mass[i] * (adiabatic - p.internal_energy[i]);
+    return;
+  }
   // Never remove more than half of u in one kick: a strongly expanding particle would
   // otherwise overshoot to negative energy on its half-step (GADGET-2 does the same).
   p.internal_energy[i] = std::max(p.internal_energy[i] + dt * p.internal_energy_rate[i], 0.5 * p.internal_energy[i]);
@@ -335,6 +344,7 @@ void Simulation::start() {
   if (params_.boolean("Output", "initial_snapshot")) write_output();
   else st_.next_snapshot = 1;
   assign_bins_and_open(all);
+  if (has_gas_) log::info("cooling: " + cooling_.description());
   log::info(log::format("protogal-sim: %zu particles, t = %g .. %g, %zu outputs, top step %g, %d threads", p.size(),
                         sync_times_.front(), sync_times_.back(), sync_times_.size() - 1, st_.dt_top,
 #ifdef _OPENMP
@@ -403,6 +413,7 @@ void Simulation::write_statistics(bool force) {
   if (!force && stat_interval_ > 0 && t < st_.next_stat_time * (1 - 1e-12)) return;
   ScopedTimer timer(timers_.stats);
   GlobalStats s = compute_global_stats(snap_.particles);
+  s.radiated = st_.radiated;
   int lo = kMaxBin, hi = 0;
   std::vector<char> used(kMaxBin + 1, 0);
   for (auto b : snap_.particles.time_bin) used[std::max<int>(0, b)] = 1;

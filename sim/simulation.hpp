@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cooling/cooling.hpp"
 #include "gravity/gravity.hpp"
 #include "hydro/sph.hpp"
 #include "params.hpp"
@@ -33,6 +34,7 @@ struct RunState {
   uint64_t energy_bytes = 0, timesteps_bytes = 0;
   double wall_before = 0;   ///< wall seconds spent before the last restart
   double cpu_before = 0;    ///< CPU seconds spent before the last restart
+  double radiated = 0;      ///< energy radiated away by cooling since the start (internal units)
 };
 
 struct Timers {
@@ -82,6 +84,7 @@ class Simulation {
   Gravity gravity_;
   TimestepParams ts_;
   HydroParams hydro_;
+  Cooling cooling_;
   bool has_gas_ = false;
   SphState now_;  ///< gas state at the current tick (predicted between kicks)
   Snapshot snap_;

@@ -13,6 +13,7 @@ namespace protogal {
 struct GlobalStats {
   double kinetic = 0, potential = 0;  ///< potential = 1/2 sum m phi
   double thermal = 0;                 ///< sum m u over the gas
+  double radiated = 0;                ///< energy radiated by cooling so far (E_tot + radiated is conserved)
   Vec3 momentum = Vec3::Zero(), angular_momentum = Vec3::Zero(), centre_of_mass = Vec3::Zero();
   double mass = 0;
   uint64_t n = 0, n_gas = 0;

@@ -32,8 +32,9 @@ TEST(Cooling, PrimordialMatchesCrossCheckTable) {
     if (r.ne < 0.01) EXPECT_NEAR(ne, r.ne, 0.0006) << "log T = " << r.logT;  // quoted to one digit
     else EXPECT_NEAR(std::log10(ne), std::log10(r.ne), 0.02) << "log T = " << r.logT;
   }
-  // mu: neutral (1 + 4y)/(1 + y) = 1.22 and fully ionised (1 + 4y)/(2 + 3y) = 0.588 for X = 0.76.
-  EXPECT_REL_NEAR(table.mean_molecular_weight(5e3), (1 + 4 * y) / (1 + y), 1e-3);
+  // mu: nearly neutral at 10^4 K, (1 + 4y)/(1 + y) = 1.22, and fully ionised (1 + 4y)/(2 + 3y)
+  // = 0.588 for X = 0.76.
+  EXPECT_REL_NEAR(table.mean_molecular_weight(1e4), (1 + 4 * y) / (1 + y), 2e-3);
   EXPECT_REL_NEAR(table.mean_molecular_weight(1e7), (1 + 4 * y) / (2 + 3 * y), 1e-3);
 }
 
@@ -148,4 +149,80 @@ TEST(Cooling, NeverNaNNeverBelowFloor) {
     ASSERT_GE(v, u_floor);
   }
   gsl_rng_free(rng);
+}
+
+#include "csv.hpp"
+#include "log.hpp"
+#include "simulation.hpp"
+
+TEST(Cooling, SimulatorRadiatesWhatTheTableSays) {
+  // A 16^3 lattice of hot gas (n_H = 1 cm^-3, T = 10^6 K, kpc spacing, GADGET units), no
+  // gravity, cooled for 0.5 Myr (a fifth of the initial cooling time u/|du/dt|). The interior
+  // stays at constant density (the surface rarefaction moves ~0.1 kpc), so its temperature must follow the
+  // table's isochoric solution; and E_kin + E_th + E_rad must stay constant.
+  log::set_level(log::Level::warn);
+  namespace fs = std::filesystem;
+  const auto dir = fs::temp_directory_path() / "protogal_test_cooling";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const UnitSystem units;  // kpc/h, 1e10 Msun/h, km/s
+  const CoolingTable table = CoolingTable::primordial(0.76);
+  const double rho_cgs = 1.0 * 1.6735575e-24 / 0.76;
+  const double rho = rho_cgs / units.density_g_per_cm3();
+  const double u0 = table.internal_energy(1e6) / units.specific_energy_cgs();
+  const int n = 16;
+  Snapshot ic;
+  ic.particles.resize(n * n * n, n * n * n);
+  for (int i = 0, k = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int l = 0; l < n; ++l, ++k) {
+        auto& p = ic.particles;
+        p.type[k] = type_gas;
+        p.id[k] = k + 1;
+        p.mass[k] = rho;  // (1 kpc)^3 per particle
+        p.pos[k] = Vec3(i + 0.5, j + 0.5, l + 0.5);
+        p.internal_energy[k] = u0;
+      }
+  ic.header.units = units;
+  ic.header.units.G = units.G_from_units();
+  const std::string ics = (dir / "ics.hdf5").string();
+  write_snapshot(ics, ic, nullptr, false);
+  const double t_end = 0.5e6 * constants::year_s / units.time_s();
+  Parameters prm;
+  Simulation::declare(prm);
+  prm.set("InitialConditions", "file", ics);
+  prm.set("Gravity", "enabled", "false");
+  prm.set("Cooling", "model", "primordial");
+  prm.set("TimeIntegration", "time_end", std::to_string(t_end));
+  prm.set("TimeIntegration", "max_step", std::to_string(t_end / 16));
+  prm.set("Output", "directory", (dir / "out").string());
+  prm.set("Restart", "wall_interval_s", "0");
+  prm.resolve();
+  {
+    Simulation sim(prm);
+    sim.start();
+    ASSERT_EQ(sim.run(), 0);
+  }
+  log::set_level(log::Level::info);
+  const Snapshot end = read_snapshot((dir / "out" / "snap_0001.hdf5").string());
+  const double t_s = end.header.time * units.time_s();
+  const double u_expected = table.integrate(table.internal_energy(1e6), rho_cgs, t_s, 0.0, 0.0);
+  const double T_expected = table.temperature(u_expected);
+  EXPECT_LT(T_expected, 9e5);  // it did cool (measured 8.1e5)
+  EXPECT_GT(T_expected, 1.1e4);  // ... but not to the bottom of the table, where the test would be blind
+  int inner = 0;
+  for (size_t i = 0; i < end.particles.size(); ++i) {
+    const Vec3 d = end.particles.pos[i] - Vec3(8, 8, 8);
+    if (d.cwiseAbs().maxCoeff() > 3) continue;
+    ++inner;
+    EXPECT_REL_NEAR(end.particles.density[i], rho, 0.02) << "particle " << i;
+    const double T = table.temperature(end.particles.internal_energy[i] * units.specific_energy_cgs());
+    EXPECT_REL_NEAR(T, T_expected, 0.02) << "particle " << i;
+  }
+  EXPECT_GT(inner, 100);
+  const CsvTable stats = read_csv((dir / "out" / "energy.csv").string());
+  const auto K = stats.values("E_kin"), U = stats.values("E_th"), R = stats.values("E_rad");
+  const double E0 = K[0] + U[0] + R[0];
+  for (size_t r = 0; r < K.size(); ++r) EXPECT_NEAR(K[r] + U[r] + R[r], E0, 2e-3 * E0) << "row " << r;
+  EXPECT_GT(R.back(), 0.1 * U[0]);  // a good part of the heat was radiated
 }

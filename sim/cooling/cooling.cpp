@@ -63,11 +63,13 @@ CoolingTable CoolingTable::primordial(double X) {
   CoolingTable t;
   t.X_ = X;
   const double y = (1 - X) / (4 * X);
-  for (int k = 0; k <= 600; ++k) {
-    const double lT = 3.0 + 0.01 * k, T = std::pow(10.0, lT);
+  // From 10^4 K (where H collisional cooling cuts off; below it the rates fall by hundreds
+  // of decades) to 10^9 K; no cooling below the table, as for the SD93 tables.
+  for (int k = 0; k <= 500; ++k) {
+    const double lT = 4.0 + 0.01 * k, T = std::pow(10.0, lT);
     const CieAbundances a = kwh_abundances(T, y);
     t.logT_.push_back(lT);
-    t.logL_.push_back(std::log10(std::max(kwh_cooling_rate(T, y), 1e-300)));
+    t.logL_.push_back(std::log10(kwh_cooling_rate(T, y)));
     t.mu_.push_back((1 + 4 * y) / (1 + y + a.n_e));
   }
   t.finish();
@@ -228,5 +230,50 @@ double CoolingTable::integrate(double u, double rho, double dt, double dudt_exte
   v = std::max(v + 0.5 * dt * dudt_external, u_floor);
   return std::isfinite(v) ? v : u_floor;
 }
+
+}  // namespace protogal
+
+namespace protogal {
+
+void Cooling::declare(Parameters& p) {
+  p.declare({.section = "Cooling", .key = "model", .type = ParamType::string, .default_value = "none",
+             .doc = "none; primordial (KWH96 H/He in CIE, built in); table (a Sutherland & Dopita 1993 CIE file, "
+                    "Cooling:table; the paper used m-10.cie, 0.1 solar)",
+             .choices = {"none", "primordial", "table"}});
+  p.declare({.section = "Cooling", .key = "table", .type = ParamType::string, .default_value = "",
+             .doc = "path of the Sutherland & Dopita CIE table (Cooling:model table)"});
+  p.declare({.section = "Cooling", .key = "hydrogen_fraction", .type = ParamType::real, .default_value = "0.76",
+             .doc = "hydrogen mass fraction X of the primordial model", .min = 0.5, .max = 1.0});
+  p.declare({.section = "Cooling", .key = "T_floor", .type = ParamType::real, .default_value = "10", .unit = "K",
+             .doc = "temperature floor; below the table's lowest temperature there is no cooling anyway", .min = 0.0});
+}
+
+Cooling::Cooling(const Parameters& p, const UnitSystem& units, double gamma) {
+  const std::string model = p.string("Cooling", "model");
+  if (model == "none") return;
+  if (model == "primordial") {
+    table_ = CoolingTable::primordial(p.real("Cooling", "hydrogen_fraction"));
+    description_ = "primordial H/He in CIE (Katz, Weinberg & Hernquist 1996 rates)";
+  } else {
+    const std::string path = p.string("Cooling", "table");
+    if (path.empty()) throw InputError("Cooling:model is table but Cooling:table gives no file");
+    table_ = CoolingTable::sutherland_dopita(path);
+    description_ = "Sutherland & Dopita (1993) CIE table " + path;
+  }
+  table_.set_gamma(gamma);
+  enabled_ = true;
+  u_unit_ = units.specific_energy_cgs();
+  rho_unit_ = units.density_g_per_cm3();
+  t_unit_ = units.time_s();
+  u_floor_ = table_.internal_energy(p.real("Cooling", "T_floor")) / u_unit_;
+}
+
+double Cooling::kick(double u, double rho, double dt, double dudt_hydro) const {
+  const double v = table_.integrate(u * u_unit_, rho * rho_unit_, dt * t_unit_, dudt_hydro * u_unit_ / t_unit_,
+                                    u_floor_ * u_unit_);
+  return v / u_unit_;
+}
+
+double Cooling::temperature(double u) const { return table_.temperature(u * u_unit_); }
 
 }  // namespace protogal

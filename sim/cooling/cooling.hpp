@@ -28,7 +28,7 @@ double kwh_cooling_rate(double T, double y_He);
 
 class CoolingTable {
  public:
-  /// The KWH96 primordial function, sampled at 0.01 dex from 10^3 to 10^9 K.
+  /// The KWH96 primordial function, sampled at 0.01 dex from 10^4 to 10^9 K.
   static CoolingTable primordial(double hydrogen_fraction = 0.76);
   /// A Sutherland & Dopita (1993) CIE file (columns: log T, ne, nH, nt, log Lambda_net, ...,
   /// rho24, Ci, mubar). Throws InputError naming the file and line when it does not parse.
@@ -68,6 +68,36 @@ class CoolingTable {
   double X_ = 0.76, gamma_ = 5.0 / 3.0;
   std::vector<double> logT_, logL_, T_, L_, mu_;
   std::vector<double> u_, alpha_, Y_;  // u at the nodes, exponents of Lambda in u, Y at the nodes
+};
+
+}  // namespace protogal
+
+#include "params.hpp"
+#include "units.hpp"
+
+namespace protogal {
+
+/// The simulator's cooling module: parameters, unit conversion and the per-kick update.
+class Cooling {
+ public:
+  static void declare(Parameters& p);
+  Cooling(const Parameters& p, const UnitSystem& units, double gamma);
+
+  bool enabled() const { return enabled_; }
+  const std::string& description() const { return description_; }
+  /// u after `dt` (internal units, dt > 0) at density rho with the hydrodynamic du/dt held
+  /// fixed; radiative losses integrated exactly, never below the temperature floor.
+  double kick(double u, double rho, double dt, double dudt_hydro) const;
+  /// Temperature [K] of gas with specific internal energy u (internal units).
+  double temperature(double u) const;
+  double floor_internal_energy() const { return u_floor_; }
+
+ private:
+  bool enabled_ = false;
+  std::string description_ = "none";
+  CoolingTable table_;
+  double u_floor_ = 0;      // internal units
+  double u_unit_ = 1, rho_unit_ = 1, t_unit_ = 1;  // cgs per internal unit
 };
 
 }  // namespace protogal
