@@ -1,6 +1,7 @@
-add_library(protogal_ics STATIC evrard.cpp king.cpp models.cpp placement.cpp)
+add_library(protogal_ics STATIC evrard.cpp king.cpp models.cpp placement.cpp rotating.cpp)
 target_include_directories(protogal_ics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(protogal_ics PUBLIC protogal_core)
+# The spin of the rotating sphere is measured with the simulator's direct summation.
+target_link_libraries(protogal_ics PUBLIC protogal_core protogal_sim)
 
 add_executable(protogal-ics main.cpp)
 target_link_libraries(protogal-ics PRIVATE protogal_ics)

@@ -3,6 +3,7 @@
 #include "error.hpp"
 #include "evrard.hpp"
 #include "king.hpp"
+#include "rotating.hpp"
 
 namespace protogal {
 
@@ -11,6 +12,8 @@ const std::vector<IcModel>& ic_models() {
       {"king", "King (1966) model in G = M = 1, <v^2> = 1 units (paper Sect. 4.1)", king_declare_params, king_make},
       {"evrard", "Evrard (1988) cold gas sphere, rho ~ 1/r, G = M = R = 1 (paper Sect. 4.2)", evrard_declare_params,
        evrard_make},
+      {"rotating-sphere", "rotating rho ~ 1/r sphere of gas and dark matter, kpc / 4.71 Myr units (paper Sect. 4.3)",
+       rotating_declare_params, rotating_make},
   };
   return models;
 }
