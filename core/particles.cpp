@@ -41,6 +41,35 @@ void ParticleStore::check_consistent() const {
     if (a->size() != ng) throw std::logic_error("gas arrays do not match the number of gas particles");
 }
 
+void ParticleStore::remove_marked(const std::vector<uint8_t>& drop) {
+  const size_t n = size(), ng = count(type_gas);
+  size_t w = 0, wg = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (drop[i]) continue;
+    type[w] = type[i];
+    id[w] = id[i];
+    mass[w] = mass[i];
+    pos[w] = pos[i];
+    vel[w] = vel[i];
+    acc[w] = acc[i];
+    pot[w] = pot[i];
+    softening_class[w] = softening_class[i];
+    time_bin[w] = time_bin[i];
+    if (i < ng) {
+      for (auto* a : gas_arrays()) (*a)[wg] = (*a)[i];
+      ++wg;
+    }
+    ++w;
+  }
+  for (auto* v : {&mass, &pot}) v->resize(w);
+  for (auto* v : {&pos, &vel, &acc}) v->resize(w);
+  type.resize(w);
+  id.resize(w);
+  softening_class.resize(w);
+  time_bin.resize(w);
+  for (auto* a : gas_arrays()) a->resize(wg);
+}
+
 double ParticleStore::total_mass() const {
   double m = 0;
   for (double x : mass) m += x;

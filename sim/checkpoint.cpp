@@ -58,6 +58,9 @@ void Simulation::write_checkpoint() {
     h5::write_attr(s.get(), "wall_seconds", wall_seconds());
     h5::write_attr(s.get(), "cpu_seconds", cpu_seconds());
     h5::write_attr(s.get(), "radiated", st_.radiated);
+    h5::write_attr(s.get(), "gas_reference_mass", st_.gas_reference_mass);
+    h5::write_attr(s.get(), "merges_bytes", int64_t(st_.merges_bytes));
+    h5::write_attr(s.get(), "merges", int64_t(st_.merges));
     h5::write_attr(s.get(), "sync_times", sync_times_);
     h5::write_attr(s.get(), "parameters", params_.to_yaml());
     h5::write_attr(s.get(), "box_size", snap_.header.box_size);
@@ -109,6 +112,9 @@ void Simulation::resume() {
   st_.wall_before = h5::read_attr_double(s.get(), "wall_seconds", w);
   st_.cpu_before = h5::read_attr_double(s.get(), "cpu_seconds", w);
   st_.radiated = h5::read_attr_double(s.get(), "radiated", w);
+  st_.gas_reference_mass = h5::read_attr_double(s.get(), "gas_reference_mass", w);
+  st_.merges_bytes = static_cast<uint64_t>(h5::read_attr_int(s.get(), "merges_bytes", w));
+  st_.merges = static_cast<uint64_t>(h5::read_attr_int(s.get(), "merges", w));
   sync_times_ = h5::read_attr_doubles(s.get(), "sync_times", w);
   sync_is_output_.assign(sync_times_.size(), 1);
   snap_.header = SnapshotHeader{};
@@ -152,6 +158,12 @@ void Simulation::resume() {
   std::filesystem::resize_file(ts, st_.timesteps_bytes, ec);
   if (ec) throw InputError("cannot truncate '" + ts + "' to its length at the checkpoint: " + ec.message());
   timesteps_.open(ts, std::ios::app);
+  if (merging_.enabled) {
+    const std::string mf = out_dir_ + "/merges.csv";
+    std::filesystem::resize_file(mf, st_.merges_bytes, ec);
+    if (ec) throw InputError("cannot truncate '" + mf + "' to its length at the checkpoint: " + ec.message());
+    merges_.open(mf, std::ios::app);
+  }
   log::info(log::format("resumed from %s at t = %.6g, step %llu", path.c_str(), time(),
                         static_cast<unsigned long long>(st_.step)));
 }

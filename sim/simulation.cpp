@@ -6,6 +6,7 @@
 #endif
 
 #include <algorithm>
+#include <numeric>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -70,6 +71,7 @@ void Simulation::declare(Parameters& p) {
   GravityParams::declare(p);
   HydroParams::declare(p);
   Cooling::declare(p);
+  MergingParams::declare(p);
   TimestepParams::declare(p);
   p.declare({.section = "InitialConditions", .key = "file", .type = ParamType::string,
              .doc = "GADGET-style HDF5 initial conditions (single file, or any piece of a multi-file set)"});
@@ -101,7 +103,8 @@ Simulation::Simulation(const Parameters& params)
       units_(units_from_params(params)),
       gravity_(GravityParams::from(params, units_from_params(params).G)),
       ts_(TimestepParams::from(params)),
-      cooling_(params, units_from_params(params), params.real("Hydro", "gamma")) {
+      cooling_(params, units_from_params(params), params.real("Hydro", "gamma")),
+      merging_(MergingParams::from(params)) {
   out_dir_ = params.string("Output", "directory");
   basename_ = params.string("Output", "basename");
   stat_interval_ = params.real("Statistics", "delta_time");
@@ -259,6 +262,45 @@ void Simulation::kick_internal_energy(uint32_t i, double dt) {
   p.internal_energy[i] = std::max(p.internal_energy[i] + dt * p.internal_energy_rate[i], 0.5 * p.internal_energy[i]);
 }
 
+bool Simulation::merge_step(std::vector<uint32_t>& active) {
+  ParticleStore& p = snap_.particles;
+  std::vector<uint8_t> drop;
+  std::vector<MergeRecord> records;
+  {
+    ScopedTimer t(timers_.merging);
+    records = merge_gas(p, gravity_.tree(), merging_, gravity_.params().softening[type_gas], st_.gas_reference_mass,
+                        [&](double u) { return cooling_.temperature(u); }, drop);
+    if (records.empty()) return false;
+    for (const MergeRecord& r : records) {
+      const std::string row = csv_row({time(), double(r.survivor), double(r.absorbed), r.survivor_mass,
+                                       r.absorbed_mass, r.kinetic_to_heat, r.spin_lost});
+      merges_ << row;
+      st_.merges_bytes += row.size();
+    }
+    merges_.flush();
+    st_.merges += records.size();
+    // Compaction, in this one place: the store and the per-particle step ticks.
+    size_t w = 0;
+    for (size_t i = 0; i < drop.size(); ++i)
+      if (!drop[i]) {
+        step_begin_[w] = step_begin_[i];
+        step_end_[w] = step_end_[i];
+        ++w;
+      }
+    step_begin_.resize(w);
+    step_end_.resize(w);
+    p.remove_marked(drop);
+    now_.resize(p.count(type_gas));
+    has_gas_ = p.count(type_gas) > 0;
+  }
+  // Every particle is synchronised here: recompute densities (the neighbours of merged
+  // particles change) and forces for the new configuration before the opening kicks.
+  active.resize(p.size());
+  std::iota(active.begin(), active.end(), 0u);
+  compute_forces(active, true);
+  return true;
+}
+
 void Simulation::limit_timesteps() {
   // Saitoh & Makino (2009): a gas particle's neighbours may take steps at most
   // 2^max_level_difference longer. Active particles adopt that limit from their
@@ -340,6 +382,17 @@ void Simulation::start() {
                                       {"step", "time", "dt", "active", "interactions", "wall_s"});
   timesteps_ << head;
   st_.timesteps_bytes = head.size();
+  for (size_t i = 0; i < p.count(type_gas); ++i) st_.gas_reference_mass += p.mass[i] / double(p.count(type_gas));
+  if (merging_.enabled) {
+    merges_.open(out_dir_ + "/merges.csv", std::ios::trunc);
+    const std::string mh = csv_header(
+        {"gas particle merges: the survivor keeps its ID and absorbs the other; masses before the merge; "
+         "internal units (kinetic_to_heat: energy of the relative motion, heat or lost; spin_lost: |L| about the "
+         "pair's centre of mass)"},
+        {"time", "survivor_id", "absorbed_id", "survivor_mass", "absorbed_mass", "kinetic_to_heat", "spin_lost"});
+    merges_ << mh;
+    st_.merges_bytes = mh.size();
+  }
   write_statistics(true);
   if (params_.boolean("Output", "initial_snapshot")) write_output();
   else st_.next_snapshot = 1;
@@ -399,6 +452,7 @@ bool Simulation::do_step() {
       std::fill(step_begin_.begin(), step_begin_.end(), 0);
       std::fill(step_end_.begin(), step_end_.end(), 0);
     }
+    if (merging_.enabled && has_gas_) merge_step(active);
   }
   {
     ScopedTimer t(timers_.integrate);
@@ -478,9 +532,9 @@ void Simulation::write_timing() const {
   t.comments = {"where the wall-clock time of this run went (seconds); cpu_s is process CPU time (all threads)",
                 log::format("interactions: %llu", static_cast<unsigned long long>(interactions_))};
   t.columns = {"wall_s", "cpu_s", "tree_s", "gravity_walk_s", "sph_density_s", "sph_force_s", "integrate_s",
-               "statistics_s", "io_s", "steps", "woken"};
+               "statistics_s", "io_s", "steps", "woken", "merging_s", "merges"};
   t.rows = {{wall, cpu, timers_.tree, timers_.walk, timers_.density, timers_.hydro, timers_.integrate, timers_.stats,
-             timers_.io, double(st_.step), double(woken_)}};
+             timers_.io, double(st_.step), double(woken_), timers_.merging, double(st_.merges)}};
   write_csv(out_dir_ + "/timing.csv", t);
   log::info(log::format("wall %.2f s, cpu %.2f s: tree %.1f%%, gravity walk %.1f%%, SPH density %.1f%%, "
                         "SPH forces %.1f%%, integration %.1f%%, I/O %.1f%%",

@@ -13,6 +13,7 @@
 #include "cooling/cooling.hpp"
 #include "gravity/gravity.hpp"
 #include "hydro/sph.hpp"
+#include "merging/merging.hpp"
 #include "params.hpp"
 #include "snapshot.hpp"
 #include "statistics.hpp"
@@ -35,10 +36,13 @@ struct RunState {
   double wall_before = 0;   ///< wall seconds spent before the last restart
   double cpu_before = 0;    ///< CPU seconds spent before the last restart
   double radiated = 0;      ///< energy radiated away by cooling since the start (internal units)
+  double gas_reference_mass = 0;  ///< mean initial gas particle mass (merging's mass ceiling)
+  uint64_t merges_bytes = 0;      ///< length of merges.csv at the last checkpoint
+  uint64_t merges = 0;
 };
 
 struct Timers {
-  double tree = 0, walk = 0, density = 0, hydro = 0, integrate = 0, stats = 0, io = 0;
+  double tree = 0, walk = 0, density = 0, hydro = 0, integrate = 0, stats = 0, io = 0, merging = 0;
 };
 
 class Simulation {
@@ -68,6 +72,8 @@ class Simulation {
   /// The time-step limiter over this step's active gas particles (after the force loop).
   void limit_timesteps();
   void kick_internal_energy(uint32_t i, double dt);
+  /// Merges gas at a synchronisation point; returns true (and refreshes `active`) if any merged.
+  bool merge_step(std::vector<uint32_t>& active);
   void compute_forces(const std::vector<uint32_t>& which, bool use_old_acc);
   bool do_step();  ///< false when the run has reached its end
   void write_statistics(bool force);
@@ -85,6 +91,8 @@ class Simulation {
   TimestepParams ts_;
   HydroParams hydro_;
   Cooling cooling_;
+  MergingParams merging_;
+  std::ofstream merges_;
   bool has_gas_ = false;
   SphState now_;  ///< gas state at the current tick (predicted between kicks)
   Snapshot snap_;

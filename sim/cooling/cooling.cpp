@@ -250,21 +250,21 @@ void Cooling::declare(Parameters& p) {
 
 Cooling::Cooling(const Parameters& p, const UnitSystem& units, double gamma) {
   const std::string model = p.string("Cooling", "model");
-  if (model == "none") return;
-  if (model == "primordial") {
-    table_ = CoolingTable::primordial(p.real("Cooling", "hydrogen_fraction"));
-    description_ = "primordial H/He in CIE (Katz, Weinberg & Hernquist 1996 rates)";
-  } else {
+  u_unit_ = units.specific_energy_cgs();
+  rho_unit_ = units.density_g_per_cm3();
+  t_unit_ = units.time_s();
+  if (model == "table") {
     const std::string path = p.string("Cooling", "table");
     if (path.empty()) throw InputError("Cooling:model is table but Cooling:table gives no file");
     table_ = CoolingTable::sutherland_dopita(path);
     description_ = "Sutherland & Dopita (1993) CIE table " + path;
+  } else {
+    // Without cooling the primordial table still gives temperatures (merging, analysis).
+    table_ = CoolingTable::primordial(p.real("Cooling", "hydrogen_fraction"));
+    if (model == "primordial") description_ = "primordial H/He in CIE (Katz, Weinberg & Hernquist 1996 rates)";
   }
   table_.set_gamma(gamma);
-  enabled_ = true;
-  u_unit_ = units.specific_energy_cgs();
-  rho_unit_ = units.density_g_per_cm3();
-  t_unit_ = units.time_s();
+  enabled_ = model != "none";
   u_floor_ = table_.internal_energy(p.real("Cooling", "T_floor")) / u_unit_;
 }
 

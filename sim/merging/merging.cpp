@@ -1,0 +1,103 @@
+#include "merging.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace protogal {
+
+void MergingParams::declare(Parameters& p) {
+  p.declare({.section = "Merging", .key = "enabled", .type = ParamType::boolean, .default_value = "false",
+             .doc = "merge gas particles in unresolved dense clumps (paper Sects. 4.3-4.4)"});
+  p.declare({.section = "Merging", .key = "h_over_softening", .type = ParamType::real, .default_value = "1",
+             .doc = "eligible when the smoothing length h is below this times the gas softening", .min = 0.0});
+  p.declare({.section = "Merging", .key = "density_min", .type = ParamType::real, .default_value = "0",
+             .unit = "internal density", .doc = "eligible only above this density (0: no density condition)",
+             .min = 0.0});
+  p.declare({.section = "Merging", .key = "T_max", .type = ParamType::real, .default_value = "3e4", .unit = "K",
+             .doc = "eligible only below this temperature (cold gas)", .min = 0.0});
+  p.declare({.section = "Merging", .key = "max_mass_factor", .type = ParamType::real, .default_value = "4",
+             .doc = "a merged particle has at most this times the initial gas particle mass", .min = 1.0});
+  p.declare({.section = "Merging", .key = "heat_internal_kinetic", .type = ParamType::boolean, .default_value = "true",
+             .doc = "the pair's relative kinetic energy becomes heat (false: it is lost, and logged)"});
+}
+
+MergingParams MergingParams::from(const Parameters& p) {
+  MergingParams m;
+  m.enabled = p.boolean("Merging", "enabled");
+  m.h_over_softening = p.real("Merging", "h_over_softening");
+  m.density_min = p.real("Merging", "density_min");
+  m.T_max = p.real("Merging", "T_max");
+  m.max_mass_factor = p.real("Merging", "max_mass_factor");
+  m.heat_internal_kinetic = p.boolean("Merging", "heat_internal_kinetic");
+  return m;
+}
+
+MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat) {
+  MergeRecord r;
+  r.survivor = p.id[i];
+  r.absorbed = p.id[j];
+  r.survivor_mass = p.mass[i];
+  r.absorbed_mass = p.mass[j];
+  const double mi = p.mass[i], mj = p.mass[j], m = mi + mj;
+  const Vec3 x = (mi * p.pos[i] + mj * p.pos[j]) / m;
+  const Vec3 v = (mi * p.vel[i] + mj * p.vel[j]) / m;
+  r.kinetic_to_heat = 0.5 * mi * mj / m * (p.vel[i] - p.vel[j]).squaredNorm();
+  r.spin_lost = (mi * (p.pos[i] - x).cross(p.vel[i] - v) + mj * (p.pos[j] - x).cross(p.vel[j] - v)).norm();
+  p.internal_energy[i] = (mi * p.internal_energy[i] + mj * p.internal_energy[j] + (heat ? r.kinetic_to_heat : 0)) / m;
+  // Rates and accelerations as mass-weighted means, so the next kick conserves momentum;
+  // the simulator recomputes both for the new configuration before using them.
+  p.acc[i] = (mi * p.acc[i] + mj * p.acc[j]) / m;
+  p.internal_energy_rate[i] = (mi * p.internal_energy_rate[i] + mj * p.internal_energy_rate[j]) / m;
+  p.pos[i] = x;
+  p.vel[i] = v;
+  p.mass[i] = m;
+  // The merged particle keeps the pair's density; h grows as m^(1/3) at that density.
+  p.smoothing_length[i] = std::cbrt(std::pow(p.smoothing_length[i], 3) + std::pow(p.smoothing_length[j], 3));
+  p.signal_velocity[i] = std::max(p.signal_velocity[i], p.signal_velocity[j]);
+  return r;
+}
+
+std::vector<MergeRecord> merge_gas(ParticleStore& p, const Octree& tree, const MergingParams& prm,
+                                   double gas_softening, double reference_mass,
+                                   const std::function<double(double u)>& temperature, std::vector<uint8_t>& drop) {
+  const size_t ng = p.count(type_gas);
+  drop.assign(p.size(), 0);
+  const double h_max = prm.h_over_softening * gas_softening;
+  const double m_max = prm.max_mass_factor * reference_mass;
+  std::vector<uint8_t> eligible(ng, 0), used(ng, 0);
+  std::vector<uint32_t> order;
+  for (uint32_t i = 0; i < ng; ++i) {
+    eligible[i] = p.smoothing_length[i] < h_max && p.density[i] > prm.density_min && p.mass[i] < m_max &&
+                  temperature(p.internal_energy[i]) < prm.T_max;
+    if (eligible[i]) order.push_back(i);
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](uint32_t a, uint32_t b) { return p.smoothing_length[a] < p.smoothing_length[b]; });
+  const auto& torder = tree.order();
+  std::vector<MergeRecord> records;
+  for (uint32_t i : order) {
+    if (used[i]) continue;
+    const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
+    uint32_t best = UINT32_MAX;
+    double best_r2 = HUGE_VAL;
+    tree.for_each_sph_in_ball(c, 2 * p.smoothing_length[i], [&](uint32_t k, double r2) {
+      const uint32_t j = torder[k];
+      if (j == i || j >= ng || !eligible[j] || used[j] || p.mass[i] + p.mass[j] > m_max) return;
+      if (r2 < best_r2 || (r2 == best_r2 && j < best)) {
+        best_r2 = r2;
+        best = j;
+      }
+    });
+    if (best == UINT32_MAX) continue;
+    // The heavier particle survives (the smaller ID on a tie), so histories follow the bulk.
+    uint32_t s = i, a = best;
+    if (p.mass[a] > p.mass[s] || (p.mass[a] == p.mass[s] && p.id[a] < p.id[s])) std::swap(s, a);
+    records.push_back(merge_pair(p, s, a, prm.heat_internal_kinetic));
+    used[s] = used[a] = 1;
+    drop[a] = 1;
+  }
+  return records;
+}
+
+}  // namespace protogal

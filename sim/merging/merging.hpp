@@ -1,0 +1,52 @@
+// Merging of gas particles in gravitationally unresolved clumps (the paper's method, whose
+// details are lost; our scheme is documented in docs/merging.md).
+//
+// At a synchronisation point, cold dense gas particles whose smoothing length has fallen
+// below a multiple of the gas softening are merged in pairs with their nearest eligible
+// neighbour, so that SPH resolution stops at the gravitational resolution. A merge
+// conserves mass, linear momentum and the centre of mass exactly; the kinetic energy of the
+// pair's relative motion goes into heat by default (so kinetic + thermal energy is
+// conserved); the spin angular momentum of the pair is lost and logged.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "octree.hpp"
+#include "params.hpp"
+#include "particles.hpp"
+
+namespace protogal {
+
+struct MergingParams {
+  bool enabled = false;
+  double h_over_softening = 1.0;   ///< eligible when h < this times the gas softening
+  double density_min = 0;          ///< ... and rho above this (internal units; 0: any)
+  double T_max = 3e4;              ///< ... and T below this [K]
+  double max_mass_factor = 4;      ///< merged mass at most this times the initial gas particle mass
+  bool heat_internal_kinetic = true;
+
+  static void declare(Parameters& p);
+  static MergingParams from(const Parameters& p);
+};
+
+struct MergeRecord {
+  uint64_t survivor = 0, absorbed = 0;
+  double survivor_mass = 0, absorbed_mass = 0;  ///< before the merge
+  double kinetic_to_heat = 0;  ///< kinetic energy of the relative motion (heat, or lost)
+  double spin_lost = 0;        ///< |angular momentum about the pair's centre of mass|
+};
+
+/// Merges particle j into particle i (both gas): i becomes the pair's centre of mass with
+/// the pair's momentum; u absorbs the relative kinetic energy when `heat` is set.
+MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat);
+
+/// Finds and merges pairs among the gas particles (the tree must hold their current
+/// positions and smoothing lengths). Absorbed particles are marked in `drop` (sized to the
+/// store); the store itself is compacted by the caller. Deterministic (serial, in order
+/// of increasing h, then index).
+std::vector<MergeRecord> merge_gas(ParticleStore& p, const Octree& tree, const MergingParams& prm,
+                                   double gas_softening, double reference_mass,
+                                   const std::function<double(double u)>& temperature, std::vector<uint8_t>& drop);
+
+}  // namespace protogal
