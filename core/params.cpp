@@ -244,6 +244,12 @@ const std::string& Parameters::string(const std::string& s, const std::string& k
   return std::get<std::string>(lookup(s, k, ParamType::string));
 }
 
+bool Parameters::section_is_default(const std::string& section) const {
+  for (const auto& [n, origin] : origins_)
+    if (specs_.at(n).section == section && origin != "default") return false;
+  return true;
+}
+
 std::vector<Parameters::Entry> Parameters::entries() const {
   std::vector<Entry> out;
   for (const auto& [n, spec] : specs_) {

@@ -51,6 +51,8 @@ class Parameters {
   bool boolean(const std::string& section, const std::string& key) const;
   const std::string& string(const std::string& section, const std::string& key) const;
   bool is_declared(const std::string& section, const std::string& key) const;
+  /// True when no key of `section` was set by the file or the command line.
+  bool section_is_default(const std::string& section) const;
 
   struct Entry {
     ParamSpec spec;

@@ -58,6 +58,7 @@ void Simulation::write_checkpoint() {
     h5::write_attr(s.get(), "wall_seconds", wall_seconds());
     h5::write_attr(s.get(), "cpu_seconds", cpu_seconds());
     h5::write_attr(s.get(), "radiated", st_.radiated);
+    h5::write_attr(s.get(), "units", std::vector<double>{units_.length_cm, units_.mass_g, units_.velocity_cm_per_s, units_.G});
     h5::write_attr(s.get(), "gas_reference_mass", st_.gas_reference_mass);
     h5::write_attr(s.get(), "merges_bytes", int64_t(st_.merges_bytes));
     h5::write_attr(s.get(), "merges", int64_t(st_.merges));
@@ -112,6 +113,16 @@ void Simulation::resume() {
   st_.wall_before = h5::read_attr_double(s.get(), "wall_seconds", w);
   st_.cpu_before = h5::read_attr_double(s.get(), "cpu_seconds", w);
   st_.radiated = h5::read_attr_double(s.get(), "radiated", w);
+  {
+    const auto u = h5::read_attr_doubles(s.get(), "units", w);
+    if (u.size() != 4) throw InputError(w + ": attribute units should hold 4 values");
+    UnitSystem us;
+    us.length_cm = u[0];
+    us.mass_g = u[1];
+    us.velocity_cm_per_s = u[2];
+    us.G = u[3];
+    adopt_units(us);
+  }
   st_.gas_reference_mass = h5::read_attr_double(s.get(), "gas_reference_mass", w);
   st_.merges_bytes = static_cast<uint64_t>(h5::read_attr_int(s.get(), "merges_bytes", w));
   st_.merges = static_cast<uint64_t>(h5::read_attr_int(s.get(), "merges", w));
@@ -119,7 +130,6 @@ void Simulation::resume() {
   sync_is_output_.assign(sync_times_.size(), 1);
   snap_.header = SnapshotHeader{};
   snap_.header.box_size = h5::read_attr_double(s.get(), "box_size", w);
-  snap_.header.units = units_;
   if (std::fabs(sync_times_.back() - params_.real("TimeIntegration", "time_end")) >
       1e-12 * std::max(1.0, std::fabs(sync_times_.back())))
     log::warn(log::format("the checkpoint runs to t = %g; TimeIntegration:time_end from the parameters is ignored",
@@ -150,6 +160,7 @@ void Simulation::resume() {
   step_end_.assign(e.begin(), e.end());
   woken_ = static_cast<uint64_t>(h5::read_attr_int(s.get(), "woken", w));
   p.check_consistent();
+  snap_.header.units = units_;
   setup_hydro();
 
   energy_.open(out_dir_ + "/energy.csv", units_, st_.energy_bytes, true);

@@ -157,6 +157,12 @@ void Simulation::begin_segment() {
   st_.tick = 0;
 }
 
+void Simulation::adopt_units(const UnitSystem& u) {
+  units_ = u;
+  gravity_ = Gravity(GravityParams::from(params_, units_.G));
+  cooling_ = Cooling(params_, units_, params_.real("Hydro", "gamma"));
+}
+
 void Simulation::setup_hydro() {
   ParticleStore& p = snap_.particles;
   const size_t ng = p.count(type_gas);
@@ -348,7 +354,12 @@ void Simulation::start() {
     throw InputError(log::format("'%s': cosmological initial conditions (Redshift = %g) need comoving integration, "
                                  "which this protogal-sim does not have yet", ic.c_str(), snap_.header.redshift));
   const auto& fu = snap_.header.units;
-  if (snap_.header.units_in_file) {
+  if (snap_.header.units_in_file && params_.section_is_default("Units")) {
+    // No Units section given: run in the units the initial conditions declare.
+    adopt_units(fu);
+    log::info(log::format("units from '%s': length %g cm, mass %g g, velocity %g cm/s, G = %.10g", ic.c_str(),
+                          units_.length_cm, units_.mass_g, units_.velocity_cm_per_s, units_.G));
+  } else if (snap_.header.units_in_file) {
     auto differs = [](double a, double b) { return std::fabs(a - b) > 1e-6 * std::fabs(b); };
     if (differs(fu.length_cm, units_.length_cm) || differs(fu.mass_g, units_.mass_g) ||
         differs(fu.velocity_cm_per_s, units_.velocity_cm_per_s) || (snap_.header.G_in_file && differs(fu.G, units_.G)))

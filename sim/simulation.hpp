@@ -66,6 +66,8 @@ class Simulation {
   void setup_sync_times(double t_begin);
   void begin_segment();
   void setup_hydro();
+  /// Runs in the unit system `u` (from the initial conditions or a checkpoint).
+  void adopt_units(const UnitSystem& u);
   void predict_gas();
   int wanted_bin(uint32_t i) const;
   void assign_bins_and_open(const std::vector<uint32_t>& which);
