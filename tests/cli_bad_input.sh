@@ -94,6 +94,13 @@ if "$bin/protogal-sim" -q swift.yml && [ -f out_swift/snap_0001.hdf5 ]; then
 else
   echo "FAIL runs from SWIFT-style initial conditions"; fail=$((fail + 1))
 fi
+# Without a Units section the run adopts the units the initial conditions declare (G = 1 here).
+sim_yml good.hdf5 out_nounits | grep -v -e '^Units:' -e 'GravityConstantInternal' > nounits.yml
+if "$bin/protogal-sim" -q nounits.yml && "$py" -c "import h5py, sys; sys.exit(h5py.File('out_nounits/snap_0001.hdf5', 'r')['Parameters'].attrs['GravityConstantInternal'] != 1.0)"; then
+  echo "ok   adopts the initial conditions' units when no Units section is given"; pass=$((pass + 1))
+else
+  echo "FAIL adopts the initial conditions' units"; fail=$((fail + 1))
+fi
 sim_yml cosmo.hdf5 out_cosmo > cosmo.yml
 expect_failure "cosmological ICs named" out_cosmo/snap_0000.hdf5 "need comoving integration" -- "$bin/protogal-sim" cosmo.yml
 sim_yml noheader.hdf5 out_nohdr > nohdr.yml
