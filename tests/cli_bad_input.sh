@@ -96,7 +96,7 @@ else
 fi
 # Without a Units section the run adopts the units the initial conditions declare (G = 1 here).
 sim_yml good.hdf5 out_nounits | grep -v -e '^Units:' -e 'GravityConstantInternal' > nounits.yml
-if "$bin/protogal-sim" -q nounits.yml && "$py" -c "import h5py, sys; sys.exit(h5py.File('out_nounits/snap_0001.hdf5', 'r')['Parameters'].attrs['GravityConstantInternal'] != 1.0)"; then
+if "$bin/protogal-sim" -q nounits.yml && "$py" -c "import h5py, sys; sys.exit(int(h5py.File('out_nounits/snap_0001.hdf5', 'r')['Parameters'].attrs['GravityConstantInternal'] != 1.0))"; then
   echo "ok   adopts the initial conditions' units when no Units section is given"; pass=$((pass + 1))
 else
   echo "FAIL adopts the initial conditions' units"; fail=$((fail + 1))
