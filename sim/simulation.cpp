@@ -234,7 +234,11 @@ int Simulation::wanted_bin(uint32_t i) const {
   const double eps = gravity_.params().softening[p.softening_class[i]];
   // Without gravity there is no softening scale: gas steps follow the Courant condition alone.
   double dt = gravity_.params().enabled ? acceleration_timestep(ts_.eta, eps, p.acc[i].norm()) : HUGE_VAL;
-  if (p.type[i] == type_gas) dt = std::min(dt, sph_courant_timestep(p, i, hydro_));
+  if (p.type[i] == type_gas) {
+    dt = std::min(dt, sph_courant_timestep(p, i, hydro_));
+    if (cooling_.timestep_factor() > 0)
+      dt = std::min(dt, cooling_.timestep_factor() * cooling_.cooling_time(p.internal_energy[i], p.density[i]));
+  }
   return bin_for_step(dt, st_.dt_top);
 }
 

@@ -244,6 +244,9 @@ void Cooling::declare(Parameters& p) {
              .doc = "path of the Sutherland & Dopita CIE table (Cooling:model table)"});
   p.declare({.section = "Cooling", .key = "hydrogen_fraction", .type = ParamType::real, .default_value = "0.76",
              .doc = "hydrogen mass fraction X of the primordial model", .min = 0.5, .max = 1.0});
+  p.declare({.section = "Cooling", .key = "timestep_factor", .type = ParamType::real, .default_value = "0",
+             .doc = "limit gas steps to this times the cooling time (0: off; the integration is exact for any step)",
+             .min = 0.0});
   p.declare({.section = "Cooling", .key = "T_floor", .type = ParamType::real, .default_value = "10", .unit = "K",
              .doc = "temperature floor; below the table's lowest temperature there is no cooling anyway", .min = 0.0});
 }
@@ -266,6 +269,12 @@ Cooling::Cooling(const Parameters& p, const UnitSystem& units, double gamma) {
   table_.set_gamma(gamma);
   enabled_ = model != "none";
   u_floor_ = table_.internal_energy(p.real("Cooling", "T_floor")) / u_unit_;
+  timestep_factor_ = p.real("Cooling", "timestep_factor");
+}
+
+double Cooling::cooling_time(double u, double rho) const {
+  if (!enabled_) return HUGE_VAL;
+  return table_.cooling_time(u * u_unit_, rho * rho_unit_) / t_unit_;
 }
 
 double Cooling::kick(double u, double rho, double dt, double dudt_hydro) const {

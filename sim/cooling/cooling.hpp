@@ -91,12 +91,17 @@ class Cooling {
   /// Temperature [K] of gas with specific internal energy u (internal units).
   double temperature(double u) const;
   double floor_internal_energy() const { return u_floor_; }
+  /// The cooling time u / |du/dt| (internal units; infinite without cooling).
+  double cooling_time(double u, double rho) const;
+  /// Cooling:timestep_factor: steps limited to this times the cooling time (0: no limit).
+  double timestep_factor() const { return timestep_factor_; }
 
  private:
   bool enabled_ = false;
   std::string description_ = "none";
   CoolingTable table_;
   double u_floor_ = 0;      // internal units
+  double timestep_factor_ = 0;
   double u_unit_ = 1, rho_unit_ = 1, t_unit_ = 1;  // cgs per internal unit
 };
 
