@@ -14,4 +14,5 @@ for r in rows:
     d = dict(zip(cols, r))
     print(f"  {d['run']}  {int(float(d['N'])):6d} {float(d['S']):.3e} {float(d['D']):.3e} {float(d['slope']):6.3f}"
           f"  {float(d['dE_rel_max']):.2e}   {float(d['cpu_s']):7.1f}  {int(float(d['levels']))}")
-print("  (paper: slope 0.506; D depends mainly on N; the constant step costs about 2x more and conserves energy worse)")
+print("  (paper: slope 0.506; D depends mainly on N; the constant step, 5x the smallest individual one, "
+      "conserved energy about 4x worse)")
