@@ -81,43 +81,8 @@ class Octree {
   std::vector<uint64_t> keys_;
   std::vector<double> x_, y_, z_, m_, h_, hs_;
   std::vector<uint8_t> sph_;
-
-  template <class F>
-  void sph_walk(const double c[3], double radius, bool symmetric, F&& f) const;
   int leaf_size_ = 8;
 };
-
-template <class F>
-void Octree::sph_walk(const double c[3], double radius, bool symmetric, F&& f) const {
-  const uint32_t nn = static_cast<uint32_t>(nodes_.size());
-  const double r2max = radius * radius;
-  for (uint32_t i = 0; i < nn;) {
-    const OctreeNode& nd = nodes_[i];
-    if (nd.sph_count == 0) {
-      i = nd.skip;
-      continue;
-    }
-    double gap2 = 0;
-    for (int d = 0; d < 3; ++d) {
-      const double g = c[d] < nd.lo[d] ? nd.lo[d] - c[d] : (c[d] > nd.hi[d] ? c[d] - nd.hi[d] : 0.0);
-      gap2 += g * g;
-    }
-    const double reach = symmetric ? std::max(radius, nd.max_sph_support) : radius;
-    if (gap2 >= reach * reach) {
-      i = nd.skip;
-    } else if (nd.leaf) {
-      for (uint32_t k = nd.begin; k < nd.end; ++k) {
-        if (!sph_[k]) continue;
-        const double dx = x_[k] - c[0], dy = y_[k] - c[1], dz = z_[k] - c[2];
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 < r2max || (symmetric && r2 < hs_[k] * hs_[k])) f(k, r2);
-      }
-      i = nd.skip;
-    } else {
-      ++i;
-    }
-  }
-}
 
 template <class F>
 void Octree::for_each_sph_near_box(const double lo[3], const double hi[3], double radius, bool symmetric, F&& f) const {
@@ -148,12 +113,22 @@ void Octree::for_each_sph_near_box(const double lo[3], const double hi[3], doubl
 
 template <class F>
 void Octree::for_each_sph_in_ball(const double c[3], double radius, F&& f) const {
-  sph_walk(c, radius, false, std::forward<F>(f));
+  const double r2max = radius * radius;
+  for_each_sph_near_box(c, c, radius, false, [&](uint32_t k) {
+    const double dx = x_[k] - c[0], dy = y_[k] - c[1], dz = z_[k] - c[2];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    if (r2 < r2max) f(k, r2);
+  });
 }
 
 template <class F>
 void Octree::for_each_sph_pair(const double c[3], double radius, F&& f) const {
-  sph_walk(c, radius, true, std::forward<F>(f));
+  const double r2max = radius * radius;
+  for_each_sph_near_box(c, c, radius, true, [&](uint32_t k) {
+    const double dx = x_[k] - c[0], dy = y_[k] - c[1], dz = z_[k] - c[2];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    if (r2 < r2max || r2 < hs_[k] * hs_[k]) f(k, r2);
+  });
 }
 
 }  // namespace protogal

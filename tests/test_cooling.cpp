@@ -153,6 +153,7 @@ TEST(Cooling, NeverNaNNeverBelowFloor) {
 
 #include "csv.hpp"
 #include "log.hpp"
+#include "sim_fixture.hpp"
 #include "simulation.hpp"
 
 TEST(Cooling, SimulatorRadiatesWhatTheTableSays) {
@@ -160,11 +161,8 @@ TEST(Cooling, SimulatorRadiatesWhatTheTableSays) {
   // gravity, cooled for 0.5 Myr (a fifth of the initial cooling time u/|du/dt|). The interior
   // stays at constant density (the surface rarefaction moves ~0.1 kpc), so its temperature must follow the
   // table's isochoric solution; and E_kin + E_th + E_rad must stay constant.
-  log::set_level(log::Level::warn);
   namespace fs = std::filesystem;
-  const auto dir = fs::temp_directory_path() / "protogal_test_cooling";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = protogal_test::fresh_test_dir("cooling", "run");
   const UnitSystem units;  // kpc/h, 1e10 Msun/h, km/s
   const CoolingTable table = CoolingTable::primordial(0.76);
   const double rho_cgs = 1.0 * 1.6735575e-24 / 0.76;
@@ -188,22 +186,14 @@ TEST(Cooling, SimulatorRadiatesWhatTheTableSays) {
   const std::string ics = (dir / "ics.hdf5").string();
   write_snapshot(ics, ic, nullptr, false);
   const double t_end = 0.5e6 * constants::year_s / units.time_s();
-  Parameters prm;
-  Simulation::declare(prm);
-  prm.set("InitialConditions", "file", ics);
-  prm.set("Gravity", "enabled", "false");
-  prm.set("Cooling", "model", "primordial");
-  prm.set("TimeIntegration", "time_end", std::to_string(t_end));
-  prm.set("TimeIntegration", "max_step", std::to_string(t_end / 16));
-  prm.set("Output", "directory", (dir / "out").string());
-  prm.set("Restart", "wall_interval_s", "0");
+  // Physical units (GADGET's defaults): the Units section is left to the initial conditions.
+  Parameters prm = protogal_test::test_run_params(
+      ics, (dir / "out").string(), t_end,
+      {{"Gravity:enabled", "false"}, {"Cooling:model", "primordial"},
+       {"TimeIntegration:max_step", std::to_string(t_end / 16)}});
+  prm.set("Units", "GravityConstantInternal", std::to_string(units.G_from_units()));
   prm.resolve();
-  {
-    Simulation sim(prm);
-    sim.start();
-    ASSERT_EQ(sim.run(), 0);
-  }
-  log::set_level(log::Level::info);
+  ASSERT_EQ(protogal_test::run_simulation(prm), 0);
   const Snapshot end = read_snapshot((dir / "out" / "snap_0001.hdf5").string());
   const double t_s = end.header.time * units.time_s();
   const double u_expected = table.integrate(table.internal_energy(1e6), rho_cgs, t_s, 0.0, 0.0);

@@ -9,6 +9,7 @@
 #include "evrard.hpp"
 #include "placement.hpp"
 #include "log.hpp"
+#include "sim_fixture.hpp"
 #include "simulation.hpp"
 #include "test_util.hpp"
 
@@ -22,31 +23,19 @@ struct Peaks {
 };
 
 Peaks run_evrard(const std::string& name, bool individual) {
-  log::set_level(log::Level::warn);
-  const auto dir = fs::temp_directory_path() / "protogal_test_evrard" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = protogal_test::fresh_test_dir("evrard", name);
   Parameters ic;
   evrard_declare_params(ic);
   ic.set("Evrard", "N", "1000");
   ic.resolve();
   const std::string ics = (dir / "ics.hdf5").string();
   write_snapshot(ics, evrard_make(ic), &ic, false);
-  Parameters p;
-  Simulation::declare(p);
-  p.set("InitialConditions", "file", ics);
-  p.set("Units", "GravityConstantInternal", "1");
-  p.set("Gravity", "softening_type0", "0.02");
-  p.set("TimeIntegration", "time_end", "1.4");
-  p.set("TimeIntegration", "max_step", individual ? "0.02" : "0.0025");
-  p.set("TimeIntegration", "individual_steps", individual ? "true" : "false");
-  p.set("Output", "directory", (dir / "out").string());
-  p.set("Restart", "wall_interval_s", "0");
-  p.resolve();
-  Simulation sim(p);
-  sim.start();
-  EXPECT_EQ(sim.run(), 0);
-  log::set_level(log::Level::info);
+  const Parameters p = protogal_test::test_run_params(
+      ics, (dir / "out").string(), 1.4,
+      {{"Gravity:softening_type0", "0.02"},
+       {"TimeIntegration:max_step", individual ? "0.02" : "0.0025"},
+       {"TimeIntegration:individual_steps", individual ? "true" : "false"}});
+  EXPECT_EQ(protogal_test::run_simulation(p), 0);
   const CsvTable t = read_csv((dir / "out" / "energy.csv").string());
   const auto time = t.values("time"), K = t.values("E_kin"), U = t.values("E_th"), E = t.values("E_tot");
   const auto px = t.values("p_x"), py = t.values("p_y"), pz = t.values("p_z");
@@ -112,10 +101,7 @@ TEST(Evrard, StretchedGridIsQuieterThanRandom) {
 
 TEST(Evrard, RestartWithGasIsBitIdentical) {
   // Hydrodynamics, individual steps and the limiter's wake-ups all resume exactly.
-  log::set_level(log::Level::warn);
-  const auto dir = fs::temp_directory_path() / "protogal_test_evrard" / "restart";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = protogal_test::fresh_test_dir("evrard", "restart");
   Parameters ic;
   evrard_declare_params(ic);
   ic.set("Evrard", "N", "1000");
@@ -123,27 +109,18 @@ TEST(Evrard, RestartWithGasIsBitIdentical) {
   const std::string ics = (dir / "ics.hdf5").string();
   write_snapshot(ics, evrard_make(ic), &ic, false);
   auto run = [&](const std::string& sub, int stop_after, bool resume) {
-    Parameters p;
-    Simulation::declare(p);
-    p.set("InitialConditions", "file", ics);
-    p.set("Units", "GravityConstantInternal", "1");
-    p.set("Gravity", "softening_type0", "0.02");
-    p.set("TimeIntegration", "time_end", "1.2");
-    p.set("TimeIntegration", "max_step", "0.02");
-    p.set("Output", "directory", (dir / sub).string());
-    p.set("Restart", "wall_interval_s", "0");
-    p.set("Restart", "stop_after_steps", std::to_string(stop_after));
-    p.set("Hydro", "max_level_difference", "1");  // a strict limiter, so that it wakes particles up
-    p.resolve();
-    Simulation sim(p);
-    if (resume) sim.resume();
-    else sim.start();
-    return sim.run();
+    return protogal_test::run_simulation(
+        protogal_test::test_run_params(ics, (dir / sub).string(), 1.2,
+                                       {{"Gravity:softening_type0", "0.02"},
+                                        {"TimeIntegration:max_step", "0.02"},
+                                        {"Restart:stop_after_steps", std::to_string(stop_after)},
+                                        // a strict limiter, so that it wakes particles up
+                                        {"Hydro:max_level_difference", "1"}}),
+        resume);
   };
   ASSERT_EQ(run("a", 0, false), 0);
   ASSERT_EQ(run("b", 80, false), 3);  // inside the collapse, between top steps
   ASSERT_EQ(run("b", 0, true), 0);
-  log::set_level(log::Level::info);
   const Snapshot a = read_snapshot((dir / "a" / "snap_0001.hdf5").string());
   const Snapshot b = read_snapshot((dir / "b" / "snap_0001.hdf5").string());
   ASSERT_EQ(a.particles.size(), b.particles.size());

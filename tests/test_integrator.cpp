@@ -8,6 +8,7 @@
 #include "csv.hpp"
 #include "king.hpp"
 #include "log.hpp"
+#include "sim_fixture.hpp"
 #include "simulation.hpp"
 #include "test_util.hpp"
 
@@ -16,12 +17,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string fresh_dir(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / "protogal_test_integrator" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+std::string fresh_dir(const std::string& name) { return protogal_test::fresh_test_dir("integrator", name); }
 
 std::string king_ics(const std::string& dir, size_t n) {
   Parameters prm;
@@ -33,40 +29,24 @@ std::string king_ics(const std::string& dir, size_t n) {
   return path;
 }
 
-/// Simulation parameters for a short King run into `dir`.
-Parameters sim_params(const std::string& dir, const std::string& ics, double t_end) {
-  Parameters p;
-  Simulation::declare(p);
-  p.set("InitialConditions", "file", ics);
-  p.set("Units", "GravityConstantInternal", "1");
-  p.set("Gravity", "softening_type1", "0.02");
-  p.set("Gravity", "theta", "0.7");
-  p.set("TimeIntegration", "time_end", std::to_string(t_end));
-  p.set("TimeIntegration", "max_step", "0.05");
-  p.set("Output", "directory", dir + "/out");
-  p.set("Restart", "wall_interval_s", "0");
-  return p;
+/// Simulation parameters for a short King run into `dir`, plus `settings`.
+Parameters sim_params(const std::string& dir, const std::string& ics, double t_end,
+                      std::vector<std::pair<std::string, std::string>> settings = {}) {
+  settings.insert(settings.begin(), {{"Gravity:softening_type1", "0.02"},
+                                     {"Gravity:theta", "0.7"},
+                                     {"TimeIntegration:max_step", "0.05"}});
+  return protogal_test::test_run_params(ics, dir + "/out", t_end, settings);
 }
-
-struct Quiet {
-  Quiet() { log::set_level(log::Level::warn); }
-  ~Quiet() { log::set_level(log::Level::info); }
-};
 
 }  // namespace
 
 TEST(Integrator, KingEnergyConservationAndExactOutputTimes) {
-  Quiet q;
   const std::string dir = fresh_dir("energy");
   const std::string ics = king_ics(dir, 2000);
   std::ofstream(dir + "/outputs.txt") << "# extra output\n0.3\n2.5\n";
-  Parameters p = sim_params(dir, ics, 1.0);
-  p.set("Output", "delta_time", "0.25");
-  p.set("Output", "output_list", dir + "/outputs.txt");
-  p.resolve();
-  Simulation sim(p);
-  sim.start();
-  ASSERT_EQ(sim.run(), 0);
+  ASSERT_EQ(protogal_test::run_simulation(sim_params(
+                dir, ics, 1.0, {{"Output:delta_time", "0.25"}, {"Output:output_list", dir + "/outputs.txt"}})),
+            0);
   // Outputs: 0, 0.25, 0.3, 0.5, 0.75, 1.0 (2.5 lies beyond the end and is ignored).
   const double expected[] = {0, 0.25, 0.3, 0.5, 0.75, 1.0};
   for (int k = 0; k < 6; ++k) {
@@ -86,15 +66,11 @@ TEST(Integrator, KingEnergyConservationAndExactOutputTimes) {
 }
 
 TEST(Integrator, ConstantStepOccupiesOneLevel) {
-  Quiet q;
   const std::string dir = fresh_dir("constant");
-  Parameters p = sim_params(dir, king_ics(dir, 500), 0.3);
-  p.set("TimeIntegration", "individual_steps", "false");
-  p.set("TimeIntegration", "max_step", "0.01");
-  p.resolve();
-  Simulation sim(p);
-  sim.start();
-  ASSERT_EQ(sim.run(), 0);
+  ASSERT_EQ(protogal_test::run_simulation(sim_params(
+                dir, king_ics(dir, 500), 0.3,
+                {{"TimeIntegration:individual_steps", "false"}, {"TimeIntegration:max_step", "0.01"}})),
+            0);
   const CsvTable stats = read_csv(dir + "/out/energy.csv");
   for (double l : stats.values("levels")) EXPECT_EQ(l, 1.0);
   for (double dt : stats.values("dt_min")) EXPECT_REL_NEAR(dt, 0.01, 1e-12);
@@ -102,20 +78,15 @@ TEST(Integrator, ConstantStepOccupiesOneLevel) {
 }
 
 TEST(Integrator, RestartIsBitIdentical) {
-  Quiet q;
   const std::string dir = fresh_dir("restart");
   const std::string ics = king_ics(dir, 1000);
   auto final_snapshot = [](const std::string& d) { return read_snapshot(d + "/out/snap_0002.hdf5"); };
   // Runs into `sub`; stop_after_steps 0 means "to the end". Returns the exit status.
   auto run = [&](const std::string& sub, int stop_after_steps, bool resume) {
-    Parameters p = sim_params(dir + "/" + sub, ics, 0.4);
-    p.set("Output", "delta_time", "0.2");
-    p.set("Restart", "stop_after_steps", std::to_string(stop_after_steps));
-    p.resolve();
-    Simulation sim(p);
-    if (resume) sim.resume();
-    else sim.start();
-    return sim.run();
+    return protogal_test::run_simulation(
+        sim_params(dir + "/" + sub, ics, 0.4,
+                   {{"Output:delta_time", "0.2"}, {"Restart:stop_after_steps", std::to_string(stop_after_steps)}}),
+        resume);
   };
   ASSERT_EQ(run("a", 0, false), 0);
   ASSERT_EQ(run("b", 23, false), 3);  // stops mid-way through a top step, between outputs

@@ -10,6 +10,7 @@
 #include "evrard.hpp"
 #include "log.hpp"
 #include "merging/merging.hpp"
+#include "sim_fixture.hpp"
 #include "simulation.hpp"
 #include "test_util.hpp"
 
@@ -63,32 +64,20 @@ std::string cold_collapse(const std::string& name, int stop_after, bool resume, 
     write_snapshot(ics, evrard_make(ic), &ic, false);
   }
   if (!resume) fs::remove_all(dir);
-  Parameters p;
-  Simulation::declare(p);
-  p.set("InitialConditions", "file", ics);
-  p.set("Units", "GravityConstantInternal", "1");
-  p.set("Gravity", "softening_type0", "0.02");
-  p.set("TimeIntegration", "time_end", "1.1");
-  p.set("TimeIntegration", "max_step", "0.02");
-  p.set("Output", "directory", (dir / "out").string());
-  p.set("Restart", "wall_interval_s", "0");
-  p.set("Restart", "stop_after_steps", std::to_string(stop_after));
-  p.set("Merging", "enabled", "true");
-  p.set("Merging", "h_over_softening", "2");
-  p.resolve();
-  Simulation sim(p);
-  if (resume) sim.resume();
-  else sim.start();
-  EXPECT_EQ(sim.run(), stop_after > 0 ? 3 : 0);
+  const Parameters p = protogal_test::test_run_params(ics, (dir / "out").string(), 1.1,
+                                                      {{"Gravity:softening_type0", "0.02"},
+                                                       {"TimeIntegration:max_step", "0.02"},
+                                                       {"Restart:stop_after_steps", std::to_string(stop_after)},
+                                                       {"Merging:enabled", "true"},
+                                                       {"Merging:h_over_softening", "2"}});
+  EXPECT_EQ(protogal_test::run_simulation(p, resume), stop_after > 0 ? 3 : 0);
   return (dir / "out").string();
 }
 
 }  // namespace
 
 TEST(Merging, ColdCollapseMergesAndConserves) {
-  log::set_level(log::Level::warn);
   const std::string out = cold_collapse("full", 0, false);
-  log::set_level(log::Level::info);
   const CsvTable stats = read_csv(out + "/energy.csv");
   const auto ngas = stats.values("N_gas");
   for (size_t r = 1; r < ngas.size(); ++r) EXPECT_LE(ngas[r], ngas[r - 1]) << "row " << r;
@@ -108,11 +97,9 @@ TEST(Merging, ColdCollapseMergesAndConserves) {
 }
 
 TEST(Merging, RestartWithMergingIsBitIdentical) {
-  log::set_level(log::Level::warn);
   const std::string a = cold_collapse("a", 0, false);
   cold_collapse("b", 120, false, false);  // stops mid-way through the merging phase (t ~ 0.9)
   const std::string b = cold_collapse("b", 0, true, false);
-  log::set_level(log::Level::info);
   const Snapshot sa = read_snapshot(a + "/snap_0001.hdf5"), sb = read_snapshot(b + "/snap_0001.hdf5");
   ASSERT_EQ(sa.particles.size(), sb.particles.size());
   for (size_t i = 0; i < sa.particles.size(); ++i) {

@@ -9,6 +9,7 @@
 #include "csv.hpp"
 #include "exact_riemann.hpp"
 #include "log.hpp"
+#include "sim_fixture.hpp"
 #include "simulation.hpp"
 #include "test_util.hpp"
 
@@ -17,10 +18,7 @@ using protogal_test::ExactRiemann;
 namespace fs = std::filesystem;
 
 TEST(ShockTube, SodMatchesExactSolution) {
-  log::set_level(log::Level::warn);
-  const auto dir = fs::temp_directory_path() / "protogal_test_sod";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = protogal_test::fresh_test_dir("sod", "run");
   const double gamma = 5.0 / 3.0, d = 1.0 / 40, half_x = 0.6, half_w = 0.4;
   std::vector<Vec3> pos;
   std::vector<double> u;
@@ -50,22 +48,9 @@ TEST(ShockTube, SodMatchesExactSolution) {
   const std::string ics = (dir / "ics.hdf5").string();
   write_snapshot(ics, ic, nullptr, false);
 
-  Parameters prm;
-  Simulation::declare(prm);
-  prm.set("InitialConditions", "file", ics);
-  prm.set("Units", "GravityConstantInternal", "1");
-  prm.set("Gravity", "enabled", "false");
-  prm.set("TimeIntegration", "time_end", "0.12");
-  prm.set("TimeIntegration", "max_step", "0.01");
-  prm.set("Output", "directory", (dir / "out").string());
-  prm.set("Restart", "wall_interval_s", "0");
-  prm.resolve();
-  {
-    Simulation sim(prm);
-    sim.start();
-    ASSERT_EQ(sim.run(), 0);
-  }
-  log::set_level(log::Level::info);
+  ASSERT_EQ(protogal_test::run_simulation(protogal_test::test_run_params(
+                ics, (dir / "out").string(), 0.12, {{"Gravity:enabled", "false"}, {"TimeIntegration:max_step", "0.01"}})),
+            0);
   const Snapshot s = read_snapshot((dir / "out" / "snap_0001.hdf5").string());
   ASSERT_EQ(s.header.time, 0.12);
 
