@@ -18,18 +18,24 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// Writes N-particle Evrard initial conditions (stretched grid) into `dir`; returns the path.
+std::string evrard_ics(const fs::path& dir, int n) {
+  Parameters ic;
+  evrard_declare_params(ic);
+  ic.set("Evrard", "N", std::to_string(n));
+  ic.resolve();
+  const std::string ics = (dir / "ics.hdf5").string();
+  write_snapshot(ics, evrard_make(ic), &ic, false);
+  return ics;
+}
+
 struct Peaks {
   double kin, t_kin, th, t_th, max_dE, max_p;
 };
 
 Peaks run_evrard(const std::string& name, bool individual) {
   const fs::path dir = protogal_test::fresh_test_dir("evrard", name);
-  Parameters ic;
-  evrard_declare_params(ic);
-  ic.set("Evrard", "N", "1000");
-  ic.resolve();
-  const std::string ics = (dir / "ics.hdf5").string();
-  write_snapshot(ics, evrard_make(ic), &ic, false);
+  const std::string ics = evrard_ics(dir, 1000);
   const Parameters p = protogal_test::test_run_params(
       ics, (dir / "out").string(), 1.4,
       {{"Gravity:softening_type0", "0.02"},
@@ -102,12 +108,7 @@ TEST(Evrard, StretchedGridIsQuieterThanRandom) {
 TEST(Evrard, RestartWithGasIsBitIdentical) {
   // Hydrodynamics, individual steps and the limiter's wake-ups all resume exactly.
   const fs::path dir = protogal_test::fresh_test_dir("evrard", "restart");
-  Parameters ic;
-  evrard_declare_params(ic);
-  ic.set("Evrard", "N", "1000");
-  ic.resolve();
-  const std::string ics = (dir / "ics.hdf5").string();
-  write_snapshot(ics, evrard_make(ic), &ic, false);
+  const std::string ics = evrard_ics(dir, 1000);
   auto run = [&](const std::string& sub, int stop_after, bool resume) {
     return protogal_test::run_simulation(
         protogal_test::test_run_params(ics, (dir / sub).string(), 1.2,
