@@ -31,3 +31,17 @@ for tool in protogal-profile protogal-sampling; do
   "$bin/$tool" --help-params x -o x
   echo '```'
 done
+for tool in protogal-rotcurve; do
+  echo
+  echo "## $tool"
+  echo
+  echo '```'
+  "$bin/$tool" --help-params x -o x
+  echo '```'
+done
+echo
+echo "## protogal-hotgas"
+echo
+echo '```'
+"$bin/protogal-hotgas" --help-params x -o x
+echo '```'

@@ -1,0 +1,65 @@
+#include "galaxy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "error.hpp"
+
+namespace protogal {
+
+Vec3 shrinking_sphere_centre(const ParticleStore& p, Vec3 c, double radius, double factor, size_t min_particles) {
+  std::vector<uint32_t> inside(p.size());
+  std::iota(inside.begin(), inside.end(), 0u);
+  while (true) {
+    std::vector<uint32_t> kept;
+    double m = 0;
+    Vec3 mx = Vec3::Zero();
+    for (uint32_t i : inside)
+      if ((p.pos[i] - c).squaredNorm() < radius * radius) {
+        kept.push_back(i);
+        m += p.mass[i];
+        mx += p.mass[i] * p.pos[i];
+      }
+    if (kept.size() < min_particles || m <= 0) return c;
+    c = mx / m;
+    inside.swap(kept);
+    radius *= factor;
+  }
+}
+
+std::vector<RotationBin> rotation_curve(const ParticleStore& p, const Vec3& centre, double r_min, double r_max,
+                                        int bins, bool logarithmic, double G) {
+  if (!(r_max > r_min) || r_min < 0 || (logarithmic && r_min <= 0) || bins < 1)
+    throw InputError("rotation curve: need 0 < r_min < r_max (0 <= r_min for linear bins) and bins >= 1");
+  std::vector<std::pair<double, uint32_t>> r(p.size());
+  for (uint32_t i = 0; i < p.size(); ++i) r[i] = {(p.pos[i] - centre).norm(), i};
+  std::sort(r.begin(), r.end());
+  std::vector<RotationBin> out;
+  size_t k = 0;
+  double mg = 0, md = 0;
+  for (int b = 1; b <= bins; ++b) {
+    const double edge = logarithmic ? r_min * std::pow(r_max / r_min, double(b) / bins)
+                                    : r_min + (r_max - r_min) * double(b) / bins;
+    for (; k < r.size() && r[k].first < edge; ++k) (p.type[r[k].second] == type_gas ? mg : md) += p.mass[r[k].second];
+    RotationBin bin{edge, mg + md, mg, md, 0, 0, 0};
+    bin.vc_all = std::sqrt(G * bin.m_all / edge);
+    bin.vc_gas = std::sqrt(G * mg / edge);
+    bin.vc_dm = std::sqrt(G * md / edge);
+    out.push_back(bin);
+  }
+  return out;
+}
+
+HotGas hot_gas(const ParticleStore& p, const CoolingTable& table, double u_to_cgs, double T_threshold,
+               const Vec3& centre, double radius) {
+  HotGas h;
+  for (size_t i = 0; i < p.count(type_gas); ++i) {
+    if (radius > 0 && (p.pos[i] - centre).squaredNorm() >= radius * radius) continue;
+    h.gas_mass += p.mass[i];
+    if (table.temperature(p.internal_energy[i] * u_to_cgs) > T_threshold) h.hot_mass += p.mass[i];
+  }
+  return h;
+}
+
+}  // namespace protogal

@@ -1,0 +1,38 @@
+// Questions asked of a galaxy snapshot: where its centre is (shrinking spheres), its
+// circular-velocity curve V_c = (G M(<r)/r)^1/2 by species, and its hot-gas fraction with
+// temperatures from the simulator's own cooling function (mu in ionisation equilibrium).
+#pragma once
+#include <vector>
+
+#include "cooling/cooling.hpp"
+#include "snapshot.hpp"
+
+namespace protogal {
+
+/// Shrinking-sphere centre (Power et al. 2003): start from the centre of mass within
+/// `radius` of `start`, shrink the sphere by `factor` about the new centre of mass until
+/// fewer than `min_particles` remain.
+Vec3 shrinking_sphere_centre(const ParticleStore& p, Vec3 start, double radius, double factor = 0.9,
+                             size_t min_particles = 100);
+
+struct RotationBin {
+  double r;  ///< outer radius of the bin
+  double m_all, m_gas, m_dm;     ///< enclosed masses (dm: every non-gas type)
+  double vc_all, vc_gas, vc_dm;  ///< (G M(<r)/r)^1/2
+};
+
+/// Circular-velocity curve at `bins` radii from r_min to r_max (log or linear spacing).
+std::vector<RotationBin> rotation_curve(const ParticleStore& p, const Vec3& centre, double r_min, double r_max,
+                                        int bins, bool logarithmic, double G);
+
+struct HotGas {
+  double gas_mass = 0, hot_mass = 0;
+  double fraction() const { return gas_mass > 0 ? hot_mass / gas_mass : 0.0; }
+};
+
+/// Gas mass and the part of it hotter than T_threshold [K], within `radius` of `centre`
+/// (radius <= 0: all gas). T from u through `table` (cgs); `u_to_cgs` converts u.
+HotGas hot_gas(const ParticleStore& p, const CoolingTable& table, double u_to_cgs, double T_threshold,
+               const Vec3& centre, double radius);
+
+}  // namespace protogal

@@ -1,0 +1,61 @@
+// protogal-hotgas: the mass fraction of gas hotter than a threshold, for one snapshot or a
+// series (paper Figs. 10 and 16), with T from u and mu in ionisation equilibrium: the
+// simulator's own cooling tables.
+#include <cstdio>
+
+#include "cli.hpp"
+#include "csv.hpp"
+#include "galaxy.hpp"
+#include "log.hpp"
+
+int main(int argc, char** argv) {
+  using namespace protogal;
+  CLI::App app{"protogal-hotgas: hot-gas mass fraction against time (or redshift) for a series of snapshots.",
+               "protogal-hotgas"};
+  CommonOptions common;
+  std::vector<std::string> snaps;
+  std::string param_file, out;
+  app.add_option("snapshots", snaps, "snapshots (HDF5), in any order")->required();
+  app.add_option("-p,--params", param_file, "YAML parameter file (optional)")->type_name("PARAMS.yml");
+  app.add_option("-o,--output", out, "CSV: time, redshift, gas mass, hot mass, hot fraction")->required();
+  cli_add_common_options(app, common);
+  return cli_run(app, argc, argv, [&]() -> int {
+    cli_apply_log_level(common);
+    Parameters prm;
+    prm.declare({.section = "Hotgas", .key = "T_threshold", .type = ParamType::real, .default_value = "3e4",
+                 .unit = "K", .doc = "gas hotter than this counts as hot (the paper: 3e4 K)", .min = 0.0});
+    prm.declare({.section = "Hotgas", .key = "radius", .type = ParamType::real, .default_value = "0",
+                 .unit = "internal length", .doc = "only gas within this radius of the centre (0: all gas)", .min = 0.0});
+    for (const char* k : {"centre_x", "centre_y", "centre_z"})
+      prm.declare({.section = "Hotgas", .key = k, .type = ParamType::real, .default_value = "0",
+                   .unit = "internal length", .doc = "centre for Hotgas:radius"});
+    prm.declare({.section = "Hotgas", .key = "hydrogen_fraction", .type = ParamType::real, .default_value = "0.76",
+                 .doc = "X of the primordial ionisation-equilibrium mu(T)", .min = 0.5, .max = 1.0});
+    prm.declare({.section = "Hotgas", .key = "table", .type = ParamType::string, .default_value = "",
+                 .doc = "a Sutherland & Dopita table for mu(T) instead (the simulation's Cooling:table)"});
+    if (common.help_params) {
+      std::fputs(prm.describe().c_str(), stdout);
+      return 0;
+    }
+    cli_load_parameters(prm, param_file, common);
+    const std::string table_path = prm.string("Hotgas", "table");
+    const CoolingTable table = table_path.empty() ? CoolingTable::primordial(prm.real("Hotgas", "hydrogen_fraction"))
+                                                  : CoolingTable::sutherland_dopita(table_path);
+    const Vec3 c(prm.real("Hotgas", "centre_x"), prm.real("Hotgas", "centre_y"), prm.real("Hotgas", "centre_z"));
+    const double T = prm.real("Hotgas", "T_threshold"), radius = prm.real("Hotgas", "radius");
+    CsvTable t;
+    t.comments = {log::format("hot gas: T > %g K (mu in collisional ionisation equilibrium, %s)%s", T,
+                              table_path.empty() ? "primordial KWH96" : table_path.c_str(),
+                              radius > 0 ? log::format(", within r = %g of the centre", radius).c_str() : ""),
+                  "time in the snapshots' units; masses in internal mass units"};
+    t.columns = {"time", "redshift", "gas_mass", "hot_mass", "hot_fraction"};
+    for (const auto& path : snaps) {
+      const Snapshot s = read_snapshot(path);
+      const HotGas h = hot_gas(s.particles, table, s.header.units.specific_energy_cgs(), T, c, radius);
+      t.rows.push_back({s.header.time, s.header.redshift, h.gas_mass, h.hot_mass, h.fraction()});
+    }
+    std::sort(t.rows.begin(), t.rows.end());
+    write_csv(out, t);
+    return 0;
+  });
+}

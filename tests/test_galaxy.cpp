@@ -1,0 +1,81 @@
+// Rotation curves against a singular isothermal sphere, shrinking-sphere centres, and
+// hot-gas fractions with the cooling module's temperatures.
+#include <gtest/gtest.h>
+#include <gsl/gsl_rng.h>
+
+#include "galaxy.hpp"
+#include "placement.hpp"
+#include "test_util.hpp"
+
+using namespace protogal;
+
+namespace {
+
+/// A singular isothermal sphere (M(<r) = M r/R) of n particles, the first n_gas gas.
+ParticleStore sis(size_t n, size_t n_gas, double M, double R, const Vec3& centre, unsigned long seed) {
+  ParticleStore p;
+  p.resize(n, n_gas);
+  Rng rng(seed);
+  for (size_t i = 0; i < n; ++i) {
+    p.type[i] = i < n_gas ? type_gas : type_dm;
+    p.id[i] = i + 1;
+    p.mass[i] = i < n_gas ? 0.1 * M / double(n_gas) : 0.9 * M / double(n - n_gas);
+    p.pos[i] = centre + R * gsl_rng_uniform_pos(rng.get()) * random_direction(rng.get());
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST(Galaxy, RotationCurveOfIsothermalSphereIsFlat) {
+  // V_c = (G M / R)^1/2 at every radius, for gas and dark matter in proportion to their
+  // masses. Bins hold >= 2000 particles, so Poisson noise in M(<r) is < 2.3%, < 1.2% in V_c.
+  const double G = 4.3e4, M = 100, R = 50;
+  const ParticleStore p = sis(40000, 20000, M, R, Vec3::Zero(), 3);
+  for (const auto& b : rotation_curve(p, Vec3::Zero(), 2.5, 50, 10, true, G)) {
+    EXPECT_REL_NEAR(b.vc_all, std::sqrt(G * M / R), 0.025) << "r = " << b.r;
+    EXPECT_REL_NEAR(b.vc_gas, std::sqrt(0.1 * G * M / R), 0.025) << "r = " << b.r;
+    EXPECT_REL_NEAR(b.vc_dm, std::sqrt(0.9 * G * M / R), 0.025) << "r = " << b.r;
+  }
+  const auto lin = rotation_curve(p, Vec3::Zero(), 0, 50, 5, false, G);
+  EXPECT_REL_NEAR(lin.back().m_all, p.total_mass(), 1e-12);  // every particle lies inside r = R
+}
+
+TEST(Galaxy, ShrinkingSpheresFindTheDensityPeak) {
+  // An SIS centred at (30, -20, 10) plus a uniform background of the same mass in a 200-wide
+  // cube: the centre of mass is pulled towards the cube's centre, the density peak is not.
+  const Vec3 c(30, -20, 10);
+  ParticleStore p = sis(20000, 0, 1, 20, c, 5);
+  Rng rng(9);
+  const size_t nb = 20000;
+  const size_t n0 = p.size();
+  p.resize(n0 + nb, 0);
+  for (size_t i = 0; i < nb; ++i) {
+    p.type[n0 + i] = type_dm;
+    p.id[n0 + i] = n0 + i + 1;
+    p.mass[n0 + i] = 1.0 / double(nb);
+    p.pos[n0 + i] = Vec3(200 * gsl_rng_uniform(rng.get()) - 100, 200 * gsl_rng_uniform(rng.get()) - 100,
+                         200 * gsl_rng_uniform(rng.get()) - 100);
+  }
+  const Vec3 found = shrinking_sphere_centre(p, Vec3::Zero(), 150);
+  EXPECT_LT((found - c).norm(), 0.5) << found.transpose();
+}
+
+TEST(Galaxy, HotGasFractionUsesEquilibriumTemperatures) {
+  const CoolingTable table = CoolingTable::primordial(0.76);
+  ParticleStore p;
+  p.resize(4, 4);
+  for (int i = 0; i < 4; ++i) {
+    p.type[i] = type_gas;
+    p.id[i] = i + 1;
+  }
+  p.mass = {1, 2, 3, 4};
+  p.pos = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(5, 0, 0), Vec3(10, 0, 0)};
+  const double T[4] = {1e4, 2e4, 5e4, 1e6};  // u from the same table, so T(u) must give them back
+  for (int i = 0; i < 4; ++i) p.internal_energy[i] = table.internal_energy(T[i]) / 1e10;  // u in (km/s)^2
+  const HotGas all = hot_gas(p, table, 1e10, 3e4, Vec3::Zero(), 0);
+  EXPECT_DOUBLE_EQ(all.gas_mass, 10);
+  EXPECT_DOUBLE_EQ(all.hot_mass, 7);
+  const HotGas inner = hot_gas(p, table, 1e10, 3e4, Vec3::Zero(), 6);
+  EXPECT_DOUBLE_EQ(inner.fraction(), 0.5);
+}
