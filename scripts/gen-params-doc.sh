@@ -23,7 +23,8 @@ for model in $("$bin/protogal-ics" --help | awk '/^Models:/{m=1; next} m && /^  
   "$bin/protogal-ics" "$model" --help-params
   echo '```'
 done
-for tool in protogal-profile protogal-sampling; do
+# Analysis tools: the positional arguments are placeholders, --help-params answers first.
+for tool in protogal-profile protogal-sampling protogal-rotcurve protogal-hotgas; do
   echo
   echo "## $tool"
   echo
@@ -31,17 +32,3 @@ for tool in protogal-profile protogal-sampling; do
   "$bin/$tool" --help-params x -o x
   echo '```'
 done
-for tool in protogal-rotcurve; do
-  echo
-  echo "## $tool"
-  echo
-  echo '```'
-  "$bin/$tool" --help-params x -o x
-  echo '```'
-done
-echo
-echo "## protogal-hotgas"
-echo
-echo '```'
-"$bin/protogal-hotgas" --help-params x -o x
-echo '```'

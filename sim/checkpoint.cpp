@@ -127,7 +127,6 @@ void Simulation::resume() {
   st_.merges_bytes = static_cast<uint64_t>(h5::read_attr_int(s.get(), "merges_bytes", w));
   st_.merges = static_cast<uint64_t>(h5::read_attr_int(s.get(), "merges", w));
   sync_times_ = h5::read_attr_doubles(s.get(), "sync_times", w);
-  sync_is_output_.assign(sync_times_.size(), 1);
   snap_.header = SnapshotHeader{};
   snap_.header.box_size = h5::read_attr_double(s.get(), "box_size", w);
   if (std::fabs(sync_times_.back() - params_.real("TimeIntegration", "time_end")) >

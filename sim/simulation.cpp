@@ -147,7 +147,6 @@ void Simulation::setup_sync_times(double t_begin) {
     if (t - sync_times_.back() > 1e-12 * std::max(1.0, std::fabs(t))) sync_times_.push_back(t);
   if (t_end - sync_times_.back() <= 1e-12 * std::max(1.0, std::fabs(t_end))) sync_times_.back() = t_end;
   else sync_times_.push_back(t_end);
-  sync_is_output_.assign(sync_times_.size(), 1);
 }
 
 void Simulation::begin_segment() {

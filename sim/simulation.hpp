@@ -101,7 +101,6 @@ class Simulation {
   RunState st_;
   std::vector<int64_t> step_begin_, step_end_;  ///< each particle's current step, in ticks of the segment
   std::vector<double> sync_times_;
-  std::vector<char> sync_is_output_;
   std::string out_dir_, basename_;
   double stat_interval_ = 0;
   double checkpoint_interval_ = 0;
