@@ -1,5 +1,5 @@
 add_library(protogal_core STATIC
-  atomic_file.cpp cli.cpp csv.cpp hdf5_util.cpp log.cpp octree.cpp params.cpp particles.cpp
+  atomic_file.cpp cli.cpp cosmology.cpp csv.cpp hdf5_util.cpp log.cpp octree.cpp params.cpp particles.cpp
   snapshot.cpp units.cpp)
 add_dependencies(protogal_core protogal_version)
 target_include_directories(protogal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated

@@ -3,18 +3,12 @@
 #pragma once
 #include <string>
 
+#include "cosmology.hpp"
 #include "params.hpp"
 #include "particles.hpp"
 #include "units.hpp"
 
 namespace protogal {
-
-struct Cosmology {
-  double omega0 = 0;        ///< matter density parameter today
-  double omega_lambda = 0;
-  double omega_baryon = 0;
-  double hubble_param = 1;  ///< h = H0 / (100 km/s/Mpc)
-};
 
 struct SnapshotHeader {
   double time = 0;          ///< scale factor in comoving runs, otherwise time (internal units)

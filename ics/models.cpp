@@ -1,5 +1,6 @@
 #include "models.hpp"
 
+#include "cdm.hpp"
 #include "error.hpp"
 #include "evrard.hpp"
 #include "king.hpp"
@@ -14,6 +15,8 @@ const std::vector<IcModel>& ic_models() {
        evrard_make},
       {"rotating-sphere", "rotating rho ~ 1/r sphere of gas and dark matter, kpc / 4.71 Myr units (paper Sect. 4.3)",
        rotating_declare_params, rotating_make},
+      {"cdm-sphere", "CDM proto-galaxy: constrained BBKS peak, Zel'dovich ICs at z_start, GADGET units (paper Sect. 4.4)",
+       cdm_declare_params, [](const Parameters& p) { return cdm_make(p); }},
   };
   return models;
 }

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 namespace protogal {
 
@@ -65,6 +66,30 @@ std::vector<Vec3> place_stretched_grid(size_t n, const RadiusOfMassFraction& rad
     const Vec3& p = pts[idx[k]].p;
     out[k] = p.normalized() * radius((double(k) + 0.5) / double(n));
   }
+  return out;
+}
+
+std::vector<Vec3> place_lattice_sphere(size_t n, double R, double offset) {
+  const double d = std::cbrt(4 * M_PI * R * R * R / (3 * double(n)));
+  const int m = int(std::ceil(R / d)) + 2;
+  struct Point {
+    Vec3 x;
+    double r2;
+    int64_t index;
+  };
+  std::vector<Point> pts;
+  for (int i = -m; i <= m; ++i)
+    for (int j = -m; j <= m; ++j)
+      for (int k = -m; k <= m; ++k) {
+        const Vec3 x = d * Vec3(i + offset, j + offset, k + offset);
+        pts.push_back({x, x.squaredNorm(), (int64_t(i + m) * (2 * m + 1) + (j + m)) * (2 * m + 1) + (k + m)});
+      }
+  if (pts.size() < n) throw std::logic_error("place_lattice_sphere: lattice too small");
+  std::sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) {
+    return a.r2 != b.r2 ? a.r2 < b.r2 : a.index < b.index;
+  });
+  std::vector<Vec3> out(n);
+  for (size_t k = 0; k < n; ++k) out[k] = pts[k].x;
   return out;
 }
 

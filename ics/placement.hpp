@@ -19,6 +19,12 @@ namespace protogal {
 using RadiusOfMassFraction = std::function<double(double q)>;
 
 std::vector<Vec3> place_stretched_grid(size_t n, const RadiusOfMassFraction& radius);
+/// The n points of a simple cubic lattice of spacing (4 pi R^3 / (3 n))^(1/3) closest to
+/// the centre (ties broken by lattice index), the lattice shifted by `offset` spacings
+/// along each axis: the lattice cut to a sphere of radius ~R with exactly n points, each
+/// standing for one cell of volume 4 pi R^3 / (3 n).
+std::vector<Vec3> place_lattice_sphere(size_t n, double R, double offset);
+
 std::vector<Vec3> place_random(size_t n, const RadiusOfMassFraction& radius, gsl_rng* rng);
 
 /// Uniformly distributed unit vector.

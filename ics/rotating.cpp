@@ -9,6 +9,7 @@
 #include "log.hpp"
 #include "placement.hpp"
 #include "softening.hpp"
+#include "spin.hpp"
 
 namespace protogal {
 
@@ -46,35 +47,6 @@ void rotating_declare_params(Parameters& p) {
              .doc = "grid: stretched lattice (dark matter on the same lattice, rotated); random", .choices = {"grid", "random"}});
   p.declare({.section = "Rotating", .key = "seed", .type = ParamType::integer, .default_value = "1",
              .doc = "random seed (placement: random)", .min = 0.0});
-}
-
-double spin_parameter(const ParticleStore& p, double G, double eps_gas, double eps_dm) {
-  const size_t n = p.size();
-  std::vector<double> support(n);
-  for (size_t i = 0; i < n; ++i)
-    support[i] = kSplineSupportPerPlummer * (p.type[i] == type_gas ? eps_gas : eps_dm);
-  std::vector<uint32_t> all(n);
-  std::iota(all.begin(), all.end(), 0u);
-  std::vector<Vec3> acc;
-  std::vector<double> pot;
-  gravity_direct(p.pos, p.mass, support, G, all, acc, pot);
-  double M = 0, E = 0;
-  Vec3 com = Vec3::Zero(), vcom = Vec3::Zero();
-  for (size_t i = 0; i < n; ++i) {
-    M += p.mass[i];
-    com += p.mass[i] * p.pos[i];
-    vcom += p.mass[i] * p.vel[i];
-  }
-  com /= M;
-  vcom /= M;
-  Vec3 J = Vec3::Zero();
-  for (size_t i = 0; i < n; ++i) {
-    const Vec3 v = p.vel[i] - vcom;
-    J += p.mass[i] * (p.pos[i] - com).cross(v);
-    E += p.mass[i] * (0.5 * v.squaredNorm() + 0.5 * pot[i]);
-    if (p.type[i] == type_gas) E += p.mass[i] * p.internal_energy[i];
-  }
-  return J.norm() * std::sqrt(std::fabs(E)) / (G * std::pow(M, 2.5));
 }
 
 }  // namespace protogal
@@ -119,23 +91,15 @@ Snapshot rotating_make(const Parameters& prm) {
       p.smoothing_length[i] = 0.5 * std::cbrt(3 * 64 * p.mass[i] / (4 * M_PI * rho));
     }
   }
-  // Solid-body rotation v = omega z x r; lambda(omega) rises monotonically over the range
-  // allowed (lambda <= 0.3), so bisect for the requested value on the realised particles.
+  // Solid-body rotation v = omega z x r from rest (PHYSICS.md 4.2: omega = 0.374 sqrt(GM/R^3)
+  // gives lambda = 0.1 for the continuous profile).
   const double eg = prm.real("Rotating", "softening_gas") * constants::kpc_cm / units.length_cm;
   const double ed = prm.real("Rotating", "softening_dm") * constants::kpc_cm / units.length_cm;
-  auto spin_with = [&](double omega) {
-    for (size_t i = 0; i < p.size(); ++i) p.vel[i] = omega * Vec3(-p.pos[i][1], p.pos[i][0], 0);
-    return spin_parameter(p, units.G, eg, ed);
-  };
+  for (auto& v : p.vel) v = Vec3::Zero();
   const double omega_unit = std::sqrt(units.G * M / (R * R * R));
-  double lo = 0, hi = 0.8 * omega_unit;  // PHYSICS.md 4.2: omega = 0.374 sqrt(GM/R^3) gives lambda = 0.1
-  if (spin_with(hi) < lambda) throw InputError(log::format("Rotating:lambda = %g is too large for solid-body rotation", lambda));
-  for (int it = 0; it < 60 && lambda > 0; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (spin_with(mid) < lambda ? lo : hi) = mid;
-  }
-  const double omega = lambda > 0 ? 0.5 * (lo + hi) : 0.0;
-  const double achieved = spin_with(omega);
+  const double omega = solid_body_omega(p, lambda, units.G, eg, ed);
+  for (size_t i = 0; i < p.size(); ++i) p.vel[i] = omega * Vec3(0, 0, 1).cross(p.pos[i]);
+  const double achieved = spin_parameter(p, units.G, eg, ed);
   snap.header.units = units;
   log::info(log::format("rotating 1/r sphere: %zu gas + %zu DM, M = %g (%.3e Msun), R = %g kpc, T0 = %g K, "
                         "omega = %.4f sqrt(GM/R^3), lambda = %.5f",

@@ -5,6 +5,7 @@
 #pragma once
 #include "params.hpp"
 #include "snapshot.hpp"
+#include "spin.hpp"
 
 namespace protogal {
 
@@ -13,10 +14,5 @@ UnitSystem rotating_units();
 
 void rotating_declare_params(Parameters& p);
 Snapshot rotating_make(const Parameters& p);
-
-/// Spin parameter J |E|^1/2 / (G M^5/2) of a particle set: J about the centre of mass,
-/// E = kinetic + thermal + potential, the potential by direct summation with spline
-/// softening (Plummer-equivalent eps_gas for type 0, eps_dm otherwise).
-double spin_parameter(const ParticleStore& p, double G, double eps_gas, double eps_dm);
 
 }  // namespace protogal

@@ -1,0 +1,190 @@
+#include "cdm.hpp"
+
+#include <cmath>
+
+#include "cooling/cooling.hpp"
+#include "error.hpp"
+#include "linear_field.hpp"
+#include "log.hpp"
+#include "placement.hpp"
+#include "spin.hpp"
+
+namespace protogal {
+
+void cdm_declare_params(Parameters& p) {
+  auto real = [&](const char* key, const char* def, const char* unit, const char* doc, std::optional<double> lo = {},
+                  std::optional<double> hi = {}) {
+    p.declare({.section = "CDM", .key = key, .type = ParamType::real, .default_value = def, .unit = unit, .doc = doc,
+               .min = lo, .max = hi});
+  };
+  real("Omega0", "1", "", "matter density parameter today", 1e-3, 10.0);
+  real("OmegaLambda", "0", "", "cosmological constant today", -10.0, 10.0);
+  real("OmegaBaryon", "0.1", "", "baryon density parameter; the gas mass fraction is OmegaBaryon / Omega0", 0.0, 10.0);
+  real("HubbleParam", "0.5", "", "h = H0 / (100 km/s/Mpc)", 0.01, 10.0);
+  real("spectral_index", "1", "", "primordial spectral index n of P(k) = A k^n T(k)^2", -3.0, 5.0);
+  real("sigma8", "0.7", "", "rms linear overdensity in 8 Mpc/h spheres at z = 0 (the paper's value is lost)", 1e-6);
+  p.declare({.section = "CDM", .key = "transfer", .type = ParamType::string, .default_value = "bbks",
+             .doc = "transfer function: bbks (Bardeen et al. 1986, shape Gamma) or table (CDM:transfer_table)",
+             .choices = {"bbks", "table"}});
+  real("shape_gamma", "0", "", "BBKS shape parameter Gamma (0: Omega0 h)", 0.0);
+  p.declare({.section = "CDM", .key = "transfer_table", .type = ParamType::string, .default_value = "",
+             .doc = "text file of k [h/Mpc] and T(k) (e.g. CAMB or CLASS output), for transfer: table"});
+  p.declare({.section = "CDM", .key = "transfer_column", .type = ParamType::integer, .default_value = "2",
+             .doc = "1-based column of T(k) in the transfer table (column 1 is k)", .min = 2.0, .max = 100.0});
+  real("z_start", "30", "", "redshift of the initial conditions", 0.0, 1e4);
+  real("radius", "1.46", "Mpc (comoving)", "radius of the sphere kept (physical Mpc at z = 0, no h)", 1e-4);
+  real("box", "12", "Mpc (comoving)", "side of the periodic box of the random field (must be well above 2 radius)",
+       1e-4);
+  p.declare({.section = "CDM", .key = "grid", .type = ParamType::integer, .default_value = "96",
+             .doc = "FFT grid cells per side (even)", .min = 4.0, .max = 2048.0});
+  p.declare({.section = "CDM", .key = "seed", .type = ParamType::integer, .default_value = "1",
+             .doc = "seed of the white noise (the field does not depend on the thread count)", .min = 0.0});
+  real("nu", "3", "", "height of the constrained peak: the top-hat-filtered overdensity at the centre is nu sigma_TH(R_f)",
+       -20.0, 20.0);
+  p.declare({.section = "CDM", .key = "constrain", .type = ParamType::boolean, .default_value = "true",
+             .doc = "apply the Hoffman-Ribak constraint (false: an unconstrained realisation)"});
+  real("filter_radius", "0", "Mpc (comoving)", "top-hat filter radius R_f of the constraint (0: the sphere's radius)",
+       0.0);
+  real("filter_mass", "0", "Msun", "filter mass M_f; when > 0 it sets R_f = (3 M_f / (4 pi rho_mean))^1/3", 0.0);
+  p.declare({.section = "CDM", .key = "N_gas", .type = ParamType::integer, .default_value = "4000",
+             .doc = "number of gas particles (0: dark matter only)", .min = 0.0, .max = 2e9});
+  p.declare({.section = "CDM", .key = "N_dm", .type = ParamType::integer, .default_value = "4000",
+             .doc = "number of dark-matter particles", .min = 1.0, .max = 2e9});
+  real("T0", "1e4", "K", "initial gas temperature (mu from CIE at T0, as the simulator's cooling module)", 1.0);
+  real("hydrogen_fraction", "0.76", "", "hydrogen mass fraction X (for mu at T0)", 0.5, 1.0);
+  real("lambda", "0.05", "", "spin parameter J|E|^1/2/(G M^5/2) of the whole sphere after rotation (the paper's value "
+       "is lost); 0: no rotation added", 0.0, 0.5);
+  real("softening_gas", "2", "kpc (physical)", "gas softening for the potential energy in lambda", 0.0);
+  real("softening_dm", "5", "kpc (physical)", "dark-matter softening for the potential energy in lambda", 0.0);
+}
+
+Snapshot cdm_make(const Parameters& p) {
+  CdmReport r;
+  return cdm_make(p, r);
+}
+
+Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
+  Cosmology cosmo;
+  cosmo.omega0 = prm.real("CDM", "Omega0");
+  cosmo.omega_lambda = prm.real("CDM", "OmegaLambda");
+  cosmo.omega_baryon = prm.real("CDM", "OmegaBaryon");
+  cosmo.hubble_param = prm.real("CDM", "HubbleParam");
+  if (cosmo.omega_baryon >= cosmo.omega0)
+    throw InputError(log::format("CDM:OmegaBaryon (%g) must be below CDM:Omega0 (%g)", cosmo.omega_baryon, cosmo.omega0));
+  const double h = cosmo.hubble_param;
+  const UnitSystem units = [] {
+    UnitSystem u;  // GADGET defaults: kpc/h, 1e10 Msun/h, km/s
+    u.G = u.G_from_units();
+    return u;
+  }();
+  const Background bg(cosmo, hubble_100_internal(units));
+  const double z = prm.real("CDM", "z_start"), a = 1 / (1 + z);
+  const double R = prm.real("CDM", "radius") * h * 1e3;  // kpc/h, comoving
+  const double box = prm.real("CDM", "box") * h;         // Mpc/h
+  if (box < 2.5 * R * 1e-3)
+    throw InputError(log::format("CDM:box (%g Mpc) must be at least 2.5 times CDM:radius (%g Mpc): the sphere must "
+                                 "sit well inside the periodic field", prm.real("CDM", "box"), prm.real("CDM", "radius")));
+  const int grid = static_cast<int>(prm.integer("CDM", "grid"));
+  if (grid % 2) throw InputError("CDM:grid must be even");
+  const size_t ng = static_cast<size_t>(prm.integer("CDM", "N_gas"));
+  const size_t nd = static_cast<size_t>(prm.integer("CDM", "N_dm"));
+  const double rho_mean = bg.mean_matter_density(units.G);
+  const double fb = cosmo.omega_baryon / cosmo.omega0;
+  if (ng == 0 && fb > 0) log::info("CDM:N_gas = 0: dark matter only, carrying the whole matter density");
+
+  // Spectrum and constrained field (normalised at z = 0; Mpc/h).
+  const double gamma = prm.real("CDM", "shape_gamma") > 0 ? prm.real("CDM", "shape_gamma") : cosmo.omega0 * h;
+  const double n_s = prm.real("CDM", "spectral_index"), s8 = prm.real("CDM", "sigma8");
+  const PowerSpectrum P = prm.string("CDM", "transfer") == "table"
+                              ? PowerSpectrum::tabulated(TransferTable(prm.string("CDM", "transfer_table"),
+                                                                       int(prm.integer("CDM", "transfer_column"))),
+                                                         n_s, s8)
+                              : PowerSpectrum::bbks(gamma, n_s, s8);
+  LinearField field(grid, box, P, static_cast<unsigned long>(prm.integer("CDM", "seed")));
+  double Rf = R * 1e-3;
+  if (prm.real("CDM", "filter_mass") > 0) {
+    const double Mf = prm.real("CDM", "filter_mass") * constants::solar_mass_g / units.mass_g * h;  // 1e10 Msun/h
+    Rf = std::cbrt(3 * Mf / (4 * M_PI * rho_mean)) * 1e-3;
+  } else if (prm.real("CDM", "filter_radius") > 0) {
+    Rf = prm.real("CDM", "filter_radius") * h;
+  }
+  rep.filter_radius = Rf;
+  rep.sigma_filter = P.sigma(Rf);
+  rep.sigma_filter_grid = std::sqrt(field.filtered_variance(Rf));
+  if (prm.boolean("CDM", "constrain")) {
+    rep.filtered_before = field.constrain_filtered_value(Rf, prm.real("CDM", "nu") * rep.sigma_filter);
+  } else {
+    rep.filtered_before = field.filtered_at_origin(Rf);
+  }
+  rep.filtered_after = field.filtered_at_origin(Rf);
+  const auto disp = field.displacement();
+
+  // Zel'dovich: x = q + D s(q), u = a dx/dt = a H f D s (PHYSICS.md 5.4).
+  rep.growth = bg.growth(a);
+  rep.growth_rate = bg.growth_rate(a);
+  rep.hubble = bg.hubble(a);
+  rep.radius = R;
+  rep.mean_density = rho_mean;
+  const std::vector<Vec3> qg = ng > 0 ? place_lattice_sphere(ng, R, 0.5) : std::vector<Vec3>{};
+  const std::vector<Vec3> qd = place_lattice_sphere(nd, R, 0.0);
+  const double cell_volume_gas = ng > 0 ? 4 * M_PI * R * R * R / (3 * double(ng)) : 0;
+  const double cell_volume_dm = 4 * M_PI * R * R * R / (3 * double(nd));
+  Snapshot snap;
+  ParticleStore& p = snap.particles;
+  p.resize(ng + nd, ng);
+  const double u0 = CoolingTable::primordial(prm.real("CDM", "hydrogen_fraction")).internal_energy(prm.real("CDM", "T0")) /
+                    units.specific_energy_cgs();
+  std::vector<Vec3> u_pec(ng + nd);
+  for (size_t i = 0; i < ng + nd; ++i) {
+    const bool is_gas = i < ng;
+    const Vec3 q = is_gas ? qg[i] : qd[i - ng];
+    Vec3 s;
+    for (int d = 0; d < 3; ++d) s[d] = rep.growth * field.interpolate(disp[d], q * 1e-3) * 1e3;  // kpc/h
+    p.type[i] = is_gas ? type_gas : type_dm;
+    p.softening_class[i] = p.type[i];
+    p.id[i] = i + 1;
+    p.mass[i] = is_gas ? fb * rho_mean * cell_volume_gas : (ng > 0 ? 1 - fb : 1.0) * rho_mean * cell_volume_dm;
+    p.pos[i] = q + s;
+    u_pec[i] = a * rep.hubble * rep.growth_rate * s;
+    if (is_gas) {
+      p.internal_energy[i] = u0;
+      p.density[i] = fb * rho_mean;
+      p.smoothing_length[i] = 0.5 * std::cbrt(3 * 64 * cell_volume_gas / (4 * M_PI));
+    }
+  }
+  rep.sphere_mass = p.total_mass();
+
+  // Spin of the whole sphere in the physical frame (Hubble flow included), then the rotation.
+  ParticleStore phys = p;
+  for (size_t i = 0; i < p.size(); ++i) {
+    phys.pos[i] = a * p.pos[i];
+    phys.vel[i] = rep.hubble * phys.pos[i] + u_pec[i];
+  }
+  const double eg = prm.real("CDM", "softening_gas") * h, ed = prm.real("CDM", "softening_dm") * h;
+  const double lambda = prm.real("CDM", "lambda");
+  rep.omega = lambda > 0 ? solid_body_omega(phys, lambda, units.G, eg, ed) : 0.0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const Vec3 rot = rep.omega * Vec3(0, 0, 1).cross(phys.pos[i]);
+    phys.vel[i] += rot;
+    u_pec[i] += rot;
+    p.vel[i] = u_pec[i] / std::sqrt(a);  // GADGET's velocity variable
+  }
+  rep.lambda = spin_parameter(phys, units.G, eg, ed);
+
+  snap.header.time = a;
+  snap.header.redshift = z;
+  snap.header.comoving = true;
+  snap.header.has_cosmology = true;
+  snap.header.cosmology = cosmo;
+  snap.header.units = units;
+  log::info(log::format(
+      "CDM sphere: %zu gas + %zu DM, R = %g Mpc (comoving), M = %.4g Msun, z = %g; sigma_TH(R_f = %.3f Mpc) = %.4f "
+      "(grid %.4f) at z = 0; centre filtered delta %.4f -> %.4f (nu = %.3f); D = %.5f, f = %.4f; omega = %.4g km/s/kpc, "
+      "lambda = %.4f",
+      ng, nd, prm.real("CDM", "radius"), rep.sphere_mass * units.mass_g / constants::solar_mass_g / h, z, Rf / h,
+      rep.sigma_filter, rep.sigma_filter_grid, rep.filtered_before, rep.filtered_after,
+      rep.filtered_after / rep.sigma_filter, rep.growth, rep.growth_rate, rep.omega * h, rep.lambda));
+  return snap;
+}
+
+}  // namespace protogal

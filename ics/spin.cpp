@@ -1,0 +1,89 @@
+#include "spin.hpp"
+
+#include <cmath>
+#include <numeric>
+
+#include "error.hpp"
+#include "gravity/gravity.hpp"
+#include "log.hpp"
+#include "softening.hpp"
+
+namespace protogal {
+
+namespace {
+
+/// Everything lambda(omega) needs: with w = z x (r - r_cm) and v relative to the
+/// centre-of-mass velocity, J(omega) = J0 + omega S and E(omega) = E0 + omega A + omega^2 B / 2.
+struct SpinSums {
+  double M = 0, E0 = 0, A = 0, B = 0;
+  Vec3 J0 = Vec3::Zero(), S = Vec3::Zero();
+  double lambda(double omega, double G) const {
+    const double E = E0 + omega * A + 0.5 * omega * omega * B;
+    return (J0 + omega * S).norm() * std::sqrt(std::fabs(E)) / (G * std::pow(M, 2.5));
+  }
+  double energy(double omega) const { return E0 + omega * A + 0.5 * omega * omega * B; }
+};
+
+SpinSums spin_sums(const ParticleStore& p, double G, double eps_gas, double eps_dm) {
+  const size_t n = p.size();
+  std::vector<double> support(n);
+  for (size_t i = 0; i < n; ++i) support[i] = kSplineSupportPerPlummer * (p.type[i] == type_gas ? eps_gas : eps_dm);
+  std::vector<uint32_t> all(n);
+  std::iota(all.begin(), all.end(), 0u);
+  std::vector<Vec3> acc;
+  std::vector<double> pot;
+  gravity_direct(p.pos, p.mass, support, G, all, acc, pot);
+  SpinSums s;
+  Vec3 com = Vec3::Zero(), vcom = Vec3::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    s.M += p.mass[i];
+    com += p.mass[i] * p.pos[i];
+    vcom += p.mass[i] * p.vel[i];
+  }
+  com /= s.M;
+  vcom /= s.M;
+  const Vec3 z(0, 0, 1);
+  for (size_t i = 0; i < n; ++i) {
+    const double m = p.mass[i];
+    const Vec3 r = p.pos[i] - com, v = p.vel[i] - vcom, w = z.cross(r);
+    s.J0 += m * r.cross(v);
+    s.S += m * r.cross(w);
+    s.E0 += m * (0.5 * v.squaredNorm() + 0.5 * pot[i]);
+    s.A += m * v.dot(w);
+    s.B += m * w.squaredNorm();
+    if (p.type[i] == type_gas) s.E0 += m * p.internal_energy[i];
+  }
+  return s;
+}
+
+}  // namespace
+
+double spin_parameter(const ParticleStore& p, double G, double eps_gas, double eps_dm) {
+  return spin_sums(p, G, eps_gas, eps_dm).lambda(0, G);
+}
+
+double solid_body_omega(const ParticleStore& p, double lambda, double G, double eps_gas, double eps_dm) {
+  const SpinSums s = spin_sums(p, G, eps_gas, eps_dm);
+  if (!(s.E0 < 0)) throw InputError(log::format("the particle set is unbound (E = %g): no spin parameter", s.E0));
+  if (lambda <= s.lambda(0, G)) return 0;
+  // Scan up to the rotation that unbinds the set (E(omega) = 0), then bisect the first crossing.
+  const double omega_unbind = (-s.A + std::sqrt(s.A * s.A - 2 * s.B * s.E0)) / s.B;
+  const int steps = 2000;
+  double lo = 0;
+  for (int k = 1; k <= steps; ++k) {
+    double hi = omega_unbind * k / steps;
+    if (s.lambda(hi, G) >= lambda) {
+      for (int it = 0; it < 100; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (s.lambda(mid, G) < lambda ? lo : hi) = mid;
+      }
+      return 0.5 * (lo + hi);
+    }
+    lo = omega_unbind * k / steps;
+  }
+  double best = 0;
+  for (int k = 0; k <= steps; ++k) best = std::max(best, s.lambda(omega_unbind * k / steps, G));
+  throw InputError(log::format("spin parameter %g cannot be reached by solid-body rotation (at most %.4f)", lambda, best));
+}
+
+}  // namespace protogal

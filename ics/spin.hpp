@@ -1,0 +1,21 @@
+// The spin parameter lambda = J |E|^1/2 / (G M^5/2) of a particle set and the solid-body
+// rotation that sets it (PHYSICS.md 4.2 and 5.4). Positions and velocities are physical
+// (a Hubble flow included for cosmological spheres); J is taken about the centre of mass,
+// E = kinetic (relative to the centre-of-mass motion) + thermal + potential, the potential
+// by direct summation with spline softening (Plummer-equivalent eps_gas for gas, eps_dm
+// for the other types).
+#pragma once
+#include "particles.hpp"
+
+namespace protogal {
+
+double spin_parameter(const ParticleStore& p, double G, double eps_gas, double eps_dm);
+
+/// The angular velocity omega of a rotation about the z axis, v -> v + omega z x r, that
+/// gives spin `lambda` (the axis may pass anywhere: J and E are taken relative to the
+/// centre of mass, so a uniform velocity added with the rotation drops out): the smallest omega >= 0 that
+/// reaches it. The potential is summed once; lambda(omega) is then closed-form. Throws
+/// InputError when no rotation reaches `lambda` (or the set is unbound).
+double solid_body_omega(const ParticleStore& p, double lambda, double G, double eps_gas, double eps_dm);
+
+}  // namespace protogal
