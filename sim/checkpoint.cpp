@@ -13,7 +13,7 @@ namespace protogal {
 
 namespace {
 
-constexpr int32_t kCheckpointVersion = 2;
+constexpr int32_t kCheckpointVersion = 3;
 
 std::vector<double> flatten(const std::vector<Vec3>& v) {
   std::vector<double> out(3 * v.size());
@@ -65,6 +65,13 @@ void Simulation::write_checkpoint() {
     h5::write_attr(s.get(), "sync_times", sync_times_);
     h5::write_attr(s.get(), "parameters", params_.to_yaml());
     h5::write_attr(s.get(), "box_size", snap_.header.box_size);
+    h5::write_attr(s.get(), "comoving", int32_t(comoving_ ? 1 : 0));
+    if (comoving_) {
+      const Cosmology& c = background_->cosmology();
+      h5::write_attr(s.get(), "cosmology", std::vector<double>{c.omega0, c.omega_lambda, c.omega_baryon, c.hubble_param});
+      h5::write_attr(s.get(), "layzer_irvine",
+                     std::vector<double>{st_.li_integral, st_.li_last_integrand, st_.li_last_time, st_.li_started ? 1.0 : 0.0});
+    }
 
     const ParticleStore& p = snap_.particles;
     h5::Handle g = h5::create_group(f.get(), "Particles");
@@ -85,6 +92,7 @@ void Simulation::write_checkpoint() {
     h5::write_dataset(g.get(), "step_begin", b.data(), n);
     h5::write_dataset(g.get(), "step_end", e.data(), n);
     h5::write_attr(s.get(), "woken", int64_t(woken_));
+    if (comoving_) h5::write_dataset(g.get(), "hydro_acc", flatten(hydro_acc_).data(), ng, 3);
   }
   // Keep the previous checkpoint until the new one is complete.
   std::error_code ec;
@@ -113,6 +121,19 @@ void Simulation::resume() {
   st_.wall_before = h5::read_attr_double(s.get(), "wall_seconds", w);
   st_.cpu_before = h5::read_attr_double(s.get(), "cpu_seconds", w);
   st_.radiated = h5::read_attr_double(s.get(), "radiated", w);
+  snap_.header = SnapshotHeader{};
+  comoving_ = h5::read_attr_int(s.get(), "comoving", w) != 0;
+  if (comoving_) {
+    const auto c = h5::read_attr_doubles(s.get(), "cosmology", w);
+    const auto li = h5::read_attr_doubles(s.get(), "layzer_irvine", w);
+    if (c.size() != 4 || li.size() != 4) throw InputError(w + ": attributes cosmology and layzer_irvine should hold 4 values");
+    snap_.header.cosmology = Cosmology{c[0], c[1], c[2], c[3]};
+    snap_.header.has_cosmology = snap_.header.comoving = true;
+    st_.li_integral = li[0];
+    st_.li_last_integrand = li[1];
+    st_.li_last_time = li[2];
+    st_.li_started = li[3] != 0;
+  }
   {
     const auto u = h5::read_attr_doubles(s.get(), "units", w);
     if (u.size() != 4) throw InputError(w + ": attribute units should hold 4 values");
@@ -121,15 +142,20 @@ void Simulation::resume() {
     us.mass_g = u[1];
     us.velocity_cm_per_s = u[2];
     us.G = u[3];
+    units_ = us;
+    if (comoving_) {
+      background_.emplace(snap_.header.cosmology, hubble_100_internal(units_));
+      softening_comoving_ = GravityParams::from(params_, units_.G).softening;
+    }
     adopt_units(us);
   }
   st_.gas_reference_mass = h5::read_attr_double(s.get(), "gas_reference_mass", w);
   st_.merges_bytes = static_cast<uint64_t>(h5::read_attr_int(s.get(), "merges_bytes", w));
   st_.merges = static_cast<uint64_t>(h5::read_attr_int(s.get(), "merges", w));
   sync_times_ = h5::read_attr_doubles(s.get(), "sync_times", w);
-  snap_.header = SnapshotHeader{};
   snap_.header.box_size = h5::read_attr_double(s.get(), "box_size", w);
-  if (std::fabs(sync_times_.back() - params_.real("TimeIntegration", "time_end")) >
+  const double end_param = params_.real("TimeIntegration", "time_end");
+  if (std::fabs(sync_times_.back() - (comoving_ ? std::log(std::max(end_param, 1e-300)) : end_param)) >
       1e-12 * std::max(1.0, std::fabs(sync_times_.back())))
     log::warn(log::format("the checkpoint runs to t = %g; TimeIntegration:time_end from the parameters is ignored",
                           sync_times_.back()));
@@ -161,6 +187,7 @@ void Simulation::resume() {
   p.check_consistent();
   snap_.header.units = units_;
   setup_hydro();
+  if (comoving_) hydro_acc_ = unflatten(h5::read_doubles(g.get(), "hydro_acc", ng, 3, w));
 
   energy_.open(out_dir_ + "/energy.csv", units_, st_.energy_bytes, true);
   const std::string ts = out_dir_ + "/timesteps.csv";

@@ -127,18 +127,33 @@ double Simulation::time() const {
 }
 
 void Simulation::setup_sync_times(double t_begin) {
-  const double t_end = params_.real("TimeIntegration", "time_end");
+  double t_end = params_.real("TimeIntegration", "time_end");
+  if (comoving_) {
+    if (!(t_end > 0))
+      throw InputError(log::format("TimeIntegration:time_end (%g) is the final scale factor in comoving runs and must "
+                                   "be > 0", t_end));
+    t_end = std::log(t_end);
+  }
   if (!(t_end > t_begin))
-    throw InputError(log::format("TimeIntegration:time_end (%g) must be later than time_begin (%g)", t_end, t_begin));
+    throw InputError(comoving_ ? log::format("TimeIntegration:time_end (a = %g) must be later than the start (a = %g)",
+                                             std::exp(t_end), std::exp(t_begin))
+                               : log::format("TimeIntegration:time_end (%g) must be later than time_begin (%g)", t_end,
+                                             t_begin));
+  auto before_end = [&](double t) { return t < t_end - 1e-12 * std::max(1.0, std::fabs(t_end)); };
   std::vector<double> outputs;
   const double dt_out = params_.real("Output", "delta_time");
   if (dt_out > 0)
-    for (long k = 1; t_begin + k * dt_out < t_end * (1 - 1e-12); ++k) outputs.push_back(t_begin + k * dt_out);
+    for (long k = 1; before_end(t_begin + k * dt_out); ++k) outputs.push_back(t_begin + k * dt_out);
   const std::string list = params_.string("Output", "output_list");
   if (!list.empty()) {
-    for (double t : read_output_list(list)) {
+    for (double v : read_output_list(list)) {
+      // Comoving runs list redshifts, one a line.
+      if (comoving_ && !(v > -1))
+        throw InputError(log::format("'%s': redshift %g is not > -1", list.c_str(), v));
+      const double t = comoving_ ? -std::log1p(v) : v;
       if (t > t_begin && t < t_end) outputs.push_back(t);
-      else log::warn(log::format("output time %g in '%s' is outside (%g, %g); ignored", t, list.c_str(), t_begin, t_end));
+      else log::warn(log::format("output %s %g in '%s' is outside the run; ignored", comoving_ ? "redshift" : "time", v,
+                                 list.c_str()));
     }
   }
   std::sort(outputs.begin(), outputs.end());
@@ -154,12 +169,79 @@ void Simulation::begin_segment() {
   st_.top_steps = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(len / ts_.max_step * (1 - 1e-12))));
   st_.dt_top = len / double(st_.top_steps);
   st_.tick = 0;
+  integrals_.clear();
+}
+
+const Simulation::Integrals& Simulation::integrals_to(double tick) {
+  const auto key = static_cast<int64_t>(2 * tick);
+  auto it = integrals_.find(key);
+  if (it != integrals_.end()) return it->second;
+  const double t0 = sync_times_[st_.segment], t = t0 + tick * std::ldexp(st_.dt_top, -kMaxBin);
+  const Background& bg = *background_;
+  return integrals_[key] = Integrals{bg.drift_factor(t0, t), bg.gravity_kick_factor(t0, t), bg.hydro_kick_factor(t0, t)};
+}
+
+double Simulation::drift_factor(int64_t t0, int64_t t1) {
+  if (!comoving_) return double(t1 - t0) * std::ldexp(st_.dt_top, -kMaxBin);
+  return integrals_to(double(t1)).drift - integrals_to(double(t0)).drift;
+}
+
+void Simulation::kick(uint32_t i, double tick0, double tick1) {
+  ParticleStore& p = snap_.particles;
+  if (!comoving_) {
+    const double dt = (tick1 - tick0) * std::ldexp(st_.dt_top, -kMaxBin);
+    p.vel[i] += dt * p.acc[i];
+    if (p.type[i] == type_gas) kick_internal_energy(i, dt);
+    return;
+  }
+  const Integrals &a = integrals_to(tick0), &b = integrals_to(tick1);
+  const double kg = b.gravity - a.gravity, kh = b.hydro - a.hydro;
+  p.vel[i] += kg * p.acc[i];
+  if (p.type[i] == type_gas) {
+    p.vel[i] += (kh - kg) * hydro_acc_[i];  // the hydrodynamic part is kicked with int dt, not int dt/a
+    kick_internal_energy(i, kh);
+  }
+}
+
+void Simulation::set_frame() {
+  if (!comoving_) return;
+  const double a = scale_factor(), H = background_->hubble(a);
+  std::array<double, num_types> eps = softening_comoving_;
+  const auto& cap = gravity_.params().softening_max_physical;
+  for (int t = 0; t < num_types; ++t)
+    if (cap[t] > 0) eps[t] = std::min(eps[t], cap[t] / a);
+  gravity_.set_softening(eps);
+  hydro_.gas_softening = eps[type_gas];
+  hydro_.scale_factor = merging_.scale_factor = a;
+  hydro_.hubble = merging_.hubble = H;
+}
+
+UnitSystem Simulation::cooling_units() const {
+  if (!comoving_) return units_;
+  // h-scaled internal units (lengths UnitLength/h, masses UnitMass/h) in physical cgs.
+  const double h = background_->cosmology().hubble_param;
+  UnitSystem u = units_;
+  u.length_cm /= h;
+  u.mass_g /= h;
+  return u;
+}
+
+void Simulation::setup_comoving(const std::string& ic) {
+  const SnapshotHeader& hd = snap_.header;
+  if (!hd.has_cosmology)
+    throw InputError(log::format("'%s': cosmological initial conditions (Redshift = %g) without a cosmology "
+                                 "(Omega0, OmegaLambda, HubbleParam in /Header or /Parameters)",
+                                 ic.c_str(), hd.redshift));
+  comoving_ = true;
+  background_.emplace(hd.cosmology, hubble_100_internal(units_));
+  softening_comoving_ = GravityParams::from(params_, units_.G).softening;
+  adopt_units(units_);  // the cooling module needs the h factors taken out
 }
 
 void Simulation::adopt_units(const UnitSystem& u) {
   units_ = u;
   gravity_ = Gravity(GravityParams::from(params_, units_.G));
-  cooling_ = Cooling(params_, units_, params_.real("Hydro", "gamma"));
+  cooling_ = Cooling(params_, cooling_units(), params_.real("Hydro", "gamma"));
 }
 
 void Simulation::setup_hydro() {
@@ -168,6 +250,7 @@ void Simulation::setup_hydro() {
   has_gas_ = ng > 0;
   hydro_ = HydroParams::from(params_, gravity_.params().softening[type_gas]);
   now_.resize(ng);
+  hydro_acc_.assign(comoving_ ? ng : 0, Vec3::Zero());
 }
 
 void Simulation::predict_gas() {
@@ -177,6 +260,29 @@ void Simulation::predict_gas() {
   ParticleStore& p = snap_.particles;
   const size_t ng = p.count(type_gas);
   const double dt_tick = std::ldexp(st_.dt_top, -kMaxBin);
+  if (comoving_) {
+    // The same with the comoving factors; the comoving density also follows the expansion,
+    // rho_c = a^3 rho: div (physical, Hubble flow included) minus 3 dln a.
+    for (size_t i = 0; i < ng; ++i) {  // fill the cache serially; the loop below only reads it
+      integrals_to(0.5 * double(step_begin_[i] + step_end_[i]));
+      integrals_to(double(step_begin_[i]));
+    }
+    const Integrals now = integrals_to(double(st_.tick));
+    const double t_now = double(st_.tick) * dt_tick;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < ng; ++i) {
+      const Integrals& mid = integrals_.find(int64_t(double(step_begin_[i] + step_end_[i])))->second;
+      const Integrals& beg = integrals_.find(2 * step_begin_[i])->second;
+      const double kg = now.gravity - mid.gravity, kh = now.hydro - mid.hydro;
+      now_.v[i] = p.vel[i] + kg * p.acc[i] + (kh - kg) * hydro_acc_[i];
+      now_.u[i] = std::max(0.0, p.internal_energy[i] + kh * p.internal_energy_rate[i]);
+      const double div = p.velocity_divergence[i] * (now.hydro - beg.hydro) - 3 * (t_now - double(step_begin_[i]) * dt_tick);
+      now_.rho[i] = p.density[i] * std::exp(-div);
+      now_.h[i] = p.smoothing_length[i] * std::exp(div / 3);
+      now_.omega[i] = p.grad_h_omega[i];
+    }
+    return;
+  }
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < ng; ++i) {
     const double since_mid = (double(st_.tick) - 0.5 * double(step_begin_[i] + step_end_[i])) * dt_tick;
@@ -192,6 +298,7 @@ void Simulation::predict_gas() {
 
 void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old_acc) {
   ParticleStore& p = snap_.particles;
+  set_frame();
   {
     ScopedTimer t(timers_.tree);
     gravity_.build_tree(p);
@@ -213,6 +320,12 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
     if (gravity_.params().enabled) {
       const GravityStats s = gravity_.compute(p, which, use_old_acc);
       interactions_ += s.node_interactions + s.particle_interactions;
+      if (comoving_) {
+        // Vacuum boundaries: the particles' comoving force plus (4 pi G / 3) rho_mean x, which
+        // takes out the pull of the uniform background the isolated region stands in.
+        const double c = 0.5 * background_->cosmology().omega0 * background_->H0() * background_->H0();
+        for (uint32_t i : which) p.acc[i] += c * p.pos[i];
+      }
     } else {
       for (uint32_t i : which) {
         p.acc[i] = Vec3::Zero();
@@ -222,7 +335,7 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
   }
   if (has_gas_) {
     ScopedTimer t(timers_.hydro);
-    sph_forces(p, gravity_.tree(), gas, hydro_, now_, &neighbours_);
+    sph_forces(p, gravity_.tree(), gas, hydro_, now_, &neighbours_, comoving_ ? &hydro_acc_ : nullptr);
     active_gas_ = gas;
   }
 }
@@ -230,6 +343,20 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
 int Simulation::wanted_bin(uint32_t i) const {
   if (!ts_.individual_steps) return 0;
   const ParticleStore& p = snap_.particles;
+  if (comoving_) {
+    // Physical criteria, then dln a = H dt: r'' = (g/a + a_hydro) / a with g = acc - a_hydro.
+    const double a = scale_factor();
+    const double eps = a * gravity_.params().softening[p.softening_class[i]];
+    Vec3 acc = p.acc[i] / (a * a);
+    if (p.type[i] == type_gas) acc += hydro_acc_[i] * (1 / a - 1 / (a * a));
+    double dt = gravity_.params().enabled ? acceleration_timestep(ts_.eta, eps, acc.norm()) : HUGE_VAL;
+    if (p.type[i] == type_gas) {
+      dt = std::min(dt, a * sph_courant_timestep(p, i, hydro_));
+      if (cooling_.timestep_factor() > 0)
+        dt = std::min(dt, cooling_.timestep_factor() * cooling_.cooling_time(p.internal_energy[i], p.density[i] / (a * a * a)));
+    }
+    return bin_for_step(dt * background_->hubble(a), st_.dt_top);
+  }
   const double eps = gravity_.params().softening[p.softening_class[i]];
   // Without gravity there is no softening scale: gas steps follow the Courant condition alone.
   double dt = gravity_.params().enabled ? acceleration_timestep(ts_.eta, eps, p.acc[i].norm()) : HUGE_VAL;
@@ -243,7 +370,6 @@ int Simulation::wanted_bin(uint32_t i) const {
 
 void Simulation::assign_bins_and_open(const std::vector<uint32_t>& which) {
   ParticleStore& p = snap_.particles;
-  const double dt_tick = std::ldexp(st_.dt_top, -kMaxBin);
   for (uint32_t i : which) p.time_bin[i] = static_cast<int8_t>(wanted_bin(i));
   if (has_gas_ && ts_.individual_steps) limit_timesteps();
   for (uint32_t i : which) {
@@ -251,9 +377,7 @@ void Simulation::assign_bins_and_open(const std::vector<uint32_t>& which) {
     p.time_bin[i] = static_cast<int8_t>(bin);
     step_begin_[i] = st_.tick;
     step_end_[i] = st_.tick + bin_ticks(bin);
-    const double half = 0.5 * double(bin_ticks(bin)) * dt_tick;
-    p.vel[i] += half * p.acc[i];
-    if (p.type[i] == type_gas) kick_internal_energy(i, half);
+    kick(i, double(st_.tick), double(st_.tick) + 0.5 * double(bin_ticks(bin)));
   }
 }
 
@@ -262,7 +386,8 @@ void Simulation::kick_internal_energy(uint32_t i, double dt) {
   if (cooling_.enabled() && dt > 0) {
     // Radiative losses over the half step, exactly, with du/dt from hydrodynamics held fixed.
     const double adiabatic = p.internal_energy[i] + dt * p.internal_energy_rate[i];
-    p.internal_energy[i] = cooling_.kick(p.internal_energy[i], p.density[i], dt, p.internal_energy_rate[i]);
+    const double a = scale_factor();  // cooling sees the physical density
+    p.internal_energy[i] = cooling_.kick(p.internal_energy[i], p.density[i] / (a * a * a), dt, p.internal_energy_rate[i]);
     st_.radiated += p.mass[i] * (adiabatic - p.internal_energy[i]);
     return;
   }
@@ -319,7 +444,6 @@ void Simulation::limit_timesteps() {
   // result is independent of thread count and order (a maximum per particle).
   ParticleStore& p = snap_.particles;
   const int d = hydro_.max_level_difference;
-  const double dt_tick = std::ldexp(st_.dt_top, -kMaxBin);
   for (size_t a = 0; a < active_gas_.size(); ++a) {
     const uint32_t i = active_gas_[a];
     int bin = p.time_bin[i];
@@ -337,9 +461,8 @@ void Simulation::limit_timesteps() {
     const int64_t len = bin_ticks(required[j]);
     const int64_t new_end = (st_.tick / len + 1) * len;
     if (new_end >= step_end_[j]) continue;
-    const double correction = 0.5 * double(new_end - step_end_[j]) * dt_tick;  // negative
-    p.vel[j] += correction * p.acc[j];
-    kick_internal_energy(uint32_t(j), correction);
+    // Take back the part of the opening kick beyond the new mid-step (a negative kick).
+    kick(uint32_t(j), 0.5 * double(step_begin_[j] + step_end_[j]), 0.5 * double(step_begin_[j] + new_end));
     step_end_[j] = new_end;
     p.time_bin[j] = required[j];
     ++woken_;
@@ -353,9 +476,6 @@ void Simulation::start() {
     snap_ = read_snapshot(ic);
   }
   ParticleStore& p = snap_.particles;
-  if (snap_.header.comoving || snap_.header.redshift > 0)
-    throw InputError(log::format("'%s': cosmological initial conditions (Redshift = %g) need comoving integration, "
-                                 "which this protogal-sim does not have yet", ic.c_str(), snap_.header.redshift));
   const auto& fu = snap_.header.units;
   if (snap_.header.units_in_file && params_.section_is_default("Units")) {
     // No Units section given: run in the units the initial conditions declare.
@@ -372,6 +492,22 @@ void Simulation::start() {
           ic.c_str(), fu.length_cm, fu.mass_g, fu.velocity_cm_per_s, fu.G, units_.length_cm, units_.mass_g,
           units_.velocity_cm_per_s, units_.G));
   }
+  double t_begin = params_.real("TimeIntegration", "time_begin");
+  if (snap_.header.comoving || snap_.header.redshift > 0) {
+    setup_comoving(ic);
+    // TimeIntegration:time_begin is the starting scale factor (0: the file's redshift).
+    const double a_file = 1 / (1 + snap_.header.redshift);
+    const double a0 = t_begin > 0 ? t_begin : a_file;
+    if (std::fabs(a0 / a_file - 1) > 1e-6)
+      log::warn(log::format("starting at a = %g although '%s' is at z = %g (a = %g)", a0, ic.c_str(),
+                            snap_.header.redshift, a_file));
+    // GADGET's velocity variable v_pec / sqrt(a) to w = a^2 dx/dt = a v_pec.
+    for (auto& v : p.vel) v *= std::pow(a0, 1.5);
+    t_begin = std::log(a0);
+    const Cosmology& c = background_->cosmology();
+    log::info(log::format("comoving integration: Omega0 = %g, OmegaLambda = %g, h = %g, from z = %g; "
+                          "vacuum boundaries around the origin", c.omega0, c.omega_lambda, c.hubble_param, 1 / a0 - 1));
+  }
   gravity_.check_softening(p);
   setup_hydro();
   for (size_t i = 0; i < p.count(type_gas); ++i)
@@ -379,7 +515,7 @@ void Simulation::start() {
       throw InputError(log::format("'%s': gas particle ID %llu has a negative internal energy", ic.c_str(),
                                    static_cast<unsigned long long>(p.id[i])));
   snap_.header.units = units_;
-  setup_sync_times(params_.real("TimeIntegration", "time_begin"));
+  setup_sync_times(t_begin);
   st_ = RunState{};
   st_.next_stat_time = sync_times_[0];
   begin_segment();
@@ -412,8 +548,8 @@ void Simulation::start() {
   else st_.next_snapshot = 1;
   assign_bins_and_open(all);
   if (has_gas_) log::info("cooling: " + cooling_.description());
-  log::info(log::format("protogal-sim: %zu particles, t = %g .. %g, %zu outputs, top step %g, %d threads", p.size(),
-                        sync_times_.front(), sync_times_.back(), sync_times_.size() - 1, st_.dt_top,
+  log::info(log::format("protogal-sim: %zu particles, %s = %g .. %g, %zu outputs, top step %g, %d threads", p.size(),
+                        comoving_ ? "ln a" : "t", sync_times_.front(), sync_times_.back(), sync_times_.size() - 1, st_.dt_top,
 #ifdef _OPENMP
                         omp_get_max_threads()
 #else
@@ -427,7 +563,8 @@ bool Simulation::do_step() {
   const size_t n = p.size();
   const double dt_tick = std::ldexp(st_.dt_top, -kMaxBin);
   const int64_t next = *std::min_element(step_end_.begin(), step_end_.end());  // the next step to end
-  const double dt_drift = double(next - st_.tick) * dt_tick;
+  const int64_t next_tick_gap = next - st_.tick;
+  const double dt_drift = drift_factor(st_.tick, next);
   std::vector<uint32_t> active;
   {
     ScopedTimer t(timers_.integrate);
@@ -443,13 +580,9 @@ bool Simulation::do_step() {
   ++st_.step;
   {
     ScopedTimer t(timers_.integrate);
-    for (uint32_t i : active) {
-      const double half = 0.5 * double(step_end_[i] - step_begin_[i]) * dt_tick;
-      p.vel[i] += half * p.acc[i];
-      if (p.type[i] == type_gas) kick_internal_energy(i, half);
-    }
+    for (uint32_t i : active) kick(i, 0.5 * double(step_begin_[i] + step_end_[i]), double(step_end_[i]));
   }
-  const std::string row = csv_row({double(st_.step), time(), dt_drift, double(active.size()),
+  const std::string row = csv_row({double(st_.step), time(), double(next_tick_gap) * dt_tick, double(active.size()),
                                    double(interactions_ - before), wall_seconds()});
   timesteps_ << row;
   st_.timesteps_bytes += row.size();
@@ -478,28 +611,63 @@ bool Simulation::do_step() {
 
 void Simulation::write_statistics(bool force) {
   const double t = time();
-  if (!force && stat_interval_ > 0 && t < st_.next_stat_time * (1 - 1e-12)) return;
+  const double tol = 1e-12 * std::max(1.0, std::fabs(t));
+  const bool due = force || stat_interval_ <= 0 || t >= st_.next_stat_time - tol;
+  // Comoving runs integrate the Layzer-Irvine term at every full synchronisation point.
+  if (!due && !comoving_) return;
   ScopedTimer timer(timers_.stats);
-  GlobalStats s = compute_global_stats(snap_.particles);
+  const ParticleStore& p = snap_.particles;
+  GlobalStats s = compute_global_stats(p);
   s.radiated = st_.radiated;
+  if (comoving_) {
+    // Peculiar energies, physical: K = sum m (w/a)^2 / 2, W = (1/2 sum m phi_c - Omega0 H0^2/4
+    // sum m x^2) / a (the second term is the background's potential). They obey
+    // d(K + W + U)/dt + H (2K + W + 3 (gamma - 1) U) = -cooling (Layzer-Irvine with gas).
+    const double a = scale_factor(), H0 = background_->H0();
+    double mx2 = 0;
+    for (size_t i = 0; i < p.size(); ++i) mx2 += p.mass[i] * p.pos[i].squaredNorm();
+    s.kinetic /= a * a;
+    s.potential = (s.potential - 0.25 * background_->cosmology().omega0 * H0 * H0 * mx2) / a;
+    s.scale_factor = a;
+    const double integrand = 2 * s.kinetic + s.potential + 3 * (hydro_.gamma - 1) * s.thermal;
+    if (st_.li_started) st_.li_integral += 0.5 * (integrand + st_.li_last_integrand) * (t - st_.li_last_time);
+    st_.li_started = true;
+    st_.li_last_integrand = integrand;
+    st_.li_last_time = t;
+    s.layzer_irvine = st_.li_integral;
+  }
+  if (!due) return;
   int lo = kMaxBin, hi = 0;
   std::vector<char> used(kMaxBin + 1, 0);
-  for (auto b : snap_.particles.time_bin) used[std::max<int>(0, b)] = 1;
+  for (auto b : p.time_bin) used[std::max<int>(0, b)] = 1;
   for (int b = 0; b <= kMaxBin; ++b)
     if (used[b]) { s.levels++; lo = std::min(lo, b); hi = std::max(hi, b); }
   s.dt_min = std::ldexp(st_.dt_top, -hi);
   energy_.write(t, s, wall_seconds());
   st_.energy_bytes = energy_.bytes();
   if (stat_interval_ > 0)
-    while (st_.next_stat_time <= t * (1 + 1e-12)) st_.next_stat_time += stat_interval_;
+    while (st_.next_stat_time <= t + tol) st_.next_stat_time += stat_interval_;
 }
 
 void Simulation::write_output() {
   ScopedTimer t(timers_.io);
-  snap_.header.time = time();
+  ParticleStore& p = snap_.particles;
+  std::vector<Vec3> w;
+  if (comoving_) {
+    const double a = scale_factor();
+    snap_.header.time = a;
+    snap_.header.redshift = 1 / a - 1;
+    snap_.header.comoving = true;
+    w = p.vel;  // the file gets GADGET's v_pec / sqrt(a) = w / a^1.5; the run keeps w
+    for (auto& v : p.vel) v /= std::pow(a, 1.5);
+  } else {
+    snap_.header.time = time();
+  }
   const std::string path = log::format("%s/%s_%04d.hdf5", out_dir_.c_str(), basename_.c_str(), st_.next_snapshot);
   write_snapshot(path, snap_, &params_);
-  log::info(log::format("t = %.6g: wrote %s", snap_.header.time, path.c_str()));
+  if (comoving_) p.vel = std::move(w);
+  if (comoving_) log::info(log::format("z = %.4f: wrote %s", snap_.header.redshift, path.c_str()));
+  else log::info(log::format("t = %.6g: wrote %s", snap_.header.time, path.c_str()));
   ++st_.next_snapshot;
 }
 
@@ -510,7 +678,9 @@ void Simulation::progress_line(bool force) {
   const double t = time(), t0 = sync_times_.front(), t1 = sync_times_.back();
   const double done = (t - t0) / (t1 - t0);
   const double elapsed = wall_seconds();
-  log::info(log::format("t = %.6g / %.6g (%.1f%%)  step %llu  active %zu / %zu  wall %.1f s  est. left %.0f s", t, t1,
+  const std::string when = comoving_ ? log::format("z = %.4f -> %.4f", std::exp(-t) - 1, std::exp(-t1) - 1)
+                                    : log::format("t = %.6g / %.6g", t, t1);
+  log::info(log::format("%s (%.1f%%)  step %llu  active %zu / %zu  wall %.1f s  est. left %.0f s", when.c_str(),
                         100 * done, static_cast<unsigned long long>(st_.step), last_active_,
                         snap_.particles.size(), elapsed,
                         done > 0 ? elapsed * (1 - done) / done : 0.0));

@@ -4,13 +4,24 @@
 // The run is cut into segments between consecutive "sync targets" (start, every output
 // time, end); each segment is an integer number of top steps, so every output time is
 // reached exactly with all particles synchronised.
+//
+// Comoving runs (cosmological initial conditions) integrate in ln a on the same ticks, with
+// positions comoving, velocities w = a^2 dx/dt and GADGET-2's factors: drift int dt/a^2,
+// gravity kick int dt/a, hydrodynamic kick and cooling int dt. The isolated region sits in
+// vacuum: its comoving force is the particles' plus (Omega0 H0^2 / 2) x, which removes the
+// uniform background (PHYSICS.md 5).
 #pragma once
+#include <array>
 #include <atomic>
+#include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "cooling/cooling.hpp"
+#include "cosmology.hpp"
 #include "gravity/gravity.hpp"
 #include "hydro/sph.hpp"
 #include "merging/merging.hpp"
@@ -39,6 +50,10 @@ struct RunState {
   double gas_reference_mass = 0;  ///< mean initial gas particle mass (merging's mass ceiling)
   uint64_t merges_bytes = 0;      ///< length of merges.csv at the last checkpoint
   uint64_t merges = 0;
+  // Comoving runs: the Layzer-Irvine integral int (2K + W + 3(gamma-1) U) dln a (trapezoid
+  // over full synchronisation points) and its last integrand.
+  double li_integral = 0, li_last_integrand = 0, li_last_time = 0;
+  bool li_started = false;
 };
 
 struct Timers {
@@ -60,7 +75,10 @@ class Simulation {
   int run();
 
   const ParticleStore& particles() const { return snap_.particles; }
+  /// Integration time: internal time, or ln a in comoving runs.
   double time() const;
+  /// a in comoving runs, 1 otherwise.
+  double scale_factor() const { return comoving_ ? std::exp(time()) : 1.0; }
 
  private:
   void setup_sync_times(double t_begin);
@@ -74,6 +92,21 @@ class Simulation {
   /// The time-step limiter over this step's active gas particles (after the force loop).
   void limit_timesteps();
   void kick_internal_energy(uint32_t i, double dt);
+  /// Kicks particle i (velocity, and u for gas) over ticks [tick0, tick1] of the segment.
+  void kick(uint32_t i, double tick0, double tick1);
+  /// Drift factor from tick t0 to t1: their time difference, or int dt/a^2 when comoving.
+  double drift_factor(int64_t t0, int64_t t1);
+  struct Integrals {
+    double drift = 0, gravity = 0, hydro = 0;
+  };
+  /// Comoving runs: the three factors from the start of the segment to `tick` (cached).
+  const Integrals& integrals_to(double tick);
+  /// Comoving runs: a-dependent settings before a force computation (softening, SPH frame).
+  void set_frame();
+  /// The unit system the cooling module sees: physical cgs, the h factors taken out.
+  UnitSystem cooling_units() const;
+  /// Reads the ICs' cosmology and turns comoving integration on.
+  void setup_comoving(const std::string& ic);
   /// Merges gas at a synchronisation point; returns true (and refreshes `active`) if any merged.
   bool merge_step(std::vector<uint32_t>& active);
   void compute_forces(const std::vector<uint32_t>& which, bool use_old_acc);
@@ -113,6 +146,11 @@ class Simulation {
   uint64_t woken_ = 0;  ///< particles whose step the limiter shortened
   std::vector<uint32_t> active_gas_;                  ///< this step's active gas particles
   std::vector<std::vector<uint32_t>> neighbours_;     ///< their SPH neighbours (from the force loop)
+  bool comoving_ = false;
+  std::optional<Background> background_;
+  std::array<double, num_types> softening_comoving_{};  ///< Gravity:softening_typeN before the physical cap
+  std::vector<Vec3> hydro_acc_;  ///< comoving runs: the hydrodynamic part of each gas particle's acc
+  std::unordered_map<int64_t, Integrals> integrals_;  ///< keyed by 2 x tick, for this segment
   Timers timers_;
 };
 

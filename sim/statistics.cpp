@@ -30,7 +30,7 @@ GlobalStats compute_global_stats(const ParticleStore& p) {
 const std::vector<std::string>& StatisticsFile::columns() {
   static const std::vector<std::string> c = {
       "time", "E_kin", "E_pot", "E_th", "E_tot", "p_x", "p_y", "p_z", "L_x", "L_y", "L_z",
-      "x_cm", "y_cm", "z_cm", "N", "N_gas", "levels", "dt_min", "E_rad", "wall_s"};
+      "x_cm", "y_cm", "z_cm", "N", "N_gas", "levels", "dt_min", "E_rad", "wall_s", "a", "z", "E_LI"};
   return c;
 }
 
@@ -51,7 +51,10 @@ void StatisticsFile::open(const std::string& path, const UnitSystem& u, uint64_t
         {"protogal statistics: one row per synchronisation point",
          log::format("units: internal (length %.6e cm, mass %.6e g, velocity %.6e cm/s, time %.6e s, G = %.10g); "
                      "energies in mass*velocity^2 (E_th = sum m u over the gas; E_tot = E_kin + E_pot + E_th; E_rad = energy radiated so far, E_tot + E_rad is conserved), momenta in mass*velocity, L in mass*length*velocity; "
-                     "E_pot = 1/2 sum m phi; levels = occupied time bins; wall_s in seconds",
+                     "E_pot = 1/2 sum m phi; levels = occupied time bins; wall_s in seconds. Comoving runs: time = ln a, "
+                     "positions comoving, velocity variable w = a^2 dx/dt (momenta and L in it); E_kin, E_pot are the physical "
+                     "peculiar energies (E_pot with the background's potential), E_LI = int (2 E_kin + E_pot + 3 (gamma-1) E_th) "
+                     "dln a, and E_tot + E_rad + E_LI is conserved (Layzer-Irvine)",
                      u.length_cm, u.mass_g, u.velocity_cm_per_s, u.time_s(), u.G)},
         columns());
     out_ << head;
@@ -65,7 +68,8 @@ void StatisticsFile::write(double time, const GlobalStats& s, double wall) {
                                    s.momentum[2], s.angular_momentum[0], s.angular_momentum[1],
                                    s.angular_momentum[2], s.centre_of_mass[0], s.centre_of_mass[1],
                                    s.centre_of_mass[2], double(s.n), double(s.n_gas), double(s.levels),
-                                   s.dt_min, s.radiated, wall});
+                                   s.dt_min, s.radiated, wall, s.scale_factor, 1 / s.scale_factor - 1,
+                                   s.layzer_irvine});
   out_ << row;
   out_.flush();
   bytes_ += row.size();

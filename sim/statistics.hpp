@@ -19,6 +19,8 @@ struct GlobalStats {
   uint64_t n = 0, n_gas = 0;
   int levels = 0;        ///< number of occupied time bins
   double dt_min = 0;     ///< smallest step in use
+  double scale_factor = 1;   ///< a (comoving runs)
+  double layzer_irvine = 0;  ///< comoving runs: int (2K + W + 3 (gamma-1) U) dln a so far
   double total() const { return kinetic + potential + thermal; }
 };
 

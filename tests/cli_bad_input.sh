@@ -102,7 +102,7 @@ else
   echo "FAIL adopts the initial conditions' units"; fail=$((fail + 1))
 fi
 sim_yml cosmo.hdf5 out_cosmo > cosmo.yml
-expect_failure "cosmological ICs named" out_cosmo/snap_0000.hdf5 "need comoving integration" -- "$bin/protogal-sim" cosmo.yml
+expect_failure "cosmological ICs without a cosmology named" out_cosmo/snap_0000.hdf5 "without a cosmology" -- "$bin/protogal-sim" cosmo.yml
 sim_yml noheader.hdf5 out_nohdr > nohdr.yml
 expect_failure "HDF5 without /Header" out_nohdr/snap_0000.hdf5 "missing group /Header" -- "$bin/protogal-sim" nohdr.yml
 sim_yml mismatch.hdf5 out_mis > mis.yml

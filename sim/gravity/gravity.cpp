@@ -35,6 +35,13 @@ void GravityParams::declare(Parameters& p) {
                .doc = "Plummer-equivalent softening of particle type " + std::to_string(t) +
                       " (spline support 2.8x this); must be > 0 for every type present",
                .min = 0.0});
+  for (int t = 0; t < num_types; ++t)
+    p.declare({.section = "Gravity", .key = "softening_max_physical_type" + std::to_string(t), .type = ParamType::real,
+               .default_value = "0", .unit = "internal length (physical)",
+               .doc = "comoving runs: the softening of type " + std::to_string(t) +
+                      " is min(softening_type" + std::to_string(t) + ", this / a), as GADGET's SofteningMaxPhys "
+                      "(0: fixed in comoving units)",
+               .min = 0.0});
 }
 
 GravityParams GravityParams::from(const Parameters& p, double G) {
@@ -47,7 +54,10 @@ GravityParams GravityParams::from(const Parameters& p, double G) {
   g.force_tolerance = p.real("Gravity", "ErrTolForceAcc");
   g.group_size = static_cast<int>(p.integer("Gravity", "group_size"));
   g.leaf_size = static_cast<int>(p.integer("Gravity", "leaf_size"));
-  for (int t = 0; t < num_types; ++t) g.softening[t] = p.real("Gravity", "softening_type" + std::to_string(t));
+  for (int t = 0; t < num_types; ++t) {
+    g.softening[t] = p.real("Gravity", "softening_type" + std::to_string(t));
+    g.softening_max_physical[t] = p.real("Gravity", "softening_max_physical_type" + std::to_string(t));
+  }
   return g;
 }
 

@@ -27,7 +27,8 @@ struct GravityParams {
   double force_tolerance = 0.005;       ///< relative criterion: alpha in G M l^2 / r^4 <= alpha |a_old|
   int group_size = 128;
   int leaf_size = 16;
-  std::array<double, num_types> softening{};  ///< Plummer-equivalent, internal length units
+  std::array<double, num_types> softening{};  ///< Plummer-equivalent, internal length units (comoving runs: comoving)
+  std::array<double, num_types> softening_max_physical{};  ///< comoving runs: cap on a * softening (0: none)
 
   static void declare(Parameters& p);
   static GravityParams from(const Parameters& p, double G);
@@ -70,6 +71,8 @@ class Gravity {
   /// The same tree for the SPH walks, which set its smoothing-length data.
   Octree& mutable_tree() { return tree_; }
   const GravityParams& params() const { return params_; }
+  /// Comoving runs: the softening in use at scale factor a (the tree is built with it).
+  void set_softening(const std::array<double, num_types>& eps) { params_.softening = eps; }
 
  private:
   GravityParams params_;

@@ -146,6 +146,7 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
   const size_t n_gas = p.count(type_gas);
   const auto& order = tree.order();
   const double h_min = prm.min_h_over_softening * prm.gas_softening;
+  const double vfac = 1 / prm.scale_factor, hubble_flow = prm.scale_factor * prm.hubble;  // comoving frame
   uint64_t iterations = 0, failures = 0;
   // Supports used by the walk: other particles' predicted h (only the targets' change here).
   std::vector<double> support(n_gas);
@@ -251,11 +252,11 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
           const double r = std::sqrt(n.r2);
           const double dw = kernel_dw<Kernel>(r, h) / r;  // grad_i W = dw * (x_i - x_j)
           const Vec3 rij(-n.dx, -n.dy, -n.dz);
-          const Vec3 vji = now.v[n.j] - now.v[i];
+          const Vec3 vji = vfac * (now.v[n.j] - now.v[i]) - hubble_flow * rij;
           div += n.m * dw * vji.dot(rij);
           curl += n.m * dw * rij.cross(vji);
         }
-        const double norm = 1.0 / (omega * s.rho);
+        const double norm = vfac / (omega * s.rho);
         p.density[i] = s.rho;
         p.smoothing_length[i] = h;
         p.grad_h_omega[i] = omega;
@@ -276,8 +277,10 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
 }
 
 HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
-                      const HydroParams& prm, const SphState& now, std::vector<std::vector<uint32_t>>* neighbours) {
+                      const HydroParams& prm, const SphState& now, std::vector<std::vector<uint32_t>>* neighbours,
+                      std::vector<Vec3>* hydro_acc) {
   const auto& order = tree.order();
+  const double vfac = 1 / prm.scale_factor, hubble_flow = prm.scale_factor * prm.hubble;  // comoving frame
   if (neighbours && neighbours->size() < active_gas.size()) neighbours->resize(active_gas.size());
   std::vector<int32_t> slot;  // position of each target in active_gas, for `neighbours`
   if (neighbours) {
@@ -320,7 +323,9 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
           if (list) list->push_back(j);
           const double r = std::sqrt(r2), rinv = 1.0 / r;
           const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, now.hinv[j]);
-          const double vx = vix - now.v[j][0], vy = viy - now.v[j][1], vz = viz - now.v[j][2];
+          const double vx = vfac * (vix - now.v[j][0]) + hubble_flow * dx;
+          const double vy = vfac * (viy - now.v[j][1]) + hubble_flow * dy;
+          const double vz = vfac * (viz - now.v[j][2]) + hubble_flow * dz;
           const double vdotr = vx * dx + vy * dy + vz * dz;
           const double cj = now.sound_speed[j];
           double visc = 0;
@@ -344,7 +349,8 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
           ++pairs;
         }
         p.acc[i] += Vec3(ax, ay, az);
-        p.internal_energy_rate[i] = dudt;
+        if (hydro_acc) (*hydro_acc)[i] = Vec3(ax, ay, az);
+        p.internal_energy_rate[i] = dudt * vfac;
         p.signal_velocity[i] = vsig_max;
       }
     }

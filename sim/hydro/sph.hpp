@@ -11,7 +11,11 @@
 //
 // Every pair term is antisymmetric, so linear momentum and total energy are conserved to
 // rounding by one force evaluation; time integration is the only source of drift.
-// All quantities here are physical (comoving factors come with issue 5).
+// Comoving runs (HydroParams::scale_factor != 1): positions, h and rho are comoving, u is
+// physical and the velocities are GADGET's w = a^2 dx/dt. Every pair then uses the physical
+// relative velocity (w_i - w_j)/a + a H (x_i - x_j); the pressure and viscous terms above
+// evaluated with comoving rho and h are exactly dw/dt, and du/dt and div v (physical) carry
+// one more factor 1/a. With a = 1, H = 0 the code path is the static one, bit for bit.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -32,6 +36,8 @@ struct HydroParams {
   bool balsara = false;
   double courant = 0.3;              ///< dt_i = courant * 2 h_i / v_sig,i (GADGET CourantFac 0.15)
   int max_level_difference = 2;      ///< time-step limiter: neighbours at most 2^this longer steps
+  double scale_factor = 1;           ///< a, set by the integrator in comoving runs
+  double hubble = 0;                 ///< H(a) in internal units, likewise
 
   static void declare(Parameters& p);
   static HydroParams from(const Parameters& p, double gas_softening);
@@ -65,12 +71,16 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
 /// Adds the hydrodynamic acceleration to p.acc and sets du/dt and the signal velocity for
 /// the listed gas particles, from the state `now` of all gas particles. When `neighbours`
 /// is given, (*neighbours)[a] receives the store indices of active_gas[a]'s pair neighbours
-/// (for the time-step limiter, which then needs no walk of its own).
+/// (for the time-step limiter, which then needs no walk of its own). When `hydro_acc` is
+/// given, (*hydro_acc)[i] receives the hydrodynamic part of the acceleration of each target
+/// (comoving runs kick it with a factor of its own).
 HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
                       const HydroParams& prm, const SphState& now,
-                      std::vector<std::vector<uint32_t>>* neighbours = nullptr);
+                      std::vector<std::vector<uint32_t>>* neighbours = nullptr,
+                      std::vector<Vec3>* hydro_acc = nullptr);
 
-/// The Courant step 2 h_i courant / v_sig,i (v_sig from the last force computation).
+/// The Courant step 2 h_i courant / v_sig,i (v_sig from the last force computation); in
+/// comoving runs multiply by a for the physical step.
 double sph_courant_timestep(const ParticleStore& p, size_t i, const HydroParams& prm);
 
 }  // namespace protogal

@@ -33,7 +33,7 @@ MergingParams MergingParams::from(const Parameters& p) {
   return m;
 }
 
-MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat) {
+MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, double scale_factor, double hubble) {
   MergeRecord r;
   r.survivor = p.id[i];
   r.absorbed = p.id[j];
@@ -42,7 +42,10 @@ MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat) {
   const double mi = p.mass[i], mj = p.mass[j], m = mi + mj;
   const Vec3 x = (mi * p.pos[i] + mj * p.pos[j]) / m;
   const Vec3 v = (mi * p.vel[i] + mj * p.vel[j]) / m;
-  r.kinetic_to_heat = 0.5 * mi * mj / m * (p.vel[i] - p.vel[j]).squaredNorm();
+  // Physical relative velocity; in comoving runs vel is w = a^2 dx/dt and the pair also
+  // separates with the Hubble flow.
+  const Vec3 dv = (p.vel[i] - p.vel[j]) / scale_factor + (scale_factor * hubble) * (p.pos[i] - p.pos[j]);
+  r.kinetic_to_heat = 0.5 * mi * mj / m * dv.squaredNorm();
   r.spin_lost = (mi * (p.pos[i] - x).cross(p.vel[i] - v) + mj * (p.pos[j] - x).cross(p.vel[j] - v)).norm();
   p.internal_energy[i] = (mi * p.internal_energy[i] + mj * p.internal_energy[j] + (heat ? r.kinetic_to_heat : 0)) / m;
   // Rates and accelerations as mass-weighted means, so the next kick conserves momentum;
@@ -93,7 +96,7 @@ std::vector<MergeRecord> merge_gas(ParticleStore& p, const Octree& tree, const M
     // The heavier particle survives (the smaller ID on a tie), so histories follow the bulk.
     uint32_t s = i, a = best;
     if (p.mass[a] > p.mass[s] || (p.mass[a] == p.mass[s] && p.id[a] < p.id[s])) std::swap(s, a);
-    records.push_back(merge_pair(p, s, a, prm.heat_internal_kinetic));
+    records.push_back(merge_pair(p, s, a, prm.heat_internal_kinetic, prm.scale_factor, prm.hubble));
     used[s] = used[a] = 1;
     drop[a] = 1;
   }

@@ -25,6 +25,7 @@ struct MergingParams {
   double T_max = 3e4;              ///< ... and T below this [K]
   double max_mass_factor = 4;      ///< merged mass at most this times the initial gas particle mass
   bool heat_internal_kinetic = true;
+  double scale_factor = 1, hubble = 0;  ///< the comoving frame, set by the integrator
 
   static void declare(Parameters& p);
   static MergingParams from(const Parameters& p);
@@ -38,8 +39,10 @@ struct MergeRecord {
 };
 
 /// Merges particle j into particle i (both gas): i becomes the pair's centre of mass with
-/// the pair's momentum; u absorbs the relative kinetic energy when `heat` is set.
-MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat);
+/// the pair's momentum; u absorbs the relative kinetic energy when `heat` is set. In
+/// comoving runs pass a and H(a): the relative velocity is then the physical one.
+MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, double scale_factor = 1,
+                       double hubble = 0);
 
 /// Finds and merges pairs among the gas particles (the tree must hold their current
 /// positions and smoothing lengths). Absorbed particles are marked in `drop` (sized to the
