@@ -214,6 +214,7 @@ void Simulation::set_frame() {
   hydro_.gas_softening = eps[type_gas];
   hydro_.scale_factor = merging_.scale_factor = a;
   hydro_.hubble = merging_.hubble = H;
+  cooling_.set_redshift(1 / a - 1);
 }
 
 UnitSystem Simulation::cooling_units() const {

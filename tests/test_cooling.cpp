@@ -216,3 +216,30 @@ TEST(Cooling, SimulatorRadiatesWhatTheTableSays) {
   for (size_t r = 0; r < K.size(); ++r) EXPECT_NEAR(K[r] + U[r] + R[r], E0, 2e-3 * E0) << "row " << r;
   EXPECT_GT(R.back(), 0.1 * U[0]);  // a good part of the heat was radiated
 }
+
+TEST(Cooling, ComptonRelaxationMatchesTheAnalyticSolution) {
+  // Fully ionised primordial gas (x_e = n_e/n_H and mu constant above ~1e5 K) at so low a
+  // density that collisional cooling is negligible: du/dt = -C x_e (T - T_cmb) relaxes T
+  // exponentially to T_cmb with tau = u / (C x_e T), C = 5.65e-36 (1+z)^4 X / m_H.
+  const CoolingTable t = CoolingTable::primordial(0.76);
+  const double z = 10, T0 = 1e8, T_cmb = 2.7255 * (1 + z);
+  const double xe = t.electron_fraction(T0);
+  EXPECT_REL_NEAR(xe, 1 + 2 * 0.24 / (4 * 0.76), 1e-6);  // n_e/n_H = 1 + 2y, y = n_He/n_H
+  const double u0 = t.internal_energy(T0), kappa = u0 / T0;
+  const double C = 5.65e-36 * std::pow(1 + z, 4) * 0.76 / 1.6735575e-24;
+  const double tau = kappa / (C * xe);
+  const double rho = 1e-32;  // g/cm^3: collisional losses ~1e-8 of Compton's here
+  for (double step : {0.1, 1.0, 3.0}) {
+    double u = u0;
+    for (int k = 0; k < int(std::lround(3.0 / step)); ++k) u = t.integrate(u, rho, step * tau, 0.0, 0.0, z);
+    const double T_exact = T_cmb + (T0 - T_cmb) * std::exp(-3.0);
+    EXPECT_REL_NEAR(t.temperature(u), T_exact, 1e-3) << "step " << step << " tau";
+  }
+  // Without a redshift (non-comoving runs) there is no Compton term.
+  EXPECT_REL_NEAR(t.integrate(u0, rho, tau, 0.0, 0.0), u0, 1e-6);
+  // SD93 tables give x_e from their n_e and n_H columns (m-10, log T = 4.15: 0.2529 / 1.000).
+  const std::string m10 = std::string(PROTOGAL_SHARED_DIR) + "/data/sd93/m-10.cie";
+  if (std::filesystem::exists(m10)) {
+    EXPECT_REL_NEAR(CoolingTable::sutherland_dopita(m10).electron_fraction(std::pow(10.0, 4.15)), 0.2529, 1e-9);
+  }
+}

@@ -71,6 +71,7 @@ CoolingTable CoolingTable::primordial(double X) {
     t.logT_.push_back(lT);
     t.logL_.push_back(std::log10(kwh_cooling_rate(T, y)));
     t.mu_.push_back((1 + 4 * y) / (1 + y + a.n_e));
+    t.xe_.push_back(a.n_e);
   }
   t.finish();
   return t;
@@ -103,6 +104,7 @@ CoolingTable CoolingTable::sutherland_dopita(const std::string& path) {
     t.logT_.push_back(v[0]);
     t.logL_.push_back(v[4]);
     t.mu_.push_back(v[11] * 1e-24 / kHydrogenMass);
+    t.xe_.push_back(v[1] / v[2]);
     if (rho24_first == 0) rho24_first = v[9];
   }
   if (t.logT_.size() < 2) throw InputError("'" + path + "': fewer than two rows of a cooling table");
@@ -141,13 +143,34 @@ void CoolingTable::finish() {
   }
 }
 
-double CoolingTable::mean_molecular_weight(double T) const {
+double CoolingTable::interpolate_in_log_T(const std::vector<double>& y, double T) const {
   const double lT = std::log10(T);
-  if (lT <= logT_.front()) return mu_.front();
-  if (lT >= logT_.back()) return mu_.back();
+  if (lT <= logT_.front()) return y.front();
+  if (lT >= logT_.back()) return y.back();
   const size_t k = static_cast<size_t>(std::upper_bound(logT_.begin(), logT_.end(), lT) - logT_.begin()) - 1;
   const double f = (lT - logT_[k]) / (logT_[k + 1] - logT_[k]);
-  return mu_[k] + f * (mu_[k + 1] - mu_[k]);
+  return y[k] + f * (y[k + 1] - y[k]);
+}
+
+double CoolingTable::mean_molecular_weight(double T) const { return interpolate_in_log_T(mu_, T); }
+
+double CoolingTable::electron_fraction(double T) const {
+  // Below the table the gas is taken as neutral: no free electrons, no Compton coupling.
+  return T < T_.front() ? 0.0 : interpolate_in_log_T(xe_, T);
+}
+
+double CoolingTable::compton_relax(double u, double dt, double redshift) const {
+  // du/dt = -C x_e (T - T_cmb), C = 5.65e-36 (1+z)^4 X / m_H [erg s^-1 g^-1 K^-1] (GADGET's
+  // form of the KWH96 term, PHYSICS.md 6.2). With x_e and u/T held at their start values the
+  // step is an exact exponential relaxation towards the CMB temperature: stable for any dt.
+  const double T = temperature(u);
+  const double xe = electron_fraction(T);
+  if (!(T > 0) || xe <= 0) return u;
+  const double zp1 = 1 + redshift;
+  const double C = 5.65e-36 * zp1 * zp1 * zp1 * zp1 * X_ / kHydrogenMass;
+  const double kappa = u / T;  // u per kelvin at the current ionisation state
+  const double u_cmb = kappa * 2.7255 * zp1;
+  return u_cmb + (u - u_cmb) * std::exp(-C * xe / kappa * dt);
 }
 
 double CoolingTable::internal_energy(double T) const {
@@ -222,11 +245,13 @@ double CoolingTable::tef_inverse(double y) const {
   return std::clamp(std::pow(w, 1 / (1 - a)), u_[k], u_[k + 1]);
 }
 
-double CoolingTable::integrate(double u, double rho, double dt, double dudt_external, double u_floor) const {
+double CoolingTable::integrate(double u, double rho, double dt, double dudt_external, double u_floor,
+                               double compton_redshift) const {
   const double nH = X_ * rho / kHydrogenMass;
   const double C = nH * nH / rho;  // du/dt = -C Lambda(u)
   double v = std::max(u + 0.5 * dt * dudt_external, u_floor);
   if (v > u_.front()) v = tef_inverse(tef(v) + C * dt);  // exact; stops at the bottom of the table
+  if (compton_redshift >= 0) v = std::max(compton_relax(v, dt, compton_redshift), u_floor);
   v = std::max(v + 0.5 * dt * dudt_external, u_floor);
   return std::isfinite(v) ? v : u_floor;
 }
@@ -247,6 +272,9 @@ void Cooling::declare(Parameters& p) {
   p.declare({.section = "Cooling", .key = "timestep_factor", .type = ParamType::real, .default_value = "0",
              .doc = "limit gas steps to this times the cooling time (0: off; the integration is exact for any step)",
              .min = 0.0});
+  p.declare({.section = "Cooling", .key = "compton", .type = ParamType::boolean, .default_value = "false",
+             .doc = "comoving runs: add Compton cooling and heating off the CMB, 5.65e-36 n_e (T - 2.7255 (1+z)) (1+z)^4 "
+                    "erg cm^-3 s^-1 (KWH96 as written by GADGET)"});
   p.declare({.section = "Cooling", .key = "T_floor", .type = ParamType::real, .default_value = "10", .unit = "K",
              .doc = "temperature floor; below the table's lowest temperature there is no cooling anyway", .min = 0.0});
 }
@@ -270,16 +298,25 @@ Cooling::Cooling(const Parameters& p, const UnitSystem& units, double gamma) {
   enabled_ = model != "none";
   u_floor_ = table_.internal_energy(p.real("Cooling", "T_floor")) / u_unit_;
   timestep_factor_ = p.real("Cooling", "timestep_factor");
+  compton_ = enabled_ && p.boolean("Cooling", "compton");
+  if (compton_) description_ += ", with Compton cooling off the CMB";
 }
 
 double Cooling::cooling_time(double u, double rho) const {
   if (!enabled_) return HUGE_VAL;
-  return table_.cooling_time(u * u_unit_, rho * rho_unit_) / t_unit_;
+  double t = table_.cooling_time(u * u_unit_, rho * rho_unit_);
+  if (compton_ && redshift_ >= 0) {
+    // e-folding time of the Compton relaxation, combined with the collisional one as rates add.
+    const double uc = u * u_unit_, relaxed = table_.compton_relax(uc, 1.0, redshift_);
+    const double rate = std::fabs(uc - relaxed) / std::max(uc, 1e-300);  // per second, for small rates
+    if (rate > 0) t = 1 / (1 / t + rate);
+  }
+  return t / t_unit_;
 }
 
 double Cooling::kick(double u, double rho, double dt, double dudt_hydro) const {
   const double v = table_.integrate(u * u_unit_, rho * rho_unit_, dt * t_unit_, dudt_hydro * u_unit_ / t_unit_,
-                                    u_floor_ * u_unit_);
+                                    u_floor_ * u_unit_, compton_ ? redshift_ : -1.0);
   return v / u_unit_;
 }
 

@@ -23,7 +23,7 @@ CieAbundances kwh_abundances(double T, double y_He);
 /// Lambda_net / n_H^2 [erg cm^3 s^-1] of primordial gas in CIE from the KWH96 processes
 /// (collisional excitation, ionisation, recombination, dielectronic recombination,
 /// free-free; the He0 triplet left out, as in GADGET). Compton cooling scales with n_e, not
-/// n_H^2, so it is no part of this table (it comes with comoving runs, issue 5).
+/// n_H^2, so it is no part of this table (CoolingTable::compton_relax adds it in comoving runs).
 double kwh_cooling_rate(double T, double y_He);
 
 class CoolingTable {
@@ -44,6 +44,10 @@ class CoolingTable {
   /// The same as a function of u [erg/g]: a power law in u between the nodes.
   double lambda_of_u(double u) const;
   double mean_molecular_weight(double T) const;
+  /// n_e / n_H in CIE at T (0 below the table).
+  double electron_fraction(double T) const;
+  /// u after dt [s] of Compton cooling (or heating) off the CMB at redshift z alone.
+  double compton_relax(double u, double dt, double redshift) const;
   /// T from u [erg/g] with mu(T) in equilibrium (solved by bisection; gamma = 5/3 unless set).
   double temperature(double u) const;
   double internal_energy(double T) const;
@@ -55,18 +59,22 @@ class CoolingTable {
   /// Evolves u over dt [s] at fixed density with radiative cooling exactly (for the
   /// piecewise power law) and a constant external du/dt (hydrodynamics), split as
   /// half-heating, exact cooling, half-heating. Never below `u_floor`, never NaN.
-  double integrate(double u, double rho, double dt, double dudt_external, double u_floor) const;
+  /// `compton_redshift` >= 0 adds Compton exchange with the CMB at that redshift (after the
+  /// collisional step, operator split).
+  double integrate(double u, double rho, double dt, double dudt_external, double u_floor,
+                   double compton_redshift = -1) const;
 
   void set_gamma(double gamma);
 
  private:
   void finish();  // builds the u nodes, power-law exponents and the time-evolution function
   size_t segment(double u) const;
+  double interpolate_in_log_T(const std::vector<double>& y, double T) const;
   double tef(double u) const;       // Y(u) = int_u^{u_top} du' / Lambda(u')
   double tef_inverse(double y) const;
 
   double X_ = 0.76, gamma_ = 5.0 / 3.0;
-  std::vector<double> logT_, logL_, T_, L_, mu_;
+  std::vector<double> logT_, logL_, T_, L_, mu_, xe_;
   std::vector<double> u_, alpha_, Y_;  // u at the nodes, exponents of Lambda in u, Y at the nodes
 };
 
@@ -95,6 +103,9 @@ class Cooling {
   double cooling_time(double u, double rho) const;
   /// Cooling:timestep_factor: steps limited to this times the cooling time (0: no limit).
   double timestep_factor() const { return timestep_factor_; }
+  /// Comoving runs: the redshift for the Compton term (used when Cooling:compton is on).
+  void set_redshift(double z) { redshift_ = z; }
+  bool compton() const { return compton_; }
 
  private:
   bool enabled_ = false;
@@ -102,6 +113,8 @@ class Cooling {
   CoolingTable table_;
   double u_floor_ = 0;      // internal units
   double timestep_factor_ = 0;
+  bool compton_ = false;
+  double redshift_ = -1;  // < 0: not a comoving run, no Compton term
   double u_unit_ = 1, rho_unit_ = 1, t_unit_ = 1;  // cgs per internal unit
 };
 
