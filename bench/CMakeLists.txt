@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
-foreach(b gravity sph cooling)
+foreach(b gravity sph cooling ics)
   add_executable(protogal_bench_${b} bench_${b}.cpp)
   target_link_libraries(protogal_bench_${b} PRIVATE protogal_sim protogal_ics benchmark::benchmark)
 endforeach()

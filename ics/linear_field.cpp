@@ -14,11 +14,6 @@ LinearField::LinearField(int n, double box, const PowerSpectrum& P, unsigned lon
   if (n < 4 || n % 2 != 0) throw InputError("the field grid size must be even and >= 4");
   if (!(box > 0)) throw InputError("the field box side must be > 0");
   const size_t nr = size_t(n) * n * n, nk = size_t(n) * n * (n / 2 + 1);
-  std::vector<double> noise(nr);
-  {
-    Rng rng(seed);
-    for (double& w : noise) w = gsl_ran_gaussian_ziggurat(rng.get(), 1.0);
-  }
   modes_.resize(nk);
   work_k_.resize(nk);
   work_x_.resize(nr);
@@ -26,7 +21,10 @@ LinearField::LinearField(int n, double box, const PowerSpectrum& P, unsigned lon
                                        FFTW_ESTIMATE);
   c2r_ = fftw_plan_dft_c2r_3d(n, n, n, reinterpret_cast<fftw_complex*>(work_k_.data()), work_x_.data(),
                               FFTW_ESTIMATE);
-  std::memcpy(work_x_.data(), noise.data(), nr * sizeof(double));
+  {  // planning with FFTW_ESTIMATE leaves the arrays alone, so the noise can go in afterwards
+    Rng rng(seed);
+    for (double& w : work_x_) w = gsl_ran_gaussian_ziggurat(rng.get(), 1.0);
+  }
   fftw_execute(r2c);
   fftw_destroy_plan(r2c);
   // <|W_k|^2> = n^3 for unit white noise, so this scaling gives <|d_k|^2> = P(k) / L^3.
