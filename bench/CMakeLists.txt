@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
-foreach(b gravity sph cooling ics)
+foreach(b gravity sph cooling ics fof)
   add_executable(protogal_bench_${b} bench_${b}.cpp)
-  target_link_libraries(protogal_bench_${b} PRIVATE protogal_sim protogal_ics benchmark::benchmark)
+  target_link_libraries(protogal_bench_${b} PRIVATE protogal_sim protogal_ics protogal_analysis benchmark::benchmark)
 endforeach()

@@ -87,4 +87,25 @@ CsvTable read_csv(const std::string& path) {
   return t;
 }
 
+std::vector<NumberRow> read_number_rows(const std::string& path, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) throw InputError(what + ": cannot read '" + path + "'");
+  std::vector<NumberRow> rows;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream ss(line);
+    NumberRow r{lineno, {}};
+    double x;
+    while (ss >> x) r.values.push_back(x);
+    if (!ss.eof())
+      throw InputError("'" + path + "':" + std::to_string(lineno) + ": " + what + ": expected numbers, got '" + line + "'");
+    if (!r.values.empty()) rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
 }  // namespace protogal

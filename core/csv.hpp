@@ -24,4 +24,13 @@ void write_csv(const std::string& path, const CsvTable& table);
 /// Reads a table written by write_csv (or any CSV with one header line of names).
 CsvTable read_csv(const std::string& path);
 
+/// A plain text table of whitespace-separated numbers ('#' starts a comment, blank lines
+/// skipped), as output lists and transfer functions come: each row with its line number.
+/// InputError naming `what`, the file and the line when a line holds anything else.
+struct NumberRow {
+  int line = 0;
+  std::vector<double> values;
+};
+std::vector<NumberRow> read_number_rows(const std::string& path, const std::string& what);
+
 }  // namespace protogal

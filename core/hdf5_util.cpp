@@ -197,8 +197,8 @@ Handle write_dataset(hid_t loc, const std::string& name, const double* data, siz
   return ds;
 }
 
-Handle write_dataset(hid_t loc, const std::string& name, const uint64_t* data, size_t n) {
-  Handle space = dataspace_2d(n, 1);
+Handle write_dataset(hid_t loc, const std::string& name, const uint64_t* data, size_t n, size_t ncol) {
+  Handle space = dataspace_2d(n, ncol);
   Handle ds = checked(H5Dcreate2(loc, name.c_str(), H5T_STD_U64LE, space.get(), H5P_DEFAULT,
                                  H5P_DEFAULT, H5P_DEFAULT), "cannot create dataset " + name);
   if (n > 0 && H5Dwrite(ds.get(), H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)

@@ -62,7 +62,7 @@ std::string read_attr_string(hid_t loc, const std::string& name, const std::stri
 
 /// Writes an (n, ncol) dataset of doubles, or a 1-D one when ncol == 1.
 Handle write_dataset(hid_t loc, const std::string& name, const double* data, size_t n, size_t ncol);
-Handle write_dataset(hid_t loc, const std::string& name, const uint64_t* data, size_t n);
+Handle write_dataset(hid_t loc, const std::string& name, const uint64_t* data, size_t n, size_t ncol = 1);
 Handle write_dataset(hid_t loc, const std::string& name, const int32_t* data, size_t n);
 
 /// Shape of a dataset: {rows, cols} (cols = 1 for 1-D); checks it is numeric.

@@ -54,6 +54,16 @@ std::vector<double> flatten3(const V& v, size_t begin, size_t n) {
   return out;
 }
 
+void write_config_group(hid_t file) {
+  h5::Handle g = h5::create_group(file, "Config");
+  h5::write_attr(g.get(), "PROTOGAL_VERSION", std::string(build::version));
+  h5::write_attr(g.get(), "BUILD_TYPE", std::string(build::build_type));
+  h5::write_attr(g.get(), "OPENMP", int32_t(build::openmp));
+  h5::write_attr(g.get(), "DOUBLEPRECISION", int32_t(1));
+}
+
+}  // namespace
+
 void write_parameters_group(hid_t file, const Snapshot& snap, const Parameters* params) {
   h5::Handle g = h5::create_group(file, "Parameters");
   const auto& h = snap.header;
@@ -84,16 +94,6 @@ void write_parameters_group(hid_t file, const Snapshot& snap, const Parameters* 
   if (!params->source_file().empty())
     h5::write_attr(g.get(), "ParameterFile", params->source_file());
 }
-
-void write_config_group(hid_t file) {
-  h5::Handle g = h5::create_group(file, "Config");
-  h5::write_attr(g.get(), "PROTOGAL_VERSION", std::string(build::version));
-  h5::write_attr(g.get(), "BUILD_TYPE", std::string(build::build_type));
-  h5::write_attr(g.get(), "OPENMP", int32_t(build::openmp));
-  h5::write_attr(g.get(), "DOUBLEPRECISION", int32_t(1));
-}
-
-}  // namespace
 
 void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params,
                     bool extra_fields) {

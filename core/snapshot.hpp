@@ -1,6 +1,7 @@
 // GADGET-style HDF5 snapshots and initial conditions ("SnapFormat 3"), as read by yt,
 // pynbody, GADGET-4 and SWIFT. The layout and its pitfalls are in docs/file-formats.md.
 #pragma once
+#include <cstdint>
 #include <string>
 
 #include "cosmology.hpp"
@@ -31,6 +32,10 @@ struct Snapshot {
 /// `extra_fields` adds Potential and Acceleration.
 void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params,
                     bool extra_fields = true);
+
+/// The /Parameters group of our files (cosmology and units under GADGET's names, then
+/// every parameter as Section:key); also used by the group catalogues. `file` is an hid_t.
+void write_parameters_group(int64_t file, const Snapshot& snap, const Parameters* params);
 
 /// Reads a single- or multi-file snapshot. For NumFilesPerSnapshot > 1 pass any piece
 /// (`snap_000.0.hdf5`) or the prefix (`snap_000`). Validates counts, shapes, types and

@@ -117,7 +117,7 @@ Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
     rep.filtered_before = field.filtered_at_origin(Rf);
   }
   rep.filtered_after = field.filtered_at_origin(Rf);
-  const auto disp = field.displacement();
+  const auto disp_grid = field.displacement();
 
   // Zel'dovich: x = q + D s(q), u = a dx/dt = a H f D s (PHYSICS.md 5.4).
   rep.growth = bg.growth(a);
@@ -134,16 +134,30 @@ Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
   p.resize(ng + nd, ng);
   const double u0 = CoolingTable::primordial(prm.real("CDM", "hydrogen_fraction")).internal_energy(prm.real("CDM", "T0")) /
                     units.specific_energy_cgs();
-  std::vector<Vec3> u_pec(ng + nd);
+  std::vector<Vec3> disp(ng + nd);
+  Vec3 mean_disp = Vec3::Zero();
+  double total = 0;
   for (size_t i = 0; i < ng + nd; ++i) {
     const bool is_gas = i < ng;
     const Vec3 q = is_gas ? qg[i] : qd[i - ng];
-    Vec3 s;
-    for (int d = 0; d < 3; ++d) s[d] = rep.growth * field.interpolate(disp[d], q * 1e-3) * 1e3;  // kpc/h
+    for (int d = 0; d < 3; ++d) disp[i][d] = rep.growth * field.interpolate(disp_grid[d], q * 1e-3) * 1e3;  // kpc/h
     p.type[i] = is_gas ? type_gas : type_dm;
     p.softening_class[i] = p.type[i];
     p.id[i] = i + 1;
     p.mass[i] = is_gas ? fb * rho_mean * cell_volume_gas : (ng > 0 ? 1 - fb : 1.0) * rho_mean * cell_volume_dm;
+    mean_disp += p.mass[i] * disp[i];
+    total += p.mass[i];
+  }
+  // The sphere's bulk shift and flow come from modes larger than itself, whose sources lie
+  // outside it; with vacuum boundaries the background term would push an off-centre sphere
+  // away (x_cm grows as a^1/2), so the mean displacement (and with it the mean velocity) is
+  // taken out: the centre of mass stays at the origin, at rest.
+  mean_disp /= total;
+  std::vector<Vec3> u_pec(ng + nd);
+  for (size_t i = 0; i < ng + nd; ++i) {
+    const bool is_gas = i < ng;
+    const Vec3 q = is_gas ? qg[i] : qd[i - ng];
+    const Vec3 s = disp[i] - mean_disp;
     p.pos[i] = q + s;
     u_pec[i] = a * rep.hubble * rep.growth_rate * s;
     if (is_gas) {

@@ -3,9 +3,8 @@
 #include <gsl/gsl_integration.h>
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
+#include "csv.hpp"
 #include "error.hpp"
 #include "log.hpp"
 
@@ -24,27 +23,16 @@ double bbks_transfer(double k, double gamma) {
 }
 
 TransferTable::TransferTable(const std::string& path, int column) {
-  std::ifstream in(path);
-  if (!in) throw InputError("transfer function table '" + path + "': cannot read");
   if (column < 2) throw InputError("transfer function table '" + path + "': the T(k) column must be 2 or later");
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    std::istringstream ss(line);
-    std::vector<double> v;
-    double x;
-    while (ss >> x) v.push_back(x);
-    if (v.empty() && ss.eof()) continue;
-    if (!ss.eof() || int(v.size()) < column)
-      throw InputError(log::format("'%s':%d: expected at least %d numbers (k [h/Mpc] and T(k))", path.c_str(), lineno,
+  for (const NumberRow& r : read_number_rows(path, "transfer function table")) {
+    const auto& v = r.values;
+    if (int(v.size()) < column)
+      throw InputError(log::format("'%s':%d: expected at least %d numbers (k [h/Mpc] and T(k))", path.c_str(), r.line,
                                    column));
     if (!(v[0] > 0) || !(v[column - 1] > 0))
-      throw InputError(log::format("'%s':%d: k and T(k) must be positive", path.c_str(), lineno));
+      throw InputError(log::format("'%s':%d: k and T(k) must be positive", path.c_str(), r.line));
     if (!logk_.empty() && std::log(v[0]) <= logk_.back())
-      throw InputError(log::format("'%s':%d: k must increase down the file", path.c_str(), lineno));
+      throw InputError(log::format("'%s':%d: k must increase down the file", path.c_str(), r.line));
     logk_.push_back(std::log(v[0]));
     logT_.push_back(std::log(v[column - 1]));
   }

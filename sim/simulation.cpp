@@ -45,21 +45,11 @@ class ScopedTimer {
 };
 
 std::vector<double> read_output_list(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("Output:output_list: cannot read '" + path + "'");
   std::vector<double> t;
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    char* end = nullptr;
-    const double v = std::strtod(line.c_str(), &end);
-    if (end == line.c_str() || line.find_first_not_of(" \t\r", end - line.c_str()) != std::string::npos)
-      throw InputError("'" + path + "':" + std::to_string(lineno) + ": expected one time per line, got '" + line + "'");
-    t.push_back(v);
+  for (const NumberRow& r : read_number_rows(path, "Output:output_list")) {
+    if (r.values.size() != 1)
+      throw InputError("'" + path + "':" + std::to_string(r.line) + ": expected one time (or redshift) per line");
+    t.push_back(r.values[0]);
   }
   return t;
 }

@@ -1,0 +1,304 @@
+#include "fof.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <numeric>
+
+#include "atomic_file.hpp"
+#include "error.hpp"
+#include "hdf5_util.hpp"
+#include "log.hpp"
+#include "octree.hpp"
+
+namespace protogal {
+
+namespace {
+
+/// Concurrent union-find: a root only ever points to a smaller index, so each
+/// component's root is its smallest member whatever the order of the unions.
+class UnionFind {
+ public:
+  explicit UnionFind(size_t n) : parent_(n) {
+    for (size_t i = 0; i < n; ++i) parent_[i].store(uint32_t(i), std::memory_order_relaxed);
+  }
+  uint32_t find(uint32_t x) {
+    while (true) {
+      uint32_t p = parent_[x].load(std::memory_order_relaxed);
+      if (p == x) return x;
+      const uint32_t gp = parent_[p].load(std::memory_order_relaxed);
+      if (gp != p) parent_[x].compare_exchange_weak(p, gp, std::memory_order_relaxed);  // path halving
+      x = gp;
+    }
+  }
+  void unite(uint32_t a, uint32_t b) {
+    while (true) {
+      a = find(a);
+      b = find(b);
+      if (a == b) return;
+      if (a < b) std::swap(a, b);
+      uint32_t expected = a;
+      if (parent_[a].compare_exchange_strong(expected, b, std::memory_order_relaxed)) return;
+    }
+  }
+
+ private:
+  std::vector<std::atomic<uint32_t>> parent_;
+};
+
+/// An octree whose every particle is an "SPH" particle of support l: its ball queries then
+/// return the neighbours within l, adaptively in clustered regions.
+struct LinkTree {
+  Octree tree;
+  LinkTree(const std::vector<Vec3>& pos, double l) {
+    const std::vector<double> mass(pos.size(), 1.0), support(pos.size(), 0.0);
+    tree.build(pos, mass, support, 16);
+    tree.set_sph_support(std::vector<double>(pos.size(), l), pos.size());
+  }
+  /// f(j, r2) for every point within l of x, with periodic images when box > 0.
+  template <class F>
+  void neighbours(const Vec3& x, double l, double box, F&& f) const {
+    const auto& order = tree.order();
+    int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    if (box > 0)
+      for (int d = 0; d < 3; ++d) {
+        if (x[d] < l) hi[d] = 1;
+        if (x[d] > box - l) lo[d] = -1;
+      }
+    for (int sx = lo[0]; sx <= hi[0]; ++sx)
+      for (int sy = lo[1]; sy <= hi[1]; ++sy)
+        for (int sz = lo[2]; sz <= hi[2]; ++sz) {
+          const double c[3] = {x[0] + sx * box, x[1] + sy * box, x[2] + sz * box};
+          tree.for_each_sph_in_ball(c, l, [&](uint32_t k, double r2) { f(order[k], r2); });
+        }
+  }
+};
+
+std::vector<Vec3> wrapped(const std::vector<Vec3>& pos, double box) {
+  std::vector<Vec3> w(pos);
+  if (box > 0)
+    for (auto& x : w)
+      for (int d = 0; d < 3; ++d) x[d] -= box * std::floor(x[d] / box);
+  return w;
+}
+
+}  // namespace
+
+std::vector<uint32_t> fof_roots(const std::vector<Vec3>& pos_in, double l, double box) {
+  const size_t n = pos_in.size();
+  if (n == 0) return {};
+  if (!(l > 0)) throw InputError("friends-of-friends: the linking length must be > 0");
+  if (box > 0 && l >= 0.5 * box) throw InputError("friends-of-friends: the linking length must be below half the box");
+  const std::vector<Vec3> pos = wrapped(pos_in, box);
+  const LinkTree lt(pos, l);
+  UnionFind uf(n);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (size_t i = 0; i < n; ++i)
+    lt.neighbours(pos[i], l, box, [&](uint32_t j, double) {
+      if (j > i) uf.unite(uint32_t(i), j);  // each pair is found from both ends; one is enough
+    });
+  std::vector<uint32_t> root(n);
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i) root[i] = uf.find(uint32_t(i));
+  return root;
+}
+
+FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt) {
+  const ParticleStore& p = snap.particles;
+  const SnapshotHeader& h = snap.header;
+  const size_t ng = p.count(type_gas);
+  const bool density_cut = opt.overdensity > 0 || opt.density_min > 0;
+  FofCatalogue cat;
+  for (int t = 0; t < num_types; ++t)
+    if (opt.primary[t] && t != type_gas && density_cut)
+      throw InputError("FoF: the density selection uses the gas's SPH Density; link gas alone (FoF:primary_types 0) "
+                       "or drop FoF:overdensity and FoF:density_min");
+  // The cosmic mean density of the linked species (comoving, internal units), when known.
+  double species_density = 0;
+  if (h.has_cosmology && h.cosmology.omega0 > 0) {
+    UnitSystem u = h.units;
+    if (!(u.G > 0)) u.G = u.G_from_units();
+    const double rho_crit = 3 * std::pow(hubble_100_internal(u), 2) / (8 * M_PI * u.G);
+    const bool gas_only = opt.primary[type_gas] && std::count(opt.primary.begin(), opt.primary.end(), true) == 1;
+    const bool no_gas = !opt.primary[type_gas];
+    const double omega_b = h.cosmology.omega_baryon;
+    species_density = rho_crit * (gas_only ? omega_b : no_gas ? h.cosmology.omega0 - omega_b : h.cosmology.omega0);
+  }
+  std::vector<uint32_t> candidates, linked;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (opt.primary[p.type[i]]) candidates.push_back(uint32_t(i));
+  if (candidates.empty()) throw InputError("FoF: the snapshot holds no particles of the primary types");
+  double mean_mass = 0;
+  for (uint32_t i : candidates) mean_mass += p.mass[i] / double(candidates.size());
+  double rho_select = opt.density_min;
+  if (opt.overdensity > 0) {
+    if (!(species_density > 0))
+      throw InputError("FoF:overdensity needs the cosmology (Omega0, OmegaBaryon, HubbleParam) in the snapshot; "
+                       "this one has none: use FoF:density_min instead");
+    rho_select = std::max(rho_select, opt.overdensity * species_density);
+  }
+  for (uint32_t i : candidates)
+    if (!density_cut || (i < ng && p.density[i] > rho_select)) linked.push_back(i);
+  // Linking length.
+  double l = opt.linking_length;
+  if (!(l > 0)) {
+    double sep = 0;
+    if (species_density > 0) sep = std::cbrt(mean_mass / species_density);
+    else if (h.box_size > 0) sep = h.box_size / std::cbrt(double(candidates.size()));
+    else
+      throw InputError("FoF:b needs a mean interparticle separation, which an isolated run without a cosmology does "
+                       "not define: give FoF:linking_length");
+    l = opt.b * sep;
+  }
+  cat.linking_length = l;
+  cat.linked = linked.size();
+  std::string types;
+  for (int t = 0; t < num_types; ++t)
+    if (opt.primary[t]) {
+      if (!types.empty()) types += ',';
+      types += std::to_string(t);
+    }
+  cat.selection = log::format("types %s%s, linking length %g (internal length)", types.c_str(),
+                              density_cut ? log::format(", gas with density > %g", rho_select).c_str() : "", l);
+  if (linked.empty()) return cat;
+
+  std::vector<Vec3> pos(linked.size());
+  for (size_t k = 0; k < linked.size(); ++k) pos[k] = p.pos[linked[k]];
+  const std::vector<uint32_t> root = fof_roots(pos, l, h.box_size);
+  std::vector<int64_t> group_of(p.size(), -1);  // store index -> provisional group (the root's slot)
+  for (size_t k = 0; k < linked.size(); ++k) group_of[linked[k]] = int64_t(root[k]);
+  // Secondaries: to the nearest linked particle within l, if any.
+  bool any_secondary = false;
+  for (int t = 0; t < num_types; ++t) any_secondary |= opt.secondary[t] && !opt.primary[t];
+  if (any_secondary) {
+    const std::vector<Vec3> wpos = wrapped(pos, h.box_size);
+    const LinkTree lt(wpos, l);
+    std::vector<uint32_t> sec;
+    for (size_t i = 0; i < p.size(); ++i)
+      if (opt.secondary[p.type[i]] && !opt.primary[p.type[i]]) sec.push_back(uint32_t(i));
+#pragma omp parallel for schedule(dynamic, 256)
+    for (size_t s = 0; s < sec.size(); ++s) {
+      Vec3 x = p.pos[sec[s]];
+      if (h.box_size > 0)
+        for (int d = 0; d < 3; ++d) x[d] -= h.box_size * std::floor(x[d] / h.box_size);
+      double best = HUGE_VAL;
+      int64_t best_k = -1;
+      lt.neighbours(x, l, h.box_size, [&](uint32_t k, double r2) {
+        if (r2 < best || (r2 == best && int64_t(k) < best_k)) {
+          best = r2;
+          best_k = k;
+        }
+      });
+      if (best_k >= 0) group_of[sec[s]] = int64_t(root[best_k]);
+    }
+  }
+  // Collect, measure, keep the large ones, sort.
+  std::vector<std::vector<uint32_t>> members(linked.size());
+  for (size_t i = 0; i < p.size(); ++i)
+    if (group_of[i] >= 0) members[size_t(group_of[i])].push_back(uint32_t(i));
+  for (auto& m : members) {
+    if (m.size() < opt.min_length || m.empty()) continue;
+    FofGroup g;
+    g.members = std::move(m);
+    const Vec3 ref = p.pos[g.members.front()];
+    for (uint32_t i : g.members) {
+      Vec3 d = p.pos[i] - ref;
+      if (h.box_size > 0)
+        for (int k = 0; k < 3; ++k) d[k] -= h.box_size * std::round(d[k] / h.box_size);  // minimum image
+      g.len++;
+      g.mass += p.mass[i];
+      g.pos += p.mass[i] * d;
+      g.vel += p.mass[i] * p.vel[i];
+      g.len_type[p.type[i]]++;
+      g.mass_type[p.type[i]] += p.mass[i];
+    }
+    g.pos = ref + g.pos / g.mass;
+    if (h.box_size > 0)
+      for (int k = 0; k < 3; ++k) g.pos[k] -= h.box_size * std::floor(g.pos[k] / h.box_size);
+    g.vel /= g.mass;
+    cat.groups.push_back(std::move(g));
+  }
+  std::sort(cat.groups.begin(), cat.groups.end(), [&](const FofGroup& a, const FofGroup& b) {
+    if (a.len != b.len) return a.len > b.len;
+    if (a.mass != b.mass) return a.mass > b.mass;
+    return p.id[a.members.front()] < p.id[b.members.front()];
+  });
+  return cat;
+}
+
+void write_fof_catalogue(const std::string& path, const Snapshot& snap, const FofCatalogue& cat) {
+  const ParticleStore& p = snap.particles;
+  const SnapshotHeader& h = snap.header;
+  const size_t n = cat.groups.size();
+  uint64_t nids = 0;
+  for (const auto& g : cat.groups) nids += g.len;
+  ensure_parent_directory(path);
+  AtomicPath out(path);
+  {
+    h5::Handle f = h5::create_file(out.temp());
+    {
+      h5::Handle hd = h5::create_group(f.get(), "Header");
+      // GADGET-4's names, and the GADGET-3/AREPO spelling Nsubgroups_* that yt reads.
+      h5::write_attr(hd.get(), "Ngroups_ThisFile", int64_t(n));
+      h5::write_attr(hd.get(), "Ngroups_Total", int64_t(n));
+      h5::write_attr(hd.get(), "Nids_ThisFile", int64_t(nids));
+      h5::write_attr(hd.get(), "Nids_Total", int64_t(nids));
+      for (const char* k : {"Nsubhalos_ThisFile", "Nsubhalos_Total", "Nsubgroups_ThisFile", "Nsubgroups_Total"})
+        h5::write_attr(hd.get(), k, int64_t(0));
+      h5::write_attr(hd.get(), "NumFiles", int32_t(1));
+      h5::write_attr(hd.get(), "Time", h.time);
+      h5::write_attr(hd.get(), "Redshift", h.redshift);
+      h5::write_attr(hd.get(), "BoxSize", h.box_size);
+      h5::write_attr(hd.get(), "Omega0", h.cosmology.omega0);
+      h5::write_attr(hd.get(), "OmegaLambda", h.cosmology.omega_lambda);
+      h5::write_attr(hd.get(), "HubbleParam", h.cosmology.hubble_param);
+      h5::write_attr(hd.get(), "LinkingLength", cat.linking_length);
+      h5::write_attr(hd.get(), "Selection", cat.selection);
+      // No Header "Code" attribute: yt 4.1.4's snapshot frontend accepts any file whose Code
+      // is not "SWIFT", overriding its own veto on /Group, and the catalogue turns ambiguous.
+      h5::write_attr(hd.get(), "Producer", std::string("protogal-fof"));
+    }
+    write_parameters_group(f.get(), snap, nullptr);
+    h5::Handle g = h5::create_group(f.get(), "Group");
+    std::vector<double> mass(n), pos(3 * n), vel(3 * n), mass_type(6 * n), ascale(n, h.time);
+    std::vector<uint64_t> len(n), len_type(6 * n), offset_type(6 * n);
+    std::vector<uint64_t> ids;
+    ids.reserve(nids);
+    for (size_t k = 0; k < n; ++k) {
+      const FofGroup& gr = cat.groups[k];
+      len[k] = gr.len;
+      mass[k] = gr.mass;
+      for (int d = 0; d < 3; ++d) {
+        pos[3 * k + d] = gr.pos[d];
+        vel[3 * k + d] = gr.vel[d];
+      }
+      // Members are listed by type within the group: offsets index /IDs/ID.
+      std::array<uint64_t, num_types> first{};
+      uint64_t at = ids.size();
+      for (int t = 0; t < num_types; ++t) {
+        first[t] = at;
+        at += gr.len_type[t];
+      }
+      for (uint32_t i : gr.members) ids.push_back(p.id[i]);
+      for (int t = 0; t < num_types; ++t) {
+        len_type[6 * k + t] = gr.len_type[t];
+        mass_type[6 * k + t] = gr.mass_type[t];
+        offset_type[6 * k + t] = first[t];
+      }
+    }
+    h5::write_dataset(g.get(), "GroupLen", len.data(), n);
+    h5::write_dataset(g.get(), "GroupMass", mass.data(), n, 1);
+    h5::write_dataset(g.get(), "GroupPos", pos.data(), n, 3);
+    h5::write_dataset(g.get(), "GroupVel", vel.data(), n, 3);
+    h5::write_dataset(g.get(), "GroupLenType", len_type.data(), n, 6);
+    h5::write_dataset(g.get(), "GroupMassType", mass_type.data(), n, 6);
+    h5::write_dataset(g.get(), "GroupOffsetType", offset_type.data(), n, 6);
+    h5::write_dataset(g.get(), "GroupAscale", ascale.data(), n, 1);
+    h5::create_group(f.get(), "Subhalo");
+    h5::Handle idg = h5::create_group(f.get(), "IDs");
+    h5::write_dataset(idg.get(), "ID", ids.data(), ids.size());
+  }
+  out.commit();
+}
+
+}  // namespace protogal
