@@ -1,9 +1,12 @@
-add_library(protogal_analysis STATIC energy.cpp fof.cpp galaxy.cpp profile.cpp)
+add_library(protogal_analysis STATIC energy.cpp fof.cpp galaxy.cpp map.cpp profile.cpp)
 target_include_directories(protogal_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # SPH re-analysis uses the simulator's own density solver: one implementation.
 target_link_libraries(protogal_analysis PUBLIC protogal_core protogal_sim)
 
-foreach(tool energy profile sampling rotcurve hotgas fof)
+foreach(tool energy profile sampling rotcurve hotgas fof map)
   add_executable(protogal-${tool} ${tool}_main.cpp)
   target_link_libraries(protogal-${tool} PRIVATE protogal_analysis)
 endforeach()
+
+# The maps are FITS files.
+target_link_libraries(protogal-map PRIVATE PkgConfig::CFITSIO)

@@ -28,6 +28,27 @@ Vec3 shrinking_sphere_centre(const ParticleStore& p, Vec3 c, double radius, doub
   }
 }
 
+void declare_centre_params(Parameters& p, const std::string& section) {
+  p.declare({.section = section, .key = "centre", .type = ParamType::string, .default_value = "shrinking",
+             .doc = "shrinking: shrinking spheres from the centre of mass; given: centre_x, centre_y, centre_z",
+             .choices = {"shrinking", "given"}});
+  for (const char* k : {"centre_x", "centre_y", "centre_z"})
+    p.declare({.section = section, .key = k, .type = ParamType::real, .default_value = "0",
+               .unit = "internal length", .doc = "the centre when " + section + ":centre is given"});
+}
+
+Vec3 centre_from_params(const Parameters& p, const std::string& section, const ParticleStore& particles) {
+  const Vec3 given(p.real(section, "centre_x"), p.real(section, "centre_y"), p.real(section, "centre_z"));
+  if (p.string(section, "centre") == "given") return given;
+  if (particles.size() == 0) throw InputError("no particles to find a centre in");
+  Vec3 start = Vec3::Zero();
+  for (size_t i = 0; i < particles.size(); ++i) start += particles.mass[i] * particles.pos[i];
+  start /= particles.total_mass();
+  double rmax = 0;
+  for (const auto& x : particles.pos) rmax = std::max(rmax, (x - start).norm());
+  return shrinking_sphere_centre(particles, start, rmax * 1.0001);
+}
+
 std::vector<RotationBin> rotation_curve(const ParticleStore& p, const Vec3& centre, double r_min, double r_max,
                                         int bins, bool logarithmic, double G) {
   if (!(r_max > r_min) || r_min < 0 || (logarithmic && r_min <= 0) || bins < 1)

@@ -2,9 +2,11 @@
 // circular-velocity curve V_c = (G M(<r)/r)^1/2 by species, and its hot-gas fraction with
 // temperatures from the simulator's own cooling function (mu in ionisation equilibrium).
 #pragma once
+#include <string>
 #include <vector>
 
 #include "cooling/cooling.hpp"
+#include "params.hpp"
 #include "snapshot.hpp"
 
 namespace protogal {
@@ -14,6 +16,13 @@ namespace protogal {
 /// fewer than `min_particles` remain.
 Vec3 shrinking_sphere_centre(const ParticleStore& p, Vec3 start, double radius, double factor = 0.9,
                              size_t min_particles = 100);
+
+/// Declares SECTION:centre (shrinking | given) and SECTION:centre_x, _y, _z, the one way the
+/// analysis tools take a centre.
+void declare_centre_params(Parameters& p, const std::string& section);
+/// The centre those parameters ask for: given, or shrinking spheres started from the centre
+/// of mass with a radius holding every particle.
+Vec3 centre_from_params(const Parameters& p, const std::string& section, const ParticleStore& particles);
 
 struct RotationBin {
   double r;  ///< outer radius of the bin

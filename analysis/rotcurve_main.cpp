@@ -19,12 +19,7 @@ int main(int argc, char** argv) {
   return cli_run(app, argc, argv, [&]() -> int {
     cli_apply_log_level(common);
     Parameters prm;
-    prm.declare({.section = "Rotcurve", .key = "centre", .type = ParamType::string, .default_value = "shrinking",
-                 .doc = "shrinking: shrinking spheres from the centre of mass; given: centre_x, centre_y, centre_z",
-                 .choices = {"shrinking", "given"}});
-    for (const char* k : {"centre_x", "centre_y", "centre_z"})
-      prm.declare({.section = "Rotcurve", .key = k, .type = ParamType::real, .default_value = "0",
-                   .unit = "internal length", .doc = "centre (Rotcurve:centre given) or start of the shrinking spheres"});
+    declare_centre_params(prm, "Rotcurve");
     prm.declare({.section = "Rotcurve", .key = "rmin", .type = ParamType::real, .default_value = "0.5",
                  .unit = "internal length", .doc = "innermost radius (log bins) or 0 (linear bins)", .min = 0.0});
     prm.declare({.section = "Rotcurve", .key = "rmax", .type = ParamType::real, .default_value = "50",
@@ -39,15 +34,7 @@ int main(int argc, char** argv) {
     }
     cli_load_parameters(prm, param_file, common);
     const Snapshot s = read_snapshot(snap_path);
-    Vec3 c(prm.real("Rotcurve", "centre_x"), prm.real("Rotcurve", "centre_y"), prm.real("Rotcurve", "centre_z"));
-    if (prm.string("Rotcurve", "centre") == "shrinking") {
-      Vec3 start = Vec3::Zero();
-      for (size_t i = 0; i < s.particles.size(); ++i) start += s.particles.mass[i] * s.particles.pos[i];
-      start /= s.particles.total_mass();
-      double rmax = 0;
-      for (const auto& x : s.particles.pos) rmax = std::max(rmax, (x - start).norm());
-      c = shrinking_sphere_centre(s.particles, start, rmax);
-    }
+    const Vec3 c = centre_from_params(prm, "Rotcurve", s.particles);
     const auto& u = s.header.units;
     const auto curve = rotation_curve(s.particles, c, prm.real("Rotcurve", "rmin"), prm.real("Rotcurve", "rmax"),
                                       static_cast<int>(prm.integer("Rotcurve", "bins")),

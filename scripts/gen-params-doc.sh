@@ -24,7 +24,7 @@ for model in $("$bin/protogal-ics" --help | awk '/^Models:/{m=1; next} m && /^  
   echo '```'
 done
 # Analysis tools: the positional arguments are placeholders, --help-params answers first.
-for tool in protogal-profile protogal-sampling protogal-rotcurve protogal-hotgas protogal-fof; do
+for tool in protogal-profile protogal-sampling protogal-rotcurve protogal-hotgas protogal-fof protogal-map; do
   echo
   echo "## $tool"
   echo

@@ -6,7 +6,7 @@ set(PROTOGAL_TEST_SOURCES
   test_params.cpp test_snapshot.cpp test_octree_gravity.cpp test_king.cpp test_timestep.cpp
   test_integrator.cpp test_energy_analysis.cpp test_sph.cpp
   test_evrard.cpp test_profile.cpp test_shocktube.cpp test_cooling.cpp
-  test_rotating.cpp test_merging.cpp test_galaxy.cpp test_cosmology.cpp test_comoving.cpp test_fof.cpp)
+  test_rotating.cpp test_merging.cpp test_galaxy.cpp test_cosmology.cpp test_comoving.cpp test_fof.cpp test_map.cpp)
 add_executable(protogal_tests ${PROTOGAL_TEST_SOURCES})
 target_link_libraries(protogal_tests PRIVATE protogal_sim protogal_ics protogal_analysis GTest::gtest_main)
 target_compile_definitions(protogal_tests PRIVATE PROTOGAL_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
@@ -28,3 +28,7 @@ set_tests_properties(client_yt_ics PROPERTIES TIMEOUT 300)
 # Client test: yt opens a protogal-fof catalogue of a GADGET-2-style periodic snapshot.
 add_test(NAME client_yt_fof COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_yt_fof.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(client_yt_fof PROPERTIES TIMEOUT 300)
+
+# Client test: astropy reads a protogal-map FITS file and its WCS; the maps hold the frame's mass.
+add_test(NAME client_astropy_map COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_astropy_map.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(client_astropy_map PROPERTIES TIMEOUT 300)

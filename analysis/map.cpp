@@ -1,0 +1,142 @@
+#include "map.hpp"
+
+#include <gsl/gsl_integration.h>
+
+#include <cmath>
+#include <memory>
+#include <numeric>
+
+#include "error.hpp"
+#include "hydro/sph.hpp"
+#include "kernel.hpp"
+#include "octree.hpp"
+
+namespace protogal {
+
+namespace {
+
+struct ProjectedTable {
+  static constexpr int n = 2000;
+  std::vector<double> f;
+  ProjectedTable() : f(n + 1) {
+    std::unique_ptr<gsl_integration_workspace, decltype(&gsl_integration_workspace_free)> ws(
+        gsl_integration_workspace_alloc(200), gsl_integration_workspace_free);
+    for (int k = 0; k <= n; ++k) {
+      const double q = 2.0 * k / n;
+      if (q >= 2) {
+        f[k] = 0;
+        continue;
+      }
+      struct Ctx {
+        double q;
+      } c{q};
+      gsl_function F;
+      F.function = [](double s, void* p) {
+        const double q = static_cast<Ctx*>(p)->q;
+        return CubicSplineKernel::w(std::sqrt(q * q + s * s));
+      };
+      F.params = &c;
+      double r = 0, err = 0;
+      gsl_integration_qag(&F, 0, std::sqrt(4 - q * q), 1e-12, 1e-10, 200, GSL_INTEG_GAUSS31, ws.get(), &r, &err);
+      f[k] = 2 * r;
+    }
+  }
+};
+
+}  // namespace
+
+double projected_kernel(double q) {
+  static const ProjectedTable table;
+  if (q >= 2 || q < 0) return 0;
+  const double x = q * ProjectedTable::n / 2;
+  const int k = std::min(int(x), ProjectedTable::n - 1);
+  const double t = x - k;
+  return table.f[k] * (1 - t) + table.f[k + 1] * t;
+}
+
+const std::array<MapView, 3>& map_views() {
+  static const std::array<MapView, 3> v = {{{0, 1, 2, "XY"}, {0, 2, 1, "XZ"}, {1, 2, 0, "YZ"}}};
+  return v;
+}
+
+std::vector<double> surface_density(const ParticleStore& p, const std::vector<uint32_t>& which,
+                                    const std::vector<double>& h, const MapFrame& fr, const MapView& view) {
+  const int n = fr.pixels;
+  const double pix = fr.side / n, lo_u = fr.centre[view.u] - 0.5 * fr.side, lo_v = fr.centre[view.v] - 0.5 * fr.side;
+  std::vector<double> img(size_t(n) * n, 0.0);
+  std::vector<std::pair<size_t, double>> stamp;
+  for (size_t k = 0; k < which.size(); ++k) {
+    const uint32_t i = which[k];
+    if (std::fabs(p.pos[i][view.w] - fr.centre[view.w]) > 0.5 * fr.depth) continue;
+    const double x = (p.pos[i][view.u] - lo_u) / pix, y = (p.pos[i][view.v] - lo_v) / pix;  // in pixels
+    const double hp = h[k] / pix, reach = CubicSplineKernel::support * hp;
+    if (x < -reach || y < -reach || x > n + reach || y > n + reach) continue;
+    stamp.clear();
+    double total = 0;
+    if (hp >= 0.5) {
+      for (int jj = int(std::floor(y - reach)); jj <= int(std::ceil(y + reach)); ++jj)
+        for (int ii = int(std::floor(x - reach)); ii <= int(std::ceil(x + reach)); ++ii) {
+          const double dx = ii + 0.5 - x, dy = jj + 0.5 - y;
+          const double w = projected_kernel(std::sqrt(dx * dx + dy * dy) / hp);
+          if (w <= 0) continue;
+          total += w;
+          if (ii >= 0 && jj >= 0 && ii < n && jj < n) stamp.push_back({size_t(jj) * n + ii, w});
+        }
+    }
+    if (total <= 0) {  // kernel smaller than a pixel: all in the particle's own pixel
+      const int ii = int(std::floor(x)), jj = int(std::floor(y));
+      if (ii >= 0 && jj >= 0 && ii < n && jj < n) img[size_t(jj) * n + ii] += p.mass[i] / (pix * pix);
+      continue;
+    }
+    for (const auto& [idx, w] : stamp) img[idx] += p.mass[i] * w / total / (pix * pix);
+  }
+  return img;
+}
+
+std::vector<double> adaptive_smoothing(const ParticleStore& p, const std::vector<uint32_t>& which, double neighbours) {
+  // The listed particles become the gas of a scratch store, so the simulator's own solver
+  // (with its safeguards) finds h with (4 pi/3)(2h)^3 rho = N m.
+  ParticleStore q;
+  q.resize(which.size(), which.size());
+  for (size_t k = 0; k < which.size(); ++k) {
+    q.type[k] = type_gas;
+    q.id[k] = k + 1;
+    q.mass[k] = p.mass[which[k]];
+    q.pos[k] = p.pos[which[k]];
+  }
+  if (which.empty()) return {};
+  if (double(which.size()) < neighbours)
+    throw InputError("map: fewer particles than the smoothing neighbour number");
+  HydroParams prm;
+  prm.neighbours = neighbours;
+  Octree tree;
+  tree.build(q.pos, q.mass, std::vector<double>(q.size(), 0.0), 8);
+  SphState now;
+  now.resize(q.size());
+  for (auto& v : now.v) v = Vec3::Zero();
+  // Starting guesses from the bounding box of each particle's run of N_ngb neighbours in
+  // the tree's Morton order (spatially compact runs), so the iteration starts near the
+  // answer even for very clustered sets.
+  {
+    const auto& order = tree.order();
+    const size_t n = q.size(), half = size_t(neighbours / 2);
+    for (size_t k = 0; k < n; ++k) {
+      const size_t b = k > half ? k - half : 0, e = std::min(n, b + 2 * half + 1);
+      Vec3 lo = Vec3::Constant(HUGE_VAL), hi = Vec3::Constant(-HUGE_VAL);
+      for (size_t m = b; m < e; ++m) {
+        const Vec3 x(tree.x()[m], tree.y()[m], tree.z()[m]);
+        lo = lo.cwiseMin(x);
+        hi = hi.cwiseMax(x);
+      }
+      // (4 pi / 3) (2h)^3 = volume holding the run, taken as the box's inscribed sphere.
+      const double side = std::cbrt(std::max((hi - lo).prod(), 1e-300));
+      now.h[order[k]] = 0.25 * side;
+    }
+  }
+  std::vector<uint32_t> all(q.size());
+  std::iota(all.begin(), all.end(), 0u);
+  sph_density(q, tree, all, prm, now);
+  return q.smoothing_length;
+}
+
+}  // namespace protogal
