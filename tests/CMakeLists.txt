@@ -32,3 +32,7 @@ set_tests_properties(client_yt_fof PROPERTIES TIMEOUT 300)
 # Client test: astropy reads a protogal-map FITS file and its WCS; the maps hold the frame's mass.
 add_test(NAME client_astropy_map COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_astropy_map.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(client_astropy_map PROPERTIES TIMEOUT 300)
+
+# The galaxy pipeline's CI-sized chain through make: products present, complete, consistent.
+add_test(NAME pipeline_galaxy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_galaxy.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(pipeline_galaxy PROPERTIES TIMEOUT 900)

@@ -43,7 +43,7 @@ def main(path, out, title=None):
                 ax.set_title(f"{'gas' if sp == 'GAS' else 'dark matter'}, {h.header['EXTNAME'][-2:].lower()}")
             fig.colorbar(im, ax=list(axes[row]), label=r"log$_{10}$ $\Sigma$ [M$_\odot$ kpc$^{-2}$]", shrink=0.8)
         z = hdul[0].header.get("REDSHIFT", 0.0)
-        fig.suptitle(title or f"{os.path.basename(path)}: z = {z:.2f}, {hdul[0].header.get('FRAME', 0):g} kpc frames")
+        fig.suptitle(f"{title or os.path.basename(path)}: z = {z:.2f}, {hdul[0].header.get('FRAME', 0):g} kpc frames")
         protocsv.save_figure(fig, out)
 
 

@@ -1,0 +1,31 @@
+# protogal-sim parameters for the CDM proto-galaxy (paper Sect. 4.4; PHYSICS.md 5).
+# The initial conditions are cosmological (GADGET units: comoving kpc/h, 1e10 Msun/h, km/s;
+# h = 0.5), so the run is comoving, from their redshift (30) to a = 1.
+InitialConditions:
+  file: ics.hdf5                # set by the Makefile
+Gravity:
+  theta: 0.7
+  # Physical softening at every redshift: 2 kpc gas, 5 kpc dark matter = 1 and 2.5 kpc/h
+  # (h = 0.5); the comoving values equal them at z = 30 and the physical cap holds after.
+  softening_type0: 31.0
+  softening_type1: 77.5
+  softening_max_physical_type0: 1.0
+  softening_max_physical_type1: 2.5
+Hydro:
+  neighbours: 64
+Cooling:
+  model: table                  # SD93 CIE, 0.1 solar (m-10.cie); the Makefile gives the path or
+  T_floor: 100                  # falls back to the built-in primordial function
+  compton: true
+Merging:
+  enabled: false                # runs B and C turn it on
+  h_over_softening: 1.0         # merge once h < the gas softening (SPH below gravitational resolution)
+  T_max: 3.0e4
+TimeIntegration:
+  time_end: 1.0                 # scale factor: z = 0
+  max_step: 0.02                # in ln a
+Output:
+  directory: out
+  output_list: outputs.txt      # redshifts (the Makefile passes the path)
+Restart:
+  wall_interval_s: 0
