@@ -92,6 +92,7 @@ int main(int argc, char** argv) {
     std::string units_note;
     for (size_t k = 0; k < snaps.size(); ++k) {
       const Snapshot s = read_snapshot(snaps[k]);
+      log::info(describe_snapshot(snaps[k], s));
       const FofCatalogue cat = find_groups(s, opt);
       const std::string num = snapshot_number(snaps[k], k);
       const std::string tab = "fof_tab_" + num + ".hdf5";
@@ -102,9 +103,7 @@ int main(int argc, char** argv) {
       std::error_code ec;
       std::filesystem::remove(link, ec);
       std::filesystem::create_symlink(tab, link, ec);
-      // GADGET's h-scaled masses in cosmological files: divide by h for Msun.
-      const double h = s.header.has_cosmology ? s.header.cosmology.hubble_param : 1.0;
-      const double msun = s.header.units.mass_g / constants::solar_mass_g / h;
+      const double msun = physical_scale(s.header).msun;
       units_note = log::format("masses in internal units (%.6g g%s) and in Msun; positions (centre of mass) in internal "
                                "length units (%.6g cm%s)", s.header.units.mass_g, s.header.has_cosmology ? "/h" : "",
                                s.header.units.length_cm, s.header.has_cosmology ? "/h, comoving" : "");

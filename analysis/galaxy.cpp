@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "error.hpp"
+#include "units.hpp"
 
 namespace protogal {
 
@@ -73,12 +74,21 @@ std::vector<RotationBin> rotation_curve(const ParticleStore& p, const Vec3& cent
 }
 
 HotGas hot_gas(const ParticleStore& p, const CoolingTable& table, double u_to_cgs, double T_threshold,
-               const Vec3& centre, double radius) {
+               const Vec3& centre, double radius, const std::vector<double>* electron_abundance) {
   HotGas h;
+  const double X = table.hydrogen_fraction(), gamma = 5.0 / 3.0;
   for (size_t i = 0; i < p.count(type_gas); ++i) {
     if (radius > 0 && (p.pos[i] - centre).squaredNorm() >= radius * radius) continue;
     h.gas_mass += p.mass[i];
-    if (table.temperature(p.internal_energy[i] * u_to_cgs) > T_threshold) h.hot_mass += p.mass[i];
+    const double u = p.internal_energy[i] * u_to_cgs;
+    double T;
+    if (electron_abundance) {
+      const double mu = 4 / (1 + 3 * X + 4 * X * (*electron_abundance)[i]);
+      T = (gamma - 1) * mu * constants::proton_mass_g * u / constants::boltzmann_erg_K;
+    } else {
+      T = table.temperature(u);
+    }
+    if (T > T_threshold) h.hot_mass += p.mass[i];
   }
   return h;
 }

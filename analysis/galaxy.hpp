@@ -40,8 +40,10 @@ struct HotGas {
 };
 
 /// Gas mass and the part of it hotter than T_threshold [K], within `radius` of `centre`
-/// (radius <= 0: all gas). T from u through `table` (cgs); `u_to_cgs` converts u.
+/// (radius <= 0: all gas). T from u through `table` (cgs; mu in ionisation equilibrium);
+/// `u_to_cgs` converts u. When `electron_abundance` (n_e/n_H per gas particle, as another
+/// code wrote it) is given, mu = 4 / (1 + 3X + 4X x_e) with the table's X instead (GADGET's rule).
 HotGas hot_gas(const ParticleStore& p, const CoolingTable& table, double u_to_cgs, double T_threshold,
-               const Vec3& centre, double radius);
+               const Vec3& centre, double radius, const std::vector<double>* electron_abundance = nullptr);
 
 }  // namespace protogal

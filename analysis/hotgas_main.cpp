@@ -44,14 +44,19 @@ int main(int argc, char** argv) {
     const Vec3 c(prm.real("Hotgas", "centre_x"), prm.real("Hotgas", "centre_y"), prm.real("Hotgas", "centre_z"));
     const double T = prm.real("Hotgas", "T_threshold"), radius = prm.real("Hotgas", "radius");
     CsvTable t;
-    t.comments = {log::format("hot gas: T > %g K (mu in collisional ionisation equilibrium, %s)%s", T,
+    t.comments = {log::format("hot gas: T > %g K (mu from the snapshot's ElectronAbundance where present, else in "
+                              "collisional ionisation equilibrium, %s)%s", T,
                               table_path.empty() ? "primordial KWH96" : table_path.c_str(),
                               radius > 0 ? log::format(", within r = %g of the centre", radius).c_str() : ""),
                   "time in the snapshots' units; masses in internal mass units"};
     t.columns = {"time", "redshift", "gas_mass", "hot_mass", "hot_fraction"};
     for (const auto& path : snaps) {
       const Snapshot s = read_snapshot(path);
-      const HotGas h = hot_gas(s.particles, table, s.header.units.specific_energy_cgs(), T, c, radius);
+      log::info(describe_snapshot(path, s));
+      const bool ne = !s.electron_abundance.empty();
+      if (ne) log::info(path + ": temperatures from its ElectronAbundance");
+      const HotGas h = hot_gas(s.particles, table, s.header.units.specific_energy_cgs(), T, c, radius,
+                               ne ? &s.electron_abundance : nullptr);
       t.rows.push_back({s.header.time, s.header.redshift, h.gas_mass, h.hot_mass, h.fraction()});
     }
     std::sort(t.rows.begin(), t.rows.end());

@@ -67,11 +67,9 @@ int main(int argc, char** argv) {
     const Snapshot s = read_snapshot(snap_path);
     const ParticleStore& p = s.particles;
     const SnapshotHeader& hd = s.header;
-    // Physical kpc and M_sun per internal unit (GADGET's h-scaled comoving units when cosmological).
-    const double a = hd.has_cosmology && hd.redshift > 0 ? 1 / (1 + hd.redshift) : 1.0;
-    const double h = hd.has_cosmology ? hd.cosmology.hubble_param : 1.0;
-    const double kpc = hd.units.length_cm / constants::kpc_cm * a / h;
-    const double msun = hd.units.mass_g / constants::solar_mass_g / h;
+    log::info(describe_snapshot(snap_path, s));
+    const PhysicalScale phys = physical_scale(hd);
+    const double a = phys.a, h = phys.h, kpc = phys.kpc, msun = phys.msun;
     MapFrame fr;
     fr.centre = centre_from_params(prm, "Map", p);
     fr.side = prm.real("Map", "frame") / kpc;

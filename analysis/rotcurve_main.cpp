@@ -21,9 +21,9 @@ int main(int argc, char** argv) {
     Parameters prm;
     declare_centre_params(prm, "Rotcurve");
     prm.declare({.section = "Rotcurve", .key = "rmin", .type = ParamType::real, .default_value = "0.5",
-                 .unit = "internal length", .doc = "innermost radius (log bins) or 0 (linear bins)", .min = 0.0});
+                 .unit = "kpc (physical)", .doc = "innermost radius (log bins) or 0 (linear bins)", .min = 0.0});
     prm.declare({.section = "Rotcurve", .key = "rmax", .type = ParamType::real, .default_value = "50",
-                 .unit = "internal length", .doc = "outermost radius", .min = 1e-300});
+                 .unit = "kpc (physical)", .doc = "outermost radius", .min = 1e-300});
     prm.declare({.section = "Rotcurve", .key = "bins", .type = ParamType::integer, .default_value = "40",
                  .doc = "number of radii", .min = 1.0, .max = 100000.0});
     prm.declare({.section = "Rotcurve", .key = "spacing", .type = ParamType::string, .default_value = "log",
@@ -34,18 +34,27 @@ int main(int argc, char** argv) {
     }
     cli_load_parameters(prm, param_file, common);
     const Snapshot s = read_snapshot(snap_path);
+    log::info(describe_snapshot(snap_path, s));
     const Vec3 c = centre_from_params(prm, "Rotcurve", s.particles);
     const auto& u = s.header.units;
-    const auto curve = rotation_curve(s.particles, c, prm.real("Rotcurve", "rmin"), prm.real("Rotcurve", "rmax"),
+    // Radii in physical kpc; in a cosmological file r_phys = a r and V^2 = G M / (a r), which
+    // the internal-unit curve gives with G / a (the h factors cancel in G M / r).
+    const PhysicalScale phys = physical_scale(s.header);
+    const auto curve = rotation_curve(s.particles, c, prm.real("Rotcurve", "rmin") / phys.kpc,
+                                      prm.real("Rotcurve", "rmax") / phys.kpc,
                                       static_cast<int>(prm.integer("Rotcurve", "bins")),
-                                      prm.string("Rotcurve", "spacing") == "log", u.G);
+                                      prm.string("Rotcurve", "spacing") == "log", u.G / phys.a);
     CsvTable t;
-    t.comments = {"circular velocity (G M(<r)/r)^1/2 of " + snap_path + log::format(" at time %.6g", s.header.time),
-                  log::format("centre (%.8g, %.8g, %.8g); internal units: length %.6e cm, mass %.6e g, velocity %.6e cm/s",
-                              c[0], c[1], c[2], u.length_cm, u.mass_g, u.velocity_cm_per_s),
+    t.comments = {"circular velocity (G M(<r)/r)^1/2 of " + snap_path +
+                      log::format(" at time %.6g (z = %g)", s.header.time, s.header.redshift),
+                  log::format("centre (%.8g, %.8g, %.8g) internal; r in internal (comoving) length units and r_kpc in "
+                              "physical kpc; masses internal (%.6e g%s) and M_all_Msun; velocities physical, internal "
+                              "velocity units (%.6e cm/s)",
+                              c[0], c[1], c[2], u.mass_g, s.header.has_cosmology ? "/h" : "", u.velocity_cm_per_s),
                   "dm = every non-gas particle type"};
-    t.columns = {"r", "M_all", "M_gas", "M_dm", "vc_all", "vc_gas", "vc_dm"};
-    for (const auto& b : curve) t.rows.push_back({b.r, b.m_all, b.m_gas, b.m_dm, b.vc_all, b.vc_gas, b.vc_dm});
+    t.columns = {"r", "r_kpc", "M_all", "M_gas", "M_dm", "M_all_Msun", "vc_all", "vc_gas", "vc_dm"};
+    for (const auto& b : curve)
+      t.rows.push_back({b.r, b.r * phys.kpc, b.m_all, b.m_gas, b.m_dm, b.m_all * phys.msun, b.vc_all, b.vc_gas, b.vc_dm});
     write_csv(out, t);
     return 0;
   });

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <fstream>
+#include <cstring>
 #include <numeric>
 #include <regex>
 
@@ -163,10 +166,17 @@ namespace {
 
 /// Per-type data read from one file, before the pieces are concatenated.
 struct TypeData {
-  std::vector<double> pos, vel, mass, pot, acc, u, rho, hsml;
+  std::vector<double> pos, vel, mass, pot, acc, u, rho, hsml, ne;
   std::vector<uint64_t> id;
-  bool has_pot = false, has_acc = false;
+  bool has_pot = false, has_acc = false, has_ne = false;
 };
+
+/// The first of `names` that `g` holds ("" if none): GADGET's singular names, SWIFT's plural ones.
+std::string dataset_name(hid_t g, std::initializer_list<const char*> names) {
+  for (const char* n : names)
+    if (h5::exists(g, n)) return n;
+  return "";
+}
 
 std::vector<std::string> snapshot_pieces(const std::string& path) {
   std::string first = path;
@@ -209,6 +219,22 @@ void read_header(hid_t file, const std::string& path, SnapshotHeader& h) {
   h5::Handle hdr = h5::open_group(file, "Header", path);
   h.time = h5::read_attr_double(hdr.get(), "Time", where);
   h.redshift = optional_attr(hdr.get(), "Redshift", 0.0, where);
+  h.format = "GADGET-HDF5";
+  if (h5::attr_exists(hdr.get(), "Code") && h5::read_attr_string(hdr.get(), "Code", where) == "SWIFT") h.format = "SWIFT";
+  if (h.format == "SWIFT" && h5::exists(file, "Cosmology")) {
+    // SWIFT: h-free cosmology in /Cosmology; Header Time is cosmic time, Scale-factor is a.
+    h5::Handle c = h5::open_group(file, "Cosmology", path);
+    const std::string w = "'" + path + "' /Cosmology";
+    if (h5::attr_exists(c.get(), "Cosmological run") && h5::read_attr_doubles(c.get(), "Cosmological run", w)[0] != 0) {
+      h.cosmology.omega0 = h5::read_attr_doubles(c.get(), "Omega_m", w)[0];
+      h.cosmology.omega_lambda = h5::read_attr_doubles(c.get(), "Omega_lambda", w)[0];
+      h.cosmology.omega_baryon = h5::read_attr_doubles(c.get(), "Omega_b", w)[0];
+      h.cosmology.hubble_param = h5::read_attr_doubles(c.get(), "h", w)[0];
+      h.has_cosmology = h.comoving = true;
+      h.redshift = h5::read_attr_doubles(c.get(), "Redshift", w)[0];
+      h.time = 1 / (1 + h.redshift);
+    }
+  }
   h5::Handle params;
   if (h5::exists(file, "Parameters")) params = h5::open_group(file, "Parameters", path);
   if (h5::attr_exists(hdr.get(), "BoxSize")) {
@@ -217,7 +243,7 @@ void read_header(hid_t file, const std::string& path, SnapshotHeader& h) {
   }
   // Cosmology: in Header (GADGET-2/3, AREPO, GIZMO, ours) or only in /Parameters (GADGET-4).
   for (hid_t loc : {hdr.get(), params ? params.get() : hid_t(-1)}) {
-    if (loc < 0 || !h5::attr_exists(loc, "Omega0")) continue;
+    if (h.format == "SWIFT" || loc < 0 || !h5::attr_exists(loc, "Omega0")) continue;
     const std::string w = loc == hdr.get() ? where : "'" + path + "' /Parameters";
     h.cosmology.omega0 = h5::read_attr_double(loc, "Omega0", w);
     h.cosmology.omega_lambda = optional_attr(loc, "OmegaLambda", 0.0, w);
@@ -245,6 +271,7 @@ void read_header(hid_t file, const std::string& path, SnapshotHeader& h) {
     h.units.mass_g = h5::read_attr_double(g.get(), s.mass, w);
     h.units.velocity_cm_per_s = h5::read_attr_double(g.get(), s.velocity, w);
     h.units_in_file = true;
+    h.units_source = "'" + path + "' /" + s.group;
     if (h5::attr_exists(g.get(), "GravityConstantInternal"))
       h.units.G = h5::read_attr_double(g.get(), "GravityConstantInternal", w);
     break;
@@ -261,8 +288,10 @@ void read_header(hid_t file, const std::string& path, SnapshotHeader& h) {
       h.units.mass_g = h5::read_attr_doubles(g.get(), M, w)[0];
       h.units.velocity_cm_per_s = h.units.length_cm / h5::read_attr_doubles(g.get(), T, w)[0];
       h.units_in_file = true;
+      h.units_source = "'" + path + "' /Units (SWIFT)";
     }
   }
+  if (!h.units_in_file) h.units_source = "GADGET defaults (kpc/h, 1e10 Msun/h, km/s): the file declares no units";
   h.G_in_file = h.units.G > 0;
   if (h.units.G <= 0) h.units.G = h.units.G_from_units();
 }
@@ -309,14 +338,16 @@ void read_piece(const std::string& path, std::array<TypeData, num_types>& data,
     if (d.has_pot) append(d.pot, h5::read_doubles(g.get(), "Potential", n, 1, w));
     if (d.has_acc) append(d.acc, h5::read_doubles(g.get(), "Acceleration", n, 3, w));
     if (t == type_gas) {
-      if (!h5::exists(g.get(), "InternalEnergy"))
-        throw InputError(w + ": missing dataset InternalEnergy (required for gas particles)");
-      append(d.u, h5::read_doubles(g.get(), "InternalEnergy", n, 1, w));
-      append(d.rho, h5::exists(g.get(), "Density") ? h5::read_doubles(g.get(), "Density", n, 1, w)
-                                                    : std::vector<double>(n, 0.0));
-      append(d.hsml, h5::exists(g.get(), "SmoothingLength")
-                         ? h5::read_doubles(g.get(), "SmoothingLength", n, 1, w)
-                         : std::vector<double>(n, 0.0));
+      const std::string u = dataset_name(g.get(), {"InternalEnergy", "InternalEnergies"});
+      if (u.empty()) throw InputError(w + ": missing dataset InternalEnergy (required for gas particles)");
+      append(d.u, h5::read_doubles(g.get(), u, n, 1, w));
+      const std::string rho = dataset_name(g.get(), {"Density", "Densities"});
+      const std::string hs = dataset_name(g.get(), {"SmoothingLength", "SmoothingLengths"});
+      append(d.rho, rho.empty() ? std::vector<double>(n, 0.0) : h5::read_doubles(g.get(), rho, n, 1, w));
+      append(d.hsml, hs.empty() ? std::vector<double>(n, 0.0) : h5::read_doubles(g.get(), hs, n, 1, w));
+      const bool ne = h5::exists(g.get(), "ElectronAbundance");
+      if (first || d.has_ne) d.has_ne = ne;
+      if (d.has_ne) append(d.ne, h5::read_doubles(g.get(), "ElectronAbundance", n, 1, w));
     }
     total[t] += n;
   }
@@ -324,15 +355,27 @@ void read_piece(const std::string& path, std::array<TypeData, num_types>& data,
 
 }  // namespace
 
-Snapshot read_snapshot(const std::string& path) {
-  const auto pieces = snapshot_pieces(path);
-  Snapshot snap;
-  std::array<TypeData, num_types> data;
-  std::array<uint64_t, num_types> total{};
-  for (size_t k = 0; k < pieces.size(); ++k) read_piece(pieces[k], data, total, snap.header, k == 0);
+namespace {
 
+/// Validation shared by every format: finite masses, positions and velocities; unique IDs.
+void check_particles(const std::string& path, const ParticleStore& p) {
+  for (size_t k = 0; k < p.size(); ++k) {
+    if (!std::isfinite(p.mass[k]) || p.mass[k] < 0 || !p.pos[k].allFinite() || !p.vel[k].allFinite())
+      throw InputError("'" + path + "': particle ID " + std::to_string(p.id[k]) +
+                       " has a non-finite or negative mass, position or velocity");
+  }
+  std::vector<uint64_t> ids = p.id;
+  std::sort(ids.begin(), ids.end());
+  const auto dup = std::adjacent_find(ids.begin(), ids.end());
+  if (dup != ids.end())
+    throw InputError("'" + path + "': duplicate particle ID " + std::to_string(*dup) +
+                     " (ParticleIDs must be unique across all types)");
+}
+
+/// Fills the store from per-type data (types in order, gas first).
+void assemble(const std::array<TypeData, num_types>& data, const std::array<uint64_t, num_types>& total,
+              Snapshot& snap) {
   const size_t n = std::accumulate(total.begin(), total.end(), uint64_t(0));
-  if (n == 0) throw InputError("'" + path + "': the snapshot holds no particles");
   ParticleStore& p = snap.particles;
   p.resize(n, total[type_gas]);
   size_t i = 0;
@@ -349,22 +392,279 @@ Snapshot read_snapshot(const std::string& path) {
       p.softening_class[i] = static_cast<uint8_t>(t);
       if (t == type_gas) {
         p.internal_energy[k] = d.u[k];
-        p.density[k] = d.rho[k];
-        p.smoothing_length[k] = d.hsml[k];
+        p.density[k] = d.rho.empty() ? 0.0 : d.rho[k];
+        p.smoothing_length[k] = d.hsml.empty() ? 0.0 : d.hsml[k];
       }
     }
   }
-  for (size_t k = 0; k < n; ++k) {
-    if (!std::isfinite(p.mass[k]) || p.mass[k] < 0 || !p.pos[k].allFinite() || !p.vel[k].allFinite())
-      throw InputError("'" + path + "': particle ID " + std::to_string(p.id[k]) +
-                       " has a non-finite or negative mass, position or velocity");
+  if (data[type_gas].has_ne) snap.electron_abundance = data[type_gas].ne;
+}
+
+/// SWIFT writes h-free comoving lengths and masses and peculiar velocities a dx/dt, with
+/// smoothing lengths of kernel support 1.825742 h (cubic spline): turn them into GADGET's
+/// h-scaled numbers, v_pec / sqrt(a), and our h (support 2h).
+void swift_to_gadget(Snapshot& snap) {
+  SnapshotHeader& hd = snap.header;
+  ParticleStore& p = snap.particles;
+  const double h = hd.has_cosmology ? hd.cosmology.hubble_param : 1.0;
+  const double a = hd.has_cosmology ? 1 / (1 + hd.redshift) : 1.0;
+  const double vfac = hd.has_cosmology ? 1 / std::sqrt(a) : 1.0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    p.pos[i] *= h;
+    p.mass[i] *= h;
+    p.vel[i] *= vfac;
   }
-  std::vector<uint64_t> ids = p.id;
-  std::sort(ids.begin(), ids.end());
-  const auto dup = std::adjacent_find(ids.begin(), ids.end());
-  if (dup != ids.end())
-    throw InputError("'" + path + "': duplicate particle ID " + std::to_string(*dup) +
-                     " (ParticleIDs must be unique across all types)");
+  for (size_t i = 0; i < p.count(type_gas); ++i) {
+    p.density[i] /= h * h;
+    p.smoothing_length[i] *= h * 1.825742 / 2;
+  }
+  hd.box_size *= h;
+}
+
+bool is_hdf5(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char sig[8] = {};
+  in.read(sig, 8);
+  return in.gcount() == 8 && std::memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
+}
+
+/// Fortran-record reader for legacy GADGET binary snapshots, either byte order.
+class BinaryFile {
+ public:
+  explicit BinaryFile(const std::string& path) : path_(path), in_(path, std::ios::binary) {
+    if (!in_) throw InputError("'" + path + "': cannot open");
+    const uint32_t first = raw32();
+    const uint32_t swapped = bswap(first);
+    if (first == 256 || first == 8) swap_ = false;
+    else if (swapped == 256 || swapped == 8) swap_ = true;
+    else throw InputError("'" + path + "': not an HDF5 file, nor a GADGET binary snapshot (first record length " +
+                          std::to_string(first) + ", expected 256 or 8)");
+    format2_ = (swap_ ? swapped : first) == 8;
+    in_.seekg(0);
+  }
+  bool format2() const { return format2_; }
+  bool swapped() const { return swap_; }
+  /// The next block: its format-2 label (empty in format 1) and its bytes; false at the end.
+  bool next(std::string& label, std::vector<char>& bytes) {
+    label.clear();
+    if (in_.peek() == EOF) return false;
+    if (format2_) {
+      std::vector<char> tag;
+      record(tag);
+      if (tag.size() != 8) throw InputError("'" + path_ + "': a format-2 block label record is not 8 bytes");
+      label.assign(tag.data(), 4);
+      while (!label.empty() && label.back() == ' ') label.pop_back();
+      if (in_.peek() == EOF) throw InputError("'" + path_ + "': truncated after block label " + label);
+    }
+    record(bytes);
+    return true;
+  }
+  uint32_t u32(const char* p) const { return fix(*reinterpret_cast<const uint32_t*>(p)); }
+  double f64(const char* p) const {
+    uint64_t v;
+    std::memcpy(&v, p, 8);
+    if (swap_) v = __builtin_bswap64(v);
+    double d;
+    std::memcpy(&d, &v, 8);
+    return d;
+  }
+  float f32(const char* p) const {
+    uint32_t v = u32(p);
+    float f;
+    std::memcpy(&f, &v, 4);
+    return f;
+  }
+  uint64_t u64(const char* p) const {
+    uint64_t v;
+    std::memcpy(&v, p, 8);
+    return swap_ ? __builtin_bswap64(v) : v;
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  static uint32_t bswap(uint32_t v) { return __builtin_bswap32(v); }
+  uint32_t fix(uint32_t v) const { return swap_ ? bswap(v) : v; }
+  uint32_t raw32() {
+    uint32_t v = 0;
+    in_.read(reinterpret_cast<char*>(&v), 4);
+    if (in_.gcount() != 4) throw InputError("'" + path_ + "': truncated (a record marker is cut off)");
+    return v;
+  }
+  void record(std::vector<char>& bytes) {
+    const uint32_t len = fix(raw32());
+    bytes.resize(len);
+    in_.read(bytes.data(), len);
+    if (uint32_t(in_.gcount()) != len) throw InputError("'" + path_ + "': truncated inside a record of " + std::to_string(len) + " bytes");
+    if (fix(raw32()) != len) throw InputError("'" + path_ + "': record markers disagree (damaged file)");
+  }
+  std::string path_;
+  std::ifstream in_;
+  bool swap_ = false, format2_ = false;
+};
+
+/// Values of a block as doubles, float32 or float64 by its length.
+std::vector<double> block_reals(const BinaryFile& f, const std::vector<char>& b, size_t count, const std::string& what) {
+  std::vector<double> out(count);
+  if (count == 0) return out;
+  if (b.size() == 4 * count) {
+    for (size_t i = 0; i < count; ++i) out[i] = f.f32(b.data() + 4 * i);
+  } else if (b.size() == 8 * count) {
+    for (size_t i = 0; i < count; ++i) out[i] = f.f64(b.data() + 8 * i);
+  } else {
+    throw InputError("'" + f.path() + "': block " + what + " holds " + std::to_string(b.size()) + " bytes, expected " +
+                     std::to_string(count) + " float32 or float64 values");
+  }
+  return out;
+}
+
+void read_binary_piece(const std::string& path, std::array<TypeData, num_types>& data,
+                       std::array<uint64_t, num_types>& total, SnapshotHeader& hd, int& num_files, bool first) {
+  BinaryFile f(path);
+  std::string label;
+  std::vector<char> b;
+  if (!f.next(label, b) || b.size() != 256)
+    throw InputError("'" + path + "': the header record must be 256 bytes");
+  std::array<uint64_t, num_types> n{};
+  double masstable[num_types];
+  for (int t = 0; t < num_types; ++t) {
+    n[t] = f.u32(b.data() + 4 * t);
+    masstable[t] = f.f64(b.data() + 24 + 8 * t);
+  }
+  if (first) {
+    hd.time = f.f64(b.data() + 72);
+    hd.redshift = f.f64(b.data() + 80);
+    num_files = int(f.u32(b.data() + 124));
+    hd.box_size = f.f64(b.data() + 128);
+    hd.cosmology.omega0 = f.f64(b.data() + 136);
+    hd.cosmology.omega_lambda = f.f64(b.data() + 144);
+    hd.cosmology.hubble_param = f.f64(b.data() + 152);
+    hd.has_cosmology = hd.cosmology.omega0 > 0 && hd.cosmology.hubble_param > 0;
+    hd.comoving = hd.has_cosmology && hd.redshift > 0;
+    hd.format = std::string("GADGET binary, SnapFormat ") + (f.format2() ? "2" : "1") +
+                (f.swapped() ? ", byte-swapped" : ", native byte order");
+    hd.units_source = "GADGET defaults (kpc/h, 1e10 Msun/h, km/s): binary snapshots carry no units";
+    hd.units.G = hd.units.G_from_units();
+  }
+  const uint64_t nall = std::accumulate(n.begin(), n.end(), uint64_t(0));
+  uint64_t nmass = 0;
+  for (int t = 0; t < num_types; ++t)
+    if (masstable[t] == 0) nmass += n[t];
+  // Format 1 has a fixed order; format 2 names its blocks.
+  static const char* order[] = {"POS", "VEL", "ID", "MASS", "U", "RHO", "HSML"};
+  std::map<std::string, std::vector<char>> blocks;
+  for (int k = 0; f.next(label, b); ++k) {
+    if (!f.format2()) {
+      if (k == 3 && nmass == 0) ++k;  // no MASS block when every type has a MassTable entry
+      if (k >= 7) break;
+      label = order[k];
+    }
+    blocks[label] = b;
+  }
+  for (const char* need : {"POS", "VEL", "ID"})
+    if (!blocks.count(need)) throw InputError("'" + path + "': missing block " + std::string(need));
+  const auto pos = block_reals(f, blocks["POS"], 3 * nall, "POS");
+  const auto vel = block_reals(f, blocks["VEL"], 3 * nall, "VEL");
+  const auto& idb = blocks["ID"];
+  const bool long_ids = idb.size() == 8 * nall;
+  if (!long_ids && idb.size() != 4 * nall)
+    throw InputError("'" + path + "': block ID holds " + std::to_string(idb.size()) + " bytes for " +
+                     std::to_string(nall) + " particles");
+  std::vector<double> mass;
+  if (nmass > 0) {
+    if (!blocks.count("MASS")) throw InputError("'" + path + "': missing block MASS (a MassTable entry is 0)");
+    mass = block_reals(f, blocks["MASS"], nmass, "MASS");
+  }
+  const uint64_t ng = n[type_gas];
+  std::vector<double> u, rho, hsml;
+  if (ng > 0) {
+    if (!blocks.count("U")) throw InputError("'" + path + "': missing block U (required for gas particles)");
+    u = block_reals(f, blocks["U"], ng, "U");
+    if (blocks.count("RHO")) rho = block_reals(f, blocks["RHO"], ng, "RHO");
+    if (blocks.count("HSML")) hsml = block_reals(f, blocks["HSML"], ng, "HSML");
+  }
+  size_t off = 0, moff = 0;
+  for (int t = 0; t < num_types; ++t) {
+    TypeData& d = data[t];
+    for (uint64_t k = 0; k < n[t]; ++k, ++off) {
+      for (int c = 0; c < 3; ++c) {
+        d.pos.push_back(pos[3 * off + c]);
+        d.vel.push_back(vel[3 * off + c]);
+      }
+      d.id.push_back(long_ids ? f.u64(idb.data() + 8 * off) : f.u32(idb.data() + 4 * off));
+      d.mass.push_back(masstable[t] == 0 ? mass[moff++] : masstable[t]);
+      if (t == type_gas) {
+        d.u.push_back(u[k]);
+        d.rho.push_back(rho.empty() ? 0.0 : rho[k]);
+        d.hsml.push_back(hsml.empty() ? 0.0 : hsml[k]);
+      }
+    }
+    total[t] += n[t];
+  }
+}
+
+Snapshot read_gadget_binary(const std::string& path) {
+  // Single file, or pieces NAME.0, NAME.1, ... (pass NAME.0 or NAME).
+  std::string first = path;
+  if (!fs::exists(first) && fs::exists(path + ".0")) first = path + ".0";
+  Snapshot snap;
+  std::array<TypeData, num_types> data;
+  std::array<uint64_t, num_types> total{};
+  int num_files = 1;
+  read_binary_piece(first, data, total, snap.header, num_files, true);
+  if (num_files > 1) {
+    static const std::regex piece(R"((.*)\.0$)");
+    std::smatch m;
+    if (!std::regex_match(first, m, piece))
+      throw InputError("'" + first + "': the header says " + std::to_string(num_files) +
+                       " files but the name does not end in .0, so the other pieces cannot be found");
+    for (int k = 1; k < num_files; ++k) {
+      const std::string name = m[1].str() + "." + std::to_string(k);
+      if (!fs::exists(name)) throw InputError("'" + name + "': missing piece " + std::to_string(k) + " of a multi-file snapshot");
+      read_binary_piece(name, data, total, snap.header, num_files, false);
+    }
+  }
+  if (std::accumulate(total.begin(), total.end(), uint64_t(0)) == 0)
+    throw InputError("'" + path + "': the snapshot holds no particles");
+  assemble(data, total, snap);
+  check_particles(path, snap.particles);
+  return snap;
+}
+
+}  // namespace
+
+PhysicalScale physical_scale(const SnapshotHeader& hd) {
+  PhysicalScale s;
+  s.a = hd.has_cosmology && hd.redshift > 0 ? 1 / (1 + hd.redshift) : 1.0;
+  s.h = hd.has_cosmology ? hd.cosmology.hubble_param : 1.0;
+  s.kpc = hd.units.length_cm / constants::kpc_cm * s.a / s.h;
+  s.msun = hd.units.mass_g / constants::solar_mass_g / s.h;
+  return s;
+}
+
+std::string describe_snapshot(const std::string& path, const Snapshot& snap) {
+  const SnapshotHeader& h = snap.header;
+  return log::format("%s: %s, %zu particles, %s, units from %s", path.c_str(), h.format.c_str(), snap.particles.size(),
+                     h.has_cosmology ? log::format("z = %g (Omega0 %g, OmegaLambda %g, h %g)", h.redshift,
+                                                   h.cosmology.omega0, h.cosmology.omega_lambda, h.cosmology.hubble_param)
+                                           .c_str()
+                                     : log::format("time %g", h.time).c_str(),
+                     h.units_source.c_str());
+}
+
+Snapshot read_snapshot(const std::string& path) {
+  const bool exists = fs::exists(path);
+  if ((exists && !is_hdf5(path)) || (!exists && fs::exists(path + ".0") && !is_hdf5(path + ".0")))
+    return read_gadget_binary(path);
+  const auto pieces = snapshot_pieces(path);
+  Snapshot snap;
+  std::array<TypeData, num_types> data;
+  std::array<uint64_t, num_types> total{};
+  for (size_t k = 0; k < pieces.size(); ++k) read_piece(pieces[k], data, total, snap.header, k == 0);
+  if (std::accumulate(total.begin(), total.end(), uint64_t(0)) == 0)
+    throw InputError("'" + path + "': the snapshot holds no particles");
+  assemble(data, total, snap);
+  if (snap.header.format == "SWIFT") swift_to_gadget(snap);
+  check_particles(path, snap.particles);
   return snap;
 }
 

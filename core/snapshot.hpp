@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "cosmology.hpp"
 #include "params.hpp"
@@ -21,12 +22,28 @@ struct SnapshotHeader {
   UnitSystem units;
   bool units_in_file = false;  ///< set by the reader when the file declared its units
   bool G_in_file = false;      ///< ... and its GravityConstantInternal
+  std::string format;          ///< what the reader found: GADGET-HDF5, SWIFT, GADGET binary ...
+  std::string units_source;    ///< where the units came from (the file's group, or GADGET's defaults)
 };
 
 struct Snapshot {
   SnapshotHeader header;
   ParticleStore particles;
+  /// Gas n_e / n_H when the file has it (ElectronAbundance), else empty; analysis only.
+  std::vector<double> electron_abundance;
 };
+
+/// Physical kpc and M_sun per internal length and mass unit of a snapshot, and its scale
+/// factor: GADGET's h-scaled comoving numbers in cosmological files, plain units otherwise.
+struct PhysicalScale {
+  double a = 1, h = 1;
+  double kpc = 1;   ///< physical kpc per internal (comoving) length
+  double msun = 1;  ///< M_sun per internal mass
+};
+PhysicalScale physical_scale(const SnapshotHeader& h);
+
+/// One line for a tool's log: the file's format and where its units came from.
+std::string describe_snapshot(const std::string& path, const Snapshot& snap);
 
 /// Writes `snap` to `path` (atomically). `params`, when given, fills /Parameters;
 /// `extra_fields` adds Potential and Acceleration.
@@ -39,7 +56,12 @@ void write_parameters_group(int64_t file, const Snapshot& snap, const Parameters
 
 /// Reads a single- or multi-file snapshot. For NumFilesPerSnapshot > 1 pass any piece
 /// (`snap_000.0.hdf5`) or the prefix (`snap_000`). Validates counts, shapes, types and
-/// unique IDs; throws InputError naming the file and the dataset.
+/// unique IDs; throws InputError naming the file and the dataset. Besides our files it
+/// reads GADGET-2/3/4 and SWIFT HDF5 and legacy GADGET binary snapshots (SnapFormat 1 and
+/// 2, either byte order, single or multi-file), and returns them all in GADGET's
+/// conventions: h-scaled comoving units, velocities v_pec/sqrt(a) in cosmological files
+/// (SWIFT's h-free lengths, masses and peculiar velocities are converted; its smoothing
+/// lengths are turned into ours, support 2h).
 Snapshot read_snapshot(const std::string& path);
 
 }  // namespace protogal

@@ -36,3 +36,7 @@ set_tests_properties(client_astropy_map PROPERTIES TIMEOUT 300)
 # The galaxy pipeline's CI-sized chain through make: products present, complete, consistent.
 add_test(NAME pipeline_galaxy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_galaxy.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(pipeline_galaxy PROPERTIES TIMEOUT 900)
+
+# Every analysis tool on GADGET-4, GADGET-2 (single and multi-file), SWIFT and legacy binary snapshots.
+add_test(NAME foreign_snapshots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_snapshots.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(foreign_snapshots PROPERTIES TIMEOUT 300)

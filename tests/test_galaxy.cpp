@@ -79,3 +79,23 @@ TEST(Galaxy, HotGasFractionUsesEquilibriumTemperatures) {
   const HotGas inner = hot_gas(p, table, 1e10, 3e4, Vec3::Zero(), 6);
   EXPECT_DOUBLE_EQ(inner.fraction(), 0.5);
 }
+
+TEST(Galaxy, HotGasFromAnotherCodesElectronAbundance) {
+  // Two gas particles with the same u = 421 (km/s)^2: T = 2.0e4 K if fully ionised
+  // (x_e = 1.158, mu = 0.588) but 4.15e4 K if neutral (x_e = 0, mu = 1.22), on either side
+  // of 3e4 K. With the file's ElectronAbundance the second is hot and the first is not.
+  const CoolingTable table = CoolingTable::primordial(0.76);
+  ParticleStore p;
+  p.resize(2, 2);
+  for (int i = 0; i < 2; ++i) {
+    p.type[i] = type_gas;
+    p.mass[i] = 1;
+    p.internal_energy[i] = 421;
+  }
+  const std::vector<double> ne = {1.158, 0.0};
+  const HotGas h = hot_gas(p, table, 1e10, 3e4, Vec3::Zero(), 0, &ne);
+  EXPECT_EQ(h.hot_mass, 1.0);
+  EXPECT_EQ(h.gas_mass, 2.0);
+  const double mu_ionised = 4 / (1 + 3 * 0.76 + 4 * 0.76 * 1.158);
+  EXPECT_NEAR(mu_ionised, 0.588, 0.001);
+}

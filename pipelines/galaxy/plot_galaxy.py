@@ -13,7 +13,6 @@ import protocsv  # noqa: E402
 
 which, out, dest = sys.argv[1:4]
 RUNS = {"A": "A: no merging", "B": "B: merging", "C": "C: 10x gas, merging"}
-H = 0.5  # the paper's h (CDM:HubbleParam); masses on file are in 1e10 Msun/h
 
 
 def runs():
@@ -51,7 +50,7 @@ elif which == "hotgas":
 elif which == "rotcurve":
     for run, label in runs():
         path = os.path.join(out, run, "vc.csv")
-        r = np.array(protocsv.column(path, "r")) / H  # kpc/h at a = 1 -> kpc
+        r = np.array(protocsv.column(path, "r_kpc"))
         ax.plot(r, protocsv.column(path, "vc_all"), label=label + ", all")
         ax.plot(r, protocsv.column(path, "vc_gas"), "--", label=label + ", gas")
     ax.set_xlabel("r [kpc]")

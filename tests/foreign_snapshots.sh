@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Every analysis tool on one known system written as GADGET-4, GADGET-2 (single and
+# multi-file), SWIFT and legacy binary (SnapFormat 1 little-endian, 2 big-endian)
+# snapshots (tests/make_foreign_snapshots.py), against the known answers.
+# Usage: foreign_snapshots.sh BIN_DIR
+set -eu
+bin=$(cd "$1" && pwd)
+here=$(cd "$(dirname "$0")" && pwd)
+py=/usr/bin/python3   # h5py and astropy live with the system interpreter
+[ -x "$py" ] || py=python3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$py" "$here/make_foreign_snapshots.py" "$work/in"
+for v in gadget4.hdf5 gadget2.hdf5 gadget2_multi.0.hdf5 swift.hdf5 binary1_le binary2_be; do
+  o="$work/$v.out"
+  mkdir -p "$o"
+  snap="$work/in/$v"
+  "$bin/protogal-fof" -q "$snap" -o "$o/fof" -P FoF:primary_types=0,1 -P FoF:b=0.2
+  "$bin/protogal-rotcurve" -q "$snap" -o "$o/vc.csv" -P Rotcurve:rmin=10 -P Rotcurve:rmax=80 -P Rotcurve:bins=8
+  "$bin/protogal-hotgas" -q "$snap" -o "$o/hot.csv"
+  "$bin/protogal-map" -q "$snap" -o "$o/map.fits" -P Map:frame=200 -P Map:pixels=64
+done
+"$py" "$here/check_foreign.py" "$work"
