@@ -262,8 +262,9 @@ void write_fof_catalogue(const std::string& path, const Snapshot& snap, const Fo
     h5::Handle g = h5::create_group(f.get(), "Group");
     std::vector<double> mass(n), pos(3 * n), vel(3 * n), mass_type(6 * n), ascale(n, h.time);
     std::vector<uint64_t> len(n), len_type(6 * n), offset_type(6 * n);
-    std::vector<uint64_t> ids;
+    std::vector<uint64_t> ids, group_nr;
     ids.reserve(nids);
+    group_nr.reserve(nids);
     for (size_t k = 0; k < n; ++k) {
       const FofGroup& gr = cat.groups[k];
       len[k] = gr.len;
@@ -279,7 +280,10 @@ void write_fof_catalogue(const std::string& path, const Snapshot& snap, const Fo
         first[t] = at;
         at += gr.len_type[t];
       }
-      for (uint32_t i : gr.members) ids.push_back(p.id[i]);
+      for (uint32_t i : gr.members) {
+        ids.push_back(p.id[i]);
+        group_nr.push_back(k);
+      }
       for (int t = 0; t < num_types; ++t) {
         len_type[6 * k + t] = gr.len_type[t];
         mass_type[6 * k + t] = gr.mass_type[t];
@@ -297,6 +301,7 @@ void write_fof_catalogue(const std::string& path, const Snapshot& snap, const Fo
     h5::create_group(f.get(), "Subhalo");
     h5::Handle idg = h5::create_group(f.get(), "IDs");
     h5::write_dataset(idg.get(), "ID", ids.data(), ids.size());
+    h5::write_dataset(idg.get(), "GroupNr", group_nr.data(), group_nr.size());  // each listed particle's group
   }
   out.commit();
 }

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "error.hpp"
+#include "hdf5_util.hpp"
 #include "units.hpp"
 
 namespace protogal {
@@ -31,8 +32,11 @@ Vec3 shrinking_sphere_centre(const ParticleStore& p, Vec3 c, double radius, doub
 
 void declare_centre_params(Parameters& p, const std::string& section) {
   p.declare({.section = section, .key = "centre", .type = ParamType::string, .default_value = "shrinking",
-             .doc = "shrinking: shrinking spheres from the centre of mass; given: centre_x, centre_y, centre_z",
-             .choices = {"shrinking", "given"}});
+             .doc = "shrinking: shrinking spheres from the centre of mass; given: centre_x, centre_y, centre_z; "
+                    "fof: the centre of mass of the largest group in " + section + ":catalogue",
+             .choices = {"shrinking", "given", "fof"}});
+  p.declare({.section = section, .key = "catalogue", .type = ParamType::string, .default_value = "",
+             .doc = "a GADGET-style group catalogue (protogal-fof's fof_tab_NNNN.hdf5) for " + section + ":centre fof"});
   for (const char* k : {"centre_x", "centre_y", "centre_z"})
     p.declare({.section = section, .key = k, .type = ParamType::real, .default_value = "0",
                .unit = "internal length", .doc = "the centre when " + section + ":centre is given"});
@@ -41,6 +45,16 @@ void declare_centre_params(Parameters& p, const std::string& section) {
 Vec3 centre_from_params(const Parameters& p, const std::string& section, const ParticleStore& particles) {
   const Vec3 given(p.real(section, "centre_x"), p.real(section, "centre_y"), p.real(section, "centre_z"));
   if (p.string(section, "centre") == "given") return given;
+  if (p.string(section, "centre") == "fof") {
+    const std::string path = p.string(section, "catalogue");
+    if (path.empty()) throw InputError(section + ":centre is fof but " + section + ":catalogue names no catalogue");
+    h5::Handle f = h5::open_file(path);
+    h5::Handle g = h5::open_group(f.get(), "Group", path);
+    const size_t n = h5::dataset_shape(g.get(), "GroupPos", "'" + path + "' /Group").rows;
+    if (n == 0) throw InputError("'" + path + "': the catalogue holds no groups, so it has no largest one");
+    const auto pos = h5::read_doubles(g.get(), "GroupPos", n, 3, "'" + path + "' /Group");
+    return Vec3(pos[0], pos[1], pos[2]);  // groups are sorted by decreasing length
+  }
   if (particles.size() == 0) throw InputError("no particles to find a centre in");
   Vec3 start = Vec3::Zero();
   for (size_t i = 0; i < particles.size(); ++i) start += particles.mass[i] * particles.pos[i];

@@ -36,6 +36,8 @@ for v in ["gadget4.hdf5", "gadget2.hdf5", "gadget2_multi.0.hdf5", "swift.hdf5", 
     vc = np.array(protocsv.column(os.path.join(o, "vc.csv"), "vc_all"))
     check(f"{v}: V_c(80 kpc) = {vc[-1]:.3f} km/s (expected 76.92)",
           abs(r[-1] - 80) < 1e-6 and abs(vc[-1] / np.sqrt(G * 1.1e11 / 80) - 1) < 1e-3)
+    vc_fof = np.array(protocsv.column(os.path.join(o, "vc_fof.csv"), "vc_all"))
+    check(f"{v}: the same V_c(80 kpc) about the largest FoF group", abs(vc_fof[-1] / vc[-1] - 1) < 1e-3)
     hot = protocsv.column(os.path.join(o, "hot.csv"), "hot_fraction")[0]
     z = protocsv.column(os.path.join(o, "hot.csv"), "redshift")[0]
     check(f"{v}: hot fraction 1/2 at z = 1", abs(hot - 0.5) < 1e-12 and abs(z - 1) < 1e-9)

@@ -19,5 +19,9 @@ for v in gadget4.hdf5 gadget2.hdf5 gadget2_multi.0.hdf5 swift.hdf5 binary1_le bi
   "$bin/protogal-rotcurve" -q "$snap" -o "$o/vc.csv" -P Rotcurve:rmin=10 -P Rotcurve:rmax=80 -P Rotcurve:bins=8
   "$bin/protogal-hotgas" -q "$snap" -o "$o/hot.csv"
   "$bin/protogal-map" -q "$snap" -o "$o/map.fits" -P Map:frame=200 -P Map:pixels=64
+  # The same curve about the largest FoF group's centre, from the catalogue just written.
+  tab=$(ls "$o"/fof/fof_tab_*.hdf5 | grep -v '\.0\.hdf5$' | head -1)
+  "$bin/protogal-rotcurve" -q "$snap" -o "$o/vc_fof.csv" -P Rotcurve:rmin=10 -P Rotcurve:rmax=80 -P Rotcurve:bins=8 \
+    -P Rotcurve:centre=fof -P Rotcurve:catalogue="$tab"
 done
 "$py" "$here/check_foreign.py" "$work"

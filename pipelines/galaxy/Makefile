@@ -81,7 +81,7 @@ $(OUT)/%/vc.csv: $(OUT)/%/.done $(BIN)/protogal-rotcurve
 $(OUT)/%/map.fits: $(OUT)/%/.done $(BIN)/protogal-map
 	$(BIN)/protogal-map -q $$(ls $(OUT)/$*/snap_*.hdf5 | tail -1) -o $@ -P Map:frame=136
 $(OUT)/fig12_14_%.png: $(OUT)/%/map.fits $(HERE)../common/plot_map.py
-	$(PY) $(HERE)../common/plot_map.py $< $@ "run $*"
+	$(PY) $(HERE)../common/plot_map.py $< $@ "run $*" --snapshot $$(ls $(OUT)/$*/snap_*.hdf5 | tail -1)
 
 $(OUT)/fig15_mass.png: $(foreach r,$(RUNS),$(OUT)/$(r)/fof/largest.csv) $(HERE)plot_galaxy.py
 	$(PY) $(HERE)plot_galaxy.py mass $(OUT) $@
