@@ -9,19 +9,11 @@ from astropy.io import fits
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "pipelines", "common"))
 import protocsv  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import check, finish  # noqa: E402
 
 work = sys.argv[1]
 G = 4.30091727e-6  # kpc (km/s)^2 / Msun
-failures = []
-checks = 0
-
-
-def check(name, ok):
-    global checks
-    checks += 1
-    print(("ok   " if ok else "FAIL ") + name)
-    if not ok:
-        failures.append(name)
 
 
 for v in ["gadget4.hdf5", "gadget2.hdf5", "gadget2_multi.0.hdf5", "swift.hdf5", "binary1_le", "binary2_be"]:
@@ -46,5 +38,4 @@ for v in ["gadget4.hdf5", "gadget2.hdf5", "gadget2_multi.0.hdf5", "swift.hdf5", 
         gas = hdul["GAS_XY"].data.astype(np.float64).sum() * pix2
         dm = hdul["DM_XZ"].data.astype(np.float64).sum() * pix2
     check(f"{v}: map masses {gas:.4g} (gas), {dm:.4g} (dm) Msun", abs(gas / 1e10 - 1) < 0.01 and abs(dm / 1e11 - 1) < 0.01)
-print(f"{checks - len(failures)} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+finish()

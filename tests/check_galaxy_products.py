@@ -11,18 +11,10 @@ from astropy.io import fits
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "pipelines", "common"))
 import protocsv  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import check, finish  # noqa: E402
 
 out = sys.argv[1]
-failures = []
-checks = 0
-
-
-def check(name, ok):
-    global checks
-    checks += 1
-    print(("ok   " if ok else "FAIL ") + name)
-    if not ok:
-        failures.append(name)
 
 
 for png in ["fig12_14_A.png", "fig12_14_B.png", "fig12_14_C.png", "fig15_mass.png", "fig16_hotgas.png",
@@ -60,5 +52,4 @@ for run in "ABC":
 with open(os.path.join(out, "cooling.txt")) as f:
     note = f.read()
     check("cooling.txt says which cooling ran", note.startswith("Sutherland & Dopita") or note.startswith("built-in primordial"))
-print(f"{checks - len(failures)} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+finish()

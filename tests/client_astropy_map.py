@@ -3,6 +3,7 @@ and the maps hold the mass of the particles inside the frame to 1%.
 
 Usage: client_astropy_map.py MAP.fits SNAPSHOT.hdf5
 """
+import os
 import sys
 
 import astropy.units as u
@@ -10,17 +11,9 @@ import h5py
 import numpy as np
 from astropy.io import fits
 from astropy.wcs import WCS
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import check, finish  # noqa: E402
 
-failures = []
-checks = 0
-
-
-def check(name, ok):
-    global checks
-    checks += 1
-    print(("ok   " if ok else "FAIL ") + name)
-    if not ok:
-        failures.append(name)
 
 
 path, snap = sys.argv[1], sys.argv[2]
@@ -60,5 +53,4 @@ with fits.open(path) as hdul:
         total = h.data.astype(np.float64).sum() * pix * pix
         check(f"{name}: map mass {total:.5g} vs particles in the frame {m[inside].sum():.5g} Msun",
               abs(total / m[inside].sum() - 1) < 0.01)
-print(f"{checks - len(failures)} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+finish()

@@ -4,11 +4,14 @@ Usage: client_yt.py SNAPSHOT. Compares yt's particle counts, masses, positions a
 velocities (matched by ParticleIDs) with the file read through h5py, and checks that a
 spatial selection works with the bounding box documented for isolated runs.
 """
+import os
 import sys
 
 import h5py
 import numpy as np
 import yt
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import check, finish  # noqa: E402
 
 yt.set_log_level(40)
 path = sys.argv[1]
@@ -26,13 +29,6 @@ ds = yt.load(path, bounding_box=[[-half, half]] * 3)
 ad = ds.all_data()
 yt_ids = ad["PartType1", "ParticleIDs"].d.astype(np.uint64)
 o = np.argsort(yt_ids)
-failures = []
-
-
-def check(name, ok):
-    print(("ok   " if ok else "FAIL ") + name)
-    if not ok:
-        failures.append(name)
 
 
 check("particle count", len(yt_ids) == n_file[1] == len(ids))
@@ -43,5 +39,4 @@ check("masses", np.allclose(ad["PartType1", "particle_mass"].d[o], mass, rtol=1e
 r = np.linalg.norm(pos, axis=1)
 sp = ds.sphere([0.0, 0.0, 0.0], (0.5, "code_length"))
 check("sphere selection", len(sp["PartType1", "particle_mass"]) == int((r < 0.5).sum()))
-print(f"{6 - len(failures)} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+finish()

@@ -3,11 +3,14 @@
 Usage: client_yt_fof.py FOF_TAB. Compares yt's group count, masses and positions with the
 file read through h5py.
 """
+import os
 import sys
 
 import h5py
 import numpy as np
 import yt
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import check, finish  # noqa: E402
 
 yt.set_log_level(40)
 path = sys.argv[1]
@@ -16,16 +19,6 @@ with h5py.File(path, "r") as f:
     mass = f["Group/GroupMass"][:]
     pos = f["Group/GroupPos"][:]
     length = f["Group/GroupLen"][:]
-failures = []
-checks = 0
-
-
-def check(name, ok):
-    global checks
-    checks += 1
-    print(("ok   " if ok else "FAIL ") + name)
-    if not ok:
-        failures.append(name)
 
 
 ds = yt.load(path)
@@ -48,5 +41,4 @@ if len(sys.argv) > 2:
     check("the four largest groups sit on the planted clumps", n >= 4 and np.all(np.linalg.norm(d, axis=1) < 50))
     check("... and hold most of their particles",
           all(0.7 * s <= int(length[k]) <= s for k, s in enumerate([800, 500, 400, 300])))
-print(f"{checks - len(failures)} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+finish()

@@ -6,22 +6,16 @@ sqrt(a) velocity factor all come from the file. For standard CDM (OmegaLambda = 
 cosmology off; the documented workaround (docs/file-formats.md) passes physical units through
 unit_base and reads the redshift from ds.parameters.
 """
+import os
 import sys
 
 import h5py
 import numpy as np
 import yt
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import check, finish  # noqa: E402
 
 yt.set_log_level(40)
-failures = []
-checks = [0]
-
-
-def check(name, ok):
-    checks[0] += 1
-    print(("ok   " if ok else "FAIL ") + name)
-    if not ok:
-        failures.append(name)
 
 
 def from_file(path):
@@ -79,5 +73,4 @@ for t in (0, 1):
     check(f"SCDM: type {t} physical positions", np.allclose(x, f[t]["Coordinates"] * a / h, rtol=1e-6, atol=1e-9))
     v = yt_sorted(ad, f"PartType{t}", "particle_velocity", "km/s")
     check(f"SCDM: type {t} peculiar velocities", np.allclose(v, f[t]["Velocities"] * np.sqrt(a), rtol=1e-6, atol=1e-9))
-print(f"{checks[0] - len(failures)} passed, {len(failures)} failed")
-sys.exit(1 if failures else 0)
+finish()
