@@ -33,14 +33,15 @@ struct Peaks {
   double kin, t_kin, th, t_th, max_dE, max_p;
 };
 
-Peaks run_evrard(const std::string& name, bool individual) {
+Peaks run_evrard(const std::string& name, bool individual, const std::string& signal_velocity = "pairs") {
   const fs::path dir = protogal_test::fresh_test_dir("evrard", name);
   const std::string ics = evrard_ics(dir, 1000);
   const Parameters p = protogal_test::test_run_params(
       ics, (dir / "out").string(), 1.4,
       {{"Gravity:softening_type0", "0.02"},
        {"TimeIntegration:max_step", individual ? "0.02" : "0.0025"},
-       {"TimeIntegration:individual_steps", individual ? "true" : "false"}});
+       {"TimeIntegration:individual_steps", individual ? "true" : "false"},
+       {"Hydro:signal_velocity", signal_velocity}});
   EXPECT_EQ(protogal_test::run_simulation(p), 0);
   const CsvTable t = read_csv((dir / "out" / "energy.csv").string());
   const auto time = t.values("time"), K = t.values("E_kin"), U = t.values("E_th"), E = t.values("E_tot");
@@ -88,6 +89,18 @@ TEST(Evrard, IndividualStepsAgreeWithConstantStep) {
   EXPECT_NEAR(a.t_kin, b.t_kin, 0.02);
   EXPECT_NEAR(a.t_th, b.t_th, 0.03);
   EXPECT_LT(b.max_dE, 5e-4);  // measured 6.6e-5
+}
+
+TEST(Evrard, GatherSignalVelocityKeepsTheCollapse) {
+  // Hydro:signal_velocity gather (v_sig from i's own kernel only; the galaxy pipeline's
+  // choice) must not change the collapse: peaks within 1% of the pairs run, energy as well
+  // conserved (at N = 4000 to t = 3: 0.34% against 0.32%, peaks 0.3054 against 0.3055).
+  const Peaks a = run_evrard("pairs_vs", true, "pairs");
+  const Peaks b = run_evrard("gather_vs", true, "gather");
+  EXPECT_REL_NEAR(b.kin, a.kin, 0.01);
+  EXPECT_REL_NEAR(b.th, a.th, 0.01);
+  EXPECT_NEAR(b.t_kin, a.t_kin, 0.02);
+  EXPECT_LT(b.max_dE, 4e-3);
 }
 
 TEST(Evrard, StretchedGridIsQuieterThanRandom) {

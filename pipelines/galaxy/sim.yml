@@ -13,6 +13,11 @@ Gravity:
   softening_max_physical_type1: 2.5
 Hydro:
   neighbours: 64
+  # v_sig from each particle's own kernel: diffuse halo particles with large kernels no
+  # longer force the disk onto tiny steps. Measured on run A of make small: 5.7x fewer
+  # CPU seconds (12 838 steps instead of 91 647), the same object mass, hot fraction and
+  # V_c to 1-2%; the Evrard collapse is unchanged (tests/test_evrard.cpp).
+  signal_velocity: gather
 Cooling:
   model: table                  # SD93 CIE, 0.1 solar (m-10.cie); the Makefile gives the path or
   T_floor: 100                  # falls back to the built-in primordial function

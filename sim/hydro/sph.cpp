@@ -31,6 +31,11 @@ void HydroParams::declare(Parameters& p) {
              .doc = "Courant factor: dt_i = courant * 2 h_i / v_sig,i (GADGET's CourantFac 0.15 is 0.3 here: "
                     "its step is 2 CourantFac h_GADGET / v_sig with h_GADGET = 2h)",
              .min = 1e-4, .max = 1.0});
+  p.declare({.section = "Hydro", .key = "signal_velocity", .type = ParamType::string, .default_value = "pairs",
+             .doc = "which pairs set particle i's v_sig for its Courant step: pairs (every pair it is in, also those "
+                    "inside only the neighbour's kernel, as GADGET and SWIFT) or gather (only neighbours inside "
+                    "its own kernel; the limiter still ties its step to theirs)",
+             .choices = {"pairs", "gather"}});
   p.declare({.section = "Hydro", .key = "max_level_difference", .type = ParamType::integer, .default_value = "2",
              .doc = "time-step limiter (Saitoh & Makino 2009): a gas neighbour's step is at most 2^this "
                     "times longer; longer ones are woken up",
@@ -49,6 +54,7 @@ HydroParams HydroParams::from(const Parameters& p, double gas_softening) {
   h.eta2 = p.real("Hydro", "eta2");
   h.balsara = p.boolean("Hydro", "balsara");
   h.courant = p.real("Hydro", "courant");
+  h.gather_signal_velocity = p.string("Hydro", "signal_velocity") == "gather";
   h.max_level_difference = static_cast<int>(p.integer("Hydro", "max_level_difference"));
   return h;
 }
@@ -334,7 +340,7 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
             const double mu = hbar * vdotr / (r2 + prm.eta2 * hbar * hbar);
             visc = (-prm.alpha * 0.5 * (ci + cj) * mu + prm.beta * mu * mu) / (0.5 * (rhoi + now.rho[j])) * 0.5 *
                    (bi + now.balsara[j]);
-            vsig_max = std::max(vsig_max, ci + cj - 3 * vdotr * rinv);
+            if (!prm.gather_signal_velocity || r2 < Hi2) vsig_max = std::max(vsig_max, ci + cj - 3 * vdotr * rinv);
           } else {
             vsig_max = std::max(vsig_max, ci + cj);
           }

@@ -35,6 +35,7 @@ struct HydroParams {
   double alpha = 1, beta = 2, eta2 = 0.01;
   bool balsara = false;
   double courant = 0.3;              ///< dt_i = courant * 2 h_i / v_sig,i (GADGET CourantFac 0.15)
+  bool gather_signal_velocity = false;  ///< v_sig,i over i's own kernel only, not every pair it is in
   int max_level_difference = 2;      ///< time-step limiter: neighbours at most 2^this longer steps
   double scale_factor = 1;           ///< a, set by the integrator in comoving runs
   double hubble = 0;                 ///< H(a) in internal units, likewise
