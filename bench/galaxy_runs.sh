@@ -5,21 +5,10 @@
 # steps, particle updates and where the time went (from timing.csv), and the ratio A/B.
 # Goal: A under 10 minutes on 2 cores, B at least 4x cheaper (the paper: 64 h / 13 h = 4.9).
 # Usage: bench/galaxy_runs.sh [N_GAS N_DM] (default 4000 4000, the paper's)
-set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
-bin=$root/build/bin
+source "$(dirname "$0")/lib.sh"
 ng=${1:-4000}
 nd=${2:-4000}
-table=$root/../shared/data/sd93/m-10.cie
-cooling=(-P Cooling:model=primordial)
-[ -f "$table" ] && cooling=(-P Cooling:table="$table")
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work"
 "$bin/protogal-ics" cdm-sphere -q -o ics.hdf5 -P CDM:N_gas="$ng" -P CDM:N_dm="$nd"
-col() {  # col FILE NAME: the values of a named CSV column
-  awk -F, -v name="$2" '/^#/ {next} !c {for (i = 1; i <= NF; i++) if ($i == name) c = i; next} {print $c}' "$1"
-}
 printf "%-4s %8s %8s %7s %12s %6s | %6s %6s %6s %6s %6s %6s %6s\n" run wall_s cpu_s steps updates N_gas \
   tree gravity sph_rho sph_f integr merge io
 for run in A B; do

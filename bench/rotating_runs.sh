@@ -3,21 +3,10 @@
 # cooling when ../shared has it) without and with merging, measured in the same invocation.
 # Prints wall time, steps and particle updates for each, and the ratios, which are the figure.
 # Usage: bench/rotating_runs.sh [N_GAS N_DM] (default 2000 2000)
-set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
-bin=$root/build/bin
+source "$(dirname "$0")/lib.sh"
 ng=${1:-2000}
 nd=${2:-2000}
-table=$root/../shared/data/sd93/m-10.cie
-cooling=(-P Cooling:model=primordial)
-[ -f "$table" ] && cooling=(-P Cooling:table="$table")
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work"
 "$bin/protogal-ics" rotating-sphere -q -o ics.hdf5 -P Rotating:N_gas="$ng" -P Rotating:N_dm="$nd"
-col() {  # col FILE NAME: the values of a named CSV column
-  awk -F, -v name="$2" '/^#/ {next} !c {for (i = 1; i <= NF; i++) if ($i == name) c = i; next} {print $c}' "$1"
-}
 printf "%-8s %8s %7s %12s %10s\n" run wall_s steps updates N_gas_end
 for run in nomerge merge; do
   extra=()

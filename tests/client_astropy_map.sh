@@ -1,13 +1,7 @@
 #!/usr/bin/env bash
 # Projects a rotating sphere (gas and dark matter, R = 100 kpc) in 260 kpc frames with
 # protogal-map and reads the FITS with astropy. Usage: client_astropy_map.sh BIN_DIR
-set -eu
-bin=$(cd "$1" && pwd)
-here=$(cd "$(dirname "$0")" && pwd)
-py=/usr/bin/python3   # Debian's python3-astropy lives with the system interpreter
-[ -x "$py" ] || py=python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
 "$bin/protogal-ics" rotating-sphere -q -o ics.hdf5 -P Rotating:N_gas=2000 -P Rotating:N_dm=2000
 "$bin/protogal-map" -q ics.hdf5 -o map.fits -P Map:frame=260 -P Map:pixels=128 -P Map:centre=given

@@ -1,12 +1,6 @@
 #!/usr/bin/env bash
 # Makes a small King run and opens its last snapshot with yt. Usage: client_yt.sh BIN_DIR
-set -eu
-bin=$(cd "$1" && pwd)
-here=$(cd "$(dirname "$0")" && pwd)
-py=/usr/bin/python3   # Debian's python3-yt lives with the system interpreter
-[ -x "$py" ] || py=python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
 "$bin/protogal-ics" king -q -o ics.hdf5 -P King:N=1000
 printf 'InitialConditions:\n  file: ics.hdf5\nUnits:\n  GravityConstantInternal: 1\nGravity:\n  softening_type1: 0.02\nTimeIntegration:\n  time_end: 0.2\n  max_step: 0.05\nOutput:\n  directory: out\n' > sim.yml

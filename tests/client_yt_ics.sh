@@ -1,12 +1,6 @@
 #!/usr/bin/env bash
 # Makes small flat-LCDM and standard-CDM spheres and opens them with yt. Usage: client_yt_ics.sh BIN_DIR
-set -eu
-bin=$(cd "$1" && pwd)
-here=$(cd "$(dirname "$0")" && pwd)
-py=/usr/bin/python3   # Debian's python3-yt lives with the system interpreter
-[ -x "$py" ] || py=python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
 small="-P CDM:N_gas=500 -P CDM:N_dm=500 -P CDM:grid=32"
 "$bin/protogal-ics" cdm-sphere -q -o lcdm.hdf5 $small -P CDM:Omega0=0.3 -P CDM:OmegaLambda=0.7 -P CDM:OmegaBaryon=0.045 \

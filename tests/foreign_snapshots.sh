@@ -3,13 +3,7 @@
 # multi-file), SWIFT and legacy binary (SnapFormat 1 little-endian, 2 big-endian)
 # snapshots (tests/make_foreign_snapshots.py), against the known answers.
 # Usage: foreign_snapshots.sh BIN_DIR
-set -eu
-bin=$(cd "$1" && pwd)
-here=$(cd "$(dirname "$0")" && pwd)
-py=/usr/bin/python3   # h5py and astropy live with the system interpreter
-[ -x "$py" ] || py=python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "$0")/script_setup.sh" "$1"
 "$py" "$here/make_foreign_snapshots.py" "$work/in"
 for v in gadget4.hdf5 gadget2.hdf5 gadget2_multi.0.hdf5 swift.hdf5 binary1_le binary2_be; do
   o="$work/$v.out"

@@ -3,13 +3,7 @@
 # 250 DM for A and B, 1000 + 250 for C, z = 30 to 10), then checks that every product
 # exists, is complete and is consistent, and that make re-runs only what a change touches.
 # Usage: pipeline_galaxy.sh BIN_DIR
-set -eu
-bin=$(cd "$1" && pwd)
-here=$(cd "$(dirname "$0")" && pwd)
-py=/usr/bin/python3
-[ -x "$py" ] || py=python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "$0")/script_setup.sh" "$1"
 mk="make -s -f $here/../pipelines/galaxy/Makefile BIN=$bin TINY_OUT=$work/out"
 $mk -j2 tiny > "$work/log.txt"
 "$py" "$here/check_galaxy_products.py" "$work/out"
