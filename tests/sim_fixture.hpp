@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "cdm.hpp"
 #include "log.hpp"
 #include "simulation.hpp"
 
@@ -31,6 +32,16 @@ inline protogal::Parameters test_run_params(const std::string& ics, const std::s
   p.set("Output", "directory", out_dir);
   p.set("Restart", "wall_interval_s", "0");
   for (const auto& [name, value] : settings) p.set_override(name + "=" + value);
+  p.resolve();
+  return p;
+}
+
+/// CDM-sphere initial-condition parameters (protogal-ics cdm-sphere) with the given
+/// CDM:key = value settings, e.g. {{"N_gas", "500"}, {"grid", "32"}}.
+inline protogal::Parameters cdm_params(const std::vector<std::pair<std::string, std::string>>& settings) {
+  protogal::Parameters p;
+  protogal::cdm_declare_params(p);
+  for (const auto& [key, value] : settings) p.set("CDM", key, value);
   p.resolve();
   return p;
 }

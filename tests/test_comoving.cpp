@@ -147,12 +147,7 @@ TEST(Comoving, LayzerIrvineOnACdmSphere) {
   // softening: E_kin + E_pot + E_th + int (2 E_kin + E_pot + 3 (gamma-1) E_th) dln a stays
   // constant. Bound: 1% of the largest |E_pot| (0.2% and 0.4% measured, DM and DM + gas).
   const std::string dir = fresh_dir("layzer_irvine");
-  Parameters prm;
-  cdm_declare_params(prm);
-  prm.set("CDM", "N_gas", "500");
-  prm.set("CDM", "N_dm", "1000");
-  prm.set("CDM", "grid", "32");
-  prm.resolve();
+  const Parameters prm = protogal_test::cdm_params({{"N_gas", "500"}, {"N_dm", "1000"}, {"grid", "32"}});
   write_snapshot(dir + "/ics.hdf5", cdm_make(prm), nullptr, false);
   ASSERT_EQ(protogal_test::run_simulation(comoving_params(dir + "/ics.hdf5", dir + "/out", 1.0,
                                                           {{"Gravity:softening_type0", "30"},
@@ -170,12 +165,7 @@ TEST(Comoving, LayzerIrvineOnACdmSphere) {
 
 TEST(Comoving, OutputsOnListedRedshiftsAndRestartIsBitIdentical) {
   const std::string dir = fresh_dir("restart");
-  Parameters prm;
-  cdm_declare_params(prm);
-  prm.set("CDM", "N_gas", "300");
-  prm.set("CDM", "N_dm", "300");
-  prm.set("CDM", "grid", "32");
-  prm.resolve();
+  const Parameters prm = protogal_test::cdm_params({{"N_gas", "300"}, {"N_dm", "300"}, {"grid", "32"}});
   write_snapshot(dir + "/ics.hdf5", cdm_make(prm), nullptr, false);
   {
     std::ofstream list(dir + "/outputs.txt");

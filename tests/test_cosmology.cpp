@@ -182,13 +182,7 @@ TEST(LinearField, ConstraintAndZeldovichDisplacement) {
 }
 
 TEST(CdmSphere, ZeldovichVelocitiesMassAndSpin) {
-  Parameters prm;
-  cdm_declare_params(prm);
-  prm.set("CDM", "N_gas", "1000");
-  prm.set("CDM", "N_dm", "1000");
-  prm.set("CDM", "grid", "48");
-  prm.set("CDM", "lambda", "0");
-  prm.resolve();
+  const Parameters prm = protogal_test::cdm_params({{"N_gas", "1000"}, {"N_dm", "1000"}, {"grid", "48"}, {"lambda", "0"}});
   CdmReport rep;
   const Snapshot s = cdm_make(prm, rep);
   const ParticleStore& p = s.particles;
@@ -225,13 +219,7 @@ TEST(CdmSphere, ZeldovichVelocitiesMassAndSpin) {
 }
 
 TEST(CdmSphere, RealisedSpinMatchesTheRequest) {
-  Parameters prm;
-  cdm_declare_params(prm);
-  prm.set("CDM", "N_gas", "1000");
-  prm.set("CDM", "N_dm", "1000");
-  prm.set("CDM", "grid", "48");
-  prm.set("CDM", "lambda", "0.06");
-  prm.resolve();
+  const Parameters prm = protogal_test::cdm_params({{"N_gas", "1000"}, {"N_dm", "1000"}, {"grid", "48"}, {"lambda", "0.06"}});
   CdmReport rep;
   const Snapshot s = cdm_make(prm, rep);
   // Recompute lambda from the file's variables: physical r = a x, v = H r + sqrt(a) v_file.
