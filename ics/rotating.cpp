@@ -2,13 +2,10 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <numeric>
 
 #include "error.hpp"
-#include "gravity/gravity.hpp"
 #include "log.hpp"
 #include "placement.hpp"
-#include "softening.hpp"
 #include "spin.hpp"
 
 namespace protogal {

@@ -334,29 +334,21 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
 int Simulation::wanted_bin(uint32_t i) const {
   if (!ts_.individual_steps) return 0;
   const ParticleStore& p = snap_.particles;
-  if (comoving_) {
-    // Physical criteria, then dln a = H dt: r'' = (g/a + a_hydro) / a with g = acc - a_hydro.
-    const double a = scale_factor();
-    const double eps = a * gravity_.params().softening[p.softening_class[i]];
-    Vec3 acc = p.acc[i] / (a * a);
-    if (p.type[i] == type_gas) acc += hydro_acc_[i] * (1 / a - 1 / (a * a));
-    double dt = gravity_.params().enabled ? acceleration_timestep(ts_.eta, eps, acc.norm()) : HUGE_VAL;
-    if (p.type[i] == type_gas) {
-      dt = std::min(dt, a * sph_courant_timestep(p, i, hydro_));
-      if (cooling_.timestep_factor() > 0)
-        dt = std::min(dt, cooling_.timestep_factor() * cooling_.cooling_time(p.internal_energy[i], p.density[i] / (a * a * a)));
-    }
-    return bin_for_step(dt * background_->hubble(a), st_.dt_top);
-  }
-  const double eps = gravity_.params().softening[p.softening_class[i]];
+  // Physical criteria; comoving runs then step in ln a (dln a = H dt), with the frame of
+  // this force computation: r'' = (g/a + a_hydro) / a where g = acc - a_hydro. Static
+  // runs have a = 1 and step in time.
+  const double a = hydro_.scale_factor;
+  const double eps = a * gravity_.params().softening[p.softening_class[i]];
+  Vec3 acc = p.acc[i] / (a * a);
+  if (comoving_ && p.type[i] == type_gas) acc += hydro_acc_[i] * (1 / a - 1 / (a * a));
   // Without gravity there is no softening scale: gas steps follow the Courant condition alone.
-  double dt = gravity_.params().enabled ? acceleration_timestep(ts_.eta, eps, p.acc[i].norm()) : HUGE_VAL;
+  double dt = gravity_.params().enabled ? acceleration_timestep(ts_.eta, eps, acc.norm()) : HUGE_VAL;
   if (p.type[i] == type_gas) {
-    dt = std::min(dt, sph_courant_timestep(p, i, hydro_));
+    dt = std::min(dt, a * sph_courant_timestep(p, i, hydro_));
     if (cooling_.timestep_factor() > 0)
-      dt = std::min(dt, cooling_.timestep_factor() * cooling_.cooling_time(p.internal_energy[i], p.density[i]));
+      dt = std::min(dt, cooling_.timestep_factor() * cooling_.cooling_time(p.internal_energy[i], p.density[i] / (a * a * a)));
   }
-  return bin_for_step(dt, st_.dt_top);
+  return bin_for_step(comoving_ ? dt * hydro_.hubble : dt, st_.dt_top);
 }
 
 void Simulation::assign_bins_and_open(const std::vector<uint32_t>& which) {
@@ -377,7 +369,7 @@ void Simulation::kick_internal_energy(uint32_t i, double dt) {
   if (cooling_.enabled() && dt > 0) {
     // Radiative losses over the half step, exactly, with du/dt from hydrodynamics held fixed.
     const double adiabatic = p.internal_energy[i] + dt * p.internal_energy_rate[i];
-    const double a = scale_factor();  // cooling sees the physical density
+    const double a = hydro_.scale_factor;  // cooling sees the physical density (a = 1 when static)
     p.internal_energy[i] = cooling_.kick(p.internal_energy[i], p.density[i] / (a * a * a), dt, p.internal_energy_rate[i]);
     st_.radiated += p.mass[i] * (adiabatic - p.internal_energy[i]);
     return;
