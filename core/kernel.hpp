@@ -6,6 +6,7 @@
 // `w(q)`, `dw(q)` giving h^3 W and h^4 dW/dr as functions of q = r/h. A Wendland kernel can
 // be added as another such type and chosen as a template argument.
 #pragma once
+#include <algorithm>
 #include <cmath>
 
 namespace protogal {
@@ -15,26 +16,21 @@ struct CubicSplineKernel {
   static constexpr double support = 2.0;
   static constexpr const char* name = "cubic spline (M4), support 2h";
 
+  // Branch-free (a select between the two pieces, the outer one clamped to zero beyond
+  // q = 2), so that neighbour loops vectorise.
   template <class T>
   static T w(T q) {
     constexpr T norm = T(0.31830988618379067);  // 1/pi
-    if (q < T(1)) return norm * (T(1) - T(1.5) * q * q + T(0.75) * q * q * q);
-    if (q < T(2)) {
-      const T t = T(2) - q;
-      return norm * T(0.25) * t * t * t;
-    }
-    return T(0);
+    const T t = std::max(T(2) - q, T(0));
+    const T inner = T(1) - T(1.5) * q * q + T(0.75) * q * q * q;
+    return norm * (q < T(1) ? inner : T(0.25) * t * t * t);
   }
   /// h^4 dW/dr.
   template <class T>
   static T dw(T q) {
     constexpr T norm = T(0.31830988618379067);
-    if (q < T(1)) return norm * (T(-3) * q + T(2.25) * q * q);
-    if (q < T(2)) {
-      const T t = T(2) - q;
-      return norm * T(-0.75) * t * t;
-    }
-    return T(0);
+    const T t = std::max(T(2) - q, T(0));
+    return norm * (q < T(1) ? T(-3) * q + T(2.25) * q * q : T(-0.75) * t * t);
   }
 };
 

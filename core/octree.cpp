@@ -10,6 +10,7 @@ namespace protogal {
 namespace {
 
 constexpr int kMortonBits = 21;  // per dimension: 63-bit keys
+constexpr size_t kMaxSofteningClasses = 8;  // more distinct supports than this: one tree, no split
 
 /// Spreads the low 21 bits of v so that there are two zero bits between each.
 uint64_t spread_bits(uint64_t v) {
@@ -41,7 +42,28 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
   const double root_lo[3] = {c[0] - 0.5 * side, c[1] - 0.5 * side, c[2] - 0.5 * side};
   const double scale = double(1u << kMortonBits) / side;
 
-  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
+  // Particles of different softening supports (gas and dark matter in a cosmological run)
+  // go to separate subtrees below the root: every other node then holds one support, so a
+  // node inside the softening can act through softened multipoles instead of being opened.
+  std::vector<double> supports(softening_support.begin(), softening_support.end());
+  std::sort(supports.begin(), supports.end());
+  supports.erase(std::unique(supports.begin(), supports.end()), supports.end());
+  if (supports.size() > kMaxSofteningClasses) supports.assign(1, 0.0);  // adaptive softening: no split
+  auto class_of = [&](size_t i) -> uint32_t {
+    if (supports.size() == 1) return 0;
+    return static_cast<uint32_t>(std::lower_bound(supports.begin(), supports.end(), softening_support[i]) -
+                                 supports.begin());
+  };
+
+  struct Keyed {
+    uint32_t cls;
+    uint64_t key;
+    uint32_t index;
+    bool operator<(const Keyed& o) const {
+      return cls != o.cls ? cls < o.cls : (key != o.key ? key < o.key : index < o.index);
+    }
+  };
+  std::vector<Keyed> keyed(n);
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
     uint64_t k = 0;
@@ -50,7 +72,7 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
       const uint64_t cell = std::min<uint64_t>((1u << kMortonBits) - 1, static_cast<uint64_t>(std::max(0.0, s)));
       k |= spread_bits(cell) << (2 - d);
     }
-    keyed[i] = {k, static_cast<uint32_t>(i)};
+    keyed[i] = {class_of(i), k, static_cast<uint32_t>(i)};
   }
   // Ties broken by index: the same input always gives the same tree.
   std::sort(keyed.begin(), keyed.end());
@@ -59,9 +81,9 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
   keys_.resize(n);
   x_.resize(n); y_.resize(n); z_.resize(n); m_.resize(n); h_.resize(n);
   for (size_t k = 0; k < n; ++k) {
-    const uint32_t i = keyed[k].second;
+    const uint32_t i = keyed[k].index;
     order_[k] = i;
-    keys_[k] = keyed[k].first;
+    keys_[k] = keyed[k].key;
     x_[k] = pos[i][0]; y_[k] = pos[i][1]; z_[k] = pos[i][2];
     m_[k] = mass[i];
     h_[k] = softening_support[i];
@@ -72,7 +94,25 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
   nodes_.clear();
   nodes_.reserve(2 * n / leaf_size_ + 16);
   const double center[3] = {c[0], c[1], c[2]};
-  build_node(0, static_cast<uint32_t>(n), 0, center, 0.5 * side);
+  if (keyed.front().cls == keyed.back().cls) {
+    build_node(0, static_cast<uint32_t>(n), 0, center, 0.5 * side);
+  } else {
+    // A root over the whole cube whose children are one full-cube subtree per class.
+    nodes_.emplace_back();
+    OctreeNode& root = nodes_.back();
+    for (int d = 0; d < 3; ++d) root.center[d] = center[d];
+    root.half_side = 0.5 * side;
+    root.begin = 0;
+    root.end = static_cast<uint32_t>(n);
+    root.leaf = 0;
+    for (uint32_t start = 0; start < n;) {
+      uint32_t stop = start;
+      while (stop < n && keyed[stop].cls == keyed[start].cls) ++stop;
+      build_node(start, stop, 0, center, 0.5 * side);
+      start = stop;
+    }
+    nodes_[0].skip = static_cast<uint32_t>(nodes_.size());
+  }
   compute_moments();
 }
 
@@ -116,14 +156,16 @@ void Octree::compute_moments() {
   // child before its parent.
   for (size_t ii = nodes_.size(); ii-- > 0;) {
     OctreeNode& nd = nodes_[ii];
-    double m = 0, cx = 0, cy = 0, cz = 0, hmax = 0;
+    double m = 0, cx = 0, cy = 0, cz = 0, hmax = 0, hmin = HUGE_VAL;
     double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
     for (int k = 0; k < 6; ++k) nd.quad[k] = 0;
+    nd.second_moment = 0;
     if (nd.leaf) {
       for (uint32_t k = nd.begin; k < nd.end; ++k) {
         m += m_[k];
         cx += m_[k] * x_[k]; cy += m_[k] * y_[k]; cz += m_[k] * z_[k];
         hmax = std::max(hmax, h_[k]);
+        hmin = std::min(hmin, h_[k]);
         const double p[3] = {x_[k], y_[k], z_[k]};
         for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], p[d]); hi[d] = std::max(hi[d], p[d]); }
       }
@@ -133,6 +175,7 @@ void Octree::compute_moments() {
         m += ch.mass;
         cx += ch.mass * ch.com[0]; cy += ch.mass * ch.com[1]; cz += ch.mass * ch.com[2];
         hmax = std::max(hmax, ch.max_softening);
+        hmin = std::min(hmin, ch.min_softening);
         for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], ch.lo[d]); hi[d] = std::max(hi[d], ch.hi[d]); }
       }
     }
@@ -141,11 +184,13 @@ void Octree::compute_moments() {
     nd.mass = m;
     nd.com[0] = cx; nd.com[1] = cy; nd.com[2] = cz;
     nd.max_softening = hmax;
+    nd.min_softening = hmin;
     nd.max_sph_support = 0;
     nd.sph_count = 0;
     for (int d = 0; d < 3; ++d) { nd.lo[d] = lo[d]; nd.hi[d] = hi[d]; }
     auto add_point = [&](double w, double dx, double dy, double dz) {
       const double r2 = dx * dx + dy * dy + dz * dz;
+      nd.second_moment += w * r2;
       nd.quad[0] += w * (3 * dx * dx - r2);
       nd.quad[1] += w * (3 * dx * dy);
       nd.quad[2] += w * (3 * dx * dz);
@@ -160,6 +205,7 @@ void Octree::compute_moments() {
       for (uint32_t c = ii + 1; c < nd.skip; c = nodes_[c].skip) {
         const OctreeNode& ch = nodes_[c];
         for (int k = 0; k < 6; ++k) nd.quad[k] += ch.quad[k];
+        nd.second_moment += ch.second_moment;
         add_point(ch.mass, ch.com[0] - cx, ch.com[1] - cy, ch.com[2] - cz);
       }
     }

@@ -4,6 +4,8 @@
 // neighbour searches and friends-of-friends (tight bounding boxes, particle ranges).
 // Nodes are stored depth first, so a subtree is a contiguous index range and a walk
 // needs no stack: from node i, descend to i + 1 or jump past the subtree to skip[i].
+// Particles with different softening supports (a few classes, e.g. gas and dark matter)
+// sit in separate subtrees of the root, each over the whole cube.
 #pragma once
 #include <algorithm>
 #include <cstdint>
@@ -21,7 +23,9 @@ struct OctreeNode {
   double com[3];      ///< centre of mass
   double mass;
   double quad[6];     ///< traceless quadrupole about com: sum m (3 d_i d_j - d^2 delta_ij), order xx xy xz yy yz zz
+  double second_moment;  ///< sum m d^2 about com: the trace the quadrupole drops, needed inside the softening
   double max_softening;  ///< largest softening support radius of the node's particles
+  double min_softening;  ///< smallest softening support radius of the node's particles
   double max_sph_support;///< largest SPH kernel support (2h) of the node's gas particles
   uint32_t sph_count;    ///< number of SPH (gas) particles in the node
   uint32_t begin, end;   ///< particle range in tree order

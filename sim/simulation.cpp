@@ -367,6 +367,7 @@ void Simulation::assign_bins_and_open(const std::vector<uint32_t>& which) {
 void Simulation::kick_internal_energy(uint32_t i, double dt) {
   ParticleStore& p = snap_.particles;
   if (cooling_.enabled() && dt > 0) {
+    ScopedTimer t(timers_.cooling);
     // Radiative losses over the half step, exactly, with du/dt from hydrodynamics held fixed.
     const double adiabatic = p.internal_energy[i] + dt * p.internal_energy_rate[i];
     const double a = hydro_.scale_factor;  // cooling sees the physical density (a = 1 when static)
@@ -696,17 +697,19 @@ void Simulation::write_timing() const {
   const double wall = wall_seconds();
   const double cpu = cpu_seconds();
   CsvTable t;
-  t.comments = {"where the wall-clock time of this run went (seconds); cpu_s is process CPU time (all threads)",
+  t.comments = {"where the wall-clock time of this run went (seconds); cpu_s is process CPU time (all threads); "
+                "cooling_s is part of integrate_s",
                 log::format("interactions: %llu", static_cast<unsigned long long>(interactions_))};
   t.columns = {"wall_s", "cpu_s", "tree_s", "gravity_walk_s", "sph_density_s", "sph_force_s", "integrate_s",
-               "statistics_s", "io_s", "steps", "woken", "merging_s", "merges"};
+               "statistics_s", "io_s", "steps", "woken", "merging_s", "merges", "cooling_s"};
   t.rows = {{wall, cpu, timers_.tree, timers_.walk, timers_.density, timers_.hydro, timers_.integrate, timers_.stats,
-             timers_.io, double(st_.step), double(woken_), timers_.merging, double(st_.merges)}};
+             timers_.io, double(st_.step), double(woken_), timers_.merging, double(st_.merges), timers_.cooling}};
   write_csv(out_dir_ + "/timing.csv", t);
   log::info(log::format("wall %.2f s, cpu %.2f s: tree %.1f%%, gravity walk %.1f%%, SPH density %.1f%%, "
-                        "SPH forces %.1f%%, integration %.1f%%, I/O %.1f%%",
+                        "SPH forces %.1f%%, integration %.1f%% (cooling %.1f%%), merging %.1f%%, I/O %.1f%%",
                         wall, cpu, 100 * timers_.tree / wall, 100 * timers_.walk / wall, 100 * timers_.density / wall,
-                        100 * timers_.hydro / wall, 100 * timers_.integrate / wall, 100 * timers_.io / wall));
+                        100 * timers_.hydro / wall, 100 * timers_.integrate / wall, 100 * timers_.cooling / wall,
+                        100 * timers_.merging / wall, 100 * timers_.io / wall));
 }
 
 }  // namespace protogal

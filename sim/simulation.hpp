@@ -58,6 +58,7 @@ struct RunState {
 
 struct Timers {
   double tree = 0, walk = 0, density = 0, hydro = 0, integrate = 0, stats = 0, io = 0, merging = 0;
+  double cooling = 0;  ///< part of `integrate`: the radiative part of the internal-energy kicks
 };
 
 class Simulation {

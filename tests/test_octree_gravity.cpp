@@ -1,4 +1,5 @@
 // Octree structure, spline softening and tree forces against direct summation.
+#include <gsl/gsl_rng.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -82,28 +83,58 @@ TEST(Softening, SplineIsPlummerEquivalentAndContinuous) {
   }
 }
 
-TEST(Octree, NodesPartitionParticlesAndCarryTheirMass) {
-  const ParticleStore p = king_particles(5000, "random");
-  Octree tree;
-  tree.build(p.pos, p.mass, std::vector<double>(p.size(), 0.01), 8);
-  std::vector<int> seen(p.size(), 0);
-  for (const auto& nd : tree.nodes()) {
-    double m = 0;
-    for (uint32_t k = nd.begin; k < nd.end; ++k) {
-      m += tree.m()[k];
-      for (int d = 0; d < 3; ++d) {
-        const double x = d == 0 ? tree.x()[k] : d == 1 ? tree.y()[k] : tree.z()[k];
-        EXPECT_LE(std::fabs(x - nd.center[d]), nd.half_side * (1 + 1e-12));
-      }
-    }
-    EXPECT_REL_NEAR(nd.mass, m, 1e-12);
-    if (nd.leaf)
-      for (uint32_t k = nd.begin; k < nd.end; ++k) seen[tree.order()[k]]++;
+TEST(Softening, MultipoleTermsAreTheSplinesDerivatives) {
+  // P(u) = h Phi, q1 = P'/u, q2 = q1'/u, q3u2 = u q2' (h = 1), checked against the pair
+  // function and centred differences, inside the core, the outer shell and beyond.
+  const double du = 1e-5;
+  for (double u = 0.03; u < 1.6; u += 0.0371) {
+    if (std::fabs(u - 0.5) < 0.01 || std::fabs(u - 1) < 0.01) continue;
+    double f;
+    const double P = spline_potential_force(u * u, 1.0, f);
+    const auto t = spline_multipole_terms(u);
+    EXPECT_REL_NEAR(t.P, P, 1e-12) << "u = " << u;
+    EXPECT_REL_NEAR(t.q1, f, 1e-12) << "u = " << u;
+    const double dq1 = (spline_multipole_terms(u + du).q1 - spline_multipole_terms(u - du).q1) / (2 * du);
+    EXPECT_NEAR(t.q2, dq1 / u, 1e-6 * std::max(1.0, std::fabs(t.q2))) << "u = " << u;
+    const double dq2 = (spline_multipole_terms(u + du).q2 - spline_multipole_terms(u - du).q2) / (2 * du);
+    EXPECT_NEAR(t.q3u2, u * dq2, 1e-5 * std::max(1.0, std::fabs(t.q3u2))) << "u = " << u;
   }
-  EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
-  size_t covered = 0;
-  for (uint32_t g : tree.groups(32)) covered += tree.nodes()[g].end - tree.nodes()[g].begin;
-  EXPECT_EQ(covered, p.size());
+}
+
+TEST(Octree, NodesPartitionParticlesAndCarryTheirMass) {
+  // One softening support, and two (alternating particles): with two, each class has its
+  // own subtree below the root, so every other node holds a single support.
+  const ParticleStore p = king_particles(5000, "random");
+  for (const bool two_classes : {false, true}) {
+    std::vector<double> support(p.size(), 0.01);
+    if (two_classes)
+      for (size_t i = 0; i < p.size(); i += 2) support[i] = 0.03;
+    Octree tree;
+    tree.build(p.pos, p.mass, support, 8);
+    std::vector<int> seen(p.size(), 0);
+    size_t mixed = 0;
+    for (const auto& nd : tree.nodes()) {
+      double m = 0, second = 0;
+      for (uint32_t k = nd.begin; k < nd.end; ++k) {
+        m += tree.m()[k];
+        const double q[3] = {tree.x()[k], tree.y()[k], tree.z()[k]};
+        for (int d = 0; d < 3; ++d) {
+          EXPECT_LE(std::fabs(q[d] - nd.center[d]), nd.half_side * (1 + 1e-12));
+          second += tree.m()[k] * (q[d] - nd.com[d]) * (q[d] - nd.com[d]);
+        }
+      }
+      EXPECT_REL_NEAR(nd.mass, m, 1e-12);
+      EXPECT_NEAR(nd.second_moment, second, 1e-10 * std::max(second, 1e-300));
+      if (nd.min_softening != nd.max_softening) ++mixed;
+      if (nd.leaf)
+        for (uint32_t k = nd.begin; k < nd.end; ++k) seen[tree.order()[k]]++;
+    }
+    EXPECT_EQ(mixed, two_classes ? 1u : 0u) << "only the root holds both supports";
+    EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
+    size_t covered = 0;
+    for (uint32_t g : tree.groups(32)) covered += tree.nodes()[g].end - tree.nodes()[g].begin;
+    EXPECT_EQ(covered, p.size());
+  }
 }
 
 TEST(Gravity, DirectSummationConservesMomentum) {
@@ -122,8 +153,8 @@ TEST(Gravity, DirectSummationConservesMomentum) {
 
 TEST(Gravity, TreeMatchesDirectSummation) {
   // N = 20000 King W0 = 5, Plummer-equivalent softening 0.01. Measured (median, p99):
-  // theta 0.5: 1.9e-4, 8.1e-4; 0.7: 7.6e-4, 3.7e-3; 1.0: 2.9e-3, 1.3e-2. Bounds are the measured
-  // values (median, 99th percentile) rounded up by about 1.5x, so a regression in the
+  // theta 0.5: 1.1e-4, 6.9e-4; 0.7: 5.3e-4, 3.2e-3; 1.0: 1.5e-3, 1.0e-2 (the bounds were set at
+  // about 1.5x an earlier, less accurate tree's figures), so a regression in the
   // multipoles or the opening test shows; the issue expects a median well below 1e-3 at theta = 0.5.
   ParticleStore p = king_particles(20000, "random");
   const auto [acc_ref, pot_ref] = direct_reference(p, 0.01);
@@ -174,4 +205,48 @@ TEST(Gravity, ActiveSubsetGetsTheSameForces) {
   // A smaller group sees a stricter opening test, so forces agree to the tree accuracy.
   for (uint32_t i : some) EXPECT_LT((p.acc[i] - full[i]).norm() / full[i].norm(), 5e-3);
   EXPECT_EQ(p.acc[1], Vec3::Zero());
+}
+
+TEST(Gravity, SoftenedNodesMatchDirectSummationWithLargeSoftening) {
+  // The regime of a cosmological sphere at high redshift: softening supports of 0.14 and
+  // 0.35 (two classes) in a sphere of radius 1, plus a core denser than the softening
+  // resolves. Nodes inside a support act through softened multipoles instead of being
+  // opened. Measured at theta = 0.7 (median, p99): 4.6e-4, 1.8e-3 with 1100 interactions per
+  // particle (opening those nodes instead: 3.5e-4, 1.8e-3 with 1730). Bounds 1.5x.
+  const size_t n = 8000;
+  ParticleStore p;
+  p.resize(n, 0);
+  gsl_rng* rng = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(rng, 11);
+  for (size_t i = 0; i < n; ++i) {
+    Vec3 x;
+    do x = Vec3(2 * gsl_rng_uniform(rng) - 1, 2 * gsl_rng_uniform(rng) - 1, 2 * gsl_rng_uniform(rng) - 1);
+    while (x.squaredNorm() > 1);
+    if (i % 4 == 0) x *= 0.1;  // a quarter of the mass in the core, r < 0.1
+    p.type[i] = type_dm;
+    p.softening_class[i] = static_cast<uint8_t>(i % 2);
+    p.id[i] = i + 1;
+    p.mass[i] = 1.0 / double(n);
+    p.pos[i] = x;
+  }
+  gsl_rng_free(rng);
+  GravityParams gp = params(0.7, 0.05);
+  gp.softening[1] = 0.125;
+  Gravity g(gp);
+  const std::vector<double> support = g.softening_support(p);
+  std::vector<Vec3> acc_ref;
+  std::vector<double> pot_ref;
+  gravity_direct(p.pos, p.mass, support, 1.0, all_of(p), acc_ref, pot_ref);
+  g.build_tree(p);
+  const GravityStats s = g.compute(p, all_of(p), false);
+  const Errors e = relative_errors(p.acc, acc_ref);
+  RecordProperty("median", std::to_string(e.median));
+  RecordProperty("p99", std::to_string(e.p99));
+  RecordProperty("interactions_per_particle", std::to_string(double(s.node_interactions + s.particle_interactions) / n));
+  EXPECT_LT(e.median, 7e-4) << "p99 " << e.p99;
+  EXPECT_LT(e.p99, 2.8e-3) << "median " << e.median;
+  double pot_err = 0;
+  for (size_t i = 0; i < n; ++i) pot_err = std::max(pot_err, std::fabs(p.pot[i] / pot_ref[i] - 1));
+  RecordProperty("potential_max_error", std::to_string(pot_err));
+  EXPECT_LT(pot_err, 2.8e-3);
 }

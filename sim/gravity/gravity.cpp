@@ -94,6 +94,7 @@ void Gravity::build_tree(const ParticleStore& p) {
     w.side2 = float(4 * nd.half_side * nd.half_side);
     w.mass = float(nd.mass);
     w.max_softening = float(nd.max_softening);
+    w.min_softening = float(nd.min_softening);
     w.skip = nd.skip;
     w.count = nd.end - nd.begin;
     w.leaf = nd.leaf;
@@ -122,12 +123,14 @@ struct Columns {
 /// Interaction lists of one walk group, in single precision relative to the group centre.
 struct Lists {
   Columns<10> nodes;  ///< accepted nodes: x, y, z, mass, traceless quadrupole (xx xy xz yy yz zz)
+  Columns<12> soft;   ///< accepted nodes within a softening length: as `nodes`, then second moment, support
   Columns<4> far;     ///< particles certainly outside every softening support: x, y, z, mass
   Columns<5> near;    ///< particles that may need softening (the group's own included): x, y, z, mass, support
   std::vector<uint32_t> near_index;  ///< tree positions of `near`, to skip self-interaction
 
   void clear() {
     nodes.clear();
+    soft.clear();
     far.clear();
     near.clear();
     near_index.clear();
@@ -147,6 +150,7 @@ struct GroupGeometry {
   double c[3];          // centre of the targets' bounding box
   float lo[3], hi[3], cf[3], ext[3];
   float hmax = 0;       // largest softening support among the group's targets
+  float hmin = 0;       // smallest softening support among the group's targets
   float amin = 0;       // smallest |a_old| among targets (relative criterion)
 };
 
@@ -170,22 +174,36 @@ void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const Gr
       r2 += t * t;
     }
     const float hs = std::max(w.max_softening, g.hmax);
-    const bool newtonian = box_gap2(g.lo, g.hi, w.lo, w.hi) > hs * hs;
+    const float gap2 = box_gap2(g.lo, g.hi, w.lo, w.hi);
+    const bool newtonian = gap2 > hs * hs;
     bool accept = false;
-    if (newtonian && w.count > 1) {
+    if (w.count > 1) {
       if (relative)
         accept = w.side2 < r2 && GoverAlpha * w.mass * w.side2 <= g.amin * r2 * r2;
       else
         accept = w.side2 < theta2 * r2;
     }
-    if (accept) {
+    // A node inside the softening acts with one support for all its particles, max(h_target,
+    // node maximum); that is every pair's max(h_i, h_j) when the node's supports are all
+    // equal or none exceeds the smallest target's. Otherwise, or if the boxes touch, open it.
+    const bool one_support = w.min_softening == w.max_softening || g.hmin >= w.max_softening;
+    if (accept && (newtonian || (one_support && gap2 > 0))) {
       const OctreeNode& nd = nodes[i];
-      const size_t k = L.nodes.push();
-      L.nodes[0][k] = float(nd.com[0] - g.c[0]);
-      L.nodes[1][k] = float(nd.com[1] - g.c[1]);
-      L.nodes[2][k] = float(nd.com[2] - g.c[2]);
-      L.nodes[3][k] = float(nd.mass);
-      for (int q = 0; q < 6; ++q) L.nodes[4 + q][k] = float(nd.quad[q]);
+      // Both lists start with centre of mass, mass and quadrupole; softened ones add more.
+      auto push_multipoles = [&](auto& cols) {
+        const size_t k = cols.push();
+        for (int d = 0; d < 3; ++d) cols[d][k] = float(nd.com[d] - g.c[d]);
+        cols[3][k] = float(nd.mass);
+        for (int q = 0; q < 6; ++q) cols[4 + q][k] = float(nd.quad[q]);
+        return k;
+      };
+      if (newtonian) {
+        push_multipoles(L.nodes);
+      } else {
+        const size_t k = push_multipoles(L.soft);
+        L.soft[10][k] = float(nd.second_moment);
+        L.soft[11][k] = w.max_softening;
+      }
       i = w.skip;
     } else if (w.leaf) {
       const OctreeNode& nd = nodes[i];
@@ -232,6 +250,34 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
     ax += -mr3 * dx + qx * rinv5 - fq * dx;
     ay += -mr3 * dy + qy * rinv5 - fq * dy;
     az += -mr3 * dz + qz * rinv5 - fq * dz;
+  }
+  // Softened multipoles: Phi = P(u)/h per unit mass, and with the radial functions
+  // g1 = Phi'/r, g2 = g1'/r, g3 = g2'/r the Taylor expansion about the node's centre of mass
+  // gives phi = M Phi + g2 dQd / 6 + S (r^2 g2 + 3 g1) / 6 and
+  // a = -M g1 d - [g3 dQd d + 2 g2 Q d + S (5 g2 + r^2 g3) d] / 6 (Q traceless, S = sum m s^2).
+  const size_t nsn = L.soft.n;
+  const float *tx = L.soft[0], *ty = L.soft[1], *tz = L.soft[2], *tm = L.soft[3];
+  const float *t0 = L.soft[4], *t1 = L.soft[5], *t2 = L.soft[6], *t3 = L.soft[7], *t4 = L.soft[8],
+              *t5 = L.soft[9], *ts = L.soft[10], *th = L.soft[11];
+#pragma omp simd reduction(+ : ax, ay, az, phi)
+  for (size_t k = 0; k < nsn; ++k) {
+    const float dx = x - tx[k], dy = y - ty[k], dz = z - tz[k];
+    const float r2 = dx * dx + dy * dy + dz * dz;
+    const float h = std::max(h_self, th[k]);
+    const float hinv = 1.0f / h, hinv2 = hinv * hinv, hinv3 = hinv * hinv2, hinv5 = hinv3 * hinv2;
+    const SplineTerms<float> s = spline_multipole_terms(std::sqrt(r2) * hinv);
+    const float g1 = s.q1 * hinv3, g2 = s.q2 * hinv5, g3r2 = s.q3u2 * hinv5;
+    const float qx = t0[k] * dx + t1[k] * dy + t2[k] * dz;
+    const float qy = t1[k] * dx + t3[k] * dy + t4[k] * dz;
+    const float qz = t2[k] * dx + t4[k] * dy + t5[k] * dz;
+    const float rqr = dx * qx + dy * qy + dz * qz;
+    const float sixth = 1.0f / 6.0f;
+    phi += tm[k] * s.P * hinv + sixth * (g2 * rqr + ts[k] * (r2 * g2 + 3 * g1));
+    const float radial = tm[k] * g1 + sixth * (g3r2 * rqr / r2 + ts[k] * (5 * g2 + g3r2));
+    const float cq = 2 * sixth * g2;
+    ax -= radial * dx + cq * qx;
+    ay -= radial * dy + cq * qy;
+    az -= radial * dz + cq * qz;
   }
   const size_t np = L.far.n;
   const float *px = L.far[0], *py = L.far[1], *pz = L.far[2], *pm = L.far[3];
@@ -298,13 +344,14 @@ GravityStats Gravity::compute(ParticleStore& p, const std::vector<uint32_t>& act
       targets.clear();
       GroupGeometry g;
       double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-      double hmax = 0, amin = HUGE_VAL;
+      double hmax = 0, hmin = HUGE_VAL, amin = HUGE_VAL;
       for (uint32_t k = nd.begin; k < nd.end; ++k) {
         if (!is_active[k]) continue;
         targets.push_back(k);
         const double q[3] = {tree_.x()[k], tree_.y()[k], tree_.z()[k]};
         for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], q[d]); hi[d] = std::max(hi[d], q[d]); }
         hmax = std::max(hmax, tree_.softening()[k]);
+        hmin = std::min(hmin, tree_.softening()[k]);
         amin = std::min(amin, p.acc[order[k]].norm());
       }
       for (int d = 0; d < 3; ++d) {
@@ -316,6 +363,7 @@ GravityStats Gravity::compute(ParticleStore& p, const std::vector<uint32_t>& act
         g.ext[d] = std::nextafter(float(0.5 * (hi[d] - lo[d])), HUGE_VALF);
       }
       g.hmax = float(hmax);
+      g.hmin = float(hmin);
       g.amin = float(amin);
       L.clear();
       build_lists(tree_, walk_, g, params_, relative && amin > 0, L);
@@ -327,7 +375,7 @@ GravityStats Gravity::compute(ParticleStore& p, const std::vector<uint32_t>& act
         p.acc[i] = Vec3(G * out[0], G * out[1], G * out[2]);
         p.pot[i] = G * out[3];
       }
-      node_int += L.nodes.n * targets.size();
+      node_int += (L.nodes.n + L.soft.n) * targets.size();
       part_int += (L.far.n + L.near.n) * targets.size() - targets.size();
     }
   }

@@ -5,6 +5,10 @@
 // built with the opening criterion measured from the group's bounding box (so every
 // member sees at least the accuracy a lone particle at the box edge would), then each
 // member sums its list in single precision with positions relative to the group centre.
+// Nodes that pass the opening criterion but lie within a softening length are not opened:
+// they act through softened multipoles (monopole and quadrupole of the spline potential,
+// as GADGET-4 does), which matters when the softening spans much of the system (a
+// cosmological sphere at high redshift, the dense centre of a galaxy).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -35,7 +39,7 @@ struct GravityParams {
 };
 
 struct GravityStats {
-  uint64_t node_interactions = 0;
+  uint64_t node_interactions = 0;  ///< Newtonian and softened node terms
   uint64_t particle_interactions = 0;
   uint64_t active = 0;
   double build_seconds = 0;
@@ -48,7 +52,7 @@ struct WalkNode {
   float side2;  ///< (node side)^2
   float lo[3], hi[3];  ///< tight bounding box, rounded outward
   float mass;
-  float max_softening;
+  float max_softening, min_softening;
   uint32_t skip, count, leaf;
 };
 
