@@ -2,17 +2,23 @@
 // (theta 0.5, 0.7, 1.0), and the Plummer speed-goal case of issue 2. Each is reported with
 // the accuracy it runs at: median and 99th-percentile relative force error against direct
 // summation for 1000 random target particles (direct sum over all N, double precision).
+// With PROTOGAL_BENCH_SNAPSHOT=FILE and PROTOGAL_BENCH_SOFTENING=EPS0,EPS1,... (Plummer-
+// equivalent, the file's length unit) the same is measured on a snapshot at theta 0.5-1.0,
+// e.g. a galaxy at z = 0 with its gas and dark-matter softenings.
 #include <benchmark/benchmark.h>
 #include <gsl/gsl_rng.h>
 
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <sstream>
+#include <stdexcept>
 #include <numeric>
 
 #include "gravity/gravity.hpp"
 #include "king.hpp"
 #include "log.hpp"
+#include "snapshot.hpp"
 #include "softening.hpp"
 
 using namespace protogal;
@@ -59,8 +65,8 @@ struct Accuracy {
   double median = 0, p99 = 0;
 };
 
-/// Errors of `p.acc` against direct summation for 1000 random targets.
-Accuracy accuracy(const ParticleStore& p, double eps) {
+/// Errors of `p.acc` against direct summation for 1000 random targets, spline supports `support`.
+Accuracy accuracy(const ParticleStore& p, const std::vector<double>& support) {
   std::vector<uint32_t> targets;
   gsl_rng* rng = gsl_rng_alloc(gsl_rng_mt19937);
   gsl_rng_set(rng, 7);
@@ -68,7 +74,7 @@ Accuracy accuracy(const ParticleStore& p, double eps) {
   gsl_rng_free(rng);
   std::vector<Vec3> acc;
   std::vector<double> pot;
-  gravity_direct(p.pos, p.mass, std::vector<double>(p.size(), kSplineSupportPerPlummer * eps), 1.0, targets, acc, pot);
+  gravity_direct(p.pos, p.mass, support, 1.0, targets, acc, pot);
   std::vector<double> e;
   for (uint32_t i : targets) e.push_back((p.acc[i] - acc[i]).norm() / acc[i].norm());
   std::sort(e.begin(), e.end());
@@ -82,13 +88,13 @@ const ParticleStore& cached(const std::string& model, size_t n) {
   return cache[key];
 }
 
-void run_force(benchmark::State& state, const std::string& model, double eps, OpeningCriterion opening) {
-  ParticleStore p = cached(model, static_cast<size_t>(state.range(0)));
+void run_force(benchmark::State& state, ParticleStore p, const std::array<double, num_types>& eps,
+               OpeningCriterion opening) {
   GravityParams gp;
   gp.G = 1;
   gp.theta = double(state.range(1)) / 100.0;
   gp.opening = opening;
-  gp.softening.fill(eps);
+  gp.softening = eps;
   Gravity g(gp);
   std::vector<uint32_t> all(p.size());
   std::iota(all.begin(), all.end(), 0u);
@@ -106,7 +112,7 @@ void run_force(benchmark::State& state, const std::string& model, double eps, Op
   }
   const double its = double(state.iterations());
   const double interactions = double(s.node_interactions + s.particle_interactions);
-  const Accuracy acc = accuracy(p, eps);
+  const Accuracy acc = accuracy(p, g.softening_support(p));
   state.counters["particles_per_s"] = benchmark::Counter(double(p.size()) * its, benchmark::Counter::kIsRate);
   state.counters["interactions_per_s"] = benchmark::Counter(interactions * its, benchmark::Counter::kIsRate);
   state.counters["interactions_per_particle"] = interactions / double(p.size());
@@ -116,9 +122,38 @@ void run_force(benchmark::State& state, const std::string& model, double eps, Op
   state.counters["err_p99"] = acc.p99;
 }
 
-void BM_KingForce(benchmark::State& state) { run_force(state, "king", 0.01, OpeningCriterion::barnes_hut); }
-void BM_PlummerSpeedGoal(benchmark::State& state) { run_force(state, "plummer", 0.01, OpeningCriterion::barnes_hut); }
-void BM_PlummerRelative(benchmark::State& state) { run_force(state, "plummer", 0.01, OpeningCriterion::relative); }
+std::array<double, num_types> uniform(double eps) {
+  std::array<double, num_types> e;
+  e.fill(eps);
+  return e;
+}
+
+size_t n_of(const benchmark::State& state) { return static_cast<size_t>(state.range(0)); }
+void BM_KingForce(benchmark::State& state) {
+  run_force(state, cached("king", n_of(state)), uniform(0.01), OpeningCriterion::barnes_hut);
+}
+void BM_PlummerSpeedGoal(benchmark::State& state) {
+  run_force(state, cached("plummer", n_of(state)), uniform(0.01), OpeningCriterion::barnes_hut);
+}
+void BM_PlummerRelative(benchmark::State& state) {
+  run_force(state, cached("plummer", n_of(state)), uniform(0.01), OpeningCriterion::relative);
+}
+
+/// The snapshot case, when the environment names one (see the top of the file).
+void register_snapshot_case() {
+  const char* path = std::getenv("PROTOGAL_BENCH_SNAPSHOT");
+  if (!path) return;
+  const char* list = std::getenv("PROTOGAL_BENCH_SOFTENING");
+  if (!list) throw std::runtime_error("PROTOGAL_BENCH_SNAPSHOT needs PROTOGAL_BENCH_SOFTENING=EPS0,EPS1,...");
+  std::array<double, num_types> eps{};
+  std::stringstream ss(list);
+  std::string item;
+  for (int t = 0; t < num_types && std::getline(ss, item, ','); ++t) eps[t] = std::stod(item);
+  const ParticleStore p = read_snapshot(path).particles;
+  benchmark::RegisterBenchmark("BM_SnapshotForce", [p, eps](benchmark::State& state) {
+    run_force(state, p, eps, OpeningCriterion::barnes_hut);
+  })->ArgsProduct({{int64_t(p.size())}, {50, 70, 85, 100}})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+}
 
 void BM_TreeBuild(benchmark::State& state) {
   const ParticleStore& p = cached("king", static_cast<size_t>(state.range(0)));
@@ -142,4 +177,10 @@ BENCHMARK(BM_KingForce)
 BENCHMARK(BM_PlummerSpeedGoal)->Args({100000, 50})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_PlummerRelative)->Args({100000, 50})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  register_snapshot_case();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -10,7 +10,7 @@ ng=${1:-4000}
 nd=${2:-4000}
 "$bin/protogal-ics" cdm-sphere -q -o ics.hdf5 -P CDM:N_gas="$ng" -P CDM:N_dm="$nd"
 printf "%-4s %8s %8s %7s %12s %6s | %6s %6s %6s %6s %6s %6s %6s %6s\n" run wall_s cpu_s steps updates N_gas \
-  tree gravity sph_rho sph_f integr cool merge io
+  tree gravity sph_rho sph_f integr kick+c merge io
 for run in A B; do
   extra=()
   [ "$run" = B ] && extra=(-P Merging:enabled=true)
@@ -22,7 +22,7 @@ for run in A B; do
   pct() { echo "scale=1; 100 * $(col $t "$1") / $wall" | bc; }
   printf "%-4s %8.1f %8.1f %7d %12d %6d | %5s%% %5s%% %5s%% %5s%% %5s%% %5s%% %5s%% %5s%%\n" "$run" "$wall" "$cpu" \
     "$(col $t steps)" "$updates" "$(col "$run/energy.csv" N_gas | tail -1)" "$(pct tree_s)" "$(pct gravity_walk_s)" \
-    "$(pct sph_density_s)" "$(pct sph_force_s)" "$(pct integrate_s)" "$(pct cooling_s)" "$(pct merging_s)" \
+    "$(pct sph_density_s)" "$(pct sph_force_s)" "$(pct integrate_s)" "$(pct kicks_cooling_s)" "$(pct merging_s)" \
     "$(pct io_s)"
   eval "wall_$run=$wall; cpu_$run=$cpu"
 done

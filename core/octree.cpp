@@ -9,8 +9,8 @@ namespace protogal {
 
 namespace {
 
-constexpr int kMortonBits = 21;  // per dimension: 63-bit keys
-constexpr size_t kMaxSofteningClasses = 8;  // more distinct supports than this: one tree, no split
+constexpr int kMortonBits = 20;  // per dimension: 60-bit keys, the softening class above them
+constexpr size_t kMaxSofteningClasses = 8;  // in 3 bits; more distinct supports than this: one tree, no split
 
 /// Spreads the low 21 bits of v so that there are two zero bits between each.
 uint64_t spread_bits(uint64_t v) {
@@ -45,45 +45,42 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
   // Particles of different softening supports (gas and dark matter in a cosmological run)
   // go to separate subtrees below the root: every other node then holds one support, so a
   // node inside the softening can act through softened multipoles instead of being opened.
-  std::vector<double> supports(softening_support.begin(), softening_support.end());
-  std::sort(supports.begin(), supports.end());
-  supports.erase(std::unique(supports.begin(), supports.end()), supports.end());
+  std::vector<double> supports;
+  for (double h : softening_support)
+    if (std::find(supports.begin(), supports.end(), h) == supports.end()) {
+      supports.push_back(h);
+      if (supports.size() > kMaxSofteningClasses) break;
+    }
   if (supports.size() > kMaxSofteningClasses) supports.assign(1, 0.0);  // adaptive softening: no split
+  std::sort(supports.begin(), supports.end());
   auto class_of = [&](size_t i) -> uint32_t {
     if (supports.size() == 1) return 0;
     return static_cast<uint32_t>(std::lower_bound(supports.begin(), supports.end(), softening_support[i]) -
                                  supports.begin());
   };
 
-  struct Keyed {
-    uint32_t cls;
-    uint64_t key;
-    uint32_t index;
-    bool operator<(const Keyed& o) const {
-      return cls != o.cls ? cls < o.cls : (key != o.key ? key < o.key : index < o.index);
-    }
-  };
-  std::vector<Keyed> keyed(n);
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
-    uint64_t k = 0;
+    uint64_t k = uint64_t(class_of(i)) << (3 * kMortonBits);
     for (int d = 0; d < 3; ++d) {
       const double s = (pos[i][d] - root_lo[d]) * scale;
       const uint64_t cell = std::min<uint64_t>((1u << kMortonBits) - 1, static_cast<uint64_t>(std::max(0.0, s)));
       k |= spread_bits(cell) << (2 - d);
     }
-    keyed[i] = {class_of(i), k, static_cast<uint32_t>(i)};
+    keyed[i] = {k, static_cast<uint32_t>(i)};
   }
   // Ties broken by index: the same input always gives the same tree.
   std::sort(keyed.begin(), keyed.end());
+  auto class_at = [&](size_t k) { return keyed[k].first >> (3 * kMortonBits); };
 
   order_.resize(n);
   keys_.resize(n);
   x_.resize(n); y_.resize(n); z_.resize(n); m_.resize(n); h_.resize(n);
   for (size_t k = 0; k < n; ++k) {
-    const uint32_t i = keyed[k].index;
+    const uint32_t i = keyed[k].second;
     order_[k] = i;
-    keys_[k] = keyed[k].key;
+    keys_[k] = keyed[k].first;
     x_[k] = pos[i][0]; y_[k] = pos[i][1]; z_[k] = pos[i][2];
     m_[k] = mass[i];
     h_[k] = softening_support[i];
@@ -94,7 +91,7 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
   nodes_.clear();
   nodes_.reserve(2 * n / leaf_size_ + 16);
   const double center[3] = {c[0], c[1], c[2]};
-  if (keyed.front().cls == keyed.back().cls) {
+  if (class_at(0) == class_at(n - 1)) {
     build_node(0, static_cast<uint32_t>(n), 0, center, 0.5 * side);
   } else {
     // A root over the whole cube whose children are one full-cube subtree per class.
@@ -107,7 +104,7 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
     root.leaf = 0;
     for (uint32_t start = 0; start < n;) {
       uint32_t stop = start;
-      while (stop < n && keyed[stop].cls == keyed[start].cls) ++stop;
+      while (stop < n && class_at(stop) == class_at(start)) ++stop;
       build_node(start, stop, 0, center, 0.5 * side);
       start = stop;
     }

@@ -160,15 +160,24 @@ void Simulation::begin_segment() {
   st_.dt_top = len / double(st_.top_steps);
   st_.tick = 0;
   integrals_.clear();
+  recent_integrals_.fill({-1, nullptr});
 }
 
 const Simulation::Integrals& Simulation::integrals_to(double tick) {
   const auto key = static_cast<int64_t>(2 * tick);
+  // Look-ups repeat a few keys (each time bin's step boundaries) thousands of times per
+  // step: a small direct-mapped memo in front of the map (whose elements never move).
+  auto& recent = recent_integrals_[static_cast<uint64_t>(key) % recent_integrals_.size()];
+  if (recent.second && recent.first == key) return *recent.second;
   auto it = integrals_.find(key);
-  if (it != integrals_.end()) return it->second;
-  const double t0 = sync_times_[st_.segment], t = t0 + tick * std::ldexp(st_.dt_top, -kMaxBin);
-  const Background& bg = *background_;
-  return integrals_[key] = Integrals{bg.drift_factor(t0, t), bg.gravity_kick_factor(t0, t), bg.hydro_kick_factor(t0, t)};
+  if (it == integrals_.end()) {
+    const double t0 = sync_times_[st_.segment], t = t0 + tick * std::ldexp(st_.dt_top, -kMaxBin);
+    const Background& bg = *background_;
+    it = integrals_.emplace(key, Integrals{bg.drift_factor(t0, t), bg.gravity_kick_factor(t0, t),
+                                           bg.hydro_kick_factor(t0, t)}).first;
+  }
+  recent = {key, &it->second};
+  return it->second;
 }
 
 double Simulation::drift_factor(int64_t t0, int64_t t1) {
@@ -176,21 +185,42 @@ double Simulation::drift_factor(int64_t t0, int64_t t1) {
   return integrals_to(double(t1)).drift - integrals_to(double(t0)).drift;
 }
 
-void Simulation::kick(uint32_t i, double tick0, double tick1) {
-  ParticleStore& p = snap_.particles;
+Simulation::KickFactors Simulation::kick_factors(double tick0, double tick1) {
   if (!comoving_) {
     const double dt = (tick1 - tick0) * std::ldexp(st_.dt_top, -kMaxBin);
-    p.vel[i] += dt * p.acc[i];
-    if (p.type[i] == type_gas) kick_internal_energy(i, dt);
-    return;
+    return {dt, dt};
   }
   const Integrals &a = integrals_to(tick0), &b = integrals_to(tick1);
-  const double kg = b.gravity - a.gravity, kh = b.hydro - a.hydro;
-  p.vel[i] += kg * p.acc[i];
-  if (p.type[i] == type_gas) {
-    p.vel[i] += (kh - kg) * hydro_acc_[i];  // the hydrodynamic part is kicked with int dt, not int dt/a
-    kick_internal_energy(i, kh);
+  return {b.gravity - a.gravity, b.hydro - a.hydro};
+}
+
+double Simulation::apply_kick(uint32_t i, const KickFactors& f) {
+  ParticleStore& p = snap_.particles;
+  p.vel[i] += f.gravity * p.acc[i];
+  if (p.type[i] != type_gas) return 0;
+  // Comoving: the hydrodynamic part is kicked with int dt, not int dt/a.
+  if (comoving_) p.vel[i] += (f.hydro - f.gravity) * hydro_acc_[i];
+  return kick_internal_energy(i, f.hydro);
+}
+
+void Simulation::kick(uint32_t i, double tick0, double tick1) { st_.radiated += apply_kick(i, kick_factors(tick0, tick1)); }
+
+template <class Ticks>
+void Simulation::kick_all(const std::vector<uint32_t>& which, Ticks&& ticks) {
+  // The factors first, serially (they fill the cache of integrals), then the kicks in
+  // parallel; the radiated energy is summed in list order, whatever the thread count.
+  std::vector<KickFactors> factors(which.size());
+  for (size_t k = 0; k < which.size(); ++k) {
+    const auto [t0, t1] = ticks(which[k]);
+    factors[k] = kick_factors(t0, t1);
   }
+  std::vector<double> radiated(which.size());
+  {
+    ScopedTimer t(timers_.kicks);
+#pragma omp parallel for schedule(static)
+    for (size_t k = 0; k < which.size(); ++k) radiated[k] = apply_kick(which[k], factors[k]);
+  }
+  for (double r : radiated) st_.radiated += r;
 }
 
 void Simulation::set_frame() {
@@ -254,20 +284,20 @@ void Simulation::predict_gas() {
   if (comoving_) {
     // The same with the comoving factors; the comoving density also follows the expansion,
     // rho_c = a^3 rho: div (physical, Hubble flow included) minus 3 dln a.
-    for (size_t i = 0; i < ng; ++i) {  // fill the cache serially; the loop below only reads it
-      integrals_to(0.5 * double(step_begin_[i] + step_end_[i]));
-      integrals_to(double(step_begin_[i]));
-    }
+    // The factors serially (they fill the cache of integrals), the prediction in parallel.
+    std::vector<std::array<double, 3>> factors(ng);  // gravity and hydro kicks from mid-step, hydro from the step's start
     const Integrals now = integrals_to(double(st_.tick));
+    for (size_t i = 0; i < ng; ++i) {
+      const Integrals& mid = integrals_to(0.5 * double(step_begin_[i] + step_end_[i]));
+      factors[i] = {now.gravity - mid.gravity, now.hydro - mid.hydro, now.hydro - integrals_to(double(step_begin_[i])).hydro};
+    }
     const double t_now = double(st_.tick) * dt_tick;
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < ng; ++i) {
-      const Integrals& mid = integrals_.find(int64_t(double(step_begin_[i] + step_end_[i])))->second;
-      const Integrals& beg = integrals_.find(2 * step_begin_[i])->second;
-      const double kg = now.gravity - mid.gravity, kh = now.hydro - mid.hydro;
+      const auto [kg, kh, kh_begin] = factors[i];
       now_.v[i] = p.vel[i] + kg * p.acc[i] + (kh - kg) * hydro_acc_[i];
       now_.u[i] = std::max(0.0, p.internal_energy[i] + kh * p.internal_energy_rate[i]);
-      const double div = p.velocity_divergence[i] * (now.hydro - beg.hydro) - 3 * (t_now - double(step_begin_[i]) * dt_tick);
+      const double div = p.velocity_divergence[i] * kh_begin - 3 * (t_now - double(step_begin_[i]) * dt_tick);
       now_.rho[i] = p.density[i] * std::exp(-div);
       now_.h[i] = p.smoothing_length[i] * std::exp(div / 3);
       now_.omega[i] = p.grad_h_omega[i];
@@ -360,24 +390,25 @@ void Simulation::assign_bins_and_open(const std::vector<uint32_t>& which) {
     p.time_bin[i] = static_cast<int8_t>(bin);
     step_begin_[i] = st_.tick;
     step_end_[i] = st_.tick + bin_ticks(bin);
-    kick(i, double(st_.tick), double(st_.tick) + 0.5 * double(bin_ticks(bin)));
   }
+  kick_all(which, [&](uint32_t i) {
+    return std::pair{double(st_.tick), double(st_.tick) + 0.5 * double(bin_ticks(p.time_bin[i]))};
+  });
 }
 
-void Simulation::kick_internal_energy(uint32_t i, double dt) {
+double Simulation::kick_internal_energy(uint32_t i, double dt) {
   ParticleStore& p = snap_.particles;
   if (cooling_.enabled() && dt > 0) {
-    ScopedTimer t(timers_.cooling);
     // Radiative losses over the half step, exactly, with du/dt from hydrodynamics held fixed.
     const double adiabatic = p.internal_energy[i] + dt * p.internal_energy_rate[i];
     const double a = hydro_.scale_factor;  // cooling sees the physical density (a = 1 when static)
     p.internal_energy[i] = cooling_.kick(p.internal_energy[i], p.density[i] / (a * a * a), dt, p.internal_energy_rate[i]);
-    st_.radiated += p.mass[i] * (adiabatic - p.internal_energy[i]);
-    return;
+    return p.mass[i] * (adiabatic - p.internal_energy[i]);
   }
   // Never remove more than half of u in one kick: a strongly expanding particle would
   // otherwise overshoot to negative energy on its half-step (GADGET-2 does the same).
   p.internal_energy[i] = std::max(p.internal_energy[i] + dt * p.internal_energy_rate[i], 0.5 * p.internal_energy[i]);
+  return 0;
 }
 
 bool Simulation::merge_step(std::vector<uint32_t>& active) {
@@ -564,7 +595,7 @@ bool Simulation::do_step() {
   ++st_.step;
   {
     ScopedTimer t(timers_.integrate);
-    for (uint32_t i : active) kick(i, 0.5 * double(step_begin_[i] + step_end_[i]), double(step_end_[i]));
+    kick_all(active, [&](uint32_t i) { return std::pair{0.5 * double(step_begin_[i] + step_end_[i]), double(step_end_[i])}; });
   }
   const std::string row = csv_row({double(st_.step), time(), double(next_tick_gap) * dt_tick, double(active.size()),
                                    double(interactions_ - before), wall_seconds()});
@@ -698,17 +729,17 @@ void Simulation::write_timing() const {
   const double cpu = cpu_seconds();
   CsvTable t;
   t.comments = {"where the wall-clock time of this run went (seconds); cpu_s is process CPU time (all threads); "
-                "cooling_s is part of integrate_s",
+                "kicks_cooling_s (velocity and internal-energy kicks, radiative cooling included) is part of integrate_s",
                 log::format("interactions: %llu", static_cast<unsigned long long>(interactions_))};
   t.columns = {"wall_s", "cpu_s", "tree_s", "gravity_walk_s", "sph_density_s", "sph_force_s", "integrate_s",
-               "statistics_s", "io_s", "steps", "woken", "merging_s", "merges", "cooling_s"};
+               "statistics_s", "io_s", "steps", "woken", "merging_s", "merges", "kicks_cooling_s"};
   t.rows = {{wall, cpu, timers_.tree, timers_.walk, timers_.density, timers_.hydro, timers_.integrate, timers_.stats,
-             timers_.io, double(st_.step), double(woken_), timers_.merging, double(st_.merges), timers_.cooling}};
+             timers_.io, double(st_.step), double(woken_), timers_.merging, double(st_.merges), timers_.kicks}};
   write_csv(out_dir_ + "/timing.csv", t);
   log::info(log::format("wall %.2f s, cpu %.2f s: tree %.1f%%, gravity walk %.1f%%, SPH density %.1f%%, "
-                        "SPH forces %.1f%%, integration %.1f%% (cooling %.1f%%), merging %.1f%%, I/O %.1f%%",
+                        "SPH forces %.1f%%, integration %.1f%% (kicks and cooling %.1f%%), merging %.1f%%, I/O %.1f%%",
                         wall, cpu, 100 * timers_.tree / wall, 100 * timers_.walk / wall, 100 * timers_.density / wall,
-                        100 * timers_.hydro / wall, 100 * timers_.integrate / wall, 100 * timers_.cooling / wall,
+                        100 * timers_.hydro / wall, 100 * timers_.integrate / wall, 100 * timers_.kicks / wall,
                         100 * timers_.merging / wall, 100 * timers_.io / wall));
 }
 

@@ -58,7 +58,7 @@ struct RunState {
 
 struct Timers {
   double tree = 0, walk = 0, density = 0, hydro = 0, integrate = 0, stats = 0, io = 0, merging = 0;
-  double cooling = 0;  ///< part of `integrate`: the radiative part of the internal-energy kicks
+  double kicks = 0;  ///< part of `integrate`: the kicks of velocities and internal energies, cooling included
 };
 
 class Simulation {
@@ -92,7 +92,18 @@ class Simulation {
   void assign_bins_and_open(const std::vector<uint32_t>& which);
   /// The time-step limiter over this step's active gas particles (after the force loop).
   void limit_timesteps();
-  void kick_internal_energy(uint32_t i, double dt);
+  /// Kicks u of gas particle i over a hydrodynamic factor dt (cooling included); returns the
+  /// energy radiated.
+  double kick_internal_energy(uint32_t i, double dt);
+  struct KickFactors {
+    double gravity = 0, hydro = 0;  ///< static runs: both dt; comoving: int dt/a and int dt
+  };
+  KickFactors kick_factors(double tick0, double tick1);
+  /// Kicks particle i (velocity, and u for gas); returns the energy radiated.
+  double apply_kick(uint32_t i, const KickFactors& f);
+  /// Kicks every listed particle i over ticks `ticks(i)` = [tick0, tick1], in parallel.
+  template <class Ticks>
+  void kick_all(const std::vector<uint32_t>& which, Ticks&& ticks);
   /// Kicks particle i (velocity, and u for gas) over ticks [tick0, tick1] of the segment.
   void kick(uint32_t i, double tick0, double tick1);
   /// Drift factor from tick t0 to t1: their time difference, or int dt/a^2 when comoving.
@@ -152,6 +163,7 @@ class Simulation {
   std::array<double, num_types> softening_comoving_{};  ///< Gravity:softening_typeN before the physical cap
   std::vector<Vec3> hydro_acc_;  ///< comoving runs: the hydrodynamic part of each gas particle's acc
   std::unordered_map<int64_t, Integrals> integrals_;  ///< keyed by 2 x tick, for this segment
+  std::array<std::pair<int64_t, const Integrals*>, 64> recent_integrals_{};  ///< memo of integrals_ look-ups
   Timers timers_;
 };
 

@@ -20,7 +20,7 @@ for run in ["A", "B", "C"]:
     cpu[run] = t["cpu_s"]
     rows.append([run, int(ngas[0]), int(ngas[-1]), int(nall[0] - ngas[0]), z[-1], protocsv.column(largest, "gas_mass_Msun")[-1],
                  protocsv.column(largest, "mass_Msun")[-1], hot[-1], t["cpu_s"], t["wall_s"], int(t["steps"]),
-                 t["gravity_walk_s"] + t["tree_s"], t["sph_density_s"] + t["sph_force_s"], t["cooling_s"], t["merging_s"], t["io_s"]])
+                 t["gravity_walk_s"] + t["tree_s"], t["sph_density_s"] + t["sph_force_s"], t["kicks_cooling_s"], t["merging_s"], t["io_s"]])
 ratio = cpu["A"] / cpu["B"] if "A" in cpu and "B" in cpu and cpu["B"] > 0 else float("nan")
 protocsv.write(dest,
                ["Galaxy formation from a CDM proto-galaxy (Hultman & Kallander 1997, Sect. 4.4)",
@@ -28,4 +28,4 @@ protocsv.write(dest,
                 "hot_fraction: gas mass fraction with T > 3e4 K there; cpu_s, wall_s and the split in seconds",
                 f"CPU time ratio A/B = {ratio:.3f} (the paper: 64 h / 13 h = 4.9 on a Cray Y-MP)"],
                ["run", "N_gas_start", "N_gas_end", "N_dm", "z_end", "largest_gas_mass", "largest_mass", "hot_fraction",
-                "cpu_s", "wall_s", "steps", "gravity_s", "sph_s", "cooling_s", "merging_s", "io_s"], rows)
+                "cpu_s", "wall_s", "steps", "gravity_s", "sph_s", "kicks_cooling_s", "merging_s", "io_s"], rows)

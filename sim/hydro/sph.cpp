@@ -145,40 +145,6 @@ void bounding_box(const ParticleStore& p, const std::vector<uint32_t>& members, 
     }
 }
 
-/// Columns of what the force loop reads from a group's candidate partners (tree order), so
-/// that the pair loop reads contiguous memory and vectorises.
-struct PartnerData {
-  std::vector<double> x, y, z, vx, vy, vz, h, hinv, rho, sound_speed, p_over_rho2, balsara, m, support2;
-  std::vector<uint32_t> j;  // store index
-  size_t n = 0;
-  void fill(const std::vector<uint32_t>& tree_positions, const ParticleStore& p, const Octree& tree,
-            const SphState& now) {
-    n = tree_positions.size();
-    for (auto* col : {&x, &y, &z, &vx, &vy, &vz, &h, &hinv, &rho, &sound_speed, &p_over_rho2, &balsara, &m, &support2})
-      col->resize(n);
-    j.resize(n);
-    const auto& order = tree.order();
-    for (size_t q = 0; q < n; ++q) {
-      const uint32_t k = tree_positions[q], i = order[k];
-      x[q] = tree.x()[k];
-      y[q] = tree.y()[k];
-      z[q] = tree.z()[k];
-      vx[q] = now.v[i][0];
-      vy[q] = now.v[i][1];
-      vz[q] = now.v[i][2];
-      h[q] = now.h[i];
-      hinv[q] = now.hinv[i];
-      rho[q] = now.rho[i];
-      sound_speed[q] = now.sound_speed[i];
-      p_over_rho2[q] = now.p_over_rho2[i];
-      balsara[q] = now.balsara[i];
-      m[q] = p.mass[i];
-      support2[q] = tree.sph_support()[k] * tree.sph_support()[k];
-      j[q] = i;
-    }
-  }
-};
-
 }  // namespace
 
 HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_t>& active_gas,
@@ -319,6 +285,7 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
 HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
                       const HydroParams& prm, const SphState& now, std::vector<std::vector<uint32_t>>* neighbours,
                       std::vector<Vec3>* hydro_acc) {
+  const auto& order = tree.order();
   const double vfac = 1 / prm.scale_factor, hubble_flow = prm.scale_factor * prm.hubble;  // comoving frame
   if (neighbours && neighbours->size() < active_gas.size()) neighbours->resize(active_gas.size());
   std::vector<int32_t> slot;  // position of each target in active_gas, for `neighbours`
@@ -327,12 +294,14 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
     for (size_t a = 0; a < active_gas.size(); ++a) slot[active_gas[a]] = static_cast<int32_t>(a);
   }
   const auto groups = group_targets(tree, active_gas);
-  const bool gather_vsig = prm.gather_signal_velocity;
+  const auto& X = tree.x();
+  const auto& Y = tree.y();
+  const auto& Z = tree.z();
+  const auto& HS = tree.sph_support();
   uint64_t pairs = 0;
 #pragma omp parallel reduction(+ : pairs)
   {
-    std::vector<uint32_t> candidates, partners;
-    PartnerData c;  // the group's candidates, gathered once into contiguous columns
+    std::vector<uint32_t> candidates;
 #pragma omp for schedule(dynamic, 2)
     for (size_t gi = 0; gi < groups.size(); ++gi) {
       const auto& members = groups[gi];
@@ -341,60 +310,49 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
       for (uint32_t i : members) hmax = std::max(hmax, now.h[i]);
       candidates.clear();
       tree.for_each_sph_near_box(lo, hi, Kernel::support * hmax, true, [&](uint32_t k) { candidates.push_back(k); });
-      c.fill(candidates, p, tree, now);
       for (uint32_t i : members) {
-        const double cx = p.pos[i][0], cy = p.pos[i][1], cz = p.pos[i][2];
+        const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
         const double hi_ = now.h[i], hinv_i = now.hinv[i], rhoi = now.rho[i];
         const double Hi2 = (Kernel::support * hi_) * (Kernel::support * hi_);
         const double Pi_rho2 = now.p_over_rho2[i];
         const double ci = now.sound_speed[i], bi = now.balsara[i];
         const double vix = now.v[i][0], viy = now.v[i][1], viz = now.v[i][2];
-        // Pairs: within either particle's support (gather and scatter), self excluded.
-        partners.clear();
-        for (size_t q = 0; q < c.n; ++q) {
-          const double dx = cx - c.x[q], dy = cy - c.y[q], dz = cz - c.z[q];
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          if ((r2 < Hi2 || r2 < c.support2[q]) && c.j[q] != i) partners.push_back(static_cast<uint32_t>(q));
-        }
         double ax = 0, ay = 0, az = 0, dudt = 0, vsig_max = 2 * ci;
-        const size_t np = partners.size();
-        const uint32_t* pq = partners.data();
-#pragma omp simd reduction(+ : ax, ay, az, dudt) reduction(max : vsig_max)
-        for (size_t t = 0; t < np; ++t) {
-          const uint32_t q = pq[t];
-          const double dx = cx - c.x[q], dy = cy - c.y[q], dz = cz - c.z[q];
+        std::vector<uint32_t>* list = neighbours ? &(*neighbours)[slot[i]] : nullptr;
+        if (list) list->clear();
+        for (uint32_t k : candidates) {
+          const double dx = c[0] - X[k], dy = c[1] - Y[k], dz = c[2] - Z[k];
           const double r2 = dx * dx + dy * dy + dz * dz;
+          if (r2 >= Hi2 && r2 >= HS[k] * HS[k]) continue;
+          const uint32_t j = order[k];
+          if (j == i) continue;
+          if (list) list->push_back(j);
           const double r = std::sqrt(r2), rinv = 1.0 / r;
-          const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, c.hinv[q]);
-          const double vx = vfac * (vix - c.vx[q]) + hubble_flow * dx;
-          const double vy = vfac * (viy - c.vy[q]) + hubble_flow * dy;
-          const double vz = vfac * (viz - c.vz[q]) + hubble_flow * dz;
+          const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, now.hinv[j]);
+          const double vx = vfac * (vix - now.v[j][0]) + hubble_flow * dx;
+          const double vy = vfac * (viy - now.v[j][1]) + hubble_flow * dy;
+          const double vz = vfac * (viz - now.v[j][2]) + hubble_flow * dz;
           const double vdotr = vx * dx + vy * dy + vz * dz;
-          const double cj = c.sound_speed[q];
-          // Artificial viscosity for approaching pairs only.
-          const double hbar = 0.5 * (hi_ + c.h[q]);
-          const double mu = hbar * vdotr / (r2 + prm.eta2 * hbar * hbar);
-          const double visc_approach = (-prm.alpha * 0.5 * (ci + cj) * mu + prm.beta * mu * mu) /
-                                       (0.5 * (rhoi + c.rho[q])) * 0.5 * (bi + c.balsara[q]);
-          const bool approaching = vdotr < 0;
-          const double visc = approaching ? visc_approach : 0.0;
-          // v_sig: receding pairs always count; approaching ones (gather) only inside the own kernel.
-          const bool counts = !approaching || !gather_vsig || r2 < Hi2;
-          const double vsig = approaching ? ci + cj - 3 * vdotr * rinv : ci + cj;
-          vsig_max = std::max(vsig_max, counts ? vsig : 0.0);
+          const double cj = now.sound_speed[j];
+          double visc = 0;
+          if (vdotr < 0) {
+            const double hbar = 0.5 * (hi_ + now.h[j]);
+            const double mu = hbar * vdotr / (r2 + prm.eta2 * hbar * hbar);
+            visc = (-prm.alpha * 0.5 * (ci + cj) * mu + prm.beta * mu * mu) / (0.5 * (rhoi + now.rho[j])) * 0.5 *
+                   (bi + now.balsara[j]);
+            if (!prm.gather_signal_velocity || r2 < Hi2) vsig_max = std::max(vsig_max, ci + cj - 3 * vdotr * rinv);
+          } else {
+            vsig_max = std::max(vsig_max, ci + cj);
+          }
+          const double mj = p.mass[j];
           const double dwbar = 0.5 * (dwi + dwj);
           // grad_i W = dW/dr (x_i - x_j) / r
-          const double f = c.m[q] * (Pi_rho2 * dwi + c.p_over_rho2[q] * dwj + visc * dwbar) * rinv;
+          const double f = mj * (Pi_rho2 * dwi + now.p_over_rho2[j] * dwj + visc * dwbar) * rinv;
           ax -= f * dx;
           ay -= f * dy;
           az -= f * dz;
-          dudt += c.m[q] * (Pi_rho2 * dwi + 0.5 * visc * dwbar) * vdotr * rinv;
-        }
-        pairs += np;
-        if (neighbours) {
-          std::vector<uint32_t>& list = (*neighbours)[slot[i]];
-          list.resize(np);
-          for (size_t t = 0; t < np; ++t) list[t] = c.j[pq[t]];
+          dudt += mj * (Pi_rho2 * dwi + 0.5 * visc * dwbar) * vdotr * rinv;
+          ++pairs;
         }
         p.acc[i] += Vec3(ax, ay, az);
         if (hydro_acc) (*hydro_acc)[i] = Vec3(ax, ay, az);
