@@ -293,18 +293,23 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
     ay -= mr3 * dy;
     az -= mr3 * dz;
   }
+  // Particles within a softening length; the target itself is in this list with its mass
+  // masked to zero, so that the loop vectorises.
   const size_t ns = L.near.n;
   const float *sx = L.near[0], *sy = L.near[1], *sz = L.near[2], *sm = L.near[3], *sh = L.near[4];
+  const uint32_t* sid = L.near_index.data();
+#pragma omp simd reduction(+ : ax, ay, az, phi)
   for (size_t k = 0; k < ns; ++k) {
-    if (L.near_index[k] == self) continue;
     const float dx = x - sx[k], dy = y - sy[k], dz = z - sz[k];
     const float r2 = dx * dx + dy * dy + dz * dz;
-    float f;
-    const float p = spline_potential_force(r2, std::max(h_self, sh[k]), f);
-    phi += sm[k] * p;
-    ax -= sm[k] * f * dx;
-    ay -= sm[k] * f * dy;
-    az -= sm[k] * f * dz;
+    const float hinv = 1.0f / std::max(h_self, sh[k]);
+    const SplineTerms<float> s = spline_multipole_terms(std::sqrt(r2) * hinv);
+    const float m = sid[k] == self ? 0.0f : sm[k];
+    const float f = m * s.q1 * hinv * hinv * hinv;
+    phi += m * s.P * hinv;
+    ax -= f * dx;
+    ay -= f * dy;
+    az -= f * dz;
   }
   out[0] = ax; out[1] = ay; out[2] = az; out[3] = phi;
 }
