@@ -211,8 +211,9 @@ TEST(Gravity, SoftenedNodesMatchDirectSummationWithLargeSoftening) {
   // The regime of a cosmological sphere at high redshift: softening supports of 0.14 and
   // 0.35 (two classes) in a sphere of radius 1, plus a core denser than the softening
   // resolves. Nodes inside a support act through softened multipoles instead of being
-  // opened. Measured at theta = 0.7 (median, p99): 4.6e-4, 1.8e-3 with 1100 interactions per
-  // particle (opening those nodes instead: 3.5e-4, 1.8e-3 with 1730). Bounds 1.5x.
+  // opened. Measured at theta = 0.7 (median, p99, largest potential error): 3.4e-4, 2.3e-3,
+  // 1.7e-3 with 1270 interactions per particle (opening those nodes, as before, gave 3.5e-4,
+  // 1.8e-3 with 1730). Bounds: 2x the median, 1.2x the 99th percentile, 1.6x the potential.
   const size_t n = 8000;
   ParticleStore p;
   p.resize(n, 0);
