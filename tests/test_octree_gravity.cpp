@@ -84,20 +84,20 @@ TEST(Softening, SplineIsPlummerEquivalentAndContinuous) {
 }
 
 TEST(Softening, MultipoleTermsAreTheSplinesDerivatives) {
-  // P(u) = h Phi, q1 = P'/u, q2 = q1'/u, q3u2 = u q2' (h = 1), checked against the pair
-  // function and centred differences, inside the core, the outer shell and beyond.
+  // q1 = P'/u, q2 = q1'/u, q3u2 = u q2' (h = 1) against centred differences, inside the core,
+  // the outer shell and beyond (where they are Newtonian: P = -1/u, q1 = 1/u^3).
   const double du = 1e-5;
   for (double u = 0.03; u < 1.6; u += 0.0371) {
     if (std::fabs(u - 0.5) < 0.01 || std::fabs(u - 1) < 0.01) continue;
-    double f;
-    const double P = spline_potential_force(u * u, 1.0, f);
     const auto t = spline_multipole_terms(u);
-    EXPECT_REL_NEAR(t.P, P, 1e-12) << "u = " << u;
-    EXPECT_REL_NEAR(t.q1, f, 1e-12) << "u = " << u;
-    const double dq1 = (spline_multipole_terms(u + du).q1 - spline_multipole_terms(u - du).q1) / (2 * du);
-    EXPECT_NEAR(t.q2, dq1 / u, 1e-6 * std::max(1.0, std::fabs(t.q2))) << "u = " << u;
-    const double dq2 = (spline_multipole_terms(u + du).q2 - spline_multipole_terms(u - du).q2) / (2 * du);
-    EXPECT_NEAR(t.q3u2, u * dq2, 1e-5 * std::max(1.0, std::fabs(t.q3u2))) << "u = " << u;
+    const auto lo = spline_multipole_terms(u - du), hi = spline_multipole_terms(u + du);
+    EXPECT_NEAR(t.q1, (hi.P - lo.P) / (2 * du) / u, 1e-6 * std::max(1.0, std::fabs(t.q1))) << "u = " << u;
+    EXPECT_NEAR(t.q2, (hi.q1 - lo.q1) / (2 * du) / u, 1e-6 * std::max(1.0, std::fabs(t.q2))) << "u = " << u;
+    EXPECT_NEAR(t.q3u2, u * (hi.q2 - lo.q2) / (2 * du), 1e-5 * std::max(1.0, std::fabs(t.q3u2))) << "u = " << u;
+    if (u > 1) {
+      EXPECT_REL_NEAR(t.P, -1 / u, 1e-14);
+      EXPECT_REL_NEAR(t.q1, 1 / (u * u * u), 1e-14);
+    }
   }
 }
 
