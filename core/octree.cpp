@@ -25,6 +25,26 @@ uint64_t spread_bits(uint64_t v) {
 
 }  // namespace
 
+namespace {
+
+/// Insertion sort that gives up (returning false, the range partly sorted) after
+/// `max_moves` element moves: linear on an almost sorted list, bounded otherwise.
+bool insertion_sort_within(std::vector<std::pair<uint64_t, uint32_t>>& v, size_t max_moves) {
+  size_t moves = 0;
+  for (size_t k = 1; k < v.size(); ++k) {
+    if (!(v[k] < v[k - 1])) continue;
+    const auto item = v[k];
+    size_t m = k;
+    for (; m > 0 && item < v[m - 1]; --m) v[m] = v[m - 1];
+    v[m] = item;
+    moves += k - m;
+    if (moves > max_moves) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
                    const std::vector<double>& softening_support, int leaf_size) {
   const size_t n = pos.size();
@@ -59,19 +79,23 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
                                  supports.begin());
   };
 
+  // Keys listed in the previous tree's order when there is one: between the steps of a
+  // run the particles barely move, so that list is almost sorted already.
+  const bool rebuild = order_.size() == n;
   std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
 #pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i) {
-    uint64_t k = uint64_t(class_of(i)) << (3 * kMortonBits);
+  for (size_t k = 0; k < n; ++k) {
+    const uint32_t i = rebuild ? order_[k] : static_cast<uint32_t>(k);
+    uint64_t key = uint64_t(class_of(i)) << (3 * kMortonBits);
     for (int d = 0; d < 3; ++d) {
       const double s = (pos[i][d] - root_lo[d]) * scale;
       const uint64_t cell = std::min<uint64_t>((1u << kMortonBits) - 1, static_cast<uint64_t>(std::max(0.0, s)));
-      k |= spread_bits(cell) << (2 - d);
+      key |= spread_bits(cell) << (2 - d);
     }
-    keyed[i] = {k, static_cast<uint32_t>(i)};
+    keyed[k] = {key, i};
   }
-  // Ties broken by index: the same input always gives the same tree.
-  std::sort(keyed.begin(), keyed.end());
+  // Ties broken by index: the same input always gives the same tree, whichever sort runs.
+  if (!rebuild || !insertion_sort_within(keyed, 4 * n)) std::sort(keyed.begin(), keyed.end());
   auto class_at = [&](size_t k) { return keyed[k].first >> (3 * kMortonBits); };
 
   order_.resize(n);

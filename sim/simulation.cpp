@@ -6,6 +6,7 @@
 #endif
 
 #include <algorithm>
+#include <atomic>
 #include <numeric>
 #include <chrono>
 #include <cmath>
@@ -453,23 +454,33 @@ bool Simulation::merge_step(std::vector<uint32_t>& active) {
 void Simulation::limit_timesteps() {
   // Saitoh & Makino (2009): a gas particle's neighbours may take steps at most
   // 2^max_level_difference longer. Active particles adopt that limit from their
-  // neighbours; sleeping neighbours with longer steps are woken up: their step is cut to
-  // end at the next boundary of the allowed length, and their opening kick is corrected
-  // to the shorter step. The neighbour lists come from this step's force loop; the
-  // result is independent of thread count and order (a maximum per particle).
+  // neighbours' wanted bins; sleeping neighbours with longer steps are woken up: their step
+  // is cut to end at the next boundary of the allowed length, and their opening kick is
+  // corrected to the shorter step. The neighbour lists come from this step's force loop.
+  // Every bin is read before any is raised and the rest are maxima, so the result does not
+  // depend on the order or the number of threads.
   ParticleStore& p = snap_.particles;
   const int d = hydro_.max_level_difference;
-  for (size_t a = 0; a < active_gas_.size(); ++a) {
+  const size_t n_gas = p.count(type_gas);
+  const std::vector<int8_t> wanted(p.time_bin.begin(), p.time_bin.begin() + n_gas);
+  const auto n_active = static_cast<int64_t>(active_gas_.size());
+#pragma omp parallel for schedule(dynamic, 64)
+  for (int64_t a = 0; a < n_active; ++a) {
     const uint32_t i = active_gas_[a];
-    int bin = p.time_bin[i];
-    for (uint32_t j : neighbours_[a]) bin = std::max(bin, int(p.time_bin[j]) - d);
+    int bin = wanted[i];
+    for (uint32_t j : neighbours_[a]) bin = std::max(bin, int(wanted[j]) - d);
     p.time_bin[i] = static_cast<int8_t>(std::min(bin, kMaxBin));
   }
-  std::vector<int8_t> required(p.count(type_gas), -1);
-  for (size_t a = 0; a < active_gas_.size(); ++a) {
+  std::vector<int8_t> required(n_gas, -1);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (int64_t a = 0; a < n_active; ++a) {
     const int allowed = std::max(0, int(p.time_bin[active_gas_[a]]) - d);
-    for (uint32_t j : neighbours_[a])
-      if (step_end_[j] != st_.tick && p.time_bin[j] < allowed) required[j] = std::max<int8_t>(required[j], allowed);
+    for (uint32_t j : neighbours_[a]) {
+      if (step_end_[j] == st_.tick || p.time_bin[j] >= allowed) continue;  // active, or short enough
+      std::atomic_ref<int8_t> r(required[j]);
+      int8_t seen = r.load(std::memory_order_relaxed);
+      while (seen < allowed && !r.compare_exchange_weak(seen, int8_t(allowed), std::memory_order_relaxed)) {}
+    }
   }
   for (size_t j = 0; j < required.size(); ++j) {
     if (required[j] < 0) continue;

@@ -137,6 +137,33 @@ TEST(Octree, NodesPartitionParticlesAndCarryTheirMass) {
   }
 }
 
+TEST(Octree, RebuildFromThePreviousOrderGivesTheFreshTree) {
+  // A rebuild sorts the keys starting from the previous tree's order (almost sorted after
+  // small moves; after a large reshuffle the bounded insertion sort gives up and a full
+  // sort runs). Either way the tree must be the one a fresh build gives.
+  ParticleStore p = king_particles(4000, "random");
+  std::vector<double> support(p.size(), 0.01);
+  for (size_t i = 0; i < p.size(); i += 3) support[i] = 0.03;
+  Octree reused;
+  reused.build(p.pos, p.mass, support, 8);
+  gsl_rng* rng = gsl_rng_alloc(gsl_rng_mt19937);
+  for (const double step : {1e-4, 1e-2, 1.0}) {  // fractions of the system's size
+    for (auto& x : p.pos)
+      for (int d = 0; d < 3; ++d) x[d] += step * (gsl_rng_uniform(rng) - 0.5);
+    reused.build(p.pos, p.mass, support, 8);
+    Octree fresh;
+    fresh.build(p.pos, p.mass, support, 8);
+    EXPECT_EQ(reused.order(), fresh.order()) << "move " << step;
+    ASSERT_EQ(reused.nodes().size(), fresh.nodes().size()) << "move " << step;
+    for (size_t n = 0; n < fresh.nodes().size(); ++n) {
+      EXPECT_EQ(reused.nodes()[n].begin, fresh.nodes()[n].begin);
+      EXPECT_EQ(reused.nodes()[n].end, fresh.nodes()[n].end);
+      EXPECT_EQ(reused.nodes()[n].mass, fresh.nodes()[n].mass);
+    }
+  }
+  gsl_rng_free(rng);
+}
+
 TEST(Gravity, DirectSummationConservesMomentum) {
   ParticleStore p = king_particles(2000, "random");
   std::vector<Vec3> acc;

@@ -85,9 +85,33 @@ void SphState::update_eos(const ParticleStore& p, const HydroParams& prm) {
 
 namespace {
 
-struct Neighbour {
-  double dx, dy, dz, r2, r, m;
-  uint32_t j;  // store index
+/// Neighbours of one target as columns (so the sums over them vectorise): offsets
+/// x_j - x_i, distance, mass and store index; the first `n` entries are in use.
+struct NeighbourColumns {
+  std::vector<double> dx, dy, dz, r, m;
+  std::vector<uint32_t> j;
+  size_t n = 0;
+  void reserve(size_t cap) {
+    if (j.size() >= cap) return;
+    for (auto* c : {&dx, &dy, &dz, &r, &m}) c->resize(cap);
+    j.resize(cap);
+  }
+  void push(double x, double y, double z, double mass, uint32_t index) {
+    reserve(std::max<size_t>(16, 2 * (n + 1)));
+    dx[n] = x;
+    dy[n] = y;
+    dz[n] = z;
+    m[n] = mass;
+    j[n] = index;
+    ++n;
+  }
+  /// Distances of all entries (after the offsets are filled).
+  void set_distances() {
+    const double *X = dx.data(), *Y = dy.data(), *Z = dz.data();
+    double* R = r.data();
+#pragma omp simd
+    for (size_t k = 0; k < n; ++k) R[k] = std::sqrt(X[k] * X[k] + Y[k] * Y[k] + Z[k] * Z[k]);
+  }
 };
 
 /// rho(h), d rho/dh and N_eff(h) from cached neighbours (self included at r = 0).
@@ -95,14 +119,15 @@ struct DensitySum {
   double rho = 0, drho_dh = 0;
 };
 
-DensitySum density_sum(const std::vector<Neighbour>& nb, double h) {
+DensitySum density_sum(const NeighbourColumns& nb, double h) {
   // The kernels vanish beyond the support, so every cached neighbour can enter the sum.
   double rho = 0, drho_dh = 0;
-  const size_t n = nb.size();
+  const double *R = nb.r.data(), *M = nb.m.data();
+  const size_t n = nb.n;
 #pragma omp simd reduction(+ : rho, drho_dh)
   for (size_t k = 0; k < n; ++k) {
-    rho += nb[k].m * kernel_w<Kernel>(nb[k].r, h);
-    drho_dh += nb[k].m * kernel_dwdh<Kernel>(nb[k].r, h);
+    rho += M[k] * kernel_w<Kernel>(R[k], h);
+    drho_dh += M[k] * kernel_dwdh<Kernel>(R[k], h);
   }
   return {rho, drho_dh};
 }
@@ -176,9 +201,11 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
   const auto groups = group_targets(tree, active_gas);
   constexpr double kReach = 1.1;  // candidates gathered to 1.1 x the support, so h may grow 10% without a new walk
 
+  const double* vel = now.v.front().data();  // Vec3 is three packed doubles
+
 #pragma omp parallel reduction(+ : iterations, failures)
   {
-    std::vector<Neighbour> candidates, nb;
+    NeighbourColumns candidates, nb;  // candidates hold absolute positions
 #pragma omp for schedule(dynamic, 2)
     for (size_t gi = 0; gi < groups.size(); ++gi) {
       const auto& members = groups[gi];
@@ -186,31 +213,44 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
       bounding_box(p, members, lo, hi);
       for (uint32_t i : members) hmax = std::max(hmax, now.h[i] > 0 ? now.h[i] : h_start);
       const double group_radius = kReach * Kernel::support * hmax;
-      candidates.clear();
+      candidates.n = 0;
       tree.for_each_sph_near_box(lo, hi, group_radius, false, [&](uint32_t k) {
-        candidates.push_back({tree.x()[k], tree.y()[k], tree.z()[k], 0, 0, p.mass[order[k]], order[k]});
+        candidates.push(tree.x()[k], tree.y()[k], tree.z()[k], p.mass[order[k]], order[k]);
       });
+      nb.reserve(candidates.n);
       for (uint32_t i : members) {
         const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
         const double mi = p.mass[i];
         double h = now.h[i] > 0 ? now.h[i] : h_start;
         double cached_radius = 0;
-        // Neighbours within `radius`, from the group's candidates while they reach that far.
+        // Neighbours within `radius`, from the group's candidates while they reach that far
+        // (kept without a branch: whether a candidate is inside is unpredictable).
         auto gather = [&](double radius) {
-          nb.clear();
+          nb.n = 0;
           if (radius <= group_radius) {
             const double r2max = radius * radius;
-            for (const auto& q : candidates) {
-              const double dx = q.dx - c[0], dy = q.dy - c[1], dz = q.dz - c[2];
-              const double r2 = dx * dx + dy * dy + dz * dz;
-              if (r2 < r2max) nb.push_back({dx, dy, dz, r2, std::sqrt(r2), q.m, q.j});
+            const double *CX = candidates.dx.data(), *CY = candidates.dy.data(), *CZ = candidates.dz.data(),
+                         *CM = candidates.m.data();
+            const uint32_t* CJ = candidates.j.data();
+            double *NX = nb.dx.data(), *NY = nb.dy.data(), *NZ = nb.dz.data(), *NM = nb.m.data();
+            uint32_t* NJ = nb.j.data();
+            size_t n = 0;
+            for (size_t q = 0; q < candidates.n; ++q) {
+              const double dx = CX[q] - c[0], dy = CY[q] - c[1], dz = CZ[q] - c[2];
+              NX[n] = dx;
+              NY[n] = dy;
+              NZ[n] = dz;
+              NM[n] = CM[q];
+              NJ[n] = CJ[q];
+              n += dx * dx + dy * dy + dz * dz < r2max;
             }
+            nb.n = n;
           } else {
-            tree.for_each_sph_in_ball(c, radius, [&](uint32_t k, double r2) {
-              const uint32_t j = order[k];
-              nb.push_back({tree.x()[k] - c[0], tree.y()[k] - c[1], tree.z()[k] - c[2], r2, std::sqrt(r2), p.mass[j], j});
+            tree.for_each_sph_in_ball(c, radius, [&](uint32_t k, double) {
+              nb.push(tree.x()[k] - c[0], tree.y()[k] - c[1], tree.z()[k] - c[2], p.mass[order[k]], order[k]);
             });
           }
+          nb.set_distances();
           cached_radius = radius;
         };
         gather(std::min(group_radius, kReach * Kernel::support * h));
@@ -248,26 +288,33 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
         iterations += it + 1;
         if (!converged) ++failures;
         s = density_sum(nb, h);
-        // Velocity divergence and curl with the predicted velocities (grad-h corrected).
+        // Velocity divergence and curl with the predicted velocities (grad-h corrected);
+        // grad_i W = dW/dr (x_i - x_j) / r, zero beyond the support and for i itself.
         const double omega = 1.0 + h / (3.0 * s.rho) * s.drho_dh;
-        double div = 0;
-        Vec3 curl = Vec3::Zero();
-        const double support2 = (Kernel::support * h) * (Kernel::support * h);
-        for (const auto& n : nb) {
-          if (n.r2 >= support2 || n.r2 == 0) continue;
-          const double r = n.r;
-          const double dw = kernel_dw<Kernel>(r, h) / r;  // grad_i W = dw * (x_i - x_j)
-          const Vec3 rij(-n.dx, -n.dy, -n.dz);
-          const Vec3 vji = vfac * (now.v[n.j] - now.v[i]) - hubble_flow * rij;
-          div += n.m * dw * vji.dot(rij);
-          curl += n.m * dw * rij.cross(vji);
+        const double vix = vel[3 * i], viy = vel[3 * i + 1], viz = vel[3 * i + 2];
+        double div = 0, curl_x = 0, curl_y = 0, curl_z = 0;
+        const double *DX = nb.dx.data(), *DY = nb.dy.data(), *DZ = nb.dz.data(), *R = nb.r.data(), *M = nb.m.data();
+        const uint32_t* J = nb.j.data();
+#pragma omp simd reduction(+ : div, curl_x, curl_y, curl_z)
+        for (size_t q = 0; q < nb.n; ++q) {
+          const uint32_t j = J[q];
+          const double r = R[q] > 0 ? R[q] : 1.0;
+          const double mdw = R[q] > 0 ? M[q] * kernel_dw<Kernel>(r, h) / r : 0.0;
+          const double rx = -DX[q], ry = -DY[q], rz = -DZ[q];  // x_i - x_j
+          const double vx = vfac * (vel[3 * j] - vix) - hubble_flow * rx;  // v_j - v_i
+          const double vy = vfac * (vel[3 * j + 1] - viy) - hubble_flow * ry;
+          const double vz = vfac * (vel[3 * j + 2] - viz) - hubble_flow * rz;
+          div += mdw * (vx * rx + vy * ry + vz * rz);
+          curl_x += mdw * (ry * vz - rz * vy);
+          curl_y += mdw * (rz * vx - rx * vz);
+          curl_z += mdw * (rx * vy - ry * vx);
         }
         const double norm = vfac / (omega * s.rho);
         p.density[i] = s.rho;
         p.smoothing_length[i] = h;
         p.grad_h_omega[i] = omega;
         p.velocity_divergence[i] = div * norm;
-        p.velocity_curl[i] = curl.norm() * norm;
+        p.velocity_curl[i] = std::sqrt(curl_x * curl_x + curl_y * curl_y + curl_z * curl_z) * norm;
         now.rho[i] = s.rho;
         now.h[i] = h;
         now.omega[i] = omega;
@@ -294,14 +341,18 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
     for (size_t a = 0; a < active_gas.size(); ++a) slot[active_gas[a]] = static_cast<int32_t>(a);
   }
   const auto groups = group_targets(tree, active_gas);
-  const auto& X = tree.x();
-  const auto& Y = tree.y();
-  const auto& Z = tree.z();
-  const auto& HS = tree.sph_support();
+  // Raw columns (the compiler cannot tell that the pair list does not alias them).
+  const double *X = tree.x().data(), *Y = tree.y().data(), *Z = tree.z().data(), *HS = tree.sph_support().data();
+  const uint32_t* order_of = order.data();
+  // Raw columns for the vectorised pair loop (Vec3 is three packed doubles).
+  const double* pos = p.pos.front().data();
+  const double* vel = now.v.front().data();
+  const double *hinv = now.hinv.data(), *hsm = now.h.data(), *rho = now.rho.data(), *sound = now.sound_speed.data(),
+               *balsara = now.balsara.data(), *p_over_rho2 = now.p_over_rho2.data(), *mass = p.mass.data();
   uint64_t pairs = 0;
 #pragma omp parallel reduction(+ : pairs)
   {
-    std::vector<uint32_t> candidates;
+    std::vector<uint32_t> candidates, partners;
 #pragma omp for schedule(dynamic, 2)
     for (size_t gi = 0; gi < groups.size(); ++gi) {
       const auto& members = groups[gi];
@@ -310,50 +361,61 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
       for (uint32_t i : members) hmax = std::max(hmax, now.h[i]);
       candidates.clear();
       tree.for_each_sph_near_box(lo, hi, Kernel::support * hmax, true, [&](uint32_t k) { candidates.push_back(k); });
+      partners.resize(candidates.size());
+
       for (uint32_t i : members) {
         const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
         const double hi_ = now.h[i], hinv_i = now.hinv[i], rhoi = now.rho[i];
         const double Hi2 = (Kernel::support * hi_) * (Kernel::support * hi_);
+        // The pairs first, without branches (whether a candidate is inside either kernel
+        // is unpredictable), then the pair terms on that compact list.
+        size_t n_pairs = 0;
+        uint32_t* out = partners.data();
+        for (const uint32_t k : candidates) {
+          const double dx = c[0] - X[k], dy = c[1] - Y[k], dz = c[2] - Z[k];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          const uint32_t j = order_of[k];
+          out[n_pairs] = j;
+          n_pairs += (r2 < std::max(Hi2, HS[k] * HS[k])) & (j != i);
+        }
         const double Pi_rho2 = now.p_over_rho2[i];
         const double ci = now.sound_speed[i], bi = now.balsara[i];
         const double vix = now.v[i][0], viy = now.v[i][1], viz = now.v[i][2];
+        const bool gather_vsig = prm.gather_signal_velocity;
+        const double alpha = prm.alpha, beta = prm.beta, eta2 = prm.eta2;
         double ax = 0, ay = 0, az = 0, dudt = 0, vsig_max = 2 * ci;
-        std::vector<uint32_t>* list = neighbours ? &(*neighbours)[slot[i]] : nullptr;
-        if (list) list->clear();
-        for (uint32_t k : candidates) {
-          const double dx = c[0] - X[k], dy = c[1] - Y[k], dz = c[2] - Z[k];
+        const uint32_t* J = partners.data();
+#pragma omp simd reduction(+ : ax, ay, az, dudt) reduction(max : vsig_max)
+        for (size_t q = 0; q < n_pairs; ++q) {
+          const uint32_t j = J[q];
+          const double dx = c[0] - pos[3 * j], dy = c[1] - pos[3 * j + 1], dz = c[2] - pos[3 * j + 2];
           const double r2 = dx * dx + dy * dy + dz * dz;
-          if (r2 >= Hi2 && r2 >= HS[k] * HS[k]) continue;
-          const uint32_t j = order[k];
-          if (j == i) continue;
-          if (list) list->push_back(j);
           const double r = std::sqrt(r2), rinv = 1.0 / r;
-          const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, now.hinv[j]);
-          const double vx = vfac * (vix - now.v[j][0]) + hubble_flow * dx;
-          const double vy = vfac * (viy - now.v[j][1]) + hubble_flow * dy;
-          const double vz = vfac * (viz - now.v[j][2]) + hubble_flow * dz;
+          const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, hinv[j]);
+          const double vx = vfac * (vix - vel[3 * j]) + hubble_flow * dx;
+          const double vy = vfac * (viy - vel[3 * j + 1]) + hubble_flow * dy;
+          const double vz = vfac * (viz - vel[3 * j + 2]) + hubble_flow * dz;
           const double vdotr = vx * dx + vy * dy + vz * dz;
-          const double cj = now.sound_speed[j];
-          double visc = 0;
-          if (vdotr < 0) {
-            const double hbar = 0.5 * (hi_ + now.h[j]);
-            const double mu = hbar * vdotr / (r2 + prm.eta2 * hbar * hbar);
-            visc = (-prm.alpha * 0.5 * (ci + cj) * mu + prm.beta * mu * mu) / (0.5 * (rhoi + now.rho[j])) * 0.5 *
-                   (bi + now.balsara[j]);
-            if (!prm.gather_signal_velocity || r2 < Hi2) vsig_max = std::max(vsig_max, ci + cj - 3 * vdotr * rinv);
-          } else {
-            vsig_max = std::max(vsig_max, ci + cj);
-          }
-          const double mj = p.mass[j];
+          const double cj = sound[j];
+          // Viscosity only between approaching particles (mu = 0 otherwise).
+          const double hbar = 0.5 * (hi_ + hsm[j]);
+          const double mu = hbar * std::min(vdotr, 0.0) / (r2 + eta2 * hbar * hbar);
+          const double visc = (-alpha * 0.5 * (ci + cj) * mu + beta * mu * mu) / (0.5 * (rhoi + rho[j])) * 0.5 *
+                              (bi + balsara[j]);
+          // Approaching pairs give v_sig = c_i + c_j - 3 v.r/r; with gather, only inside i's own kernel.
+          const bool counts = !(vdotr < 0 && gather_vsig && r2 >= Hi2);
+          vsig_max = std::max(vsig_max, counts ? ci + cj - 3 * std::min(vdotr, 0.0) * rinv : 0.0);
+          const double mj = mass[j];
           const double dwbar = 0.5 * (dwi + dwj);
           // grad_i W = dW/dr (x_i - x_j) / r
-          const double f = mj * (Pi_rho2 * dwi + now.p_over_rho2[j] * dwj + visc * dwbar) * rinv;
+          const double f = mj * (Pi_rho2 * dwi + p_over_rho2[j] * dwj + visc * dwbar) * rinv;
           ax -= f * dx;
           ay -= f * dy;
           az -= f * dz;
           dudt += mj * (Pi_rho2 * dwi + 0.5 * visc * dwbar) * vdotr * rinv;
-          ++pairs;
         }
+        pairs += n_pairs;
+        if (neighbours) (*neighbours)[slot[i]].assign(partners.begin(), partners.begin() + n_pairs);
         p.acc[i] += Vec3(ax, ay, az);
         if (hydro_acc) (*hydro_acc)[i] = Vec3(ax, ay, az);
         p.internal_energy_rate[i] = dudt * vfac;
