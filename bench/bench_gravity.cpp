@@ -166,7 +166,7 @@ void BM_TreeBuild(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_TreeBuild)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TreeBuild)->Arg(8000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KingForce)
     ->ArgsProduct({{100000, 1000000}, {50, 70, 100}})
     ->Unit(benchmark::kMillisecond)

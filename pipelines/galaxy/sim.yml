@@ -26,6 +26,13 @@ Merging:
   enabled: false                # runs B and C turn it on
   h_over_softening: 1.0         # merge once h < the gas softening (SPH below gravitational resolution)
   T_max: 3.0e4
+  # Merged gas may grow to the dark-matter particle mass of runs A and B (9 gas masses;
+  # a tenth of it in run C), so it adds no two-body heating beyond the dark matter's own.
+  # With the default cap of 4, merging stops while h is still ~4x below the softening
+  # (median 0.35 against 1.4 comoving kpc/h at z = 0.4). On run B
+  # (4000 + 4000): 809 instead of 1269 gas particles at z = 0, 106 s instead of 142 s,
+  # the same object (8.73 vs 8.78e10 Msun), hot fraction (1.3% vs 1.0%) and V_c (1.5%).
+  max_mass_factor: 9
 TimeIntegration:
   time_end: 1.0                 # scale factor: z = 0
   max_step: 0.02                # in ln a
