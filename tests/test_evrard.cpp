@@ -2,6 +2,9 @@
 // momentum conservation, the times of the energy peaks, and individual against constant
 // time steps. N = 1000 keeps this a few seconds.
 #include <gtest/gtest.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include <filesystem>
 
@@ -118,6 +121,23 @@ TEST(Evrard, StretchedGridIsQuieterThanRandom) {
   EXPECT_LT(20 * ks_grid, ks_random);
 }
 
+namespace {
+
+/// Two snapshots of the same run hold the same particles to the last bit.
+void expect_same_bits(const std::string& path_a, const std::string& path_b) {
+  const Snapshot a = read_snapshot(path_a), b = read_snapshot(path_b);
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (size_t i = 0; i < a.particles.size(); ++i) {
+    ASSERT_EQ(a.particles.pos[i], b.particles.pos[i]) << "particle " << i;
+    ASSERT_EQ(a.particles.vel[i], b.particles.vel[i]) << "particle " << i;
+    ASSERT_EQ(a.particles.internal_energy[i], b.particles.internal_energy[i]) << "particle " << i;
+    ASSERT_EQ(a.particles.density[i], b.particles.density[i]) << "particle " << i;
+    ASSERT_EQ(a.particles.smoothing_length[i], b.particles.smoothing_length[i]) << "particle " << i;
+  }
+}
+
+}  // namespace
+
 TEST(Evrard, RestartWithGasIsBitIdentical) {
   // Hydrodynamics, individual steps and the limiter's wake-ups all resume exactly.
   const fs::path dir = protogal_test::fresh_test_dir("evrard", "restart");
@@ -135,15 +155,34 @@ TEST(Evrard, RestartWithGasIsBitIdentical) {
   ASSERT_EQ(run("a", 0, false), 0);
   ASSERT_EQ(run("b", 80, false), 3);  // inside the collapse, between top steps
   ASSERT_EQ(run("b", 0, true), 0);
-  const Snapshot a = read_snapshot((dir / "a" / "snap_0001.hdf5").string());
-  const Snapshot b = read_snapshot((dir / "b" / "snap_0001.hdf5").string());
-  ASSERT_EQ(a.particles.size(), b.particles.size());
-  for (size_t i = 0; i < a.particles.size(); ++i) {
-    ASSERT_EQ(a.particles.pos[i], b.particles.pos[i]) << "particle " << i;
-    ASSERT_EQ(a.particles.vel[i], b.particles.vel[i]) << "particle " << i;
-    ASSERT_EQ(a.particles.internal_energy[i], b.particles.internal_energy[i]) << "particle " << i;
-    ASSERT_EQ(a.particles.density[i], b.particles.density[i]) << "particle " << i;
-  }
+  expect_same_bits((dir / "a" / "snap_0001.hdf5").string(), (dir / "b" / "snap_0001.hdf5").string());
   const CsvTable ta = read_csv((dir / "a" / "timing.csv").string());
   EXPECT_GT(ta.values("woken")[0], 0.0) << "the limiter never woke a particle: the test does not exercise it";
 }
+
+#ifdef _OPENMP
+TEST(Evrard, ResultDoesNotDependOnTheThreadCount) {
+  // Density, forces, the limiter (reads every wanted bin before raising any) and the kicks
+  // each give every particle one fixed summation order, so one thread and three threads
+  // must give the same bits, wake-ups included.
+  const fs::path dir = protogal_test::fresh_test_dir("evrard", "threads");
+  const std::string ics = evrard_ics(dir, 1000);
+  const int threads_before = omp_get_max_threads();
+  auto run = [&](const std::string& sub, int threads) {
+    omp_set_num_threads(threads);
+    const int rc = protogal_test::run_simulation(protogal_test::test_run_params(
+        ics, (dir / sub).string(), 1.2,
+        {{"Gravity:softening_type0", "0.02"}, {"TimeIntegration:max_step", "0.02"}, {"Hydro:max_level_difference", "1"}}));
+    omp_set_num_threads(threads_before);
+    return rc;
+  };
+  ASSERT_EQ(run("one", 1), 0);
+  ASSERT_EQ(run("three", 3), 0);
+  expect_same_bits((dir / "one" / "snap_0001.hdf5").string(), (dir / "three" / "snap_0001.hdf5").string());
+  const CsvTable t1 = read_csv((dir / "one" / "timing.csv").string());
+  const CsvTable t3 = read_csv((dir / "three" / "timing.csv").string());
+  EXPECT_EQ(t1.values("steps")[0], t3.values("steps")[0]);
+  EXPECT_EQ(t1.values("woken")[0], t3.values("woken")[0]);
+  EXPECT_GT(t1.values("woken")[0], 0.0) << "the limiter never woke a particle: the test does not exercise it";
+}
+#endif
