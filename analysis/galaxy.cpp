@@ -90,7 +90,7 @@ std::vector<RotationBin> rotation_curve(const ParticleStore& p, const Vec3& cent
 HotGas hot_gas(const ParticleStore& p, const CoolingTable& table, double u_to_cgs, double T_threshold,
                const Vec3& centre, double radius, const std::vector<double>* electron_abundance) {
   HotGas h;
-  const double X = table.hydrogen_fraction(), gamma = 5.0 / 3.0;
+  const double X = table.hydrogen_fraction(), gamma = table.gamma();
   for (size_t i = 0; i < p.count(type_gas); ++i) {
     if (radius > 0 && (p.pos[i] - centre).squaredNorm() >= radius * radius) continue;
     h.gas_mass += p.mass[i];

@@ -33,19 +33,23 @@ int main(int argc, char** argv) {
                  .doc = "X of the primordial ionisation-equilibrium mu(T)", .min = 0.5, .max = 1.0});
     prm.declare({.section = "Hotgas", .key = "table", .type = ParamType::string, .default_value = "",
                  .doc = "a Sutherland & Dopita table for mu(T) instead (the simulation's Cooling:table)"});
+    prm.declare({.section = "Hotgas", .key = "gamma", .type = ParamType::real, .default_value = "1.6666666666666667",
+                 .doc = "adiabatic index in T = (gamma - 1) mu m_p u / k (the simulation's Hydro:gamma)",
+                 .min = 1.0001, .max = 10.0});
     if (common.help_params) {
       std::fputs(prm.describe().c_str(), stdout);
       return 0;
     }
     cli_load_parameters(prm, param_file, common);
     const std::string table_path = prm.string("Hotgas", "table");
-    const CoolingTable table = table_path.empty() ? CoolingTable::primordial(prm.real("Hotgas", "hydrogen_fraction"))
-                                                  : CoolingTable::sutherland_dopita(table_path);
+    CoolingTable table = table_path.empty() ? CoolingTable::primordial(prm.real("Hotgas", "hydrogen_fraction"))
+                                            : CoolingTable::sutherland_dopita(table_path);
+    table.set_gamma(prm.real("Hotgas", "gamma"));
     const Vec3 c(prm.real("Hotgas", "centre_x"), prm.real("Hotgas", "centre_y"), prm.real("Hotgas", "centre_z"));
     const double T = prm.real("Hotgas", "T_threshold"), radius = prm.real("Hotgas", "radius");
     CsvTable t;
-    t.comments = {log::format("hot gas: T > %g K (mu from the snapshot's ElectronAbundance where present, else in "
-                              "collisional ionisation equilibrium, %s)%s", T,
+    t.comments = {log::format("hot gas: T > %g K, gamma = %.6g (mu from the snapshot's ElectronAbundance where "
+                              "present, else in collisional ionisation equilibrium, %s)%s", T, table.gamma(),
                               table_path.empty() ? "primordial KWH96" : table_path.c_str(),
                               radius > 0 ? log::format(", within r = %g of the centre", radius).c_str() : ""),
                   "time in the snapshots' units; masses in internal mass units"};

@@ -98,4 +98,10 @@ TEST(Galaxy, HotGasFromAnotherCodesElectronAbundance) {
   EXPECT_EQ(h.gas_mass, 2.0);
   const double mu_ionised = 4 / (1 + 3 * 0.76 + 4 * 0.76 * 1.158);
   EXPECT_NEAR(mu_ionised, 0.588, 0.001);
+  // A diatomic-like gamma = 7/5 scales both temperatures by 0.4/0.667 = 0.6: the neutral
+  // particle (2.49e4 K) is no longer hot.
+  CoolingTable stiff = CoolingTable::primordial(0.76);
+  stiff.set_gamma(1.4);
+  EXPECT_EQ(hot_gas(p, stiff, 1e10, 3e4, Vec3::Zero(), 0, &ne).hot_mass, 0.0);
+  EXPECT_EQ(hot_gas(p, stiff, 1e10, 2.4e4, Vec3::Zero(), 0, &ne).hot_mass, 1.0);
 }

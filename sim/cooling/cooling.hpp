@@ -65,6 +65,7 @@ class CoolingTable {
                    double compton_redshift = -1) const;
 
   void set_gamma(double gamma);
+  double gamma() const { return gamma_; }
 
  private:
   void finish();  // builds the u nodes, power-law exponents and the time-evolution function
