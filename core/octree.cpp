@@ -23,10 +23,6 @@ uint64_t spread_bits(uint64_t v) {
   return v;
 }
 
-}  // namespace
-
-namespace {
-
 /// Insertion sort that gives up (returning false, the range partly sorted) after
 /// `max_moves` element moves: linear on an almost sorted list, bounded otherwise.
 bool insertion_sort_within(std::vector<std::pair<uint64_t, uint32_t>>& v, size_t max_moves) {

@@ -10,6 +10,10 @@
 namespace protogal {
 
 using Vec3 = Eigen::Vector3d;
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are read as packed doubles");
+
+/// A Vec3 array as packed x, y, z doubles (for loops that vectorise); valid when empty.
+inline const double* packed_doubles(const std::vector<Vec3>& v) { return reinterpret_cast<const double*>(v.data()); }
 
 /// GADGET particle types: 0 gas, 1 dark matter, 2-3 extra collisionless, 4 stars, 5 BH.
 inline constexpr int num_types = 6;

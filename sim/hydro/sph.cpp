@@ -201,7 +201,7 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
   const auto groups = group_targets(tree, active_gas);
   constexpr double kReach = 1.1;  // candidates gathered to 1.1 x the support, so h may grow 10% without a new walk
 
-  const double* vel = now.v.front().data();  // Vec3 is three packed doubles
+  const double* vel = packed_doubles(now.v);
 
 #pragma omp parallel reduction(+ : iterations, failures)
   {
@@ -341,12 +341,11 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
     for (size_t a = 0; a < active_gas.size(); ++a) slot[active_gas[a]] = static_cast<int32_t>(a);
   }
   const auto groups = group_targets(tree, active_gas);
-  // Raw columns (the compiler cannot tell that the pair list does not alias them).
+  // Raw columns: the compiler cannot tell that the pair list does not alias them, and the
+  // pair loop vectorises over them.
   const double *X = tree.x().data(), *Y = tree.y().data(), *Z = tree.z().data(), *HS = tree.sph_support().data();
   const uint32_t* order_of = order.data();
-  // Raw columns for the vectorised pair loop (Vec3 is three packed doubles).
-  const double* pos = p.pos.front().data();
-  const double* vel = now.v.front().data();
+  const double *pos = packed_doubles(p.pos), *vel = packed_doubles(now.v);
   const double *hinv = now.hinv.data(), *hsm = now.h.data(), *rho = now.rho.data(), *sound = now.sound_speed.data(),
                *balsara = now.balsara.data(), *p_over_rho2 = now.p_over_rho2.data(), *mass = p.mass.data();
   uint64_t pairs = 0;
@@ -362,7 +361,6 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
       candidates.clear();
       tree.for_each_sph_near_box(lo, hi, Kernel::support * hmax, true, [&](uint32_t k) { candidates.push_back(k); });
       partners.resize(candidates.size());
-
       for (uint32_t i : members) {
         const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
         const double hi_ = now.h[i], hinv_i = now.hinv[i], rhoi = now.rho[i];
@@ -385,6 +383,7 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
         const double alpha = prm.alpha, beta = prm.beta, eta2 = prm.eta2;
         double ax = 0, ay = 0, az = 0, dudt = 0, vsig_max = 2 * ci;
         const uint32_t* J = partners.data();
+        // Offsets are recomputed here: cheaper than storing them for every candidate above.
 #pragma omp simd reduction(+ : ax, ay, az, dudt) reduction(max : vsig_max)
         for (size_t q = 0; q < n_pairs; ++q) {
           const uint32_t j = J[q];
