@@ -226,6 +226,18 @@ void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const Gr
   }
 }
 
+/// Q d and d.Q.d for a symmetric quadrupole stored as (xx, xy, xz, yy, yz, zz).
+struct QuadrupoleContraction {
+  float x, y, z, dqd;
+};
+inline QuadrupoleContraction quadrupole_contraction(float xx, float xy, float xz, float yy, float yz, float zz,
+                                                    float dx, float dy, float dz) {
+  const float qx = xx * dx + xy * dy + xz * dz;
+  const float qy = xy * dx + yy * dy + yz * dz;
+  const float qz = xz * dx + yz * dy + zz * dz;
+  return {qx, qy, qz, dx * qx + dy * qy + dz * qz};
+}
+
 /// Sums the lists for one target at (x, y, z) relative to the group centre (G = 1).
 void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t self, double out[4]) {
   float ax = 0, ay = 0, az = 0, phi = 0;
@@ -240,10 +252,7 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
     const float rinv = 1.0f / std::sqrt(r2);
     const float rinv2 = rinv * rinv;
     const float mr3 = nm[k] * rinv * rinv2;
-    const float qx = q0[k] * dx + q1[k] * dy + q2[k] * dz;
-    const float qy = q1[k] * dx + q3[k] * dy + q4[k] * dz;
-    const float qz = q2[k] * dx + q4[k] * dy + q5[k] * dz;
-    const float rqr = dx * qx + dy * qy + dz * qz;
+    const auto [qx, qy, qz, rqr] = quadrupole_contraction(q0[k], q1[k], q2[k], q3[k], q4[k], q5[k], dx, dy, dz);
     const float rinv5 = rinv * rinv2 * rinv2;
     const float fq = 2.5f * rqr * rinv5 * rinv2;
     phi -= nm[k] * rinv + 0.5f * rqr * rinv5;
@@ -267,10 +276,7 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
     const float hinv = 1.0f / h, hinv2 = hinv * hinv, hinv3 = hinv * hinv2, hinv5 = hinv3 * hinv2;
     const SplineTerms<float> s = spline_multipole_terms(std::sqrt(r2) * hinv);
     const float g1 = s.q1 * hinv3, g2 = s.q2 * hinv5, g3r2 = s.q3u2 * hinv5;
-    const float qx = t0[k] * dx + t1[k] * dy + t2[k] * dz;
-    const float qy = t1[k] * dx + t3[k] * dy + t4[k] * dz;
-    const float qz = t2[k] * dx + t4[k] * dy + t5[k] * dz;
-    const float rqr = dx * qx + dy * qy + dz * qz;
+    const auto [qx, qy, qz, rqr] = quadrupole_contraction(t0[k], t1[k], t2[k], t3[k], t4[k], t5[k], dx, dy, dz);
     const float sixth = 1.0f / 6.0f;
     phi += tm[k] * s.P * hinv + sixth * (g2 * rqr + ts[k] * (r2 * g2 + 3 * g1));
     const float radial = tm[k] * g1 + sixth * (g3r2 * rqr / r2 + ts[k] * (5 * g2 + g3r2));
