@@ -58,6 +58,17 @@ add_subdirectory(sim)
 add_subdirectory(ics)
 add_subdirectory(analysis)
 
+# cmake --install build --prefix P: the tools in P/bin, the tables they find by name in
+# P/share/protogal/data (data_files.hpp) and the pipelines in P/share/protogal/pipelines,
+# whose Makefiles find P/bin from there (pipelines/common/config.mk).
+include(GNUInstallDirs)
+install(TARGETS protogal-ics protogal-sim protogal-energy protogal-profile protogal-sampling protogal-rotcurve
+                protogal-hotgas protogal-fof protogal-map
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/protogal/data)
+install(DIRECTORY pipelines/ DESTINATION ${CMAKE_INSTALL_DATADIR}/protogal/pipelines
+        PATTERN "out*" EXCLUDE PATTERN "__pycache__" EXCLUDE)
+
 if(PROTOGAL_TESTS)
   enable_testing()
   add_subdirectory(tests)

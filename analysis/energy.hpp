@@ -1,4 +1,4 @@
-// Energy diffusion and conservation statistics (paper Sect. 4.1, Table 1; PHYSICS.md 2.4).
+// Energy diffusion and conservation statistics (paper Sect. 4.1, Table 1; docs/physics.md#king-models).
 //
 // Each particle's specific energy E_i = v_i^2/2 + Phi_i in the (nearly static) total
 // potential changes by relative amounts delta_i = (E_i(t) - E_i(t0)) / E_i(t0) through

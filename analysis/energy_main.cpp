@@ -1,6 +1,7 @@
 // protogal-energy: energy-diffusion statistics from snapshots, and conservation
 // statistics from the simulator's energy.csv (paper Sect. 4.1, Table 1, Figs. 2-3).
 #include <algorithm>
+#include <cstdio>
 
 #include "cli.hpp"
 #include "energy.hpp"
@@ -31,6 +32,10 @@ int main(int argc, char** argv) {
 
   return cli_run(app, argc, argv, [&]() -> int {
     cli_apply_log_level(common);
+    if (common.help_params) {
+      std::puts("protogal-energy takes no parameters: its subcommands take files and options (see --help).");
+      return 0;
+    }
     if (*diff) {
       if (snaps.size() < 2) throw InputError("diffusion needs at least two snapshots");
       const Snapshot ref = read_snapshot(snaps[0]);

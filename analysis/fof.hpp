@@ -1,5 +1,5 @@
 // Friends-of-friends groups (Davis et al. 1985) and GADGET-4-style group catalogues
-// (PHYSICS.md 7, ECOSYSTEM.md 4).
+// (docs/physics.md#friends-of-friends, docs/file-formats.md).
 //
 // Linking uses the project's octree (every linked particle given the linking length as its
 // "SPH support", so the ball queries adapt to clustering) and a concurrent union-find

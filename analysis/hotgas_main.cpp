@@ -5,6 +5,8 @@
 
 #include "cli.hpp"
 #include "csv.hpp"
+#include "data_files.hpp"
+#include "error.hpp"
 #include "galaxy.hpp"
 #include "log.hpp"
 
@@ -32,7 +34,8 @@ int main(int argc, char** argv) {
     prm.declare({.section = "Hotgas", .key = "hydrogen_fraction", .type = ParamType::real, .default_value = "0.76",
                  .doc = "X of the primordial ionisation-equilibrium mu(T)", .min = 0.5, .max = 1.0});
     prm.declare({.section = "Hotgas", .key = "table", .type = ParamType::string, .default_value = "",
-                 .doc = "a Sutherland & Dopita table for mu(T) instead (the simulation's Cooling:table)"});
+                 .doc = "a Sutherland & Dopita table for mu(T) instead of the primordial one: a file or a name from "
+                        "data/sd93 such as m-10 (the simulation's Cooling:table)"});
     prm.declare({.section = "Hotgas", .key = "gamma", .type = ParamType::real, .default_value = "1.6666666666666667",
                  .doc = "adiabatic index in T = (gamma - 1) mu m_p u / k (the simulation's Hydro:gamma)",
                  .min = 1.0001, .max = 10.0});
@@ -41,7 +44,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     cli_load_parameters(prm, param_file, common);
-    const std::string table_path = prm.string("Hotgas", "table");
+    const std::string table_name = prm.string("Hotgas", "table");
+    const std::string table_path = table_name.empty() ? "" : resolve_data_file(table_name, kCoolingTables, "Hotgas:table");
     CoolingTable table = table_path.empty() ? CoolingTable::primordial(prm.real("Hotgas", "hydrogen_fraction"))
                                             : CoolingTable::sutherland_dopita(table_path);
     table.set_gamma(prm.real("Hotgas", "gamma"));
@@ -57,6 +61,7 @@ int main(int argc, char** argv) {
     for (const auto& path : snaps) {
       const Snapshot s = read_snapshot(path);
       log::info(describe_snapshot(path, s));
+      if (s.particles.count(type_gas) == 0) throw InputError("'" + path + "' has no gas particles: no hot-gas fraction");
       const bool ne = !s.electron_abundance.empty();
       if (ne) log::info(path + ": temperatures from its ElectronAbundance");
       const HotGas h = hot_gas(s.particles, table, s.header.units.specific_energy_cgs(), T, c, radius,

@@ -1,7 +1,7 @@
 // Projected maps (paper Figs. 7-8, 12-14): SPH-kernel-smoothed surface density of gas (its
 // own smoothing lengths) and dark matter (smoothing lengths from the simulator's density
 // solver with a neighbour number of its own), in three orthogonal views around a centre,
-// written as FITS images with a linear WCS (ECOSYSTEM.md 5).
+// written as FITS images with a linear WCS (docs/file-formats.md).
 #pragma once
 #include <array>
 #include <string>

@@ -1,7 +1,7 @@
 // protogal-map: three orthogonal projections (x-y, x-z, y-z) of gas and dark matter around a
 // centre, as SPH-kernel-smoothed surface density in M_sun/kpc^2 (physical), written as FITS
 // with CFITSIO: an empty primary HDU with the snapshot's metadata, one image HDU per
-// species and view with a linear WCS in physical kpc (ECOSYSTEM.md 5). Plot it with
+// species and view with a linear WCS in physical kpc (docs/file-formats.md). Plot it with
 // pipelines/common/plot_map.py.
 #include <fitsio.h>
 
@@ -54,8 +54,9 @@ int main(int argc, char** argv) {
                  .doc = "depth of the projected slab along the line of sight (0: the frame side)", .min = 0.0});
     prm.declare({.section = "Map", .key = "pixels", .type = ParamType::integer, .default_value = "256",
                  .doc = "pixels along each side", .min = 8.0, .max = 16384.0});
-    prm.declare({.section = "Map", .key = "species", .type = ParamType::string, .default_value = "both",
-                 .doc = "gas, dm (every non-gas type) or both", .choices = {"gas", "dm", "both"}});
+    prm.declare({.section = "Map", .key = "species", .type = ParamType::string, .default_value = "auto",
+                 .doc = "gas, dm (every non-gas type), both, or auto (whichever of the two the snapshot has)",
+                 .choices = {"auto", "gas", "dm", "both"}});
     prm.declare({.section = "Map", .key = "dm_neighbours", .type = ParamType::real, .default_value = "32",
                  .doc = "neighbour number of the dark matter's smoothing lengths", .min = 4.0, .max = 1000.0});
     declare_centre_params(prm, "Map");
@@ -75,14 +76,20 @@ int main(int argc, char** argv) {
     fr.side = prm.real("Map", "frame") / kpc;
     fr.depth = (prm.real("Map", "depth") > 0 ? prm.real("Map", "depth") : prm.real("Map", "frame")) / kpc;
     fr.pixels = int(prm.integer("Map", "pixels"));
-    const std::string species = prm.string("Map", "species");
+    const size_t ng = p.count(type_gas);
+    std::string species = prm.string("Map", "species");
+    if (species == "auto") {
+      species = ng == 0 ? "dm" : ng == p.size() ? "gas" : "both";
+      if (species != "both")
+        log::info(log::format("'%s' has %s particles only: mapping %s", snap_path.c_str(), ng ? "gas" : "non-gas",
+                              ng ? "the gas" : "the dark matter"));
+    }
     struct Layer {
       std::string name;
       std::vector<uint32_t> which;
       std::vector<double> h;
     };
     std::vector<Layer> layers;
-    const size_t ng = p.count(type_gas);
     if (species != "dm") {
       if (ng == 0) throw InputError("'" + snap_path + "' has no gas particles (Map:species " + species + ")");
       Layer g{"GAS", {}, {}};

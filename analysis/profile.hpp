@@ -1,5 +1,5 @@
 // Radial profiles of the gas about a centre (paper Fig. 4), the 1-D PPM reference of the
-// Evrard collapse (Steinmetz & Mueller 1993; PHYSICS.md 3.2), and SPH sampling errors
+// Evrard collapse (Steinmetz & Mueller 1993; docs/physics.md#evrard-reference), and SPH sampling errors
 // (paper Tables 2-3).
 #pragma once
 #include <string>
@@ -29,7 +29,7 @@ struct ReferenceProfile {
 /// Reads GADGET-4's `ppm1oaf` file (header line, then index r[cm] rho P v[cm/s]) and
 /// converts it to G = M = R = 1 units: r / 1.257607e11, P 1e-16 / e, v 1e-8 / sqrt(e) with
 /// e = 0.1054811 (without GADGET-4's extra /1.05, which breaks energy conservation:
-/// PHYSICS.md 3.2).
+/// docs/physics.md#evrard-reference).
 ReferenceProfile read_ppm_reference(const std::string& path);
 
 /// Mean |log10(rho_i / rho_ref(r_i))| over the gas particles with r_min < r < r_max.

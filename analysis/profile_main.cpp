@@ -1,9 +1,11 @@
 // protogal-profile: radial gas profiles of a snapshot (density, pressure, internal energy,
 // radial velocity, Mach number; paper Fig. 4), optionally against the 1-D reference.
+#include <cmath>
 #include <cstdio>
 
 #include "cli.hpp"
 #include "csv.hpp"
+#include "data_files.hpp"
 #include "error.hpp"
 #include "log.hpp"
 #include "profile.hpp"
@@ -15,11 +17,13 @@ int main(int argc, char** argv) {
                "|log10(rho/rho_ref)| of the particles between Profile:compare_rmin and compare_rmax.",
                "protogal-profile"};
   CommonOptions common;
-  std::string snap_path, param_file, out, summary;
+  std::string snap_path, param_file, out, summary, reference_out;
   app.add_option("snapshot", snap_path, "snapshot (HDF5)")->required();
   app.add_option("params", param_file, "YAML parameter file (optional)")->type_name("PARAMS.yml");
   app.add_option("-o,--output", out, "profile CSV")->required();
   app.add_option("-s,--summary", summary, "CSV with the reference comparison (needs Profile:reference)");
+  app.add_option("--reference-profile", reference_out,
+                 "CSV of the reference solution itself in the snapshot's units, for plots (needs Profile:reference)");
   cli_add_common_options(app, common);
   return cli_run(app, argc, argv, [&]() -> int {
     cli_apply_log_level(common);
@@ -36,7 +40,8 @@ int main(int argc, char** argv) {
       prm.declare({.section = "Profile", .key = k, .type = ParamType::real, .default_value = "0",
                    .unit = "internal length", .doc = "profile centre"});
     prm.declare({.section = "Profile", .key = "reference", .type = ParamType::string, .default_value = "",
-                 .doc = "1-D reference profile in GADGET-4's ppm1oaf format (empty: none)"});
+                 .doc = "1-D reference profile in GADGET-4's ppm1oaf format: a file, or a name from data/evrard "
+                        "(ppm1oaf_SM93_t0.8, Steinmetz & Mueller 1993 at t = 0.8); empty: none"});
     prm.declare({.section = "Profile", .key = "compare_rmin", .type = ParamType::real, .default_value = "0.05",
                  .unit = "internal length", .doc = "inner radius of the density comparison"});
     prm.declare({.section = "Profile", .key = "compare_rmax", .type = ParamType::real, .default_value = "0.8",
@@ -52,6 +57,7 @@ int main(int argc, char** argv) {
                                          static_cast<int>(prm.integer("Profile", "bins")), prm.real("Profile", "gamma"));
     CsvTable t;
     t.comments = {"gas radial profile of " + snap_path + log::format(" at time %.6g", snap.header.time),
+                  log::format("time: %.17g", snap.header.time),
                   "mass-weighted shell means; internal units (r: length, rho: mass/length^3, P: mass/(length "
                   "time^2), u and v_r: velocity^2 and velocity); mach = |v_r| / sound speed"};
     t.columns = {"r_lo", "r_hi", "r", "N", "rho", "P", "u", "v_r", "mach"};
@@ -59,14 +65,27 @@ int main(int argc, char** argv) {
       if (b.n > 0)
         t.rows.push_back({b.r_lo, b.r_hi, b.r, double(b.n), b.density, b.pressure, b.internal_energy,
                           b.radial_velocity, b.mach});
-    const std::string ref_path = prm.string("Profile", "reference");
-    if (!ref_path.empty()) {
+    const std::string ref_name = prm.string("Profile", "reference");
+    if (!ref_name.empty()) {
+      const std::string ref_path = resolve_data_file(ref_name, kEvrardReferences, "Profile:reference");
       const ReferenceProfile ref = read_ppm_reference(ref_path);
       const double lo = prm.real("Profile", "compare_rmin"), hi = prm.real("Profile", "compare_rmax");
       const double dev = mean_log_density_deviation(snap, c, ref, lo, hi);
       t.comments.push_back(log::format("mean |log10(rho/rho_ref)| over %g < r < %g: %.4f (reference %s)", lo, hi, dev,
                                        ref_path.c_str()));
       log::info(log::format("t = %g: mean |log10(rho/rho_ref)| over %g < r < %g = %.4f", snap.header.time, lo, hi, dev));
+      if (!reference_out.empty()) {
+        const double gamma = prm.real("Profile", "gamma");
+        CsvTable r;
+        r.comments = {"1-D reference solution " + ref_path + " in G = M = R = 1 units (docs/physics.md#evrard-reference)",
+                      "r: length, rho: mass/length^3, P: mass/(length time^2), u and v_r: velocity^2 and velocity"};
+        r.columns = {"r", "rho", "P", "u", "v_r", "mach"};
+        for (size_t k = 0; k < ref.r.size(); ++k) {
+          const double rho = ref.density[k], P = ref.pressure[k], v = ref.velocity[k];
+          r.rows.push_back({ref.r[k], rho, P, P / ((gamma - 1) * rho), v, std::fabs(v) / std::sqrt(gamma * P / rho)});
+        }
+        write_csv(reference_out, r);
+      }
       if (!summary.empty()) {
         CsvTable s;
         s.comments = {"density against the 1-D reference " + ref_path + " for " + snap_path};
@@ -74,8 +93,8 @@ int main(int argc, char** argv) {
         s.rows = {{snap.header.time, lo, hi, dev}};
         write_csv(summary, s);
       }
-    } else if (!summary.empty()) {
-      throw InputError("--summary needs Profile:reference");
+    } else if (!summary.empty() || !reference_out.empty()) {
+      throw InputError(std::string(summary.empty() ? "--reference-profile" : "--summary") + " needs Profile:reference");
     }
     write_csv(out, t);
     return 0;

@@ -51,10 +51,13 @@ int main(int argc, char** argv) {
                               "physical kpc; masses internal (%.6e g%s) and M_all_Msun; velocities physical, internal "
                               "velocity units (%.6e cm/s)",
                               c[0], c[1], c[2], u.mass_g, s.header.has_cosmology ? "/h" : "", u.velocity_cm_per_s),
-                  "dm = every non-gas particle type"};
-    t.columns = {"r", "r_kpc", "M_all", "M_gas", "M_dm", "M_all_Msun", "vc_all", "vc_gas", "vc_dm"};
+                  "dm = every non-gas particle type; vc_*_kms: the velocities in km/s"};
+    t.columns = {"r",      "r_kpc",  "M_all",  "M_gas",      "M_dm",      "M_all_Msun",
+                 "vc_all", "vc_gas", "vc_dm", "vc_all_kms", "vc_gas_kms", "vc_dm_kms"};
+    const double kms = u.velocity_cm_per_s / 1e5;
     for (const auto& b : curve)
-      t.rows.push_back({b.r, b.r * phys.kpc, b.m_all, b.m_gas, b.m_dm, b.m_all * phys.msun, b.vc_all, b.vc_gas, b.vc_dm});
+      t.rows.push_back({b.r, b.r * phys.kpc, b.m_all, b.m_gas, b.m_dm, b.m_all * phys.msun, b.vc_all, b.vc_gas, b.vc_dm,
+                        b.vc_all * kms, b.vc_gas * kms, b.vc_dm * kms});
     write_csv(out, t);
     return 0;
   });

@@ -1,13 +1,13 @@
 // Cooling integrator throughput: exact isochoric steps (with a constant external du/dt) per
 // second for gas spread over 10^4-10^8 K and 10^-6-10^2 cm^-3, for the built-in primordial
-// function and the paper's 0.1-solar Sutherland & Dopita table (if ../shared is present).
+// function and the paper's 0.1-solar Sutherland & Dopita table (data/sd93/m-10.cie).
 #include <benchmark/benchmark.h>
 #include <gsl/gsl_rng.h>
 
 #include <cmath>
-#include <filesystem>
 
 #include "cooling/cooling.hpp"
+#include "data_files.hpp"
 
 using namespace protogal;
 
@@ -33,12 +33,7 @@ void run(benchmark::State& state, const CoolingTable& table) {
 
 void BM_CoolingPrimordial(benchmark::State& state) { run(state, CoolingTable::primordial(0.76)); }
 void BM_CoolingSD93(benchmark::State& state) {
-  const std::string path = "../shared/data/sd93/m-10.cie";
-  if (!std::filesystem::exists(path)) {
-    state.SkipWithError("../shared/data/sd93/m-10.cie not found (run from the repository root)");
-    return;
-  }
-  run(state, CoolingTable::sutherland_dopita(path));
+  run(state, CoolingTable::sutherland_dopita(resolve_data_file("m-10", kCoolingTables, "bench")));
 }
 
 }  // namespace

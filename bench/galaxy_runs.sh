@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Whole-run benchmark for issue 7's speed goal: runs A (no merging) and B (merging) of the
-# galaxy pipeline (pipelines/galaxy/sim.yml, SD93 0.1-solar cooling when ../shared has it)
+# galaxy pipeline (pipelines/galaxy/sim.yml, SD93 0.1-solar cooling)
 # from z = 30 to z = 0, one after the other in this invocation. Prints wall and CPU time,
 # steps, particle updates and where the time went (from timing.csv), and the ratio A/B.
 # Goal: A under 10 minutes on 2 cores, B at least 4x cheaper (the paper: 64 h / 13 h = 4.9).

@@ -1,12 +1,10 @@
 # Sourced by the whole-run benchmarks: `root`, `bin`, the SD93 0.1-solar cooling options
-# (`cooling`, primordial when ../shared lacks the table), a scratch folder (the current
+# (`cooling`: the table data/sd93/m-10.cie by name), a scratch folder (the current
 # directory, removed on exit) and col FILE NAME, the values of a named CSV column.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[1]}")/.." && pwd)
 bin=$root/build/bin
-table=$root/../shared/data/sd93/m-10.cie
-cooling=(-P Cooling:model=primordial)
-[ -f "$table" ] && cooling=(-P Cooling:table="$table")
+cooling=(-P Cooling:model=table -P Cooling:table=m-10)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work"

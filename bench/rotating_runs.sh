@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Whole-run benchmark: the rotating collapse (pipelines/rotating/sim.yml, SD93 0.1-solar
-# cooling when ../shared has it) without and with merging, measured in the same invocation.
+# cooling) without and with merging, measured in the same invocation.
 # Prints wall time, steps and particle updates for each, and the ratios, which are the figure.
 # Usage: bench/rotating_runs.sh [N_GAS N_DM] (default 2000 2000)
 source "$(dirname "$0")/lib.sh"

@@ -1,7 +1,9 @@
 add_library(protogal_core STATIC
-  atomic_file.cpp cli.cpp cosmology.cpp csv.cpp hdf5_util.cpp log.cpp octree.cpp params.cpp particles.cpp
+  atomic_file.cpp cli.cpp cosmology.cpp csv.cpp data_files.cpp hdf5_util.cpp log.cpp octree.cpp params.cpp particles.cpp
   snapshot.cpp units.cpp)
 add_dependencies(protogal_core protogal_version)
+# Where data/ lies in the source tree: the last place a table name is looked up (data_files.hpp).
+target_compile_definitions(protogal_core PRIVATE PROTOGAL_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 target_include_directories(protogal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated
   ${CLI11_INCLUDE_DIR})
 target_include_directories(protogal_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})

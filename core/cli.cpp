@@ -28,8 +28,21 @@ void cli_load_parameters(Parameters& params, const std::string& file, const Comm
   params.resolve();
 }
 
+namespace {
+
+// --help-params answers without the arguments a run needs: nothing is required then.
+void drop_requirements(CLI::App& app) {
+  for (CLI::Option* o : app.get_options()) o->required(false);
+  app.require_subcommand(0);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) drop_requirements(*sub);
+}
+
+}  // namespace
+
 int cli_run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
   const std::string prog = app.get_name();
+  for (int k = 1; k < argc; ++k)
+    if (std::string(argv[k]) == "--help-params") drop_requirements(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -55,6 +55,8 @@ struct ParticleStore {
   /// Throws std::logic_error if arrays disagree in length or types are out of order.
   void check_consistent() const;
   double total_mass() const;
+  /// Summed in store order (the same bits for any thread count); zero for an empty store.
+  Vec3 centre_of_mass() const;
   /// Removes the particles with drop[i] != 0, keeping the order of the others (and so the
   /// type order). The one place where the store shrinks (merging), between steps.
   void remove_marked(const std::vector<uint8_t>& drop);

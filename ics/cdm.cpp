@@ -119,7 +119,7 @@ Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
   rep.filtered_after = field.filtered_at_origin(Rf);
   const auto disp_grid = field.displacement();
 
-  // Zel'dovich: x = q + D s(q), u = a dx/dt = a H f D s (PHYSICS.md 5.4).
+  // Zel'dovich: x = q + D s(q), u = a dx/dt = a H f D s (docs/physics.md#cdm-proto-galaxy).
   rep.growth = bg.growth(a);
   rep.growth_rate = bg.growth_rate(a);
   rep.hubble = bg.hubble(a);
@@ -135,7 +135,7 @@ Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
   const double u0 = CoolingTable::primordial(prm.real("CDM", "hydrogen_fraction")).internal_energy(prm.real("CDM", "T0")) /
                     units.specific_energy_cgs();
   std::vector<Vec3> disp(ng + nd);
-  Vec3 mean_disp = Vec3::Zero();
+  Vec3 mean_disp = Vec3::Zero(), lattice_centre = Vec3::Zero();
   double total = 0;
   for (size_t i = 0; i < ng + nd; ++i) {
     const bool is_gas = i < ng;
@@ -146,19 +146,22 @@ Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
     p.id[i] = i + 1;
     p.mass[i] = is_gas ? fb * rho_mean * cell_volume_gas : (ng > 0 ? 1 - fb : 1.0) * rho_mean * cell_volume_dm;
     mean_disp += p.mass[i] * disp[i];
+    lattice_centre += p.mass[i] * q;
     total += p.mass[i];
   }
   // The sphere's bulk shift and flow come from modes larger than itself, whose sources lie
-  // outside it; with vacuum boundaries the background term would push an off-centre sphere
-  // away (x_cm grows as a^1/2), so the mean displacement (and with it the mean velocity) is
-  // taken out: the centre of mass stays at the origin, at rest.
+  // outside it, so the mean displacement (and with it the mean velocity) is taken out. The
+  // two lattices, cut by the sphere, are not centred on the origin either (10 kpc/h for
+  // 1000 + 1000 particles), so the sphere is moved as a whole onto it: the centre of mass
+  // at the origin, and the rotation about it, carry no net momentum.
   mean_disp /= total;
+  lattice_centre /= total;
   std::vector<Vec3> u_pec(ng + nd);
   for (size_t i = 0; i < ng + nd; ++i) {
     const bool is_gas = i < ng;
     const Vec3 q = is_gas ? qg[i] : qd[i - ng];
     const Vec3 s = disp[i] - mean_disp;
-    p.pos[i] = q + s;
+    p.pos[i] = q - lattice_centre + s;
     u_pec[i] = a * rep.hubble * rep.growth_rate * s;
     if (is_gas) {
       p.internal_energy[i] = u0;

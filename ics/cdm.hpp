@@ -1,4 +1,4 @@
-// A CDM proto-galaxy (paper Sect. 4.4, Katz & Gunn 1991 style; PHYSICS.md 5): a sphere of
+// A CDM proto-galaxy (paper Sect. 4.4, Katz & Gunn 1991 style; docs/physics.md#cdm-proto-galaxy): a sphere of
 // comoving radius R cut from a constrained Gaussian realisation of the linear field, with
 // Zel'dovich displacements and velocities at z_start, gas and dark matter on two lattices
 // offset by half a cell, and a solid-body rotation that gives spin lambda.

@@ -50,7 +50,7 @@ struct OdeCtx {
 
 int king_rhs(double x, const double y[], double dydx[], void* params) {
   const auto* c = static_cast<OdeCtx*>(params);
-  // y = {W, W', I_W, I_K}: I_W = int (-x^2 W') rho x dx, I_K = int v2moment x^2 dx (PHYSICS.md 2.2 virial check).
+  // y = {W, W', I_W, I_K}: I_W = int (-x^2 W') rho x dx, I_K = int v2moment x^2 dx (docs/physics.md#king-models virial check).
   const double rho = king_density_shape(y[0]) / c->norm;
   dydx[0] = y[1];
   dydx[1] = -9.0 * rho - 2.0 * y[1] / x;
@@ -126,7 +126,7 @@ KingModel::KingModel(double W0) : W0_(W0) {
   const double mu_t = m_.back();
   const double I_W = IW.back(), I_K = IK.back();
   virial_ = I_K / I_W;
-  // Scale to G = M = 1, <v^2> = 1 (PHYSICS.md 2.2): sigma^2 = mu_t / (9 I_K), r0 = 1/(sigma^2 mu_t).
+  // Scale to G = M = 1, <v^2> = 1 (docs/physics.md#king-models): sigma^2 = mu_t / (9 I_K), r0 = 1/(sigma^2 mu_t).
   const double s2 = mu_t / (9.0 * I_K);
   sigma_ = std::sqrt(s2);
   r0_ = 1.0 / (s2 * mu_t);

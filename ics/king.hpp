@@ -1,5 +1,5 @@
 // King (1966) models: the lowered isothermal sphere, scaled to G = M = 1 with mass-weighted
-// <v^2> = 1 (so E = -1/2 and the virial radius is 1; PHYSICS.md 2.1-2.3).
+// <v^2> = 1 (so E = -1/2 and the virial radius is 1; docs/physics.md#king-models).
 //
 // Dimensionless form: W = Psi/sigma^2, x = r/r0 with r0^2 = 9 sigma^2/(4 pi G rho0);
 // (1/x^2) d/dx (x^2 dW/dx) = -9 rho(W)/rho(W0), solved outward with GSL from W(0) = W0
@@ -50,7 +50,7 @@ class KingModel {
   std::vector<double> m_unique_, x_unique_;
 };
 
-/// Density of the King DF relative to rho_1: G(sqrt(2W); W) (PHYSICS.md 2.3).
+/// Density of the King DF relative to rho_1: G(sqrt(2W); W) (docs/physics.md#king-models).
 double king_density_shape(double W);
 /// Unnormalised cumulative speed distribution G(x; W), x = v/sigma.
 double king_speed_cumulative(double x, double W);

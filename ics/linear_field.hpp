@@ -1,6 +1,6 @@
 // A Gaussian random realisation of the linear density field on a periodic FFTW grid, the
 // Hoffman & Ribak (1991) constraint on its top-hat-filtered value at the origin, and the
-// Zel'dovich displacement field (PHYSICS.md 5.3-5.4).
+// Zel'dovich displacement field (docs/physics.md#cdm-proto-galaxy).
 //
 // Conventions: cell j sits at x = j L / n (the origin is cell 0); delta(x) = sum_k d_k
 // e^{ik.x} with <|d_k|^2> = P(k) / L^3. The white noise is drawn serially in real space

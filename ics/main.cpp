@@ -20,6 +20,15 @@ int main(int argc, char** argv) {
   cli_add_common_options(app, common);
   return cli_run(app, argc, argv, [&]() -> int {
     cli_apply_log_level(common);
+    if (common.help_params && model_name.empty()) {
+      // Every model's parameters, each under its name (protogal-ics MODEL --help-params: one).
+      for (const auto& m : ic_models()) {
+        Parameters params;
+        m.declare(params);
+        std::printf("# protogal-ics %s: %s\n%s\n", m.name.c_str(), m.description.c_str(), params.describe().c_str());
+      }
+      return 0;
+    }
     const IcModel& model = ic_model(model_name);
     Parameters params;
     model.declare(params);

@@ -1,6 +1,6 @@
 // Particle placements shared by the spherical models (King, Evrard, rotating sphere).
 //
-// Stretched grid (paper Sect. 4; PHYSICS.md 2.5): a cubic lattice cut to the unit sphere,
+// Stretched grid (paper Sect. 4; docs/physics.md#king-models): a cubic lattice cut to the unit sphere,
 // each point moved radially so that the mass it encloses follows the model. We take the
 // n lattice points closest to the centre, rank them by radius, and give the k-th the
 // radius enclosing the mass fraction (k + 1/2)/n, which is the s^3 rule made exact for a

@@ -1,5 +1,5 @@
 // The linear matter power spectrum at z = 0: P(k) = A k^n T(k)^2, with the BBKS transfer
-// function (Bardeen et al. 1986, ApJ 304, 15; PHYSICS.md 5.2) or a tabulated T(k) read by
+// function (Bardeen et al. 1986, ApJ 304, 15; docs/physics.md#cdm-proto-galaxy) or a tabulated T(k) read by
 // path (e.g. CAMB or CLASS output), normalised to sigma_8 by GSL quadrature.
 // Units: k in h/Mpc, P in (Mpc/h)^3, radii in Mpc/h.
 #pragma once

@@ -88,7 +88,7 @@ Snapshot rotating_make(const Parameters& prm) {
       p.smoothing_length[i] = 0.5 * std::cbrt(3 * 64 * p.mass[i] / (4 * M_PI * rho));
     }
   }
-  // Solid-body rotation v = omega z x r from rest (PHYSICS.md 4.2: omega = 0.374 sqrt(GM/R^3)
+  // Solid-body rotation v = omega z x r from rest (docs/physics.md#rotating-collapse: omega = 0.374 sqrt(GM/R^3)
   // gives lambda = 0.1 for the continuous profile).
   const double eg = prm.real("Rotating", "softening_gas") * constants::kpc_cm / units.length_cm;
   const double ed = prm.real("Rotating", "softening_dm") * constants::kpc_cm / units.length_cm;

@@ -1,6 +1,6 @@
 // The rotating collapse of Navarro & White (1993) used in the paper's Sect. 4.3: a cold
 // rho ~ 1/r sphere of gas and dark matter on the same profile, in solid-body rotation with
-// spin lambda = J |E|^1/2 / (G M^5/2) measured on the realised particles (PHYSICS.md 4).
+// spin lambda = J |E|^1/2 / (G M^5/2) measured on the realised particles (docs/physics.md#rotating-collapse).
 // Units: kpc and 4.71 Myr, with the mass unit that makes G = 1 (1.002e10 Msun, 207.6 km/s).
 #pragma once
 #include "params.hpp"

@@ -1,5 +1,5 @@
 // The spin parameter lambda = J |E|^1/2 / (G M^5/2) of a particle set and the solid-body
-// rotation that sets it (PHYSICS.md 4.2 and 5.4). Positions and velocities are physical
+// rotation that sets it (docs/physics.md#rotating-collapse). Positions and velocities are physical
 // (a Hubble flow included for cosmological spheres); J is taken about the centre of mass,
 // E = kinetic (relative to the centre-of-mass motion) + thermal + potential, the potential
 // by direct summation with spline softening (Plummer-equivalent eps_gas for gas, eps_dm

@@ -23,12 +23,12 @@ for model in $("$bin/protogal-ics" --help | awk '/^Models:/{m=1; next} m && /^  
   "$bin/protogal-ics" "$model" --help-params
   echo '```'
 done
-# Analysis tools: the positional arguments are placeholders, --help-params answers first.
+# Analysis tools (--help-params needs no other argument).
 for tool in protogal-profile protogal-sampling protogal-rotcurve protogal-hotgas protogal-fof protogal-map; do
   echo
   echo "## $tool"
   echo
   echo '```'
-  "$bin/$tool" --help-params x -o x
+  "$bin/$tool" --help-params
   echo '```'
 done

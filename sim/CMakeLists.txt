@@ -1,5 +1,5 @@
 add_library(protogal_sim STATIC
-  cooling/cooling.cpp gravity/gravity.cpp hydro/sph.cpp merging/merging.cpp timestep/timestep.cpp statistics.cpp simulation.cpp checkpoint.cpp)
+  cooling/cooling.cpp gravity/gravity.cpp hydro/sph.cpp merging/merging.cpp timestep/timestep.cpp progress.cpp statistics.cpp simulation.cpp checkpoint.cpp)
 target_include_directories(protogal_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(protogal_sim PUBLIC protogal_core)
 

@@ -201,8 +201,8 @@ void Simulation::resume() {
     if (ec) throw InputError("cannot truncate '" + mf + "' to its length at the checkpoint: " + ec.message());
     merges_.open(mf, std::ios::app);
   }
-  log::info(log::format("resumed from %s at t = %.6g, step %llu", path.c_str(), time(),
-                        static_cast<unsigned long long>(st_.step)));
+  progress_.start(log::format("resumed from %s at %s, step %llu", path.c_str(), time_line(time()).c_str(),
+                              static_cast<unsigned long long>(st_.step)));
 }
 
 }  // namespace protogal

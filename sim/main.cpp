@@ -21,9 +21,12 @@ int main(int argc, char** argv) {
                "protogal-sim"};
   CommonOptions common;
   std::string param_file;
-  bool restart = false;
+  bool restart = false, progress = false;
   app.add_option("params", param_file, "YAML parameter file")->type_name("PARAMS.yml");
   app.add_flag("--restart", restart, "resume from Output:directory/restart/restart.hdf5");
+  app.add_flag("--progress", progress,
+               "progress on stderr even with -q: a line at the start, at most one every 10 s (rewritten in place "
+               "on a terminal) and one at the end, labelled with Output:directory");
   cli_add_common_options(app, common);
   return cli_run(app, argc, argv, [&]() -> int {
     cli_apply_log_level(common);
@@ -37,6 +40,7 @@ int main(int argc, char** argv) {
     cli_load_parameters(params, param_file, common);
     log::info(log::format("protogal %s (git %s)", build::version, build::git_commit));
     Simulation sim(params);
+    if (progress) sim.show_progress(params.string("Output", "directory"));
     if (restart) sim.resume();
     else sim.start();
     params.write_used(params.string("Output", "directory") + "/used_parameters.yml");

@@ -35,6 +35,14 @@ double process_cpu_seconds() {
   return r.ru_utime.tv_sec + 1e-6 * r.ru_utime.tv_usec + r.ru_stime.tv_sec + 1e-6 * r.ru_stime.tv_usec;
 }
 
+int thread_count() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
 class ScopedTimer {
  public:
   explicit ScopedTimer(double& acc) : acc_(acc), t0_(now_seconds()) {}
@@ -103,7 +111,8 @@ Simulation::Simulation(const Parameters& params)
   stop_after_steps_ = params.integer("Restart", "stop_after_steps");
   wall_start_ = now_seconds();
   cpu_start_ = process_cpu_seconds();
-  last_checkpoint_wall_ = last_progress_wall_ = wall_start_;
+  last_checkpoint_wall_ = wall_start_;
+  progress_.configure(out_dir_, false);
   std::filesystem::create_directories(out_dir_);
 }
 
@@ -130,7 +139,9 @@ void Simulation::setup_sync_times(double t_begin) {
                                              std::exp(t_end), std::exp(t_begin))
                                : log::format("TimeIntegration:time_end (%g) must be later than time_begin (%g)", t_end,
                                              t_begin));
-  auto before_end = [&](double t) { return t < t_end - 1e-12 * std::max(1.0, std::fabs(t_end)); };
+  // The end itself is always written, so an output listed there (z = 0 of a run to a = 1) is no extra.
+  const double end_tolerance = 1e-12 * std::max(1.0, std::fabs(t_end));
+  auto before_end = [&](double t) { return t < t_end - end_tolerance; };
   std::vector<double> outputs;
   const double dt_out = params_.real("Output", "delta_time");
   if (dt_out > 0)
@@ -142,16 +153,17 @@ void Simulation::setup_sync_times(double t_begin) {
       if (comoving_ && !(v > -1))
         throw InputError(log::format("'%s': redshift %g is not > -1", list.c_str(), v));
       const double t = comoving_ ? -std::log1p(v) : v;
-      if (t > t_begin && t < t_end) outputs.push_back(t);
-      else log::warn(log::format("output %s %g in '%s' is outside the run; ignored", comoving_ ? "redshift" : "time", v,
-                                 list.c_str()));
+      if (t > t_begin && before_end(t)) outputs.push_back(t);
+      else if (!(t > t_begin) || t > t_end + end_tolerance)
+        log::warn(log::format("output %s %g in '%s' is outside the run; ignored", comoving_ ? "redshift" : "time", v,
+                              list.c_str()));
     }
   }
   std::sort(outputs.begin(), outputs.end());
   sync_times_ = {t_begin};
   for (double t : outputs)
     if (t - sync_times_.back() > 1e-12 * std::max(1.0, std::fabs(t))) sync_times_.push_back(t);
-  if (t_end - sync_times_.back() <= 1e-12 * std::max(1.0, std::fabs(t_end))) sync_times_.back() = t_end;
+  if (t_end - sync_times_.back() <= end_tolerance) sync_times_.back() = t_end;
   else sync_times_.push_back(t_end);
 }
 
@@ -344,9 +356,12 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
       interactions_ += s.node_interactions + s.particle_interactions;
       if (comoving_) {
         // Vacuum boundaries: the particles' comoving force plus (4 pi G / 3) rho_mean x, which
-        // takes out the pull of the uniform background the isolated region stands in.
+        // takes out the pull of the uniform background the isolated region stands in. x is
+        // taken from the centre of mass, where the region's own Hubble flow is centred, so
+        // the term sums to zero and momentum is conserved (docs/physics.md#comoving-runs).
         const double c = 0.5 * background_->cosmology().omega0 * background_->H0() * background_->H0();
-        for (uint32_t i : which) p.acc[i] += c * p.pos[i];
+        const Vec3 centre = p.centre_of_mass();
+        for (uint32_t i : which) p.acc[i] += c * (p.pos[i] - centre);
       }
     } else {
       for (uint32_t i : which) {
@@ -532,7 +547,7 @@ void Simulation::start() {
     t_begin = std::log(a0);
     const Cosmology& c = background_->cosmology();
     log::info(log::format("comoving integration: Omega0 = %g, OmegaLambda = %g, h = %g, from z = %g; "
-                          "vacuum boundaries around the origin", c.omega0, c.omega_lambda, c.hubble_param, 1 / a0 - 1));
+                          "vacuum boundaries around the centre of mass", c.omega0, c.omega_lambda, c.hubble_param, 1 / a0 - 1));
   }
   gravity_.check_softening(p);
   setup_hydro();
@@ -552,7 +567,7 @@ void Simulation::start() {
   step_end_.assign(p.size(), 0);
   compute_forces(all, false);
   for (auto& b : p.time_bin) b = 0;
-  energy_.open(out_dir_ + "/energy.csv", units_, 0, false);
+  energy_.open(out_dir_ + "/energy.csv", units_, 0, false, has_gas_ ? cooling_.description() : "none");
   timesteps_.open(out_dir_ + "/timesteps.csv", std::ios::trunc);
   const std::string head = csv_header({"one row per step; time in internal units, wall_s in seconds"},
                                       {"step", "time", "dt", "active", "interactions", "wall_s"});
@@ -576,12 +591,10 @@ void Simulation::start() {
   if (has_gas_) log::info("cooling: " + cooling_.description());
   log::info(log::format("protogal-sim: %zu particles, %s = %g .. %g, %zu outputs, top step %g, %d threads", p.size(),
                         comoving_ ? "ln a" : "t", sync_times_.front(), sync_times_.back(), sync_times_.size() - 1, st_.dt_top,
-#ifdef _OPENMP
-                        omp_get_max_threads()
-#else
-                        1
-#endif
-                        ));
+                        thread_count()));
+  progress_.start(log::format("start: %zu particles (%zu gas), %s, %zu outputs, cooling: %s, %d threads", p.size(),
+                              p.count(type_gas), time_line(sync_times_.front()).c_str(), sync_times_.size() - 1,
+                              has_gas_ ? cooling_.description().c_str() : "none", thread_count()));
 }
 
 bool Simulation::do_step() {
@@ -651,7 +664,7 @@ void Simulation::write_statistics(bool force) {
     // d(K + W + U)/dt + H (2K + W + 3 (gamma - 1) U) = -cooling (Layzer-Irvine with gas).
     const double a = scale_factor(), H0 = background_->H0();
     double mx2 = 0;
-    for (size_t i = 0; i < p.size(); ++i) mx2 += p.mass[i] * p.pos[i].squaredNorm();
+    for (size_t i = 0; i < p.size(); ++i) mx2 += p.mass[i] * (p.pos[i] - s.centre_of_mass).squaredNorm();
     s.kinetic /= a * a;
     s.potential = (s.potential - 0.25 * background_->cosmology().omega0 * H0 * H0 * mx2) / a;
     s.scale_factor = a;
@@ -697,19 +710,21 @@ void Simulation::write_output() {
   ++st_.next_snapshot;
 }
 
+std::string Simulation::when(double t) const {
+  return comoving_ ? log::format("z = %.4g", std::exp(-t) - 1) : log::format("t = %.6g", t);
+}
+
+std::string Simulation::time_line(double t) const {
+  return when(t) + " -> " + (comoving_ ? log::format("%.4g", std::exp(-sync_times_.back()) - 1)
+                                       : log::format("%.6g", sync_times_.back()));
+}
+
 void Simulation::progress_line(bool force) {
-  const double w = now_seconds();
-  if (!force && w - last_progress_wall_ < 10.0) return;
-  last_progress_wall_ = w;
   const double t = time(), t0 = sync_times_.front(), t1 = sync_times_.back();
-  const double done = (t - t0) / (t1 - t0);
-  const double elapsed = wall_seconds();
-  const std::string when = comoving_ ? log::format("z = %.4f -> %.4f", std::exp(-t) - 1, std::exp(-t1) - 1)
-                                    : log::format("t = %.6g / %.6g", t, t1);
-  log::info(log::format("%s (%.1f%%)  step %llu  active %zu / %zu  wall %.1f s  est. left %.0f s", when.c_str(),
-                        100 * done, static_cast<unsigned long long>(st_.step), last_active_,
-                        snap_.particles.size(), elapsed,
-                        done > 0 ? elapsed * (1 - done) / done : 0.0));
+  progress_.update(now_seconds(), wall_seconds(), time_line(t), (t - t0) / (t1 - t0),
+                   log::format("step %llu, active %zu / %zu", static_cast<unsigned long long>(st_.step), last_active_,
+                               snap_.particles.size()),
+                   force);
 }
 
 int Simulation::run() {
@@ -730,8 +745,9 @@ int Simulation::run() {
       }
     }
   }
-  progress_line(true);
   write_timing();
+  progress_.finish(log::format("done at %s: %llu steps, wall %.1f s, cpu %.1f s", when(time()).c_str(),
+                               static_cast<unsigned long long>(st_.step), wall_seconds(), cpu_seconds()));
   return 0;
 }
 

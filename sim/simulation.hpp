@@ -8,8 +8,8 @@
 // Comoving runs (cosmological initial conditions) integrate in ln a on the same ticks, with
 // positions comoving, velocities w = a^2 dx/dt and GADGET-2's factors: drift int dt/a^2,
 // gravity kick int dt/a, hydrodynamic kick and cooling int dt. The isolated region sits in
-// vacuum: its comoving force is the particles' plus (Omega0 H0^2 / 2) x, which removes the
-// uniform background (PHYSICS.md 5).
+// vacuum: its comoving force is the particles' plus (Omega0 H0^2 / 2) (x - x_cm), which removes the
+// uniform background (docs/physics.md#comoving-runs).
 #pragma once
 #include <array>
 #include <atomic>
@@ -26,6 +26,7 @@
 #include "hydro/sph.hpp"
 #include "merging/merging.hpp"
 #include "params.hpp"
+#include "progress.hpp"
 #include "snapshot.hpp"
 #include "statistics.hpp"
 #include "timestep/timestep.hpp"
@@ -74,6 +75,8 @@ class Simulation {
   void resume();
   /// Runs to the end. Returns 0 when finished, 3 when stopped early with a checkpoint.
   int run();
+  /// Progress lines on stderr even under -q (protogal-sim --progress), labelled `name`.
+  void show_progress(const std::string& name) { progress_.configure(name, true); }
 
   const ParticleStore& particles() const { return snap_.particles; }
   /// Integration time: internal time, or ln a in comoving runs.
@@ -130,6 +133,10 @@ class Simulation {
   double wall_seconds() const;
   double cpu_seconds() const;
   void progress_line(bool force);
+  /// "z = 3.2" or "t = 0.4": the integration time `t` as a person reads it.
+  std::string when(double t) const;
+  /// "z = 3.2 -> 0" or "t = 0.4 -> 3": where the run is at time `t` and where it ends.
+  std::string time_line(double t) const;
   void write_timing() const;
 
   const Parameters& params_;
@@ -152,7 +159,7 @@ class Simulation {
   int64_t stop_after_steps_ = 0;
   StatisticsFile energy_;
   std::ofstream timesteps_;
-  double wall_start_ = 0, cpu_start_ = 0, last_checkpoint_wall_ = 0, last_progress_wall_ = 0;
+  double wall_start_ = 0, cpu_start_ = 0, last_checkpoint_wall_ = 0;
   uint64_t interactions_ = 0;
   size_t last_active_ = 0;
   uint64_t woken_ = 0;  ///< particles whose step the limiter shortened
@@ -165,6 +172,7 @@ class Simulation {
   std::unordered_map<int64_t, Integrals> integrals_;  ///< keyed by 2 x tick, for this segment
   std::array<std::pair<int64_t, const Integrals*>, 64> recent_integrals_{};  ///< memo of integrals_ look-ups
   Timers timers_;
+  ProgressReporter progress_;
 };
 
 }  // namespace protogal

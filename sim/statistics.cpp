@@ -12,7 +12,6 @@ GlobalStats compute_global_stats(const ParticleStore& p) {
   GlobalStats s;
   s.n = p.size();
   s.n_gas = p.count(type_gas);
-  Vec3 mx = Vec3::Zero();
   for (size_t i = 0; i < p.size(); ++i) {
     const double m = p.mass[i];
     s.mass += m;
@@ -20,10 +19,9 @@ GlobalStats compute_global_stats(const ParticleStore& p) {
     s.potential += 0.5 * m * p.pot[i];
     s.momentum += m * p.vel[i];
     s.angular_momentum += m * p.pos[i].cross(p.vel[i]);
-    mx += m * p.pos[i];
   }
   for (size_t i = 0; i < s.n_gas; ++i) s.thermal += p.mass[i] * p.internal_energy[i];
-  s.centre_of_mass = s.mass > 0 ? Vec3(mx / s.mass) : Vec3::Zero();
+  s.centre_of_mass = p.centre_of_mass();
   return s;
 }
 
@@ -34,7 +32,8 @@ const std::vector<std::string>& StatisticsFile::columns() {
   return c;
 }
 
-void StatisticsFile::open(const std::string& path, const UnitSystem& u, uint64_t resume_bytes, bool resume) {
+void StatisticsFile::open(const std::string& path, const UnitSystem& u, uint64_t resume_bytes, bool resume,
+                          const std::string& cooling) {
   path_ = path;
   namespace fs = std::filesystem;
   if (resume) {
@@ -55,7 +54,8 @@ void StatisticsFile::open(const std::string& path, const UnitSystem& u, uint64_t
                      "positions comoving, velocity variable w = a^2 dx/dt (momenta and L in it); E_kin, E_pot are the physical "
                      "peculiar energies (E_pot with the background's potential), E_LI = int (2 E_kin + E_pot + 3 (gamma-1) E_th) "
                      "dln a, and E_tot + E_rad + E_LI is conserved (Layzer-Irvine)",
-                     u.length_cm, u.mass_g, u.velocity_cm_per_s, u.time_s(), u.G)},
+                     u.length_cm, u.mass_g, u.velocity_cm_per_s, u.time_s(), u.G),
+         "cooling: " + cooling},
         columns());
     out_ << head;
     bytes_ = head.size();

@@ -32,7 +32,9 @@ GlobalStats compute_global_stats(const ParticleStore& p);
 class StatisticsFile {
  public:
   static const std::vector<std::string>& columns();
-  void open(const std::string& path, const UnitSystem& units, uint64_t resume_bytes, bool resume);
+  /// `cooling` (the cooling function that ran) goes into the header of a new file.
+  void open(const std::string& path, const UnitSystem& units, uint64_t resume_bytes, bool resume,
+            const std::string& cooling = "none");
   void write(double time, const GlobalStats& s, double wall_seconds);
   uint64_t bytes() const { return bytes_; }
 

@@ -6,11 +6,17 @@ set(PROTOGAL_TEST_SOURCES
   test_params.cpp test_snapshot.cpp test_octree_gravity.cpp test_king.cpp test_timestep.cpp
   test_integrator.cpp test_energy_analysis.cpp test_sph.cpp
   test_evrard.cpp test_profile.cpp test_shocktube.cpp test_cooling.cpp
-  test_rotating.cpp test_merging.cpp test_galaxy.cpp test_cosmology.cpp test_comoving.cpp test_fof.cpp test_map.cpp)
+  test_rotating.cpp test_merging.cpp test_data_files.cpp test_galaxy.cpp test_cosmology.cpp test_comoving.cpp test_fof.cpp test_map.cpp)
 add_executable(protogal_tests ${PROTOGAL_TEST_SOURCES})
 target_link_libraries(protogal_tests PRIVATE protogal_sim protogal_ics protogal_analysis GTest::gtest_main)
-target_compile_definitions(protogal_tests PRIVATE PROTOGAL_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+target_compile_definitions(protogal_tests PRIVATE PROTOGAL_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 gtest_discover_tests(protogal_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The shipped tables are the published files (data/README.md gives the checksums).
+add_test(NAME data_checksums COMMAND sh -c "cd sd93 && sha1sum -c --quiet cooling.sha1sum && cd ../evrard && sha1sum -c --quiet reference.sha1sum"
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/data)
+
+add_test(NAME cli_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_help.sh ${CMAKE_BINARY_DIR}/bin)
 
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 300)
@@ -36,6 +42,16 @@ set_tests_properties(client_astropy_map PROPERTIES TIMEOUT 300)
 # The galaxy pipeline's CI-sized chain through make: products present, complete, consistent.
 add_test(NAME pipeline_galaxy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_galaxy.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(pipeline_galaxy PROPERTIES TIMEOUT 900)
+
+# The other pipelines' CI-sized chains through make, with their products and physics checked.
+foreach(pipeline king evrard rotating)
+  add_test(NAME pipeline_${pipeline} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_tiny.sh ${CMAKE_BINARY_DIR}/bin ${pipeline})
+  set_tests_properties(pipeline_${pipeline} PROPERTIES TIMEOUT 600)
+endforeach()
+
+# The installed tree works on its own: tools, tables by name, the Evrard pipeline.
+add_test(NAME install_tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_tree.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_tree PROPERTIES TIMEOUT 600)
 
 # Every analysis tool on GADGET-4, GADGET-2 (single and multi-file), SWIFT and legacy binary snapshots.
 add_test(NAME foreign_snapshots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_snapshots.sh ${CMAKE_BINARY_DIR}/bin)

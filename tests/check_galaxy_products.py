@@ -42,7 +42,7 @@ for run in "ABC":
     check(f"{run}: a catalogue per snapshot", len(tabs) == len(snaps))
     hot = np.array(protocsv.column(os.path.join(d, "hotgas.csv"), "hot_fraction"))
     check(f"{run}: hot fraction in [0, 1] at every output", len(hot) == len(snaps) and np.all((hot >= 0) & (hot <= 1)))
-    vc = np.array(protocsv.column(os.path.join(d, "vc.csv"), "vc_all"))
+    vc = np.array(protocsv.column(os.path.join(d, "vc.csv"), "vc_all_kms"))
     check(f"{run}: rotation curve finite and positive", len(vc) > 10 and np.all(np.isfinite(vc)) and np.all(vc >= 0))
     ngas = np.array(protocsv.column(os.path.join(d, "energy.csv"), "N_gas"))
     check(f"{run}: gas particle number never increases", np.all(np.diff(ngas) <= 0))
@@ -51,5 +51,6 @@ for run in "ABC":
               len(hdul) == 7 and all(np.all(np.isfinite(h.data)) and np.all(h.data >= 0) for h in hdul[1:]))
 with open(os.path.join(out, "cooling.txt")) as f:
     note = f.read()
-    check("cooling.txt says which cooling ran", note.startswith("Sutherland & Dopita") or note.startswith("built-in primordial"))
+    check("cooling.txt: the paper's 0.1 solar Sutherland & Dopita table ran",
+          note.startswith("Sutherland & Dopita (1993) CIE table m-10 (") and "m-10.cie" in note)
 finish()

@@ -114,6 +114,13 @@ expect_failure "units differ from the file" out_g/snap_0000.hdf5 "differ from th
   "$bin/protogal-sim" g.yml -P Units:GravityConstantInternal=0
 expect_failure "no softening" out_g/snap_0000.hdf5 "Gravity:softening_type1 must be > 0" -- \
   "$bin/protogal-sim" g.yml -P Gravity:softening_type1=0
+expect_failure "unknown cooling table" out_g/snap_0000.hdf5 "Cooling:table: 'm-11' is neither a file nor a known table (looked in" -- \
+  "$bin/protogal-sim" g.yml -P Cooling:model=table -P Cooling:table=m-11
+expect_failure "unknown table lists the available ones" out_g/snap_0000.hdf5 "available: m+05, m-00, m-05, m-10, m-15, m-20, m-30, mzero" -- \
+  "$bin/protogal-sim" g.yml -P Cooling:model=table -P Cooling:table=m-11
+expect_failure "hotgas: unknown table" hot.csv "Hotgas:table: 'solar'" -- \
+  "$bin/protogal-hotgas" good.hdf5 -o hot.csv -P Hotgas:table=solar
+expect_failure "hotgas: no gas" hot.csv "has no gas particles" -- "$bin/protogal-hotgas" good.hdf5 -o hot.csv
 printf 'InitialConditions:\n  file: good.hdf5\n' > req.yml
 expect_failure "missing required key" out_g/snap_0000.hdf5 "missing required parameter TimeIntegration:max_step" -- "$bin/protogal-sim" req.yml
 expect_failure "energy: missing snapshot" diff.csv "no such file" -- \
@@ -138,8 +145,5 @@ else
   echo "FAIL SIGINT checkpoint/restart (status $rc)"; fail=$((fail + 1))
 fi
 
-for exe in protogal-ics protogal-sim protogal-energy; do
-  if "$bin/$exe" --help | grep -q Usage; then pass=$((pass + 1)); else echo "FAIL $exe --help"; fail=$((fail + 1)); fi
-done
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -1,5 +1,6 @@
 """Client test: astropy (Debian's python3-astropy) reads a protogal-map FITS file and its WCS,
-and the maps hold the mass of the particles inside the frame to 1%.
+the file maps the species the snapshot has, and the maps hold the mass of the particles
+inside the frame to 1%.
 
 Usage: client_astropy_map.py MAP.fits SNAPSHOT.hdf5
 """
@@ -22,12 +23,15 @@ with h5py.File(snap, "r") as f:
     params = f["Parameters"].attrs
     L = params["UnitLength_in_cm"] / 3.0856775814913673e21  # kpc per internal length
     M = params["UnitMass_in_g"] / 1.98847e33                # Msun per internal mass
-    species = {"GAS": [0], "DM": [t for t in range(1, 6) if f"PartType{t}" in f]}
+    species = {"GAS": [0] if "PartType0" in f else [], "DM": [t for t in range(1, 6) if f"PartType{t}" in f]}
+    species = {k: v for k, v in species.items() if v}
     data = {k: (np.concatenate([f[f"PartType{t}/Coordinates"][:] for t in v]) * L,
                 np.concatenate([f[f"PartType{t}/Masses"][:] for t in v]) * M) for k, v in species.items()}
 
 with fits.open(path) as hdul:
-    check("six image HDUs", len(hdul) == 7 and all(h.data is not None and h.data.ndim == 2 for h in hdul[1:]))
+    check(f"three views of each species in the file ({', '.join(species)})",
+          len(hdul) == 1 + 3 * len(species) and all(h.data is not None and h.data.ndim == 2 for h in hdul[1:])
+          and sorted({h.header["EXTNAME"].split("_")[0] for h in hdul[1:]}) == sorted(species))
     hdul.verify("exception")
     check("checksums", all(h.verify_checksum() == 1 for h in hdul[1:]))
     frame = hdul[0].header["FRAME"]

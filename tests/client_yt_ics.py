@@ -67,7 +67,7 @@ ds = yt.load(scdm, bounding_box=[[-half, half]] * 3,
 ad = ds.all_data()
 check("SCDM: redshift from ds.parameters", abs(ds.parameters["Redshift"] - z) < 1e-10)
 total = sum(ad[f"PartType{t}", "particle_mass"].to("Msun").d.sum() for t in (0, 1))
-check("SCDM: total mass 9.0e11 Msun (PHYSICS.md 5.1)", abs(total / 9.0e11 - 1) < 0.01)
+check("SCDM: total mass 9.0e11 Msun (docs/physics.md#cdm-proto-galaxy)", abs(total / 9.0e11 - 1) < 0.01)
 for t in (0, 1):
     x = yt_sorted(ad, f"PartType{t}", "particle_position", "kpc")
     check(f"SCDM: type {t} physical positions", np.allclose(x, f[t]["Coordinates"] * a / h, rtol=1e-6, atol=1e-9))

@@ -22,11 +22,12 @@ namespace {
 
 std::string fresh_dir(const std::string& name) { return protogal_test::fresh_test_dir("comoving", name); }
 
-/// The EdS sphere of PHYSICS.md 5.1 (h = 0.5, R = 1.46 Mpc = 730 kpc/h) on a lattice of n
+/// The EdS sphere of docs/physics.md#cdm-proto-galaxy (h = 0.5, R = 1.46 Mpc = 730 kpc/h) on a lattice of n
 /// particles of one type, at z = 30, with a plane-wave Zel'dovich displacement of amplitude
 /// `amp` (kpc/h, comoving) and wavelength `wavelength` along x, and gas temperature T.
 struct UniformSphere {
   double R = 730, a = 1.0 / 31, amp = 0, wavelength = 365, T = 1e4;
+  Vec3 offset = Vec3::Zero();  ///< where the sphere's centre lies (comoving kpc/h)
   size_t n = 4000;
   int type = type_dm;
   std::vector<Vec3> q;
@@ -50,7 +51,7 @@ struct UniformSphere {
       p.id[i] = i + 1;
       p.mass[i] = m;
       const Vec3 disp(amp * std::sin(k * q[i][0]), 0, 0);
-      p.pos[i] = q[i] + disp;
+      p.pos[i] = offset + q[i] + disp;
       p.vel[i] = a * H * disp / std::sqrt(a);  // u = a H f D s with f = 1, stored as u / sqrt(a)
       if (type == type_gas) {
         p.internal_energy[i] = CoolingTable::primordial().internal_energy(T) / 1e10;
@@ -140,6 +141,37 @@ TEST(Comoving, UniformAdiabaticGasCoolsAsInverseSquareScaleFactor) {
   }
   ASSERT_GT(n, 100u);
   EXPECT_REL_NEAR(u1 / u0, std::pow(a_end / u.a, -2), 0.01);
+}
+
+TEST(Comoving, AnOffCentreSphereKeepsItsMomentumAndCentre) {
+  // A perturbed sphere whose centre of mass lies 200 kpc/h (0.27 R) from the origin. The
+  // vacuum-boundary term is taken about the centre of mass, so it adds no net force: the
+  // momentum changes only by the tree's own force errors, and the centre stays put. (About
+  // the origin the term would push the sphere: Delta p = (Omega0 H0^2 / 2) M x_cm int dt/a.)
+  const std::string dir = fresh_dir("off_centre");
+  UniformSphere s;
+  s.amp = 0.05 * s.wavelength / (2 * M_PI);
+  s.offset = Vec3(200, -50, 30);
+  const std::string ics = s.write(dir + "/ics.hdf5");
+  ASSERT_EQ(protogal_test::run_simulation(comoving_params(ics, dir + "/out", 1.0 / 6, {{"Gravity:softening_type1", "10"}})),
+            0);
+  const CsvTable t = read_csv(dir + "/out/energy.csv");
+  const auto px = t.values("p_x"), py = t.values("p_y"), pz = t.values("p_z");
+  const auto xc = t.values("x_cm"), yc = t.values("y_cm"), zc = t.values("z_cm");
+  const Snapshot end = read_snapshot(dir + "/out/snap_0001.hdf5");
+  double scale = 0;  // sum m |w| at the end, w = a^2 dx/dt = a^1.5 times the file's velocity
+  for (size_t i = 0; i < end.particles.size(); ++i)
+    scale += end.particles.mass[i] * end.particles.vel[i].norm() * std::pow(end.header.time, 1.5);
+  double dp = 0, dx = 0;
+  for (size_t r = 0; r < px.size(); ++r) {
+    dp = std::max(dp, Vec3(px[r] - px[0], py[r] - py[0], pz[r] - pz[0]).norm());
+    dx = std::max(dx, Vec3(xc[r] - xc[0], yc[r] - yc[0], zc[r] - zc[0]).norm());
+  }
+  // Measured: |dp| / sum m|w| = 4.3e-5 and the centre moves 0.004 kpc/h; with the term about
+  // the origin, 1.0 and 119 kpc/h.
+  EXPECT_LT(dp / scale, 1e-4);
+  EXPECT_LT(dx, 1e-3 * s.R);
+  EXPECT_GT(Vec3(xc[0], yc[0], zc[0]).norm(), 150.0) << "the sphere is off-centre";
 }
 
 TEST(Comoving, LayzerIrvineOnACdmSphere) {

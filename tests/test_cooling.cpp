@@ -1,4 +1,4 @@
-// Cooling: the KWH96 primordial function against PHYSICS.md 6.2's cross-check table, the
+// Cooling: the KWH96 primordial function against docs/physics.md#cooling's cross-check table, the
 // Sutherland & Dopita reader at its nodes, and the exact isochoric integrator against a
 // converged GSL ODE solution for steps from 0.01 to 100 cooling times.
 #include <gtest/gtest.h>
@@ -10,12 +10,13 @@
 #include <filesystem>
 
 #include "cooling/cooling.hpp"
+#include "data_files.hpp"
 #include "test_util.hpp"
 
 using namespace protogal;
 
 TEST(Cooling, PrimordialMatchesCrossCheckTable) {
-  // PHYSICS.md 6.2, column "KWH X = 0.76": log(Lambda/n_H^2) and n_e/n_H.
+  // docs/physics.md#cooling, column "KWH X = 0.76": log(Lambda/n_H^2) and n_e/n_H.
   struct Row {
     double logT, logL, ne;
   };
@@ -39,8 +40,7 @@ TEST(Cooling, PrimordialMatchesCrossCheckTable) {
 }
 
 TEST(Cooling, SutherlandDopitaTablesReturnTheirNodes) {
-  const std::string dir = std::string(PROTOGAL_SHARED_DIR) + "/data/sd93";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "Sutherland & Dopita tables not found at " << dir;
+  const std::string dir = std::string(PROTOGAL_DATA_DIR) + "/sd93";
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     if (e.path().extension() != ".cie") continue;
@@ -55,8 +55,8 @@ TEST(Cooling, SutherlandDopitaTablesReturnTheirNodes) {
     EXPECT_EQ(t.lambda(0.5 * t.T_min()), 0.0);  // no CIE data below the table: no cooling
   }
   EXPECT_EQ(files, 8);
-  // m-10 (the paper's 0.1 solar): log Lambda_net = -21.36 at the metal peak, 10^5.35 K (PHYSICS.md 6.1).
-  // rho24 = 2.114 for mzero (PHYSICS.md 6.1): X = m_H / (rho24 1e-24 g) = 0.792.
+  // m-10 (the paper's 0.1 solar): log Lambda_net = -21.36 at the metal peak, 10^5.35 K (docs/physics.md#cooling).
+  // rho24 = 2.114 for mzero (docs/physics.md#cooling): X = m_H / (rho24 1e-24 g) = 0.792.
   EXPECT_NEAR(CoolingTable::sutherland_dopita(dir + "/mzero.cie").hydrogen_fraction(), 0.792, 0.001);
   const CoolingTable m10 = CoolingTable::sutherland_dopita(dir + "/m-10.cie");
   EXPECT_NEAR(std::log10(m10.lambda(std::pow(10.0, 5.35))), -21.36, 0.005);
@@ -238,8 +238,6 @@ TEST(Cooling, ComptonRelaxationMatchesTheAnalyticSolution) {
   // Without a redshift (non-comoving runs) there is no Compton term.
   EXPECT_REL_NEAR(t.integrate(u0, rho, tau, 0.0, 0.0), u0, 1e-6);
   // SD93 tables give x_e from their n_e and n_H columns (m-10, log T = 4.15: 0.2529 / 1.000).
-  const std::string m10 = std::string(PROTOGAL_SHARED_DIR) + "/data/sd93/m-10.cie";
-  if (std::filesystem::exists(m10)) {
-    EXPECT_REL_NEAR(CoolingTable::sutherland_dopita(m10).electron_fraction(std::pow(10.0, 4.15)), 0.2529, 1e-9);
-  }
+  const std::string m10 = resolve_data_file("m-10", kCoolingTables, "test");
+  EXPECT_REL_NEAR(CoolingTable::sutherland_dopita(m10).electron_fraction(std::pow(10.0, 4.15)), 0.2529, 1e-9);
 }

@@ -1,6 +1,6 @@
 // The cosmological background, the power spectrum and its normalisation, the Gaussian
 // field and its Hoffman-Ribak constraint, and the CDM sphere's Zel'dovich initial
-// conditions (PHYSICS.md 5; issue 5's IC tests).
+// conditions (docs/physics.md#cdm-proto-galaxy; issue 5's IC tests).
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_odeiv2.h>
 #include <gtest/gtest.h>
@@ -192,16 +192,22 @@ TEST(CdmSphere, ZeldovichVelocitiesMassAndSpin) {
   // EdS: D = a, f = 1, H = H0 a^-3/2 with H0 = 0.1 km/s per kpc/h.
   EXPECT_REL_NEAR(rep.growth, a, 1e-9);
   EXPECT_REL_NEAR(rep.hubble, hubble_100_internal(s.header.units) * std::pow(a, -1.5), 1e-12);
-  // Velocities: u = a H f D s exactly, with D s = x - q and GADGET's v / sqrt(a) on file.
+  // Velocities: u = a H f D s exactly, with D s = x - q and GADGET's v / sqrt(a) on file,
+  // q the lattices moved as a whole so that the centre of mass lies on the origin.
   const auto qg = place_lattice_sphere(1000, rep.radius, 0.5), qd = place_lattice_sphere(1000, rep.radius, 0.0);
+  Vec3 lattice_centre = Vec3::Zero();
+  for (size_t i = 0; i < p.size(); ++i) lattice_centre += p.mass[i] * (i < 1000 ? qg[i] : qd[i - 1000]);
+  lattice_centre /= p.total_mass();
+  EXPECT_GT(lattice_centre.norm(), 1e-3 * rep.radius) << "the lattices alone are off-centre: the shift is tested";
+  EXPECT_LT(p.centre_of_mass().norm(), 1e-14 * rep.radius);
   double worst = 0;
   for (size_t i = 0; i < p.size(); ++i) {
-    const Vec3 q = i < 1000 ? qg[i] : qd[i - 1000];
+    const Vec3 q = (i < 1000 ? qg[i] : qd[i - 1000]) - lattice_centre;
     const Vec3 expected = a * rep.hubble * rep.growth_rate * (p.pos[i] - q);
     worst = std::max(worst, (p.vel[i] * std::sqrt(a) - expected).norm() / expected.norm());
   }
   EXPECT_LT(worst, 1e-9);
-  // Mass: the mean matter density for h = 0.5 is 6.94e10 Msun/Mpc^3 (PHYSICS.md 5.1), so the
+  // Mass: the mean matter density for h = 0.5 is 6.94e10 Msun/Mpc^3 (docs/physics.md#cdm-proto-galaxy), so the
   // 1.46 Mpc sphere holds 9.0e11 Msun; the lattice's cells add up to that volume exactly, and
   // the outermost lattice point lies within one spacing of R.
   const double h = 0.5, msun = s.header.units.mass_g / constants::solar_mass_g / h;
@@ -232,4 +238,12 @@ TEST(CdmSphere, RealisedSpinMatchesTheRequest) {
   const double h = 0.5;
   EXPECT_REL_NEAR(spin_parameter(phys, s.header.units.G, 2 * h, 5 * h), 0.06, 0.01);
   EXPECT_GT(rep.omega, 0);
+  // The spin is about the centre of mass, on the origin: no net momentum (to rounding).
+  Vec3 momentum = Vec3::Zero();
+  double scale = 0;
+  for (size_t i = 0; i < s.particles.size(); ++i) {
+    momentum += s.particles.mass[i] * s.particles.vel[i];
+    scale += s.particles.mass[i] * s.particles.vel[i].norm();
+  }
+  EXPECT_LT(momentum.norm() / scale, 1e-14);
 }

@@ -1,4 +1,4 @@
-// The Evrard collapse through the bounce (paper Sect. 4.2; PHYSICS.md 3): energy and
+// The Evrard collapse through the bounce (paper Sect. 4.2; docs/physics.md#evrard-collapse): energy and
 // momentum conservation, the times of the energy peaks, and individual against constant
 // time steps. N = 1000 keeps this a few seconds.
 #include <gtest/gtest.h>
@@ -67,7 +67,7 @@ TEST(Evrard, CollapseThroughTheBounce) {
   // SPH's are); E_kin peaks at 0.234 at t = 0.86, E_th at 1.26 at t = 1.22.
   EXPECT_LT(pk.max_dE, 4e-3);
   EXPECT_LT(pk.max_p, 2e-5);
-  // 1-D unsoftened reference (PHYSICS.md 3.2): E_kin max 0.450 at t = 0.88, E_th max 1.758
+  // 1-D unsoftened reference (docs/physics.md#evrard-reference): E_kin max 0.450 at t = 0.88, E_th max 1.758
   // at t = 1.07. 3-D SPH at N = 1000 peaks lower and, for the thermal energy, later: the
   // shock is smeared over ~2h, so the accretion shock converts kinetic energy more slowly.
   EXPECT_NEAR(pk.t_kin, 0.88, 0.1);
@@ -107,7 +107,7 @@ TEST(Evrard, GatherSignalVelocityKeepsTheCollapse) {
 }
 
 TEST(Evrard, StretchedGridIsQuieterThanRandom) {
-  // M(<r) = r^2: KS distance of the realised radii, grid against random (PHYSICS.md 2.5, 3.1).
+  // M(<r) = r^2: KS distance of the realised radii, grid against random (docs/physics.md#king-models, #evrard-collapse).
   Parameters p;
   evrard_declare_params(p);
   p.set("Evrard", "N", "4000");

@@ -1,4 +1,4 @@
-// King models (PHYSICS.md 2.1-2.3): tidal radii against the derived table, the realised
+// King models (docs/physics.md#king-models): tidal radii against the derived table, the realised
 // particle distribution against the analytic model, and the stretched grid's quiet start.
 #include <gtest/gtest.h>
 
@@ -23,7 +23,7 @@ struct TidalRow {
 }  // namespace
 
 TEST(King, TidalRadiiMatchTable) {
-  // PHYSICS.md 2.2 ([derived], G = M = <v^2> = 1); the issue asks for 0.3%.
+  // docs/physics.md#king-models ([derived], G = M = <v^2> = 1); the issue asks for 0.3%.
   for (const TidalRow& row : {TidalRow{3, 4.699, 1.566}, TidalRow{5, 10.697, 2.179}, TidalRow{7, 33.71, 3.488}}) {
     const KingModel m(row.W0);
     EXPECT_REL_NEAR(m.concentration_ratio(), row.rt_over_r0, 3e-3) << "W0 = " << row.W0;
@@ -34,7 +34,7 @@ TEST(King, TidalRadiiMatchTable) {
 }
 
 TEST(King, W5ProfileMatchesTable) {
-  // PHYSICS.md 2.2: sigma, r0, r_half and M(<r) for W0 = 5 (quoted to 3-4 digits).
+  // docs/physics.md#king-models: sigma, r0, r_half and M(<r) for W0 = 5 (quoted to 3-4 digits).
   const KingModel m(5);
   EXPECT_REL_NEAR(m.sigma(), 0.7616, 1e-3);
   EXPECT_REL_NEAR(m.king_radius(), 0.2037, 2e-3);

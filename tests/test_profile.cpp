@@ -2,8 +2,8 @@
 // energy) and SPH sampling errors of the two placements (paper Tables 2-3).
 #include <gtest/gtest.h>
 
-#include <filesystem>
 
+#include "data_files.hpp"
 #include "evrard.hpp"
 #include "profile.hpp"
 #include "test_util.hpp"
@@ -37,10 +37,9 @@ TEST(Profile, RecoversAnalyticDensity) {
 }
 
 TEST(Profile, PpmReferenceConservesMassAndEnergy) {
-  const std::string path = std::string(PROTOGAL_SHARED_DIR) + "/data/evrard/ppm1oaf_SM93_t0.8";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "reference data not found at " << path;
+  const std::string path = resolve_data_file("ppm1oaf_SM93_t0.8", kEvrardReferences, "test");
   const ReferenceProfile ref = read_ppm_reference(path);
-  // Shell integrals (midpoint rule on the file's 350 zones): PHYSICS.md 3.2 quotes M = 1.002
+  // Shell integrals (midpoint rule on the file's 350 zones): docs/physics.md#evrard-reference quotes M = 1.002
   // and E_tot = -0.616 with e = 0.1054811 against the exact -0.6167.
   double M = 0, Eth = 0, Ekin = 0, Epot = 0;
   for (size_t k = 0; k < ref.r.size(); ++k) {
@@ -55,7 +54,7 @@ TEST(Profile, PpmReferenceConservesMassAndEnergy) {
   }
   EXPECT_REL_NEAR(M, 1.002, 3e-3);
   EXPECT_REL_NEAR(Eth + Ekin + Epot, -0.6167, 0.01) << "E_th " << Eth << " E_kin " << Ekin << " E_pot " << Epot;
-  EXPECT_REL_NEAR(ref.density_at(0.5020), 0.440, 0.01);  // PHYSICS.md 3.2 table
+  EXPECT_REL_NEAR(ref.density_at(0.5020), 0.440, 0.01);  // docs/physics.md#evrard-reference table
 }
 
 TEST(Profile, StretchedGridSamplesBetterThanRandom) {

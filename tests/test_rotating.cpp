@@ -1,4 +1,4 @@
-// The rotating 1/r sphere (paper Sect. 4.3; PHYSICS.md 4): units, masses, temperature and
+// The rotating 1/r sphere (paper Sect. 4.3; docs/physics.md#rotating-collapse): units, masses, temperature and
 // the spin of the realised particles.
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@ using namespace protogal;
 
 TEST(RotatingSphere, UnitsMassesAndSpin) {
   const UnitSystem u = rotating_units();
-  // PHYSICS.md 4.1: with kpc and 4.71 Myr, G = 1 needs 1.002e10 Msun and 207.6 km/s.
+  // docs/physics.md#rotating-collapse: with kpc and 4.71 Myr, G = 1 needs 1.002e10 Msun and 207.6 km/s.
   EXPECT_REL_NEAR(u.mass_g / constants::solar_mass_g, 1.002e10, 1e-3);
   EXPECT_REL_NEAR(u.velocity_cm_per_s / 1e5, 207.6, 1e-3);
   EXPECT_REL_NEAR(u.G_from_units(), 1.0, 1e-12);
@@ -34,7 +34,7 @@ TEST(RotatingSphere, UnitsMassesAndSpin) {
   EXPECT_REL_NEAR(m * u.mass_g / constants::solar_mass_g, 1e12, 1e-9);
   EXPECT_REL_NEAR(mg / m, 0.1, 1e-12);
   EXPECT_LT(rmax, 100.0);
-  // T0 = 1000 K with mu = 1.22: u = 2.35e-4 internal units (PHYSICS.md 4.1).
+  // T0 = 1000 K with mu = 1.22: u = 2.35e-4 internal units (docs/physics.md#rotating-collapse).
   EXPECT_REL_NEAR(p.internal_energy[0], 2.35e-4, 5e-3);
 
   // The spin, measured here independently of the generator: J about the centre of mass,
@@ -55,7 +55,7 @@ TEST(RotatingSphere, UnitsMassesAndSpin) {
   const double lambda = J.norm() * std::sqrt(std::fabs(E)) / std::pow(m, 2.5);
   EXPECT_REL_NEAR(lambda, 0.1, 0.01);
   // Solid-body rotation about z, with omega near the continuous model's 0.374 sqrt(GM/R^3)
-  // (PHYSICS.md 4.2; the discrete, softened sphere differs by a little).
+  // (docs/physics.md#rotating-collapse; the discrete, softened sphere differs by a little).
   double Iz = 0;
   for (size_t i = 0; i < p.size(); ++i) Iz += p.mass[i] * (p.pos[i][0] * p.pos[i][0] + p.pos[i][1] * p.pos[i][1]);
   const double omega = J[2] / Iz;  // v = omega z x r gives J_z = omega I_z exactly

@@ -152,7 +152,7 @@ TEST(Snapshot, RefusesBadFiles) {
 
 namespace {
 
-/// Files laid out as other codes write them (ECOSYSTEM.md 1-3): GADGET-4 (uint64 counts,
+/// Files laid out as other codes write them (docs/file-formats.md): GADGET-4 (uint64 counts,
 /// no HighWord, masses in MassTable, cosmology and units only in /Parameters, float32,
 /// uint32 IDs) and SWIFT (BoxSize 3-vector, /Units with SWIFT's names, no
 /// NumFilesPerSnapshot, a Masses dataset).

@@ -40,6 +40,15 @@ def column(path, name):
     return [r[i] for r in rows]
 
 
+def header_value(path, key):
+    """The number on a machine-readable comment line '# KEY: VALUE' (e.g. '# time: 0.8')."""
+    for c in read(path)[0]:
+        name, sep, value = c.partition(":")
+        if sep and name.strip() == key:
+            return float(value)
+    raise SystemExit(f"{path}: no '# {key}: VALUE' header line")
+
+
 def write(path, comments, columns, rows):
     """Writes a table atomically: the file appears complete or not at all."""
     tmp = f"{path}.tmp.{os.getpid()}"

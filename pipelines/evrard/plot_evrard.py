@@ -1,5 +1,5 @@
 """Figures 4-6 of the paper (Sect. 4.2) for one run directory.
-Usage: plot_evrard.py fig4 RUN_DIR REFERENCE PNG | fig5 RUN_DIR "SNAPSHOTS" PNG | fig6 RUN_DIR - PNG"""
+Usage: plot_evrard.py fig4 RUN_DIR - PNG | fig5 RUN_DIR "SNAPSHOTS" PNG | fig6 RUN_DIR - PNG"""
 import os
 import sys
 
@@ -12,8 +12,6 @@ import numpy as np
 import protocsv
 
 which, run, arg, dest = sys.argv[1:5]
-GAMMA = 5.0 / 3.0
-E_REF = 0.1054811  # PHYSICS.md 3.2: the ppm1oaf energy unit (without GADGET-4's /1.05)
 
 
 def profile(path):
@@ -24,16 +22,13 @@ def profile(path):
 
 if which == "fig4":
     p = profile(os.path.join(run, "profile_t0.8.csv"))
-    ref = np.loadtxt(arg, skiprows=1)
-    rr, rho, P, v = ref[:, 1] / 1.257607e11, ref[:, 2], ref[:, 3] * 1e-16 / E_REF, ref[:, 4] * 1e-8 / np.sqrt(E_REF)
-    u = P / ((GAMMA - 1) * rho)
-    mach = np.abs(v) / np.sqrt(GAMMA * P / rho)
+    ref = profile(os.path.join(run, "reference_profile_t0.8.csv"))
     dev = protocsv.column(os.path.join(run, "reference_t0.8.csv"), "mean_abs_log10_rho_ratio")[0]
     fig, axes = plt.subplots(1, 5, figsize=(17, 3.6))
-    panels = [("rho", rho, r"$\rho$", True), ("P", P, "$P$", True), ("u", u, "$u$", True),
-              ("v_r", v, "$v_r$", False), ("mach", mach, "Mach", False)]
-    for ax, (key, refv, label, logy) in zip(axes, panels):
-        ax.plot(rr, refv, "-", color="tab:red", lw=1, label="1-D PPM (SM93)")
+    panels = [("rho", r"$\rho$", True), ("P", "$P$", True), ("u", "$u$", True), ("v_r", "$v_r$", False),
+              ("mach", "Mach", False)]
+    for ax, (key, label, logy) in zip(axes, panels):
+        ax.plot(ref["r"], ref[key], "-", color="tab:red", lw=1, label="1-D PPM (SM93)")
         ax.plot(p["r"], p[key], "o", ms=3, color="k", label="protogal SPH")
         ax.set_xscale("log")
         if logy:
@@ -50,7 +45,7 @@ elif which == "fig5":
     for k in arg.split():
         path = os.path.join(run, f"profile_snap{k}.csv")
         p = profile(path)
-        t = float(protocsv.read(path)[0][0].split("at time")[1])
+        t = protocsv.header_value(path, "time")
         for ax, key in zip(axes, ["rho", "v_r", "u"]):
             ax.plot(p["r"], p[key], "-o", ms=2, label=f"t = {t:g}")
     for ax, key in zip(axes, [r"$\rho$", "$v_r$", "$u$"]):

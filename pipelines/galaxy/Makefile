@@ -11,9 +11,7 @@
 # numbers, z = 0 masses), cooling.txt (which cooling function ran).
 
 HERE   := $(dir $(abspath $(lastword $(MAKEFILE_LIST))))
-BIN    ?= $(abspath $(HERE)/../../build/bin)
-PYTHON ?= $(shell [ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
-PY     := PYTHONPATH=$(HERE)../common $(PYTHON)
+include $(HERE)../common/config.mk
 OUT    ?= out
 NG     ?= 4000
 ND     ?= 4000
@@ -21,10 +19,11 @@ NG_C   ?= 40000
 ND_C   ?= 4000
 A_END  ?= 1.0
 OUTPUTS ?= $(HERE)outputs.txt
-COOLING_TABLE ?= $(abspath $(HERE)/../../../shared/data/sd93/m-10.cie)
-COOLING := $(if $(wildcard $(COOLING_TABLE)),-P Cooling:table=$(COOLING_TABLE),-P Cooling:model=primordial)
-COOLING_NOTE := $(if $(wildcard $(COOLING_TABLE)),Sutherland & Dopita (1993) CIE table $(COOLING_TABLE),built-in primordial H/He (KWH96) - no table at $(COOLING_TABLE))
-HOTGAS_TABLE := $(if $(wildcard $(COOLING_TABLE)),-P Hotgas:table=$(COOLING_TABLE))
+# The paper's cooling: the Sutherland & Dopita 0.1 solar table, by name from data/sd93
+# (or COOLING_TABLE=PATH); a missing table stops the run and says where it looked.
+COOLING_TABLE ?= m-10
+COOLING := -P Cooling:table=$(COOLING_TABLE)
+HOTGAS_TABLE := -P Hotgas:table=$(COOLING_TABLE)
 SIM_YML := $(HERE)sim.yml
 RUNS := A B C
 ICS_A := ics.hdf5
@@ -52,9 +51,9 @@ tiny:
 	$(MAKE) -f $(HERE)Makefile all OUT=$(TINY_OUT) NG=250 ND=250 NG_C=1000 ND_C=250 A_END=0.0909091 \
 	  OUTPUTS=$(HERE)outputs_tiny.txt CDM="-P CDM:grid=32"
 
-$(OUT)/cooling.txt:
-	mkdir -p $(OUT)
-	echo "$(COOLING_NOTE)" > $@.tmp && mv $@.tmp $@
+# What the simulator says it ran (the header of run A's energy.csv).
+$(OUT)/cooling.txt: $(OUT)/A/.done
+	sed -n 's/^# cooling: //p' $(OUT)/A/energy.csv > $@.tmp && test -s $@.tmp && mv $@.tmp $@
 
 $(OUT)/ics.hdf5: $(BIN)/protogal-ics
 	mkdir -p $(OUT)
@@ -67,7 +66,7 @@ $(OUT)/ics_c.hdf5: $(BIN)/protogal-ics
 .SECONDEXPANSION:
 $(OUT)/%/.done: $(OUT)/$$(ICS_$$*) $(SIM_YML) $(OUTPUTS) $(BIN)/protogal-sim
 	rm -rf $(OUT)/$*
-	$(BIN)/protogal-sim -q $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/$* \
+	$(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/$* \
 	  -P Output:output_list=$(OUTPUTS) -P TimeIntegration:time_end=$(A_END) $(COOLING) $(OPTS_$*)
 	touch $@
 

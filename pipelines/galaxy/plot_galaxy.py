@@ -51,8 +51,8 @@ elif which == "rotcurve":
     for run, label in runs():
         path = os.path.join(out, run, "vc.csv")
         r = np.array(protocsv.column(path, "r_kpc"))
-        ax.plot(r, protocsv.column(path, "vc_all"), label=label + ", all")
-        ax.plot(r, protocsv.column(path, "vc_gas"), "--", label=label + ", gas")
+        ax.plot(r, protocsv.column(path, "vc_all_kms"), label=label + ", all")
+        ax.plot(r, protocsv.column(path, "vc_gas_kms"), "--", label=label + ", gas")
     ax.set_xlabel("r [kpc]")
     ax.set_ylabel(r"$V_c = (G M(<r)/r)^{1/2}$ [km/s]")
     ax.set_xlim(0, 100)

@@ -1,4 +1,4 @@
-# protogal-sim parameters for the CDM proto-galaxy (paper Sect. 4.4; PHYSICS.md 5).
+# protogal-sim parameters for the CDM proto-galaxy (paper Sect. 4.4; docs/physics.md#cdm-proto-galaxy).
 # The initial conditions are cosmological (GADGET units: comoving kpc/h, 1e10 Msun/h, km/s;
 # h = 0.5), so the run is comoving, from their redshift (30) to a = 1.
 InitialConditions:

@@ -10,7 +10,7 @@ out, dest = sys.argv[1], sys.argv[2]
 rows = []
 for run in ["nomerge", "merge", "ngb32"]:
     d = os.path.join(out, run)
-    r = np.array(protocsv.column(os.path.join(d, "vc.csv"), "r"))
+    r = np.array(protocsv.column(os.path.join(d, "vc.csv"), "r_kpc"))
     mg = np.array(protocsv.column(os.path.join(d, "vc.csv"), "M_gas"))
     m3 = float(np.exp(np.interp(np.log(3.0), np.log(r), np.log(np.maximum(mg, 1e-300)))))
     timing = protocsv.read(os.path.join(d, "timing.csv"))

@@ -1,7 +1,6 @@
 """Figures 7-11 of the paper (Sect. 4.3). Usage: plot_rotating.py positions|ngas|hotgas|rotcurve OUT_DIR PNG"""
 import glob
 import os
-import re
 import sys
 
 import h5py
@@ -69,11 +68,9 @@ elif which == "rotcurve":
     fig, ax = plt.subplots(figsize=(6, 4))
     for run, label in RUNS.items():
         path = os.path.join(out, run, "vc.csv")
-        comments = protocsv.read(path)[0]
-        v_unit = float(re.search(r"velocity ([0-9.e+-]+) cm/s", " ".join(comments)).group(1)) / 1e5
-        r = np.array(protocsv.column(path, "r"))
-        line, = ax.plot(r, np.array(protocsv.column(path, "vc_all")) * v_unit, label=f"{label}: all")
-        ax.plot(r, np.array(protocsv.column(path, "vc_gas")) * v_unit, "--", color=line.get_color(), label=f"{label}: gas")
+        r = protocsv.column(path, "r_kpc")
+        line, = ax.plot(r, protocsv.column(path, "vc_all_kms"), label=f"{label}: all")
+        ax.plot(r, protocsv.column(path, "vc_gas_kms"), "--", color=line.get_color(), label=f"{label}: gas")
     ax.set_xscale("log")
     ax.set_xlabel("r [kpc]")
     ax.set_ylabel("V_c [km/s]")

@@ -1,4 +1,4 @@
-# protogal-sim parameters for the rotating collapse with cooling (paper Sect. 4.3; PHYSICS.md 4).
+# protogal-sim parameters for the rotating collapse with cooling (paper Sect. 4.3; docs/physics.md#rotating-collapse).
 # Units come from the initial conditions (kpc, 4.71 Myr, G = 1): no Units section here.
 InitialConditions:
   file: ics.hdf5                # set by the Makefile

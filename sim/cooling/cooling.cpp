@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "data_files.hpp"
 #include "error.hpp"
 #include "units.hpp"
 
@@ -161,7 +162,7 @@ double CoolingTable::electron_fraction(double T) const {
 
 double CoolingTable::compton_relax(double u, double dt, double redshift) const {
   // du/dt = -C x_e (T - T_cmb), C = 5.65e-36 (1+z)^4 X / m_H [erg s^-1 g^-1 K^-1] (GADGET's
-  // form of the KWH96 term, PHYSICS.md 6.2). With x_e and u/T held at their start values the
+  // form of the KWH96 term, docs/physics.md#cooling). With x_e and u/T held at their start values the
   // step is an exact exponential relaxation towards the CMB temperature: stable for any dt.
   const double T = temperature(u);
   const double xe = electron_fraction(T);
@@ -265,8 +266,9 @@ void Cooling::declare(Parameters& p) {
              .doc = "none; primordial (KWH96 H/He in CIE, built in); table (a Sutherland & Dopita 1993 CIE file, "
                     "Cooling:table; the paper used m-10.cie, 0.1 solar)",
              .choices = {"none", "primordial", "table"}});
-  p.declare({.section = "Cooling", .key = "table", .type = ParamType::string, .default_value = "",
-             .doc = "path of the Sutherland & Dopita CIE table (Cooling:model table)"});
+  p.declare({.section = "Cooling", .key = "table", .type = ParamType::string, .default_value = "m-10",
+             .doc = "Sutherland & Dopita CIE table for Cooling:model table: a file, or a name from data/sd93 "
+                    "(mzero, m-30, m-20, m-15, m-10, m-05, m-00, m+05; m-10 is the paper's 0.1 solar)"});
   p.declare({.section = "Cooling", .key = "hydrogen_fraction", .type = ParamType::real, .default_value = "0.76",
              .doc = "hydrogen mass fraction X of the primordial model", .min = 0.5, .max = 1.0});
   p.declare({.section = "Cooling", .key = "timestep_factor", .type = ParamType::real, .default_value = "0",
@@ -285,10 +287,10 @@ Cooling::Cooling(const Parameters& p, const UnitSystem& units, double gamma) {
   rho_unit_ = units.density_g_per_cm3();
   t_unit_ = units.time_s();
   if (model == "table") {
-    const std::string path = p.string("Cooling", "table");
-    if (path.empty()) throw InputError("Cooling:model is table but Cooling:table gives no file");
+    const std::string name = p.string("Cooling", "table");
+    const std::string path = resolve_data_file(name, kCoolingTables, "Cooling:table");
     table_ = CoolingTable::sutherland_dopita(path);
-    description_ = "Sutherland & Dopita (1993) CIE table " + path;
+    description_ = "Sutherland & Dopita (1993) CIE table " + (name == path ? path : name + " (" + path + ")");
   } else {
     // Without cooling the primordial table still gives temperatures (merging, analysis).
     table_ = CoolingTable::primordial(p.real("Cooling", "hydrogen_fraction"));

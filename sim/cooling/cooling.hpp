@@ -3,8 +3,8 @@
 // One tabulated representation serves every cooling function: nodes in log T holding
 // Lambda_net / n_H^2 [erg cm^3 s^-1] and the mean molecular weight mu(T). It is filled
 // either from the Katz, Weinberg & Hernquist (1996, ApJS 105, 19) primordial H/He rates
-// (no UV background; PHYSICS.md 6.2) or from a Sutherland & Dopita (1993) CIE table read
-// by path (PHYSICS.md 6.1). Between nodes Lambda is a power law in the specific internal
+// (no UV background; docs/physics.md#cooling) or from a Sutherland & Dopita (1993) CIE table read
+// by path (docs/physics.md#cooling). Between nodes Lambda is a power law in the specific internal
 // energy u, which makes isochoric cooling exactly integrable (Townsend 2009, ApJS 181,
 // 391): the step is exact for any length, so it stays stable and accurate for steps far
 // longer than the cooling time. All quantities here are cgs.
