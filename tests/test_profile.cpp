@@ -2,7 +2,6 @@
 // energy) and SPH sampling errors of the two placements (paper Tables 2-3).
 #include <gtest/gtest.h>
 
-
 #include "data_files.hpp"
 #include "evrard.hpp"
 #include "profile.hpp"
