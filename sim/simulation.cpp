@@ -720,8 +720,11 @@ std::string Simulation::time_line(double t) const {
 }
 
 void Simulation::progress_line(bool force) {
-  const double t = time(), t0 = sync_times_.front(), t1 = sync_times_.back();
-  progress_.update(now_seconds(), wall_seconds(), time_line(t), (t - t0) / (t1 - t0),
+  // Comoving runs count the fraction in a, not ln a: the work per unit ln a grows as
+  // structure forms, and a is the better clock for the time left (measured on run A).
+  auto clock = [&](double t) { return comoving_ ? std::exp(t) : t; };
+  const double t = time(), t0 = clock(sync_times_.front()), t1 = clock(sync_times_.back());
+  progress_.update(now_seconds(), wall_seconds(), time_line(t), (clock(t) - t0) / (t1 - t0),
                    log::format("step %llu, active %zu / %zu", static_cast<unsigned long long>(st_.step), last_active_,
                                snap_.particles.size()),
                    force);

@@ -66,7 +66,7 @@ $(OUT)/ics_c.hdf5: $(BIN)/protogal-ics
 .SECONDEXPANSION:
 $(OUT)/%/.done: $(OUT)/$$(ICS_$$*) $(SIM_YML) $(OUTPUTS) $(BIN)/protogal-sim
 	rm -rf $(OUT)/$*
-	$(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/$* \
+	@$(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/$* \
 	  -P Output:output_list=$(OUTPUTS) -P TimeIntegration:time_end=$(A_END) $(COOLING) $(OPTS_$*)
 	touch $@
 
