@@ -1,4 +1,4 @@
-add_library(protogal_analysis STATIC energy.cpp fof.cpp galaxy.cpp map.cpp profile.cpp)
+add_library(protogal_analysis STATIC energy.cpp fof.cpp fof_catalogue.cpp galaxy.cpp map.cpp profile.cpp)
 target_include_directories(protogal_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # SPH re-analysis uses the simulator's own density solver: one implementation.
 target_link_libraries(protogal_analysis PUBLIC protogal_core protogal_sim)

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <numeric>
 
-#include "atomic_file.hpp"
+#include <sstream>
+
 #include "error.hpp"
-#include "hdf5_util.hpp"
 #include "log.hpp"
 #include "octree.hpp"
 
@@ -82,7 +82,67 @@ std::vector<Vec3> wrapped(const std::vector<Vec3>& pos, double box) {
   return w;
 }
 
+std::array<bool, num_types> parse_types(const std::string& s, const char* key) {
+  std::array<bool, num_types> out{};
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    if (item.size() != 1 || item[0] < '0' || item[0] > '5')
+      throw InputError(std::string("FoF:") + key + ": expected particle types 0-5 separated by commas, got '" + s + "'");
+    out[item[0] - '0'] = true;
+  }
+  return out;
+}
+
 }  // namespace
+
+void FofOptions::declare(Parameters& p) {
+  p.declare({.section = "FoF", .key = "primary_types", .type = ParamType::string, .default_value = "auto",
+             .doc = "particle types linked, comma-separated, or auto: 1 (dark matter, GADGET's default) when the "
+                    "snapshot has it, else 0 (gas); the paper links gas, 0"});
+  p.declare({.section = "FoF", .key = "secondary_types", .type = ParamType::string, .default_value = "",
+             .doc = "types attached to their nearest linked particle within the linking length"});
+  p.declare({.section = "FoF", .key = "linking_length", .type = ParamType::real, .default_value = "0",
+             .unit = "internal length (comoving)", .doc = "absolute linking length (0: FoF:b times the mean separation)",
+             .min = 0.0});
+  p.declare({.section = "FoF", .key = "b", .type = ParamType::real, .default_value = "0.2",
+             .doc = "linking length in units of the primaries' mean interparticle separation (from the cosmic "
+                    "mean density, or the periodic box)", .min = 1e-6, .max = 1.0});
+  p.declare({.section = "FoF", .key = "overdensity", .type = ParamType::real, .default_value = "0",
+             .doc = "link only gas with SPH density above this times the cosmic mean gas density (the paper: 1000)",
+             .min = 0.0});
+  p.declare({.section = "FoF", .key = "density_min", .type = ParamType::real, .default_value = "0",
+             .unit = "internal density (comoving)", .doc = "link only gas with SPH density above this", .min = 0.0});
+  p.declare({.section = "FoF", .key = "min_length", .type = ParamType::integer, .default_value = "32",
+             .doc = "smallest group kept (GADGET's FOF_GROUP_MIN_LEN)", .min = 1.0});
+}
+
+FofOptions FofOptions::from(const Parameters& p) {
+  FofOptions opt;
+  const std::string primary = p.string("FoF", "primary_types");
+  opt.primary_auto = primary == "auto";
+  if (!opt.primary_auto) {
+    opt.primary = parse_types(primary, "primary_types");
+    if (std::count(opt.primary.begin(), opt.primary.end(), true) == 0)
+      throw InputError("FoF:primary_types names no particle type");
+  }
+  opt.secondary = parse_types(p.string("FoF", "secondary_types"), "secondary_types");
+  opt.linking_length = p.real("FoF", "linking_length");
+  opt.b = p.real("FoF", "b");
+  opt.overdensity = p.real("FoF", "overdensity");
+  opt.density_min = p.real("FoF", "density_min");
+  opt.min_length = size_t(p.integer("FoF", "min_length"));
+  return opt;
+}
+
+FofOptions FofOptions::for_snapshot(const ParticleStore& p) const {
+  if (!primary_auto) return *this;
+  FofOptions o = *this;
+  o.primary = {};
+  o.primary[p.count(type_dm) > 0 ? type_dm : type_gas] = true;
+  return o;
+}
 
 std::vector<uint32_t> fof_roots(const std::vector<Vec3>& pos_in, double l, double box) {
   const size_t n = pos_in.size();
@@ -224,86 +284,6 @@ FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt) {
     return p.id[a.members.front()] < p.id[b.members.front()];
   });
   return cat;
-}
-
-void write_fof_catalogue(const std::string& path, const Snapshot& snap, const FofCatalogue& cat) {
-  const ParticleStore& p = snap.particles;
-  const SnapshotHeader& h = snap.header;
-  const size_t n = cat.groups.size();
-  uint64_t nids = 0;
-  for (const auto& g : cat.groups) nids += g.len;
-  ensure_parent_directory(path);
-  AtomicPath out(path);
-  {
-    h5::Handle f = h5::create_file(out.temp());
-    {
-      h5::Handle hd = h5::create_group(f.get(), "Header");
-      // GADGET-4's names, and the GADGET-3/AREPO spelling Nsubgroups_* that yt reads.
-      h5::write_attr(hd.get(), "Ngroups_ThisFile", int64_t(n));
-      h5::write_attr(hd.get(), "Ngroups_Total", int64_t(n));
-      h5::write_attr(hd.get(), "Nids_ThisFile", int64_t(nids));
-      h5::write_attr(hd.get(), "Nids_Total", int64_t(nids));
-      for (const char* k : {"Nsubhalos_ThisFile", "Nsubhalos_Total", "Nsubgroups_ThisFile", "Nsubgroups_Total"})
-        h5::write_attr(hd.get(), k, int64_t(0));
-      h5::write_attr(hd.get(), "NumFiles", int32_t(1));
-      h5::write_attr(hd.get(), "Time", h.time);
-      h5::write_attr(hd.get(), "Redshift", h.redshift);
-      h5::write_attr(hd.get(), "BoxSize", h.box_size);
-      h5::write_attr(hd.get(), "Omega0", h.cosmology.omega0);
-      h5::write_attr(hd.get(), "OmegaLambda", h.cosmology.omega_lambda);
-      h5::write_attr(hd.get(), "HubbleParam", h.cosmology.hubble_param);
-      h5::write_attr(hd.get(), "LinkingLength", cat.linking_length);
-      h5::write_attr(hd.get(), "Selection", cat.selection);
-      // No Header "Code" attribute: yt 4.1.4's snapshot frontend accepts any file whose Code
-      // is not "SWIFT", overriding its own veto on /Group, and the catalogue turns ambiguous.
-      h5::write_attr(hd.get(), "Producer", std::string("protogal-fof"));
-    }
-    write_parameters_group(f.get(), snap, nullptr);
-    h5::Handle g = h5::create_group(f.get(), "Group");
-    std::vector<double> mass(n), pos(3 * n), vel(3 * n), mass_type(6 * n), ascale(n, h.time);
-    std::vector<uint64_t> len(n), len_type(6 * n), offset_type(6 * n);
-    std::vector<uint64_t> ids, group_nr;
-    ids.reserve(nids);
-    group_nr.reserve(nids);
-    for (size_t k = 0; k < n; ++k) {
-      const FofGroup& gr = cat.groups[k];
-      len[k] = gr.len;
-      mass[k] = gr.mass;
-      for (int d = 0; d < 3; ++d) {
-        pos[3 * k + d] = gr.pos[d];
-        vel[3 * k + d] = gr.vel[d];
-      }
-      // Members are listed by type within the group: offsets index /IDs/ID.
-      std::array<uint64_t, num_types> first{};
-      uint64_t at = ids.size();
-      for (int t = 0; t < num_types; ++t) {
-        first[t] = at;
-        at += gr.len_type[t];
-      }
-      for (uint32_t i : gr.members) {
-        ids.push_back(p.id[i]);
-        group_nr.push_back(k);
-      }
-      for (int t = 0; t < num_types; ++t) {
-        len_type[6 * k + t] = gr.len_type[t];
-        mass_type[6 * k + t] = gr.mass_type[t];
-        offset_type[6 * k + t] = first[t];
-      }
-    }
-    h5::write_dataset(g.get(), "GroupLen", len.data(), n);
-    h5::write_dataset(g.get(), "GroupMass", mass.data(), n, 1);
-    h5::write_dataset(g.get(), "GroupPos", pos.data(), n, 3);
-    h5::write_dataset(g.get(), "GroupVel", vel.data(), n, 3);
-    h5::write_dataset(g.get(), "GroupLenType", len_type.data(), n, 6);
-    h5::write_dataset(g.get(), "GroupMassType", mass_type.data(), n, 6);
-    h5::write_dataset(g.get(), "GroupOffsetType", offset_type.data(), n, 6);
-    h5::write_dataset(g.get(), "GroupAscale", ascale.data(), n, 1);
-    h5::create_group(f.get(), "Subhalo");
-    h5::Handle idg = h5::create_group(f.get(), "IDs");
-    h5::write_dataset(idg.get(), "ID", ids.data(), ids.size());
-    h5::write_dataset(idg.get(), "GroupNr", group_nr.data(), group_nr.size());  // each listed particle's group
-  }
-  out.commit();
 }
 
 }  // namespace protogal

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "params.hpp"
 #include "snapshot.hpp"
 
 namespace protogal {
@@ -21,6 +22,7 @@ namespace protogal {
 std::vector<uint32_t> fof_roots(const std::vector<Vec3>& pos, double l, double box = 0);
 
 struct FofOptions {
+  bool primary_auto = false;                ///< link dark matter (type 1) if the file has it, else gas
   std::array<bool, num_types> primary{};    ///< types that are linked
   std::array<bool, num_types> secondary{};  ///< types attached to their nearest primary within l
   double linking_length = 0;  ///< absolute (internal comoving units); 0: use b
@@ -28,6 +30,12 @@ struct FofOptions {
   double overdensity = 0;     ///< > 0: only gas with Density / mean gas density above this is linked
   double density_min = 0;     ///< > 0: only gas with Density above this (internal units) is linked
   size_t min_length = 32;     ///< smallest group kept (primaries + secondaries)
+
+  /// The FoF section of a parameter file.
+  static void declare(Parameters& p);
+  static FofOptions from(const Parameters& p);
+  /// The options for one snapshot: FoF:primary_types auto resolved by what it holds.
+  FofOptions for_snapshot(const ParticleStore& p) const;
 };
 
 struct FofGroup {
@@ -50,7 +58,5 @@ struct FofCatalogue {
 /// `b` or `overdensity` in an isolated run without one, gas densities for `overdensity`).
 FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt);
 
-/// Writes the catalogue as GADGET-4's fof_tab_NNN.hdf5 (atomically); see docs/file-formats.md.
-void write_fof_catalogue(const std::string& path, const Snapshot& snap, const FofCatalogue& cat);
 
 }  // namespace protogal

@@ -44,7 +44,19 @@ for run in "ABC":
     check(f"{run}: hot fraction in [0, 1] at every output", len(hot) == len(snaps) and np.all((hot >= 0) & (hot <= 1)))
     vc = np.array(protocsv.column(os.path.join(d, "vc.csv"), "vc_all_kms"))
     check(f"{run}: rotation curve finite and positive", len(vc) > 10 and np.all(np.isfinite(vc)) and np.all(vc >= 0))
-    ngas = np.array(protocsv.column(os.path.join(d, "energy.csv"), "N_gas"))
+    # Momentum: the vacuum-boundary term is taken about the centre of mass, so |dp| stays at
+    # the tree's force-error level (measured 4.7e-5 of sum m|w| for z = 30 -> 10).
+    energy = os.path.join(d, "energy.csv")
+    p = np.array([protocsv.column(energy, c) for c in ("p_x", "p_y", "p_z")]).T
+    scale = 0.0
+    for snap in snaps:
+        with h5py.File(snap, "r") as f:
+            a = f["Header"].attrs["Time"]
+            scale = max(scale, a**1.5 * sum((f[t + "/Masses"][:] * np.linalg.norm(f[t + "/Velocities"][:], axis=1)).sum()
+                                            for t in ("PartType0", "PartType1") if t in f))
+    dp = np.linalg.norm(p - p[0], axis=1).max() / scale
+    check(f"{run}: momentum conserved, max |dp| / sum m|w| = {dp:.1e} < 1e-4", dp < 1e-4)
+    ngas = np.array(protocsv.column(energy, "N_gas"))
     check(f"{run}: gas particle number never increases", np.all(np.diff(ngas) <= 0))
     with fits.open(os.path.join(d, "map.fits")) as hdul:
         check(f"{run}: map.fits has six finite, non-negative views",

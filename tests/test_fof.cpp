@@ -10,6 +10,7 @@
 
 #include "error.hpp"
 #include "fof.hpp"
+#include "fof_catalogue.hpp"
 #include "hdf5_util.hpp"
 #include "placement.hpp"
 #include "sim_fixture.hpp"
@@ -179,4 +180,25 @@ TEST(FriendsOfFriends, DensitySelectionNeedsWhatItNames) {
   FofOptions b_only;
   b_only.primary[type_dm] = true;
   EXPECT_THROW(find_groups(s, b_only), InputError);  // b needs a mean separation
+}
+
+TEST(FriendsOfFriends, DefaultTypesFollowTheFile) {
+  // FoF:primary_types auto links dark matter where there is some, else the gas (an SPH run).
+  Parameters prm;
+  FofOptions::declare(prm);
+  prm.resolve();
+  const FofOptions opt = FofOptions::from(prm);
+  ParticleStore gas_only, both;
+  gas_only.resize(10, 10);
+  both.resize(10, 4);
+  for (size_t i = 0; i < 10; ++i) both.type[i] = i < 4 ? type_gas : type_dm;
+  const FofOptions g = opt.for_snapshot(gas_only), d = opt.for_snapshot(both);
+  EXPECT_TRUE(g.primary[type_gas]);
+  EXPECT_FALSE(g.primary[type_dm]);
+  EXPECT_TRUE(d.primary[type_dm]);
+  EXPECT_FALSE(d.primary[type_gas]);
+  prm.set_override("FoF:primary_types=0,4");
+  prm.resolve();
+  const FofOptions explicit_types = FofOptions::from(prm).for_snapshot(both);
+  EXPECT_TRUE(explicit_types.primary[type_gas] && explicit_types.primary[4] && !explicit_types.primary[type_dm]);
 }

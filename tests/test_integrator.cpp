@@ -65,6 +65,26 @@ TEST(Integrator, KingEnergyConservationAndExactOutputTimes) {
   EXPECT_REL_NEAR(stats.values("time").back(), 1.0, 1e-15);
 }
 
+TEST(Integrator, AnOutputListedAtTheEndIsTheFinalSnapshotWithoutAWarning) {
+  // A list that names the end (z = 0 of a run to a = 1) writes it once, silently; a time
+  // beyond the end is still reported.
+  const std::string dir = fresh_dir("end_in_list");
+  const std::string ics = king_ics(dir, 300);
+  std::ofstream(dir + "/outputs.txt") << "0.2\n0.5\n";
+  std::ofstream(dir + "/outputs_beyond.txt") << "0.2\n0.7\n";
+  auto run = [&](const std::string& list, const std::string& out) {
+    testing::internal::CaptureStderr();
+    const int rc = protogal_test::run_simulation(sim_params(
+        dir + "/" + out, ics, 0.5, {{"TimeIntegration:max_step", "0.05"}, {"Output:output_list", dir + "/" + list}}));
+    EXPECT_EQ(rc, 0);
+    return testing::internal::GetCapturedStderr();
+  };
+  EXPECT_EQ(run("outputs.txt", "a"), "");
+  EXPECT_EQ(read_snapshot(dir + "/a/out/snap_0002.hdf5").header.time, 0.5);
+  EXPECT_FALSE(fs::exists(dir + "/a/out/snap_0003.hdf5"));
+  EXPECT_NE(run("outputs_beyond.txt", "b").find("output time 0.7"), std::string::npos);
+}
+
 TEST(Integrator, ConstantStepOccupiesOneLevel) {
   const std::string dir = fresh_dir("constant");
   ASSERT_EQ(protogal_test::run_simulation(sim_params(
