@@ -54,6 +54,7 @@ add_custom_target(protogal_version ALL
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/protogal_version.hpp)
 
 add_subdirectory(core)
+add_subdirectory(physics)
 add_subdirectory(sim)
 add_subdirectory(ics)
 add_subdirectory(analysis)

@@ -1,7 +1,7 @@
 add_library(protogal_analysis STATIC energy.cpp fof.cpp fof_catalogue.cpp galaxy.cpp map.cpp profile.cpp)
 target_include_directories(protogal_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# SPH re-analysis uses the simulator's own density solver: one implementation.
-target_link_libraries(protogal_analysis PUBLIC protogal_core protogal_sim)
+# SPH re-analysis uses the simulator's own density solver (physics/): one implementation.
+target_link_libraries(protogal_analysis PUBLIC protogal_physics)
 
 foreach(tool energy profile sampling rotcurve hotgas fof map)
   add_executable(protogal-${tool} ${tool}_main.cpp)

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "cooling/cooling.hpp"
+#include "cooling_table.hpp"
 #include "params.hpp"
 #include "snapshot.hpp"
 

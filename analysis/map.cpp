@@ -7,7 +7,7 @@
 #include <numeric>
 
 #include "error.hpp"
-#include "hydro/sph.hpp"
+#include "sph_density.hpp"
 #include "kernel.hpp"
 #include "octree.hpp"
 
@@ -107,7 +107,7 @@ std::vector<double> adaptive_smoothing(const ParticleStore& p, const std::vector
   if (which.empty()) return {};
   if (double(which.size()) < neighbours)
     throw InputError("map: fewer particles than the smoothing neighbour number");
-  HydroParams prm;
+  SphDensityParams prm;
   prm.neighbours = neighbours;
   Octree tree;
   tree.build(q.pos, q.mass, std::vector<double>(q.size(), 0.0), 8);
@@ -135,7 +135,7 @@ std::vector<double> adaptive_smoothing(const ParticleStore& p, const std::vector
   }
   std::vector<uint32_t> all(q.size());
   std::iota(all.begin(), all.end(), 0u);
-  sph_density(q, tree, all, prm, now);
+  sph_density(q, tree, all, prm, Frame{}, now);
   return q.smoothing_length;
 }
 

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "error.hpp"
-#include "hydro/sph.hpp"
+#include "sph_density.hpp"
 #include "kernel.hpp"
 
 namespace protogal {
@@ -123,7 +123,7 @@ SamplingErrors sph_sampling_errors(const Snapshot& snap, const Vec3& centre, dou
   ParticleStore p = snap.particles;
   const size_t ng = p.count(type_gas);
   if (ng == 0) throw InputError("sampling errors: the snapshot has no gas particles");
-  HydroParams prm;
+  SphDensityParams prm;
   prm.neighbours = neighbours;
   prm.neighbour_tolerance = 1e-6;
   Octree tree;
@@ -133,7 +133,7 @@ SamplingErrors sph_sampling_errors(const Snapshot& snap, const Vec3& centre, dou
   for (size_t i = 0; i < ng; ++i) now.h[i] = p.smoothing_length[i];
   std::vector<uint32_t> gas(ng);
   std::iota(gas.begin(), gas.end(), 0u);
-  sph_density(p, tree, gas, prm, now);
+  sph_density(p, tree, gas, prm, Frame{}, now);
   const auto& order = tree.order();
   std::vector<double> unity, gradient;
   for (uint32_t i = 0; i < ng; ++i) {

@@ -16,6 +16,7 @@
 #include <numeric>
 
 #include "gravity/gravity.hpp"
+#include "gravity_direct.hpp"
 #include "king.hpp"
 #include "log.hpp"
 #include "snapshot.hpp"
@@ -96,23 +97,24 @@ void run_force(benchmark::State& state, ParticleStore p, const std::array<double
   gp.opening = opening;
   gp.softening = eps;
   Gravity g(gp);
+  Octree tree;
   std::vector<uint32_t> all(p.size());
   std::iota(all.begin(), all.end(), 0u);
   if (opening == OpeningCriterion::relative) {  // needs old accelerations
-    g.build_tree(p);
-    g.compute(p, all, false);
+    g.build_tree(tree, p, g.params().static_frame());
+    g.compute(p, tree, all, false);
   }
   GravityStats s;
   double build = 0, walk = 0;
   for (auto _ : state) {
-    g.build_tree(p);
-    s = g.compute(p, all, opening == OpeningCriterion::relative);
+    g.build_tree(tree, p, g.params().static_frame());
+    s = g.compute(p, tree, all, opening == OpeningCriterion::relative);
     build += s.build_seconds;
     walk += s.walk_seconds;
   }
   const double its = double(state.iterations());
   const double interactions = double(s.node_interactions + s.particle_interactions);
-  const Accuracy acc = accuracy(p, g.softening_support(p));
+  const Accuracy acc = accuracy(p, g.softening_support(p, g.params().static_frame()));
   state.counters["particles_per_s"] = benchmark::Counter(double(p.size()) * its, benchmark::Counter::kIsRate);
   state.counters["interactions_per_s"] = benchmark::Counter(interactions * its, benchmark::Counter::kIsRate);
   state.counters["interactions_per_particle"] = interactions / double(p.size());

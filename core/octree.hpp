@@ -47,10 +47,6 @@ class Octree {
   /// Calls f(k, r2) for every SPH particle (tree position k) with |x_k - c|^2 = r2 < radius^2.
   template <class F>
   void for_each_sph_in_ball(const double c[3], double radius, F&& f) const;
-  /// Calls f(k, r2) for every SPH particle with r2 < max(radius, support_k)^2: the
-  /// neighbours of a symmetric (gather-scatter) SPH pair sum.
-  template <class F>
-  void for_each_sph_pair(const double c[3], double radius, F&& f) const;
   /// Calls f(k) for every SPH particle that may lie within `radius` of the box [lo, hi]
   /// (or, with `symmetric`, within its own support of it): candidates for all the
   /// targets inside the box at once, so that one walk serves a whole group.
@@ -58,8 +54,6 @@ class Octree {
   void for_each_sph_near_box(const double lo[3], const double hi[3], double radius, bool symmetric, F&& f) const;
   /// SPH kernel support of the particle at tree position k (0 for non-SPH particles).
   const std::vector<double>& sph_support() const { return hs_; }
-  /// 1 where the particle at tree position k is an SPH particle.
-  const std::vector<uint8_t>& is_sph() const { return sph_; }
 
   /// Nodes holding at most `max_particles` particles whose parent holds more (or the root):
   /// the units of a grouped tree walk. Disjoint, and together they cover every particle.
@@ -122,16 +116,6 @@ void Octree::for_each_sph_in_ball(const double c[3], double radius, F&& f) const
     const double dx = x_[k] - c[0], dy = y_[k] - c[1], dz = z_[k] - c[2];
     const double r2 = dx * dx + dy * dy + dz * dz;
     if (r2 < r2max) f(k, r2);
-  });
-}
-
-template <class F>
-void Octree::for_each_sph_pair(const double c[3], double radius, F&& f) const {
-  const double r2max = radius * radius;
-  for_each_sph_near_box(c, c, radius, true, [&](uint32_t k) {
-    const double dx = x_[k] - c[0], dy = y_[k] - c[1], dz = z_[k] - c[2];
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    if (r2 < r2max || r2 < hs_[k] * hs_[k]) f(k, r2);
   });
 }
 

@@ -1,8 +1,8 @@
 add_library(protogal_ics STATIC cdm.cpp evrard.cpp king.cpp linear_field.cpp models.cpp placement.cpp
   power_spectrum.cpp rotating.cpp spin.cpp)
 target_include_directories(protogal_ics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# The spin of the rotating sphere is measured with the simulator's direct summation.
-target_link_libraries(protogal_ics PUBLIC protogal_core protogal_sim PkgConfig::FFTW3)
+# The spin of the spheres is measured with the direct summation of physics/ (as in the simulator).
+target_link_libraries(protogal_ics PUBLIC protogal_physics PkgConfig::FFTW3)
 
 add_executable(protogal-ics main.cpp)
 target_link_libraries(protogal-ics PRIVATE protogal_ics)

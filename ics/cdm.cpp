@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "cooling/cooling.hpp"
+#include "cooling_table.hpp"
 #include "error.hpp"
 #include "linear_field.hpp"
 #include "log.hpp"

@@ -4,7 +4,7 @@
 #include <numeric>
 
 #include "error.hpp"
-#include "gravity/gravity.hpp"
+#include "gravity_direct.hpp"
 #include "log.hpp"
 #include "softening.hpp"
 

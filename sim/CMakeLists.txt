@@ -1,7 +1,8 @@
 add_library(protogal_sim STATIC
-  cooling/cooling.cpp gravity/gravity.cpp hydro/sph.cpp merging/merging.cpp timestep/timestep.cpp progress.cpp statistics.cpp simulation.cpp checkpoint.cpp)
+  cooling/cooling.cpp gravity/gravity.cpp hydro/sph.cpp merging/merging.cpp timestep/timestep.cpp
+  checkpoint.cpp progress.cpp run_output.cpp setup.cpp simulation.cpp statistics.cpp timeline.cpp)
 target_include_directories(protogal_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(protogal_sim PUBLIC protogal_core)
+target_link_libraries(protogal_sim PUBLIC protogal_physics)
 
 add_executable(protogal-sim main.cpp)
 target_link_libraries(protogal-sim PRIVATE protogal_sim)

@@ -1,7 +1,9 @@
 // Checkpoints: the whole integrator state in one HDF5 file, so that a resumed run takes
 // exactly the same steps as an uninterrupted one (same thread count) and ends bit-identical.
+// The scalar state is described once, in checkpoint_fields, for writing and reading.
 #include <cmath>
 #include <filesystem>
+#include <type_traits>
 
 #include "atomic_file.hpp"
 #include "error.hpp"
@@ -13,7 +15,40 @@ namespace protogal {
 
 namespace {
 
-constexpr int32_t kCheckpointVersion = 3;
+constexpr int32_t kCheckpointVersion = 4;
+
+/// Every scalar of the checkpointed state, by attribute name: `f(name, field)` for each.
+template <class F>
+void checkpoint_fields(TimeLine::Position& pos, RunState& st, RunOutputs::Lengths& lengths, uint64_t& woken, F&& f) {
+  f("segment", pos.segment);
+  f("tick", pos.tick);
+  f("top_steps", pos.top_steps);
+  f("dt_top", pos.dt_top);
+  f("step", st.step);
+  f("next_snapshot", st.next_snapshot);
+  f("next_stat_time", st.next_stat_time);
+  f("wall_seconds", st.wall_before);
+  f("cpu_seconds", st.cpu_before);
+  f("radiated", st.radiated);
+  f("gas_reference_mass", st.gas_reference_mass);
+  f("merges", st.merges);
+  f("woken", woken);
+  f("energy_bytes", lengths.energy);
+  f("timesteps_bytes", lengths.timesteps);
+  f("merges_bytes", lengths.merges);
+  f("layzer_irvine_integral", st.layzer_irvine.integral);
+  f("layzer_irvine_last_integrand", st.layzer_irvine.last_integrand);
+  f("layzer_irvine_last_time", st.layzer_irvine.last_time);
+  f("layzer_irvine_started", st.layzer_irvine.started);
+  f("guard_reference_energy", st.guard.reference_energy);
+  f("guard_energy_scale", st.guard.energy_scale);
+  f("guard_reference_momentum_x", st.guard.reference_momentum[0]);
+  f("guard_reference_momentum_y", st.guard.reference_momentum[1]);
+  f("guard_reference_momentum_z", st.guard.reference_momentum[2]);
+  f("guard_started", st.guard.started);
+  f("guard_warned_energy", st.guard.warned_energy);
+  f("guard_warned_momentum", st.guard.warned_momentum);
+}
 
 std::vector<double> flatten(const std::vector<Vec3>& v) {
   std::vector<double> out(3 * v.size());
@@ -46,31 +81,24 @@ void Simulation::write_checkpoint() {
     h5::Handle f = h5::create_file(out.temp());
     h5::Handle s = h5::create_group(f.get(), "State");
     h5::write_attr(s.get(), "CheckpointVersion", kCheckpointVersion);
-    h5::write_attr(s.get(), "segment", int64_t(st_.segment));
-    h5::write_attr(s.get(), "tick", int64_t(st_.tick));
-    h5::write_attr(s.get(), "top_steps", int64_t(st_.top_steps));
-    h5::write_attr(s.get(), "dt_top", st_.dt_top);
-    h5::write_attr(s.get(), "step", int64_t(st_.step));
-    h5::write_attr(s.get(), "next_snapshot", int64_t(st_.next_snapshot));
-    h5::write_attr(s.get(), "next_stat_time", st_.next_stat_time);
-    h5::write_attr(s.get(), "energy_bytes", int64_t(st_.energy_bytes));
-    h5::write_attr(s.get(), "timesteps_bytes", int64_t(st_.timesteps_bytes));
-    h5::write_attr(s.get(), "wall_seconds", wall_seconds());
-    h5::write_attr(s.get(), "cpu_seconds", cpu_seconds());
-    h5::write_attr(s.get(), "radiated", st_.radiated);
+    TimeLine::Position pos = line_.position();
+    RunState st = st_;
+    st.wall_before = wall_seconds();
+    st.cpu_before = cpu_seconds();
+    RunOutputs::Lengths lengths = outputs_.lengths();
+    uint64_t woken = woken_;
+    checkpoint_fields(pos, st, lengths, woken, [&](const char* name, auto& v) {
+      if constexpr (std::is_floating_point_v<std::decay_t<decltype(v)>>) h5::write_attr(s.get(), name, double(v));
+      else h5::write_attr(s.get(), name, int64_t(v));
+    });
     h5::write_attr(s.get(), "units", std::vector<double>{units_.length_cm, units_.mass_g, units_.velocity_cm_per_s, units_.G});
-    h5::write_attr(s.get(), "gas_reference_mass", st_.gas_reference_mass);
-    h5::write_attr(s.get(), "merges_bytes", int64_t(st_.merges_bytes));
-    h5::write_attr(s.get(), "merges", int64_t(st_.merges));
-    h5::write_attr(s.get(), "sync_times", sync_times_);
+    h5::write_attr(s.get(), "sync_times", line_.sync_times());
     h5::write_attr(s.get(), "parameters", params_.to_yaml());
     h5::write_attr(s.get(), "box_size", snap_.header.box_size);
-    h5::write_attr(s.get(), "comoving", int32_t(comoving_ ? 1 : 0));
-    if (comoving_) {
-      const Cosmology& c = background_->cosmology();
+    h5::write_attr(s.get(), "comoving", int32_t(line_.comoving() ? 1 : 0));
+    if (line_.comoving()) {
+      const Cosmology& c = line_.background().cosmology();
       h5::write_attr(s.get(), "cosmology", std::vector<double>{c.omega0, c.omega_lambda, c.omega_baryon, c.hubble_param});
-      h5::write_attr(s.get(), "layzer_irvine",
-                     std::vector<double>{st_.li_integral, st_.li_last_integrand, st_.li_last_time, st_.li_started ? 1.0 : 0.0});
     }
 
     const ParticleStore& p = snap_.particles;
@@ -91,8 +119,7 @@ void Simulation::write_checkpoint() {
     std::vector<uint64_t> b(step_begin_.begin(), step_begin_.end()), e(step_end_.begin(), step_end_.end());
     h5::write_dataset(g.get(), "step_begin", b.data(), n);
     h5::write_dataset(g.get(), "step_end", e.data(), n);
-    h5::write_attr(s.get(), "woken", int64_t(woken_));
-    if (comoving_) h5::write_dataset(g.get(), "hydro_acc", flatten(hydro_acc_).data(), ng, 3);
+    if (line_.comoving()) h5::write_dataset(g.get(), "hydro_acc", flatten(hydro_acc_).data(), ng, 3);
   }
   // Keep the previous checkpoint until the new one is complete.
   std::error_code ec;
@@ -109,56 +136,38 @@ void Simulation::resume() {
   h5::Handle s = h5::open_group(f.get(), "State", path);
   if (h5::read_attr_int(s.get(), "CheckpointVersion", w) != kCheckpointVersion)
     throw InputError(w + ": checkpoint written by an incompatible protogal version");
-  st_.segment = static_cast<int>(h5::read_attr_int(s.get(), "segment", w));
-  st_.tick = h5::read_attr_int(s.get(), "tick", w);
-  st_.top_steps = h5::read_attr_int(s.get(), "top_steps", w);
-  st_.dt_top = h5::read_attr_double(s.get(), "dt_top", w);
-  st_.step = static_cast<uint64_t>(h5::read_attr_int(s.get(), "step", w));
-  st_.next_snapshot = static_cast<int>(h5::read_attr_int(s.get(), "next_snapshot", w));
-  st_.next_stat_time = h5::read_attr_double(s.get(), "next_stat_time", w);
-  st_.energy_bytes = static_cast<uint64_t>(h5::read_attr_int(s.get(), "energy_bytes", w));
-  st_.timesteps_bytes = static_cast<uint64_t>(h5::read_attr_int(s.get(), "timesteps_bytes", w));
-  st_.wall_before = h5::read_attr_double(s.get(), "wall_seconds", w);
-  st_.cpu_before = h5::read_attr_double(s.get(), "cpu_seconds", w);
-  st_.radiated = h5::read_attr_double(s.get(), "radiated", w);
+  TimeLine::Position pos;
+  RunOutputs::Lengths lengths;
+  st_.guard = ConservationGuard::from(params_, !merging_.enabled);
+  checkpoint_fields(pos, st_, lengths, woken_, [&](const char* name, auto& v) {
+    using T = std::decay_t<decltype(v)>;
+    if constexpr (std::is_floating_point_v<T>) v = h5::read_attr_double(s.get(), name, w);
+    else v = static_cast<T>(h5::read_attr_int(s.get(), name, w));
+  });
   snap_.header = SnapshotHeader{};
-  comoving_ = h5::read_attr_int(s.get(), "comoving", w) != 0;
-  if (comoving_) {
+  const bool comoving = h5::read_attr_int(s.get(), "comoving", w) != 0;
+  if (comoving) {
     const auto c = h5::read_attr_doubles(s.get(), "cosmology", w);
-    const auto li = h5::read_attr_doubles(s.get(), "layzer_irvine", w);
-    if (c.size() != 4 || li.size() != 4) throw InputError(w + ": attributes cosmology and layzer_irvine should hold 4 values");
+    if (c.size() != 4) throw InputError(w + ": attribute cosmology should hold 4 values");
     snap_.header.cosmology = Cosmology{c[0], c[1], c[2], c[3]};
     snap_.header.has_cosmology = snap_.header.comoving = true;
-    st_.li_integral = li[0];
-    st_.li_last_integrand = li[1];
-    st_.li_last_time = li[2];
-    st_.li_started = li[3] != 0;
   }
-  {
-    const auto u = h5::read_attr_doubles(s.get(), "units", w);
-    if (u.size() != 4) throw InputError(w + ": attribute units should hold 4 values");
-    UnitSystem us;
-    us.length_cm = u[0];
-    us.mass_g = u[1];
-    us.velocity_cm_per_s = u[2];
-    us.G = u[3];
-    units_ = us;
-    if (comoving_) {
-      background_.emplace(snap_.header.cosmology, hubble_100_internal(units_));
-      softening_comoving_ = GravityParams::from(params_, units_.G).softening;
-    }
-    adopt_units(us);
-  }
-  st_.gas_reference_mass = h5::read_attr_double(s.get(), "gas_reference_mass", w);
-  st_.merges_bytes = static_cast<uint64_t>(h5::read_attr_int(s.get(), "merges_bytes", w));
-  st_.merges = static_cast<uint64_t>(h5::read_attr_int(s.get(), "merges", w));
-  sync_times_ = h5::read_attr_doubles(s.get(), "sync_times", w);
+  const auto u = h5::read_attr_doubles(s.get(), "units", w);
+  if (u.size() != 4) throw InputError(w + ": attribute units should hold 4 values");
+  UnitSystem us;
+  us.length_cm = u[0];
+  us.mass_g = u[1];
+  us.velocity_cm_per_s = u[2];
+  us.G = u[3];
+  adopt_units(us, comoving ? &snap_.header.cosmology : nullptr);
+  line_.restore(h5::read_attr_doubles(s.get(), "sync_times", w), pos);
   snap_.header.box_size = h5::read_attr_double(s.get(), "box_size", w);
   const double end_param = params_.real("TimeIntegration", "time_end");
-  if (std::fabs(sync_times_.back() - (comoving_ ? std::log(std::max(end_param, 1e-300)) : end_param)) >
-      1e-12 * std::max(1.0, std::fabs(sync_times_.back())))
+  const double t_last = line_.sync_times().back();
+  if (std::fabs(t_last - (comoving ? std::log(std::max(end_param, 1e-300)) : end_param)) >
+      1e-12 * std::max(1.0, std::fabs(t_last)))
     log::warn(log::format("the checkpoint runs to t = %g; TimeIntegration:time_end from the parameters is ignored",
-                          sync_times_.back()));
+                          t_last));
 
   h5::Handle g = h5::open_group(f.get(), "Particles", path);
   const size_t n = h5::dataset_shape(g.get(), "id", w).rows;
@@ -183,26 +192,13 @@ void Simulation::resume() {
   const auto b = h5::read_u64s(g.get(), "step_begin", n, w), e = h5::read_u64s(g.get(), "step_end", n, w);
   step_begin_.assign(b.begin(), b.end());
   step_end_.assign(e.begin(), e.end());
-  woken_ = static_cast<uint64_t>(h5::read_attr_int(s.get(), "woken", w));
   p.check_consistent();
   snap_.header.units = units_;
   setup_hydro();
-  if (comoving_) hydro_acc_ = unflatten(h5::read_doubles(g.get(), "hydro_acc", ng, 3, w));
-
-  energy_.open(out_dir_ + "/energy.csv", units_, st_.energy_bytes, true);
-  const std::string ts = out_dir_ + "/timesteps.csv";
-  std::error_code ec;
-  std::filesystem::resize_file(ts, st_.timesteps_bytes, ec);
-  if (ec) throw InputError("cannot truncate '" + ts + "' to its length at the checkpoint: " + ec.message());
-  timesteps_.open(ts, std::ios::app);
-  if (merging_.enabled) {
-    const std::string mf = out_dir_ + "/merges.csv";
-    std::filesystem::resize_file(mf, st_.merges_bytes, ec);
-    if (ec) throw InputError("cannot truncate '" + mf + "' to its length at the checkpoint: " + ec.message());
-    merges_.open(mf, std::ios::app);
-  }
-  progress_.start(log::format("resumed from %s at %s, step %llu", path.c_str(), time_line(time()).c_str(),
-                              static_cast<unsigned long long>(st_.step)));
+  if (comoving) hydro_acc_ = unflatten(h5::read_doubles(g.get(), "hydro_acc", ng, 3, w));
+  outputs_.resume(units_, merging_.enabled, lengths);
+  outputs_.progress().start(log::format("resumed from %s at %s, step %llu", path.c_str(),
+                                        line_.span(time()).c_str(), static_cast<unsigned long long>(st_.step)));
 }
 
 }  // namespace protogal

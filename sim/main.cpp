@@ -17,7 +17,8 @@ int main(int argc, char** argv) {
   CLI::App app{"protogal-sim: TreeSPH simulator (Barnes-Hut gravity, individual time steps).\n"
                "Reads PARAMS.yml; writes snapshots, energy.csv, timesteps.csv, timing.csv and\n"
                "used_parameters.yml into Output:directory. Exit status: 0 finished, 2 bad input,\n"
-               "3 stopped early with a checkpoint (resume with --restart).",
+               "3 stopped early with a checkpoint (resume with --restart), 4 stopped by the conservation guard\n"
+               "(Statistics:energy_limit, momentum_limit).",
                "protogal-sim"};
   CommonOptions common;
   std::string param_file;

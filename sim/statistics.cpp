@@ -18,11 +18,78 @@ GlobalStats compute_global_stats(const ParticleStore& p) {
     s.kinetic += 0.5 * m * p.vel[i].squaredNorm();
     s.potential += 0.5 * m * p.pot[i];
     s.momentum += m * p.vel[i];
+    s.momentum_scale += m * p.vel[i].norm();
     s.angular_momentum += m * p.pos[i].cross(p.vel[i]);
   }
   for (size_t i = 0; i < s.n_gas; ++i) s.thermal += p.mass[i] * p.internal_energy[i];
   s.centre_of_mass = p.centre_of_mass();
   return s;
+}
+
+void ConservationGuard::declare(Parameters& p) {
+  p.declare({.section = "Statistics", .key = "energy_warning", .type = ParamType::real, .default_value = "0.05",
+             .doc = "warn once when the energy error (E_tot + E_rad, + E_LI in comoving runs) exceeds this fraction "
+                    "of |E_tot| at the start (comoving: of the largest |E_pot|); not in runs with merging",
+             .min = 0.0});
+  p.declare({.section = "Statistics", .key = "energy_limit", .type = ParamType::real, .default_value = "0",
+             .doc = "stop the run (exit status 4) when the energy error exceeds this fraction (0: never)", .min = 0.0});
+  p.declare({.section = "Statistics", .key = "momentum_warning", .type = ParamType::real, .default_value = "0.01",
+             .doc = "warn once when |p - p(0)| exceeds this fraction of sum m |v|", .min = 0.0});
+  p.declare({.section = "Statistics", .key = "momentum_limit", .type = ParamType::real, .default_value = "0",
+             .doc = "stop the run (exit status 4) when |p - p(0)| exceeds this fraction of sum m |v| (0: never)",
+             .min = 0.0});
+}
+
+ConservationGuard ConservationGuard::from(const Parameters& p, bool check_energy) {
+  ConservationGuard g;
+  g.check_energy_ = check_energy;
+  g.energy_warning_ = p.real("Statistics", "energy_warning");
+  g.energy_limit_ = p.real("Statistics", "energy_limit");
+  g.momentum_warning_ = p.real("Statistics", "momentum_warning");
+  g.momentum_limit_ = p.real("Statistics", "momentum_limit");
+  return g;
+}
+
+std::string ConservationGuard::check(const GlobalStats& s, double time, bool comoving) {
+  const double energy = s.total() + s.radiated + s.layzer_irvine;
+  if (!started) {
+    started = true;
+    reference_energy = energy;
+    reference_momentum = s.momentum;
+    energy_scale = std::fabs(s.total());
+  }
+  if (comoving) energy_scale = std::max(energy_scale, std::fabs(s.potential));
+  const double de = energy_scale > 0 ? std::fabs(energy - reference_energy) / energy_scale : 0.0;
+  const double dp = s.momentum_scale > 0 ? (s.momentum - reference_momentum).norm() / s.momentum_scale : 0.0;
+  auto over = [&](const char* what, double err, double warning, double limit, bool& warned) -> std::string {
+    if (limit > 0 && err > limit)
+      return log::format("at time %.6g the %s error %.3g exceeds Statistics:%s_limit %g", time, what, err, what, limit);
+    if (warning > 0 && err > warning && !warned) {
+      warned = true;
+      log::warn(log::format("at time %.6g the %s error %.3g exceeds Statistics:%s_warning %g (warned once)", time,
+                            what, err, what, warning));
+    }
+    return "";
+  };
+  std::string stop = check_energy_ ? over("energy", de, energy_warning_, energy_limit_, warned_energy) : "";
+  if (stop.empty()) stop = over("momentum", dp, momentum_warning_, momentum_limit_, warned_momentum);
+  return stop;
+}
+
+void LayzerIrvine::update(GlobalStats& s, const ParticleStore& p, double t, double a, const Background& bg,
+                          double gamma) {
+  const double H0 = bg.H0();
+  double mx2 = 0;
+  for (size_t i = 0; i < p.size(); ++i) mx2 += p.mass[i] * (p.pos[i] - s.centre_of_mass).squaredNorm();
+  s.kinetic /= a * a;
+  s.potential = (s.potential - 0.25 * bg.cosmology().omega0 * H0 * H0 * mx2) / a;
+  s.scale_factor = a;
+  const double integrand = 2 * s.kinetic + s.potential + 3 * (gamma - 1) * s.thermal;
+  if (started) integral += 0.5 * (integrand + last_integrand) * (t - last_time);
+  started = true;
+  last_integrand = integrand;
+  last_time = t;
+  s.layzer_irvine = integral;
 }
 
 const std::vector<std::string>& StatisticsFile::columns() {

@@ -16,6 +16,9 @@ gtest_discover_tests(protogal_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 add_test(NAME data_checksums COMMAND sh -c "cd sd93 && sha1sum -c --quiet cooling.sha1sum && cd ../evrard && sha1sum -c --quiet reference.sha1sum"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/data)
 
+# The layering: core <- physics <- {ics, sim, analysis}, and no sim/ module includes another.
+add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py ${CMAKE_SOURCE_DIR})
+
 add_test(NAME cli_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_help.sh ${CMAKE_BINARY_DIR}/bin)
 
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh ${CMAKE_BINARY_DIR}/bin)

@@ -9,7 +9,7 @@
 #include <fstream>
 
 #include "cdm.hpp"
-#include "cooling/cooling.hpp"
+#include "cooling_table.hpp"
 #include "csv.hpp"
 #include "placement.hpp"
 #include "sim_fixture.hpp"

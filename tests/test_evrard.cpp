@@ -68,14 +68,19 @@ TEST(Evrard, CollapseThroughTheBounce) {
   EXPECT_LT(pk.max_dE, 4e-3);
   EXPECT_LT(pk.max_p, 2e-5);
   // 1-D unsoftened reference (docs/physics.md#evrard-reference): E_kin max 0.450 at t = 0.88, E_th max 1.758
-  // at t = 1.07. 3-D SPH at N = 1000 peaks lower and, for the thermal energy, later: the
-  // shock is smeared over ~2h, so the accretion shock converts kinetic energy more slowly.
-  EXPECT_NEAR(pk.t_kin, 0.88, 0.1);
-  EXPECT_NEAR(pk.t_th, 1.07, 0.2);
-  EXPECT_GT(pk.kin, 0.2);
-  EXPECT_LT(pk.kin, 0.45);
-  EXPECT_GT(pk.th, 1.0);
-  EXPECT_LT(pk.th, 1.758);
+  // at t = 1.07. 3-D SPH peaks lower and, for the thermal energy, later: the shock is spread
+  // over ~2h, so the accretion shock converts kinetic energy more slowly. 3-D SPH runs of a
+  // few thousand particles are reported to peak in E_th at about 1.2-1.3 near t = 1.1-1.2
+  // (recalled, not read from HK89 or SM93: docs/physics.md#evrard-reference), which bounds
+  // E_th here; E_kin's peak rises with N towards the 1-D value (0.234 at N = 1000, 0.305 at
+  // 4000: pipelines/evrard), so at N = 1000 it lies well below 0.3.
+  EXPECT_NEAR(pk.t_kin, 0.88, 0.05);
+  EXPECT_GT(pk.t_th, 1.07);
+  EXPECT_LT(pk.t_th, 1.30);
+  EXPECT_GT(pk.kin, 0.20);
+  EXPECT_LT(pk.kin, 0.30);
+  EXPECT_GT(pk.th, 1.15);
+  EXPECT_LT(pk.th, 1.35);
 }
 
 TEST(Evrard, IndividualStepsAgreeWithConstantStep) {

@@ -85,6 +85,34 @@ TEST(Integrator, AnOutputListedAtTheEndIsTheFinalSnapshotWithoutAWarning) {
   EXPECT_NE(run("outputs_beyond.txt", "b").find("output time 0.7"), std::string::npos);
 }
 
+TEST(Integrator, ConservationGuardWarnsOnceAndStopsPastItsLimit) {
+  // A King model on a coarse constant step drifts in energy by ~1e-3 over the run: past
+  // Statistics:energy_warning it warns once, past Statistics:energy_limit it stops (status 4).
+  const std::string dir = fresh_dir("guard");
+  const std::string ics = king_ics(dir, 300);
+  auto run = [&](const std::string& out, std::vector<std::pair<std::string, std::string>> guard, int& rc) {
+    guard.insert(guard.begin(), {{"TimeIntegration:individual_steps", "false"}, {"TimeIntegration:max_step", "0.05"}});
+    testing::internal::CaptureStderr();
+    rc = protogal_test::run_simulation(sim_params(dir + "/" + out, ics, 1.0, guard));
+    return testing::internal::GetCapturedStderr();
+  };
+  int rc = -1;
+  const std::string warned = run("warn", {{"Statistics:energy_warning", "1e-6"}}, rc);
+  EXPECT_EQ(rc, 0);
+  size_t count = 0;
+  for (size_t at = warned.find("exceeds Statistics:energy_warning"); at != std::string::npos;
+       at = warned.find("exceeds Statistics:energy_warning", at + 1))
+    ++count;
+  EXPECT_EQ(count, 1u) << warned;
+  const std::string stopped = run("stop", {{"Statistics:energy_limit", "1e-6"}}, rc);
+  EXPECT_EQ(rc, 4);
+  EXPECT_NE(stopped.find("exceeds Statistics:energy_limit"), std::string::npos) << stopped;
+  EXPECT_FALSE(fs::exists(dir + "/stop/out/snap_0001.hdf5"));  // stopped before the end
+  // The defaults (5% in energy, 1% in momentum) let this run through silently.
+  EXPECT_EQ(run("quiet", {}, rc), "");
+  EXPECT_EQ(rc, 0);
+}
+
 TEST(Integrator, ConstantStepOccupiesOneLevel) {
   const std::string dir = fresh_dir("constant");
   ASSERT_EQ(protogal_test::run_simulation(sim_params(

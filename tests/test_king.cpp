@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "gravity/gravity.hpp"
+#include "gravity_direct.hpp"
 
 #include "king.hpp"
 #include "placement.hpp"

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "gravity/gravity.hpp"
+#include "gravity_direct.hpp"
 #include "king.hpp"
 #include "softening.hpp"
 #include "test_util.hpp"
@@ -191,8 +192,9 @@ TEST(Gravity, TreeMatchesDirectSummation) {
   };
   for (const Case& c : {Case{0.5, 3e-4, 1.2e-3}, Case{0.7, 1.1e-3, 5.5e-3}, Case{1.0, 4.3e-3, 2e-2}}) {
     Gravity g(params(c.theta, 0.01));
-    g.build_tree(p);
-    g.compute(p, all_of(p), false);
+    Octree tree;
+    g.build_tree(tree, p, g.params().static_frame());
+    g.compute(p, tree, all_of(p), false);
     const Errors e = relative_errors(p.acc, acc_ref);
     RecordProperty("median_theta_" + std::to_string(c.theta), std::to_string(e.median));
     RecordProperty("p99_theta_" + std::to_string(c.theta), std::to_string(e.p99));
@@ -211,9 +213,10 @@ TEST(Gravity, RelativeCriterionUsesOldAccelerations) {
   gp.opening = OpeningCriterion::relative;
   gp.force_tolerance = 0.002;
   Gravity g(gp);
-  g.build_tree(p);
-  g.compute(p, all_of(p), false);  // first call: no old accelerations, Barnes-Hut
-  const GravityStats s = g.compute(p, all_of(p), true);
+  Octree tree;
+  g.build_tree(tree, p, g.params().static_frame());
+  g.compute(p, tree, all_of(p), false);  // first call: no old accelerations, Barnes-Hut
+  const GravityStats s = g.compute(p, tree, all_of(p), true);
   const Errors e = relative_errors(p.acc, acc_ref);
   EXPECT_GT(s.node_interactions, 0u);
   EXPECT_LT(e.p99, 1e-2) << "median " << e.median;
@@ -222,13 +225,14 @@ TEST(Gravity, RelativeCriterionUsesOldAccelerations) {
 TEST(Gravity, ActiveSubsetGetsTheSameForces) {
   ParticleStore p = king_particles(3000, "random");
   Gravity g(params(0.5, 0.01));
-  g.build_tree(p);
-  g.compute(p, all_of(p), false);
+  Octree tree;
+  g.build_tree(tree, p, g.params().static_frame());
+  g.compute(p, tree, all_of(p), false);
   const std::vector<Vec3> full = p.acc;
   std::vector<uint32_t> some;
   for (uint32_t i = 0; i < p.size(); i += 7) some.push_back(i);
   for (auto& a : p.acc) a = Vec3::Zero();
-  g.compute(p, some, false);
+  g.compute(p, tree, some, false);
   // A smaller group sees a stricter opening test, so forces agree to the tree accuracy.
   for (uint32_t i : some) EXPECT_LT((p.acc[i] - full[i]).norm() / full[i].norm(), 5e-3);
   EXPECT_EQ(p.acc[1], Vec3::Zero());
@@ -261,12 +265,13 @@ TEST(Gravity, SoftenedNodesMatchDirectSummationWithLargeSoftening) {
   GravityParams gp = params(0.7, 0.05);
   gp.softening[1] = 0.125;
   Gravity g(gp);
-  const std::vector<double> support = g.softening_support(p);
+  Octree tree;
+  const std::vector<double> support = g.softening_support(p, g.params().static_frame());
   std::vector<Vec3> acc_ref;
   std::vector<double> pot_ref;
   gravity_direct(p.pos, p.mass, support, 1.0, all_of(p), acc_ref, pot_ref);
-  g.build_tree(p);
-  const GravityStats s = g.compute(p, all_of(p), false);
+  g.build_tree(tree, p, g.params().static_frame());
+  const GravityStats s = g.compute(p, tree, all_of(p), false);
   const Errors e = relative_errors(p.acc, acc_ref);
   RecordProperty("median", std::to_string(e.median));
   RecordProperty("p99", std::to_string(e.p99));

@@ -4,7 +4,7 @@
 
 #include <numeric>
 
-#include "gravity/gravity.hpp"
+#include "gravity_direct.hpp"
 #include "rotating.hpp"
 #include "softening.hpp"
 #include "test_util.hpp"

@@ -1,10 +1,14 @@
-// SPH: kernel normalisation and gradient, density and neighbour numbers on a lattice, and
-// conservation of momentum and energy by one force evaluation (to rounding).
+// SPH: kernel normalisation and gradient, density and neighbour numbers on a lattice, the
+// grouped neighbour walk against brute force, div v and curl v against analytic flows with
+// their order of convergence, and conservation of momentum and energy by one force
+// evaluation (to rounding).
 #include <gtest/gtest.h>
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 
+#include <algorithm>
+#include <iterator>
 #include <numeric>
 
 #include "hydro/sph.hpp"
@@ -45,17 +49,17 @@ struct GasSetup {
       now.h[i] = p.smoothing_length[i];
       now.omega[i] = p.grad_h_omega[i];
     }
-    now.update_eos(p, prm);
+    update_equation_of_state(now, p, prm);
   }
   void density() {
     tree.build(p.pos, p.mass, std::vector<double>(p.size(), 0.01), 8);
     sync_now();
-    sph_density(p, tree, all, prm, now);
+    sph_density(p, tree, all, prm, Frame{}, now);
     sync_now();
   }
   void forces() {
     for (auto& a : p.acc) a = Vec3::Zero();
-    sph_forces(p, tree, all, prm, now);
+    sph_forces(p, tree, all, prm, Frame{}, now);
   }
 };
 
@@ -135,4 +139,133 @@ TEST(Sph, ForcesConserveMomentumAndEnergyToRounding) {
   }
   EXPECT_LT(momentum.norm() / scale_p, 1e-14);
   EXPECT_LT(std::fabs(power) / scale_e, 1e-14);
+}
+
+namespace {
+
+/// Velocity divergence and |curl| of `field` measured by the density pass on an n^3 lattice
+/// filling the unit cube (mass 1/n^3: rho = 1), against their exact values, over the
+/// particles at least one kernel support from the faces: the RMS errors of both.
+struct DerivativeErrors {
+  double div = 0, curl = 0;
+  int checked = 0;
+};
+
+template <class Field, class Div, class Curl>
+DerivativeErrors derivative_errors(int n, Field&& field, Div&& div, Curl&& curl) {
+  GasSetup g(lattice(n, 1.0 / n), 1.0 / (double(n) * n * n));
+  for (size_t i = 0; i < g.p.size(); ++i) g.p.vel[i] = field(g.p.pos[i]);
+  g.density();
+  DerivativeErrors e;
+  for (size_t i = 0; i < g.p.size(); ++i) {
+    const Vec3& x = g.p.pos[i];
+    const double H = 2 * g.p.smoothing_length[i];
+    if ((x.array() < H).any() || (x.array() > (n - 1.0) / n - H).any()) continue;
+    ++e.checked;
+    e.div += std::pow(g.p.velocity_divergence[i] - div(x), 2);
+    e.curl += std::pow(g.p.velocity_curl[i] - curl(x), 2);
+  }
+  e.div = std::sqrt(e.div / e.checked);
+  e.curl = std::sqrt(e.curl / e.checked);
+  return e;
+}
+
+}  // namespace
+
+TEST(Sph, VelocityDerivativesOfLinearFields) {
+  // Linear flows: a general one, a shear and a solid-body rotation, whose div v and curl v
+  // are constants. Measured RMS errors on the 24^3 lattice (N_ngb 64) are below 1e-9 of the
+  // exact values: the lattice's symmetry makes the SPH estimate exact for linear fields.
+  struct Case {
+    const char* name;
+    Eigen::Matrix3d A;  ///< v = A x
+  };
+  Eigen::Matrix3d general, shear = Eigen::Matrix3d::Zero(), rotation = Eigen::Matrix3d::Zero();
+  general << 0.3, 0.1, 0.0, 0.0, -0.2, 0.0, 0.2, 0.0, 0.5;
+  shear(0, 1) = 0.7;                       // v = (0.7 y, 0, 0): div 0, |curl| 0.7
+  rotation(0, 1) = -0.4, rotation(1, 0) = 0.4;  // v = 0.4 z x r: div 0, |curl| 0.8
+  for (const Case& c : {Case{"general", general}, Case{"shear", shear}, Case{"rotation", rotation}}) {
+    const Eigen::Matrix3d A = c.A;
+    const double div = A.trace();
+    const Vec3 curl(A(2, 1) - A(1, 2), A(0, 2) - A(2, 0), A(1, 0) - A(0, 1));
+    const DerivativeErrors e = derivative_errors(
+        24, [&](const Vec3& x) { return Vec3(A * x); }, [&](const Vec3&) { return div; },
+        [&](const Vec3&) { return curl.norm(); });
+    EXPECT_GT(e.checked, 100) << c.name;
+    const double scale = std::max(std::fabs(div), curl.norm());
+    EXPECT_LT(e.div, 1e-9 * scale) << c.name;
+    EXPECT_LT(e.curl, 1e-9 * scale) << c.name;
+  }
+}
+
+TEST(Sph, VelocityDerivativesConvergeAtSecondOrder) {
+  // Smooth non-linear flows, one compressive (div = cos 2 pi x + cos 2 pi y, no curl) and
+  // one rotational (no divergence, curl_z = cos 2 pi x + cos 2 pi y), on lattices of 16^3 and
+  // 32^3: the error falls as h^2 (the kernel's smoothing), order 2 within 0.3. Measured RMS
+  // errors 0.0387 and 0.0083 (order 2.2) for both, of a field of amplitude 2.
+  const double k = 2 * M_PI;
+  auto wave = [&](const Vec3& x) { return std::cos(k * x[0]) + std::cos(k * x[1]); };
+  auto zero = [](const Vec3&) { return 0.0; };
+  auto compressive = [&](int n) {
+    return derivative_errors(n, [&](const Vec3& x) -> Vec3 { return Vec3(std::sin(k * x[0]), std::sin(k * x[1]), 0) / k; },
+                             wave, zero).div;
+  };
+  auto rotational = [&](int n) {
+    return derivative_errors(n, [&](const Vec3& x) -> Vec3 { return Vec3(-std::sin(k * x[1]), std::sin(k * x[0]), 0) / k; },
+                             zero, [&](const Vec3& x) { return std::fabs(wave(x)); }).curl;
+  };
+  const double c16 = compressive(16), c32 = compressive(32), r16 = rotational(16), r32 = rotational(32);
+  RecordProperty("div_errors", std::to_string(c16) + " " + std::to_string(c32));
+  RecordProperty("curl_errors", std::to_string(r16) + " " + std::to_string(r32));
+  EXPECT_NEAR(std::log2(c16 / c32), 2.0, 0.3) << c16 << " " << c32;
+  EXPECT_NEAR(std::log2(r16 / r32), 2.0, 0.3) << r16 << " " << r32;
+  EXPECT_LT(c32, 0.015);
+  EXPECT_LT(r32, 0.015);
+}
+
+TEST(Sph, GroupedNeighbourWalksAgreeWithBruteForce) {
+  // Clustered gas (three Gaussian clumps of different widths and a uniform background), so
+  // that groups, candidate lists and the walk of their own for a growing h are all used.
+  // The density pass's rho_i with its final h_i, and the force pass's pair lists (every j
+  // with r_ij < max(2 h_i, 2 h_j)), against sums over all particles.
+  gsl_rng* rng = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(rng, 11);
+  std::vector<Vec3> pos;
+  const double widths[] = {0.02, 0.06, 0.15};
+  for (int c = 0; c < 3; ++c)
+    for (int i = 0; i < 700; ++i)
+      pos.emplace_back(0.3 + 0.2 * c + gsl_ran_gaussian(rng, widths[c]), 0.5 + gsl_ran_gaussian(rng, widths[c]),
+                       0.5 + gsl_ran_gaussian(rng, widths[c]));
+  for (int i = 0; i < 900; ++i) pos.emplace_back(gsl_rng_uniform(rng), gsl_rng_uniform(rng), gsl_rng_uniform(rng));
+  gsl_rng_free(rng);
+  GasSetup g(pos, 1.0 / double(pos.size()));
+  g.density();
+  std::vector<std::vector<uint32_t>> pairs;
+  for (auto& a : g.p.acc) a = Vec3::Zero();
+  sph_forces(g.p, g.tree, g.all, g.prm, Frame{}, g.now, &pairs);
+  const size_t n = g.p.size();
+  double worst_rho = 0;
+  size_t missing = 0, extra = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double hi = g.p.smoothing_length[i];
+    double rho = 0;
+    std::vector<uint32_t> expected;
+    for (size_t j = 0; j < n; ++j) {
+      const double r = (g.p.pos[i] - g.p.pos[j]).norm();
+      rho += g.p.mass[j] * kernel_w<CubicSplineKernel>(r, hi);
+      if (j != i && r < 2 * std::max(hi, g.p.smoothing_length[j])) expected.push_back(uint32_t(j));
+    }
+    worst_rho = std::max(worst_rho, std::fabs(g.p.density[i] / rho - 1));
+    std::vector<uint32_t> got = pairs[i];
+    std::sort(got.begin(), got.end());
+    std::vector<uint32_t> diff;
+    std::set_difference(expected.begin(), expected.end(), got.begin(), got.end(), std::back_inserter(diff));
+    missing += diff.size();
+    diff.clear();
+    std::set_difference(got.begin(), got.end(), expected.begin(), expected.end(), std::back_inserter(diff));
+    extra += diff.size();
+  }
+  EXPECT_LT(worst_rho, 1e-12);
+  EXPECT_EQ(missing, 0u);
+  EXPECT_EQ(extra, 0u);
 }

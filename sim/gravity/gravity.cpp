@@ -61,10 +61,10 @@ GravityParams GravityParams::from(const Parameters& p, double G) {
   return g;
 }
 
-std::vector<double> Gravity::softening_support(const ParticleStore& p) const {
+std::vector<double> Gravity::softening_support(const ParticleStore& p, const Frame& frame) const {
   std::vector<double> h(p.size());
   for (size_t i = 0; i < p.size(); ++i)
-    h[i] = kSplineSupportPerPlummer * params_.softening[p.softening_class[i]];
+    h[i] = kSplineSupportPerPlummer * frame.softening[p.softening_class[i]];
   return h;
 }
 
@@ -77,11 +77,11 @@ void Gravity::check_softening(const ParticleStore& p) const {
                        std::to_string(counts[t]) + " particles of type " + std::to_string(t));
 }
 
-void Gravity::build_tree(const ParticleStore& p) {
+void Gravity::build_tree(Octree& tree, const ParticleStore& p, const Frame& frame) {
   const auto t0 = std::chrono::steady_clock::now();
-  tree_.build(p.pos, p.mass, softening_support(p), params_.leaf_size);
+  tree.build(p.pos, p.mass, softening_support(p, frame), params_.leaf_size);
   // A compact copy of what the walk reads at every node (one cache line per node).
-  const auto& nodes = tree_.nodes();
+  const auto& nodes = tree.nodes();
   walk_.resize(nodes.size());
   for (size_t i = 0; i < nodes.size(); ++i) {
     const OctreeNode& nd = nodes[i];
@@ -322,11 +322,13 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
 
 }  // namespace
 
-GravityStats Gravity::compute(ParticleStore& p, const std::vector<uint32_t>& active, bool use_old_acc) {
+GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active,
+                              bool use_old_acc) {
   const auto t0 = std::chrono::steady_clock::now();
   const size_t n = p.size();
-  const auto& order = tree_.order();
-  if (tree_.size() != n) throw std::logic_error("Gravity::compute: tree is stale");
+  const auto& order = tree.order();
+  if (tree.size() != n || tree.nodes().size() != walk_.size())
+    throw std::logic_error("Gravity::compute: the tree is stale or not built by Gravity::build_tree");
 
   // Active flags and old accelerations in tree order.
   std::vector<uint8_t> is_active(n, 0);
@@ -334,9 +336,9 @@ GravityStats Gravity::compute(ParticleStore& p, const std::vector<uint32_t>& act
   for (size_t k = 0; k < n; ++k) tree_pos_of[order[k]] = static_cast<uint32_t>(k);
   for (uint32_t i : active) is_active[tree_pos_of[i]] = 1;
 
-  const auto& nodes = tree_.nodes();
+  const auto& nodes = tree.nodes();
   std::vector<uint32_t> groups;
-  for (uint32_t gi : tree_.groups(params_.group_size)) {
+  for (uint32_t gi : tree.groups(params_.group_size)) {
     const auto& nd = nodes[gi];
     for (uint32_t k = nd.begin; k < nd.end; ++k)
       if (is_active[k]) { groups.push_back(gi); break; }
@@ -359,10 +361,10 @@ GravityStats Gravity::compute(ParticleStore& p, const std::vector<uint32_t>& act
       for (uint32_t k = nd.begin; k < nd.end; ++k) {
         if (!is_active[k]) continue;
         targets.push_back(k);
-        const double q[3] = {tree_.x()[k], tree_.y()[k], tree_.z()[k]};
+        const double q[3] = {tree.x()[k], tree.y()[k], tree.z()[k]};
         for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], q[d]); hi[d] = std::max(hi[d], q[d]); }
-        hmax = std::max(hmax, tree_.softening()[k]);
-        hmin = std::min(hmin, tree_.softening()[k]);
+        hmax = std::max(hmax, tree.softening()[k]);
+        hmin = std::min(hmin, tree.softening()[k]);
         amin = std::min(amin, p.acc[order[k]].norm());
       }
       for (int d = 0; d < 3; ++d) {
@@ -377,11 +379,11 @@ GravityStats Gravity::compute(ParticleStore& p, const std::vector<uint32_t>& act
       g.hmin = float(hmin);
       g.amin = float(amin);
       L.clear();
-      build_lists(tree_, walk_, g, params_, relative && amin > 0, L);
+      build_lists(tree, walk_, g, params_, relative && amin > 0, L);
       for (uint32_t k : targets) {
         double out[4];
-        sum_lists(L, float(tree_.x()[k] - g.c[0]), float(tree_.y()[k] - g.c[1]), float(tree_.z()[k] - g.c[2]),
-                  float(tree_.softening()[k]), k, out);
+        sum_lists(L, float(tree.x()[k] - g.c[0]), float(tree.y()[k] - g.c[1]), float(tree.z()[k] - g.c[2]),
+                  float(tree.softening()[k]), k, out);
         const uint32_t i = order[k];
         p.acc[i] = Vec3(G * out[0], G * out[1], G * out[2]);
         p.pot[i] = G * out[3];
@@ -397,31 +399,6 @@ GravityStats Gravity::compute(ParticleStore& p, const std::vector<uint32_t>& act
   s.build_seconds = build_seconds_;
   s.walk_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
-}
-
-void gravity_direct(const std::vector<Vec3>& pos, const std::vector<double>& mass,
-                    const std::vector<double>& support, double G,
-                    const std::vector<uint32_t>& targets, std::vector<Vec3>& acc,
-                    std::vector<double>& pot) {
-  const size_t n = pos.size();
-  acc.resize(n);
-  pot.resize(n);
-#pragma omp parallel for schedule(dynamic, 16)
-  for (size_t t = 0; t < targets.size(); ++t) {
-    const uint32_t i = targets[t];
-    Vec3 a = Vec3::Zero();
-    double phi = 0;
-    for (size_t j = 0; j < n; ++j) {
-      if (j == i) continue;
-      const Vec3 d = pos[i] - pos[j];
-      double f;
-      const double pj = spline_potential_force(d.squaredNorm(), std::max(support[i], support[j]), f);
-      phi += mass[j] * pj;
-      a -= mass[j] * f * d;
-    }
-    acc[i] = G * a;
-    pot[i] = G * phi;
-  }
 }
 
 }  // namespace protogal

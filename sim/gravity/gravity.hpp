@@ -1,5 +1,5 @@
-// Self-gravity: Barnes-Hut tree walk with quadrupole moments and cubic-spline softening,
-// and direct summation as the reference (tests, small N).
+// Self-gravity: Barnes-Hut tree walk with quadrupole moments and cubic-spline softening
+// (direct summation, the reference, is physics/gravity_direct.hpp).
 //
 // The walk is grouped: particles of one small tree node share one interaction list,
 // built with the opening criterion measured from the group's bounding box (so every
@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "frame.hpp"
 #include "octree.hpp"
 #include "params.hpp"
 #include "particles.hpp"
@@ -31,11 +32,17 @@ struct GravityParams {
   double force_tolerance = 0.005;       ///< relative criterion: alpha in G M l^2 / r^4 <= alpha |a_old|
   int group_size = 128;
   int leaf_size = 16;
-  std::array<double, num_types> softening{};  ///< Plummer-equivalent, internal length units (comoving runs: comoving)
+  std::array<double, num_types> softening{};  ///< Plummer-equivalent, internal length units (comoving runs: comoving, before the cap)
   std::array<double, num_types> softening_max_physical{};  ///< comoving runs: cap on a * softening (0: none)
 
   static void declare(Parameters& p);
   static GravityParams from(const Parameters& p, double G);
+  /// A static frame (a = 1) with these softening lengths: what a non-comoving run computes in.
+  Frame static_frame() const {
+    Frame f;
+    f.softening = softening;
+    return f;
+  }
 };
 
 struct GravityStats {
@@ -59,36 +66,24 @@ struct WalkNode {
 class Gravity {
  public:
   explicit Gravity(GravityParams params) : params_(std::move(params)) {}
-
-  /// Softening support radius (2.8 eps) of every particle, from its softening class.
-  std::vector<double> softening_support(const ParticleStore& p) const;
+  /// Softening support radius (2.8 eps) of every particle, from its softening class and the
+  /// frame's softening.
+  std::vector<double> softening_support(const ParticleStore& p, const Frame& frame) const;
   /// Checks that every particle type present has a positive softening.
   void check_softening(const ParticleStore& p) const;
-
-  /// Builds the tree over all particles at their current positions.
-  void build_tree(const ParticleStore& p);
-  /// Sets acc and pot of the listed particles from the current tree. `use_old_acc`
-  /// enables the relative criterion (it needs the previous accelerations).
-  GravityStats compute(ParticleStore& p, const std::vector<uint32_t>& active, bool use_old_acc);
-
-  const Octree& tree() const { return tree_; }
-  /// The same tree for the SPH walks, which set its smoothing-length data.
-  Octree& mutable_tree() { return tree_; }
+  /// Builds `tree` over all particles at their current positions (the integrator owns it;
+  /// the SPH walks use it too) and the compact node copy the walk reads.
+  void build_tree(Octree& tree, const ParticleStore& p, const Frame& frame);
+  /// Sets acc and pot of the listed particles from `tree`, as last built by build_tree.
+  /// `use_old_acc` enables the relative criterion (it needs the previous accelerations).
+  GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc);
   const GravityParams& params() const { return params_; }
-  /// Comoving runs: the softening in use at scale factor a (the tree is built with it).
-  void set_softening(const std::array<double, num_types>& eps) { params_.softening = eps; }
 
  private:
   GravityParams params_;
-  Octree tree_;
   std::vector<WalkNode> walk_;
   double build_seconds_ = 0;
 };
 
-/// Direct O(N^2) summation in double precision over all pairs, for the listed targets.
-void gravity_direct(const std::vector<Vec3>& pos, const std::vector<double>& mass,
-                    const std::vector<double>& support, double G,
-                    const std::vector<uint32_t>& targets, std::vector<Vec3>& acc,
-                    std::vector<double>& pot);
 
 }  // namespace protogal

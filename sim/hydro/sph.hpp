@@ -1,5 +1,5 @@
-// Smoothed particle hydrodynamics: density and smoothing length, and the pressure and
-// viscous forces, in the "grad-h" internal-energy formulation (Springel & Hernquist 2002,
+// Smoothed particle hydrodynamics: the pressure and viscous forces (the density and
+// smoothing length are physics/sph_density), in the "grad-h" internal-energy formulation (Springel & Hernquist 2002,
 // MNRAS 333, 649; Price 2012, J. Comp. Phys. 231, 759), with the M4 kernel of support 2h
 // (Hernquist & Katz 1989) and Monaghan-Gingold artificial viscosity (Monaghan 1992).
 //
@@ -11,7 +11,7 @@
 //
 // Every pair term is antisymmetric, so linear momentum and total energy are conserved to
 // rounding by one force evaluation; time integration is the only source of drift.
-// Comoving runs (HydroParams::scale_factor != 1): positions, h and rho are comoving, u is
+// Comoving frames (docs/physics.md#comoving-runs): positions, h and rho are comoving, u is
 // physical and the velocities are GADGET's w = a^2 dx/dt. Every pair then uses the physical
 // relative velocity (w_i - w_j)/a + a H (x_i - x_j); the pressure and viscous terms above
 // evaluated with comoving rho and h are exactly dw/dt, and du/dt and div v (physical) carry
@@ -20,54 +20,29 @@
 #include <cstdint>
 #include <vector>
 
+#include "frame.hpp"
 #include "octree.hpp"
 #include "params.hpp"
 #include "particles.hpp"
+#include "sph_density.hpp"
 
 namespace protogal {
 
-struct HydroParams {
+/// The Hydro section: the density solver's settings and those of the forces and steps.
+struct HydroParams : SphDensityParams {
   double gamma = 5.0 / 3.0;
-  double neighbours = 64;            ///< N_ngb: mass-weighted neighbour number in the 2h sphere
-  double neighbour_tolerance = 1e-3; ///< |N_eff - N_ngb| <= tolerance * N_ngb
-  double min_h_over_softening = 0;   ///< h >= this times the gas softening (Plummer-equivalent)
-  double gas_softening = 0;          ///< Plummer-equivalent gas softening (from Gravity)
   double alpha = 1, beta = 2, eta2 = 0.01;
   bool balsara = false;
   double courant = 0.3;              ///< dt_i = courant * 2 h_i / v_sig,i (GADGET CourantFac 0.15)
   bool gather_signal_velocity = false;  ///< v_sig,i over i's own kernel only, not every pair it is in
   int max_level_difference = 2;      ///< time-step limiter: neighbours at most 2^this longer steps
-  double scale_factor = 1;           ///< a, set by the integrator in comoving runs
-  double hubble = 0;                 ///< H(a) in internal units, likewise
 
   static void declare(Parameters& p);
-  static HydroParams from(const Parameters& p, double gas_softening);
+  static HydroParams from(const Parameters& p);
 };
 
-/// Gas state at the current time (predicted for particles between their steps), indexed
-/// like the store's gas particles. The integrator fills it before density and forces.
-struct SphState {
-  std::vector<Vec3> v;        ///< velocity
-  std::vector<double> u;      ///< specific internal energy
-  std::vector<double> rho, h, omega;
-  std::vector<double> balsara;///< Balsara factor (1 when the switch is off)
-  std::vector<double> pressure, sound_speed;
-  std::vector<double> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2), for the force loop
-  void resize(size_t n);
-  /// P and c from rho and u (ideal gas), and the Balsara factors from the store.
-  void update_eos(const ParticleStore& p, const HydroParams& prm);
-};
-
-struct HydroStats {
-  uint64_t density_iterations = 0, neighbour_pairs = 0;
-  uint64_t not_converged = 0;  ///< particles whose h iteration stopped at the iteration cap
-};
-
-/// Solves h and rho for the listed gas particles (store indices < n_gas) with the tree's
-/// current positions; sets density, smoothing_length, grad-h Omega, div v and |curl v|
-/// in the store and in `now`. `now.h` of other particles is used for their supports.
-HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_t>& active_gas,
-                       const HydroParams& prm, SphState& now);
+/// P and c from rho and u (ideal gas) in `now`, and the Balsara factors from the store.
+void update_equation_of_state(SphState& now, const ParticleStore& p, const HydroParams& prm);
 
 /// Adds the hydrodynamic acceleration to p.acc and sets du/dt and the signal velocity for
 /// the listed gas particles, from the state `now` of all gas particles. When `neighbours`
@@ -76,7 +51,7 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
 /// given, (*hydro_acc)[i] receives the hydrodynamic part of the acceleration of each target
 /// (comoving runs kick it with a factor of its own).
 HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
-                      const HydroParams& prm, const SphState& now,
+                      const HydroParams& prm, const Frame& frame, const SphState& now,
                       std::vector<std::vector<uint32_t>>* neighbours = nullptr,
                       std::vector<Vec3>* hydro_acc = nullptr);
 

@@ -33,7 +33,7 @@ MergingParams MergingParams::from(const Parameters& p) {
   return m;
 }
 
-MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, double scale_factor, double hubble) {
+MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, const Frame& frame) {
   MergeRecord r;
   r.survivor = p.id[i];
   r.absorbed = p.id[j];
@@ -44,7 +44,7 @@ MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, doub
   const Vec3 v = (mi * p.vel[i] + mj * p.vel[j]) / m;
   // Physical relative velocity; in comoving runs vel is w = a^2 dx/dt and the pair also
   // separates with the Hubble flow.
-  const Vec3 dv = (p.vel[i] - p.vel[j]) / scale_factor + (scale_factor * hubble) * (p.pos[i] - p.pos[j]);
+  const Vec3 dv = (p.vel[i] - p.vel[j]) / frame.a + (frame.a * frame.hubble) * (p.pos[i] - p.pos[j]);
   r.kinetic_to_heat = 0.5 * mi * mj / m * dv.squaredNorm();
   r.spin_lost = (mi * (p.pos[i] - x).cross(p.vel[i] - v) + mj * (p.pos[j] - x).cross(p.vel[j] - v)).norm();
   p.internal_energy[i] = (mi * p.internal_energy[i] + mj * p.internal_energy[j] + (heat ? r.kinetic_to_heat : 0)) / m;
@@ -62,11 +62,11 @@ MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, doub
 }
 
 std::vector<MergeRecord> merge_gas(ParticleStore& p, const Octree& tree, const MergingParams& prm,
-                                   double gas_softening, double reference_mass,
+                                   const Frame& frame, double reference_mass,
                                    const std::function<double(double u)>& temperature, std::vector<uint8_t>& drop) {
   const size_t ng = p.count(type_gas);
   drop.assign(p.size(), 0);
-  const double h_max = prm.h_over_softening * gas_softening;
+  const double h_max = prm.h_over_softening * frame.softening[type_gas];
   const double m_max = prm.max_mass_factor * reference_mass;
   std::vector<uint8_t> eligible(ng, 0), used(ng, 0);
   std::vector<uint32_t> order;
@@ -96,7 +96,7 @@ std::vector<MergeRecord> merge_gas(ParticleStore& p, const Octree& tree, const M
     // The heavier particle survives (the smaller ID on a tie), so histories follow the bulk.
     uint32_t s = i, a = best;
     if (p.mass[a] > p.mass[s] || (p.mass[a] == p.mass[s] && p.id[a] < p.id[s])) std::swap(s, a);
-    records.push_back(merge_pair(p, s, a, prm.heat_internal_kinetic, prm.scale_factor, prm.hubble));
+    records.push_back(merge_pair(p, s, a, prm.heat_internal_kinetic, frame));
     used[s] = used[a] = 1;
     drop[a] = 1;
   }

@@ -12,6 +12,7 @@
 #include <functional>
 #include <vector>
 
+#include "frame.hpp"
 #include "octree.hpp"
 #include "params.hpp"
 #include "particles.hpp"
@@ -25,7 +26,6 @@ struct MergingParams {
   double T_max = 3e4;              ///< ... and T below this [K]
   double max_mass_factor = 4;      ///< merged mass at most this times the initial gas particle mass
   bool heat_internal_kinetic = true;
-  double scale_factor = 1, hubble = 0;  ///< the comoving frame, set by the integrator
 
   static void declare(Parameters& p);
   static MergingParams from(const Parameters& p);
@@ -39,17 +39,16 @@ struct MergeRecord {
 };
 
 /// Merges particle j into particle i (both gas): i becomes the pair's centre of mass with
-/// the pair's momentum; u absorbs the relative kinetic energy when `heat` is set. In
-/// comoving runs pass a and H(a): the relative velocity is then the physical one.
-MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, double scale_factor = 1,
-                       double hubble = 0);
+/// the pair's momentum; u absorbs the relative kinetic energy when `heat` is set, with the
+/// physical relative velocity of the frame.
+MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, const Frame& frame = Frame{});
 
 /// Finds and merges pairs among the gas particles (the tree must hold their current
 /// positions and smoothing lengths). Absorbed particles are marked in `drop` (sized to the
 /// store); the store itself is compacted by the caller. Deterministic (serial, in order
 /// of increasing h, then index).
 std::vector<MergeRecord> merge_gas(ParticleStore& p, const Octree& tree, const MergingParams& prm,
-                                   double gas_softening, double reference_mass,
+                                   const Frame& frame, double reference_mass,
                                    const std::function<double(double u)>& temperature, std::vector<uint8_t>& drop);
 
 }  // namespace protogal

@@ -1,5 +1,7 @@
 #include "timestep.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -47,6 +49,41 @@ int aligned_bin(int wanted, int64_t tick) {
 double acceleration_timestep(double eta, double softening, double acc_norm) {
   if (!(acc_norm > 0)) return std::numeric_limits<double>::infinity();
   return eta * std::sqrt(softening / acc_norm);
+}
+
+std::vector<Wakeup> limit_neighbour_steps(std::vector<int8_t>& time_bin, const std::vector<uint32_t>& active_gas,
+                                          const std::vector<std::vector<uint32_t>>& neighbours,
+                                          const std::vector<int64_t>& step_end, int64_t tick,
+                                          int max_level_difference, size_t n_gas) {
+  const int d = max_level_difference;
+  const std::vector<int8_t> wanted(time_bin.begin(), time_bin.begin() + n_gas);
+  const auto n_active = static_cast<int64_t>(active_gas.size());
+#pragma omp parallel for schedule(dynamic, 64)
+  for (int64_t a = 0; a < n_active; ++a) {
+    const uint32_t i = active_gas[a];
+    int bin = wanted[i];
+    for (uint32_t j : neighbours[a]) bin = std::max(bin, int(wanted[j]) - d);
+    time_bin[i] = static_cast<int8_t>(std::min(bin, kMaxBin));
+  }
+  std::vector<int8_t> required(n_gas, -1);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (int64_t a = 0; a < n_active; ++a) {
+    const int allowed = std::max(0, int(time_bin[active_gas[a]]) - d);
+    for (uint32_t j : neighbours[a]) {
+      if (step_end[j] == tick || time_bin[j] >= allowed) continue;  // active, or short enough
+      std::atomic_ref<int8_t> r(required[j]);
+      int8_t seen = r.load(std::memory_order_relaxed);
+      while (seen < allowed && !r.compare_exchange_weak(seen, int8_t(allowed), std::memory_order_relaxed)) {}
+    }
+  }
+  std::vector<Wakeup> wake;
+  for (size_t j = 0; j < required.size(); ++j) {
+    if (required[j] < 0) continue;
+    const int64_t len = bin_ticks(required[j]);
+    const int64_t new_end = (tick / len + 1) * len;
+    if (new_end < step_end[j]) wake.push_back({uint32_t(j), required[j], new_end});
+  }
+  return wake;
 }
 
 }  // namespace protogal

@@ -38,4 +38,23 @@ int aligned_bin(int wanted, int64_t tick);
 /// The acceleration criterion dt = eta * sqrt(eps / |a|) (infinite for a = 0).
 double acceleration_timestep(double eta, double softening, double acc_norm);
 
+/// A sleeping particle whose step the limiter cuts: to end at `step_end`, in `bin`.
+struct Wakeup {
+  uint32_t particle = 0;
+  int8_t bin = 0;
+  int64_t step_end = 0;
+};
+
+/// The time-step limiter of Saitoh & Makino (2009, ApJ 697, L99): a gas particle's
+/// neighbours may take steps at most 2^max_level_difference longer. Active particles (their
+/// wanted bins in `time_bin`) adopt that limit from their neighbours' wanted bins; sleeping
+/// neighbours with longer steps are returned, in index order, with their step cut to end at
+/// the next boundary of the allowed length. `neighbours[a]` are the pair neighbours of
+/// active_gas[a]; every bin is read before any is raised and the rest are maxima, so the
+/// result does not depend on the order or the number of threads.
+std::vector<Wakeup> limit_neighbour_steps(std::vector<int8_t>& time_bin, const std::vector<uint32_t>& active_gas,
+                                          const std::vector<std::vector<uint32_t>>& neighbours,
+                                          const std::vector<int64_t>& step_end, int64_t tick,
+                                          int max_level_difference, size_t n_gas);
+
 }  // namespace protogal

@@ -1,0 +1,56 @@
+// SPH density and smoothing length, the half of SPH that the simulator and the analysis
+// tools share (docs/physics.md#sph): with the M4 kernel of support 2h,
+//
+//   rho_i   = sum_j m_j W(r_ij, h_i),  h_i set by (4 pi / 3) (2 h_i)^3 rho_i = N_ngb m_i
+//   Omega_i = 1 + h_i / (3 rho_i) sum_j m_j dW/dh (r_ij, h_i)
+//
+// and the velocity divergence and curl at each particle. Targets are grouped by small tree
+// nodes: a group shares one walk, each target filters the group's candidates.
+// Comoving frames: positions, h and rho are comoving, the velocities w = a^2 dx/dt, and
+// pairs use the physical relative velocity (w_i - w_j)/a + a H (x_i - x_j).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "frame.hpp"
+#include "octree.hpp"
+#include "particles.hpp"
+
+namespace protogal {
+
+struct SphDensityParams {
+  double neighbours = 64;            ///< N_ngb: mass-weighted neighbour number in the 2h sphere
+  double neighbour_tolerance = 1e-3; ///< |N_eff - N_ngb| <= tolerance * N_ngb
+  double min_h_over_softening = 0;   ///< h >= this times the frame's gas softening (Plummer-equivalent)
+};
+
+/// Gas state at the current time (predicted for particles between their steps), indexed
+/// like the store's gas particles. The integrator fills it before density and forces.
+struct SphState {
+  std::vector<Vec3> v;        ///< velocity
+  std::vector<double> u;      ///< specific internal energy
+  std::vector<double> rho, h, omega;
+  std::vector<double> balsara;///< Balsara factor (1 when the switch is off)
+  std::vector<double> pressure, sound_speed;
+  std::vector<double> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2), for the force loop
+  void resize(size_t n);
+};
+
+struct HydroStats {
+  uint64_t density_iterations = 0, neighbour_pairs = 0;
+  uint64_t not_converged = 0;  ///< particles whose h iteration stopped at the iteration cap
+};
+
+/// The listed gas particles (store indices), grouped by small tree nodes in tree order: the
+/// targets that share one walk.
+std::vector<std::vector<uint32_t>> sph_target_groups(const Octree& tree, const std::vector<uint32_t>& active_gas);
+/// The bounding box of a group of particles.
+void bounding_box(const ParticleStore& p, const std::vector<uint32_t>& members, double lo[3], double hi[3]);
+
+/// Solves h and rho for the listed gas particles (store indices < n_gas) with the tree's
+/// current positions; sets density, smoothing_length, grad-h Omega, div v and |curl v|
+/// in the store and in `now`. `now.h` of other particles is used for their supports.
+HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_t>& active_gas,
+                       const SphDensityParams& prm, const Frame& frame, SphState& now);
+
+}  // namespace protogal

@@ -1,0 +1,84 @@
+#include "run_output.hpp"
+
+#include <filesystem>
+
+#include "csv.hpp"
+#include "error.hpp"
+#include "log.hpp"
+
+namespace protogal {
+
+namespace {
+
+/// Cuts `path` back to `bytes` and opens it for appending.
+void reopen_at(std::ofstream& out, const std::string& path, uint64_t bytes) {
+  std::error_code ec;
+  std::filesystem::resize_file(path, bytes, ec);
+  if (ec) throw InputError("cannot truncate '" + path + "' to its length at the checkpoint: " + ec.message());
+  out.open(path, std::ios::app);
+}
+
+}  // namespace
+
+void RunOutputs::open(const UnitSystem& units, const std::string& cooling, bool merging) {
+  energy_.open(dir_ + "/energy.csv", units, 0, false, cooling);
+  timesteps_.open(dir_ + "/timesteps.csv", std::ios::trunc);
+  const std::string head = csv_header({"one row per step; time in internal units, wall_s in seconds"},
+                                      {"step", "time", "dt", "active", "interactions", "wall_s"});
+  timesteps_ << head;
+  timesteps_bytes_ = head.size();
+  if (!merging) return;
+  merges_.open(dir_ + "/merges.csv", std::ios::trunc);
+  const std::string mh = csv_header(
+      {"gas particle merges: the survivor keeps its ID and absorbs the other; masses before the merge; "
+       "internal units (kinetic_to_heat: energy of the relative motion, heat or lost; spin_lost: |L| about the "
+       "pair's centre of mass)"},
+      {"time", "survivor_id", "absorbed_id", "survivor_mass", "absorbed_mass", "kinetic_to_heat", "spin_lost"});
+  merges_ << mh;
+  merges_bytes_ = mh.size();
+}
+
+void RunOutputs::resume(const UnitSystem& units, bool merging, const Lengths& at) {
+  energy_.open(dir_ + "/energy.csv", units, at.energy, true);
+  reopen_at(timesteps_, dir_ + "/timesteps.csv", at.timesteps);
+  timesteps_bytes_ = at.timesteps;
+  if (merging) reopen_at(merges_, dir_ + "/merges.csv", at.merges);
+  merges_bytes_ = at.merges;
+}
+
+RunOutputs::Lengths RunOutputs::lengths() const { return {energy_.bytes(), timesteps_bytes_, merges_bytes_}; }
+
+void RunOutputs::step(uint64_t step, double time, double dt, size_t active, uint64_t interactions, double wall) {
+  const std::string row = csv_row({double(step), time, dt, double(active), double(interactions), wall});
+  timesteps_ << row;
+  timesteps_bytes_ += row.size();
+}
+
+void RunOutputs::merges(double time, const std::vector<MergeRecord>& records) {
+  for (const MergeRecord& r : records) {
+    const std::string row = csv_row({time, double(r.survivor), double(r.absorbed), r.survivor_mass, r.absorbed_mass,
+                                     r.kinetic_to_heat, r.spin_lost});
+    merges_ << row;
+    merges_bytes_ += row.size();
+  }
+  merges_.flush();
+}
+
+void RunOutputs::timing(const Timers& tm, double wall, double cpu, const RunCounts& n) const {
+  CsvTable t;
+  t.comments = {"where the wall-clock time of this run went (seconds); cpu_s is process CPU time (all threads); "
+                "kicks_cooling_s (velocity and internal-energy kicks, radiative cooling included) is part of integrate_s",
+                log::format("interactions: %llu", static_cast<unsigned long long>(n.interactions))};
+  t.columns = {"wall_s", "cpu_s", "tree_s", "gravity_walk_s", "sph_density_s", "sph_force_s", "integrate_s",
+               "statistics_s", "io_s", "steps", "woken", "merging_s", "merges", "kicks_cooling_s"};
+  t.rows = {{wall, cpu, tm.tree, tm.walk, tm.density, tm.hydro, tm.integrate, tm.stats, tm.io, double(n.steps),
+             double(n.woken), tm.merging, double(n.merges), tm.kicks}};
+  write_csv(dir_ + "/timing.csv", t);
+  log::info(log::format("wall %.2f s, cpu %.2f s: tree %.1f%%, gravity walk %.1f%%, SPH density %.1f%%, "
+                        "SPH forces %.1f%%, integration %.1f%% (kicks and cooling %.1f%%), merging %.1f%%, I/O %.1f%%",
+                        wall, cpu, 100 * tm.tree / wall, 100 * tm.walk / wall, 100 * tm.density / wall,
+                        100 * tm.hydro / wall, 100 * tm.integrate / wall, 100 * tm.kicks / wall,
+                        100 * tm.merging / wall, 100 * tm.io / wall));
+}
+
+}  // namespace protogal

@@ -1,0 +1,59 @@
+// What a run writes besides its snapshots: energy.csv (one row per synchronisation point),
+// timesteps.csv (one row per step), merges.csv (one row per merge), timing.csv (where the
+// time went) and the progress lines. The tables are append-only; a checkpoint records
+// their lengths and a resumed run cuts them back to those, so a restart ends bit-identical.
+#pragma once
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "merging/merging.hpp"
+#include "progress.hpp"
+#include "statistics.hpp"
+#include "units.hpp"
+
+namespace protogal {
+
+/// Wall seconds per part of the run.
+struct Timers {
+  double tree = 0, walk = 0, density = 0, hydro = 0, integrate = 0, stats = 0, io = 0, merging = 0;
+  double kicks = 0;  ///< part of `integrate`: the kicks of velocities and internal energies, cooling included
+};
+
+/// Counts for timing.csv.
+struct RunCounts {
+  uint64_t steps = 0, woken = 0, merges = 0, interactions = 0;
+};
+
+class RunOutputs {
+ public:
+  /// Lengths of the tables (what a checkpoint records).
+  struct Lengths {
+    uint64_t energy = 0, timesteps = 0, merges = 0;
+  };
+
+  explicit RunOutputs(std::string directory) : dir_(std::move(directory)) { progress_.configure(dir_, false); }
+  /// New tables (merges.csv only with merging); `cooling` goes into energy.csv's header.
+  void open(const UnitSystem& units, const std::string& cooling, bool merging);
+  /// The tables of a resumed run, cut back to their lengths at the checkpoint.
+  void resume(const UnitSystem& units, bool merging, const Lengths& at_checkpoint);
+  Lengths lengths() const;
+
+  void statistics(double time, const GlobalStats& s, double wall) { energy_.write(time, s, wall); }
+  void step(uint64_t step, double time, double dt, size_t active, uint64_t interactions, double wall);
+  void merges(double time, const std::vector<MergeRecord>& records);
+  /// timing.csv and its summary line.
+  void timing(const Timers& t, double wall, double cpu, const RunCounts& counts) const;
+
+  ProgressReporter& progress() { return progress_; }
+
+ private:
+  std::string dir_;
+  StatisticsFile energy_;
+  std::ofstream timesteps_, merges_;
+  uint64_t timesteps_bytes_ = 0, merges_bytes_ = 0;
+  ProgressReporter progress_;
+};
+
+}  // namespace protogal

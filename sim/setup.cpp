@@ -1,0 +1,172 @@
+// Setting up a run: the parameters protogal-sim reads, the initial conditions with their
+// units and cosmology, the time line, and the first forces, statistics and snapshot.
+#include <cmath>
+#include <filesystem>
+
+#include "clock.hpp"
+#include "error.hpp"
+#include "log.hpp"
+#include "simulation.hpp"
+
+namespace protogal {
+
+void Simulation::declare(Parameters& p) {
+  units_declare_params(p);
+  GravityParams::declare(p);
+  HydroParams::declare(p);
+  Cooling::declare(p);
+  MergingParams::declare(p);
+  TimestepParams::declare(p);
+  ConservationGuard::declare(p);
+  TimeLine::declare(p);
+  p.declare({.section = "InitialConditions", .key = "file", .type = ParamType::string,
+             .doc = "GADGET-style HDF5 initial conditions (single file, or any piece of a multi-file set)"});
+  p.declare({.section = "Output", .key = "directory", .type = ParamType::string, .default_value = "output",
+             .doc = "folder for snapshots, statistics, timing and checkpoints"});
+  p.declare({.section = "Output", .key = "basename", .type = ParamType::string, .default_value = "snap",
+             .doc = "snapshot files are BASENAME_NNNN.hdf5"});
+  p.declare({.section = "Output", .key = "initial_snapshot", .type = ParamType::boolean, .default_value = "true",
+             .doc = "write snapshot 0 at time_begin, with the initial forces and potentials"});
+  p.declare({.section = "Statistics", .key = "delta_time", .type = ParamType::real, .default_value = "0",
+             .unit = "internal time", .doc = "interval between rows of energy.csv (0: every top step)", .min = 0.0});
+  p.declare({.section = "Restart", .key = "wall_interval_s", .type = ParamType::real, .default_value = "3600",
+             .unit = "s", .doc = "wall-clock interval between checkpoints (0: only on a signal or stop)", .min = 0.0});
+  p.declare({.section = "Restart", .key = "stop_after_steps", .type = ParamType::integer, .default_value = "0",
+             .doc = "write a checkpoint and stop after this many steps (0: never); for tests and job limits",
+             .min = 0.0});
+}
+
+Simulation::Simulation(const Parameters& params)
+    : params_(params),
+      units_(units_from_params(params)),
+      gravity_(GravityParams::from(params, units_.G)),
+      ts_(TimestepParams::from(params)),
+      cooling_(params, units_, params.real("Hydro", "gamma")),
+      merging_(MergingParams::from(params)),
+      outputs_(params.string("Output", "directory")) {
+  out_dir_ = params.string("Output", "directory");
+  basename_ = params.string("Output", "basename");
+  stat_interval_ = params.real("Statistics", "delta_time");
+  checkpoint_interval_ = params.real("Restart", "wall_interval_s");
+  stop_after_steps_ = params.integer("Restart", "stop_after_steps");
+  wall_start_ = now_seconds();
+  cpu_start_ = process_cpu_seconds();
+  last_checkpoint_wall_ = wall_start_;
+  std::filesystem::create_directories(out_dir_);
+}
+
+void Simulation::adopt_units(const UnitSystem& u, const Cosmology* cosmology) {
+  units_ = u;
+  gravity_ = Gravity(GravityParams::from(params_, units_.G));
+  cooling_ = Cooling(params_, cooling_units(cosmology), params_.real("Hydro", "gamma"));
+  std::optional<Background> background;
+  if (cosmology) background.emplace(*cosmology, hubble_100_internal(units_));
+  line_ = TimeLine(background, gravity_.params().softening, gravity_.params().softening_max_physical);
+}
+
+UnitSystem Simulation::cooling_units(const Cosmology* cosmology) const {
+  if (!cosmology) return units_;
+  // h-scaled internal units (lengths UnitLength/h, masses UnitMass/h) in physical cgs.
+  UnitSystem u = units_;
+  u.length_cm /= cosmology->hubble_param;
+  u.mass_g /= cosmology->hubble_param;
+  return u;
+}
+
+void Simulation::setup_hydro() {
+  ParticleStore& p = snap_.particles;
+  const size_t ng = p.count(type_gas);
+  has_gas_ = ng > 0;
+  hydro_ = HydroParams::from(params_);
+  now_.resize(ng);
+  hydro_acc_.assign(line_.comoving() ? ng : 0, Vec3::Zero());
+}
+
+double Simulation::read_initial_conditions() {
+  const std::string ic = params_.string("InitialConditions", "file");
+  {
+    ScopedTimer t(timers_.io);
+    snap_ = read_snapshot(ic);
+  }
+  const SnapshotHeader& hd = snap_.header;
+  const auto& fu = hd.units;
+  UnitSystem units = units_;
+  if (hd.units_in_file && params_.section_is_default("Units")) {
+    // No Units section given: run in the units the initial conditions declare.
+    units = fu;
+    log::info(log::format("units from '%s': length %g cm, mass %g g, velocity %g cm/s, G = %.10g", ic.c_str(),
+                          fu.length_cm, fu.mass_g, fu.velocity_cm_per_s, fu.G));
+  } else if (hd.units_in_file) {
+    auto differs = [](double a, double b) { return std::fabs(a - b) > 1e-6 * std::fabs(b); };
+    if (differs(fu.length_cm, units_.length_cm) || differs(fu.mass_g, units_.mass_g) ||
+        differs(fu.velocity_cm_per_s, units_.velocity_cm_per_s) || (hd.G_in_file && differs(fu.G, units_.G)))
+      throw InputError(log::format(
+          "'%s': its units (length %g cm, mass %g g, velocity %g cm/s, G = %g) differ from the Units section "
+          "(length %g cm, mass %g g, velocity %g cm/s, G = %g); set the Units section to match the file",
+          ic.c_str(), fu.length_cm, fu.mass_g, fu.velocity_cm_per_s, fu.G, units_.length_cm, units_.mass_g,
+          units_.velocity_cm_per_s, units_.G));
+  }
+  const bool comoving = hd.comoving || hd.redshift > 0;
+  if (comoving && !hd.has_cosmology)
+    throw InputError(log::format("'%s': cosmological initial conditions (Redshift = %g) without a cosmology "
+                                 "(Omega0, OmegaLambda, HubbleParam in /Header or /Parameters)",
+                                 ic.c_str(), hd.redshift));
+  adopt_units(units, comoving ? &hd.cosmology : nullptr);
+  const double t_begin = params_.real("TimeIntegration", "time_begin");
+  if (!comoving) return t_begin;
+  // TimeIntegration:time_begin is the starting scale factor (0: the file's redshift).
+  const double a_file = 1 / (1 + hd.redshift);
+  const double a0 = t_begin > 0 ? t_begin : a_file;
+  if (std::fabs(a0 / a_file - 1) > 1e-6)
+    log::warn(log::format("starting at a = %g although '%s' is at z = %g (a = %g)", a0, ic.c_str(), hd.redshift,
+                          a_file));
+  // GADGET's velocity variable v_pec / sqrt(a) to w = a^2 dx/dt = a v_pec.
+  for (auto& v : snap_.particles.vel) v *= std::pow(a0, 1.5);
+  const Cosmology& c = hd.cosmology;
+  log::info(log::format("comoving integration: Omega0 = %g, OmegaLambda = %g, h = %g, from z = %g; "
+                        "vacuum boundaries around the centre of mass", c.omega0, c.omega_lambda, c.hubble_param,
+                        1 / a0 - 1));
+  return std::log(a0);
+}
+
+void Simulation::start() {
+  const double t_begin = read_initial_conditions();
+  ParticleStore& p = snap_.particles;
+  gravity_.check_softening(p);
+  setup_hydro();
+  const size_t ng = p.count(type_gas);
+  for (size_t i = 0; i < ng; ++i)
+    if (!(p.internal_energy[i] >= 0))
+      throw InputError(log::format("'%s': gas particle ID %llu has a negative internal energy",
+                                   params_.string("InitialConditions", "file").c_str(),
+                                   static_cast<unsigned long long>(p.id[i])));
+  snap_.header.units = units_;
+  line_.plan(params_, t_begin);
+  st_ = RunState{};
+  st_.guard = ConservationGuard::from(params_, !merging_.enabled);
+  st_.next_stat_time = line_.sync_times()[0];
+  line_.begin_segment(ts_.max_step);
+
+  std::vector<uint32_t> all(p.size());
+  for (size_t i = 0; i < p.size(); ++i) all[i] = static_cast<uint32_t>(i);
+  step_begin_.assign(p.size(), 0);
+  step_end_.assign(p.size(), 0);
+  compute_forces(all, false);
+  for (auto& b : p.time_bin) b = 0;
+  outputs_.open(units_, has_gas_ ? cooling_.description() : "none", merging_.enabled);
+  for (size_t i = 0; i < ng; ++i) st_.gas_reference_mass += p.mass[i] / double(ng);
+  write_statistics(true);
+  if (params_.boolean("Output", "initial_snapshot")) write_output();
+  else st_.next_snapshot = 1;
+  assign_bins_and_open(all);
+  const std::string cooling = has_gas_ ? cooling_.description() : "none";
+  const size_t outputs = line_.sync_times().size() - 1;
+  log::info(log::format("protogal-sim: %zu particles, %s, %zu outputs, top step %g, cooling: %s, %d threads",
+                        p.size(), line_.span(line_.sync_times().front()).c_str(), outputs,
+                        line_.position().dt_top, cooling.c_str(), thread_count()));
+  outputs_.progress().start(log::format("start: %zu particles (%zu gas), %s, %zu outputs, cooling: %s, %d threads",
+                                        p.size(), ng, line_.span(line_.sync_times().front()).c_str(), outputs,
+                                        cooling.c_str(), thread_count()));
+}
+
+}  // namespace protogal
