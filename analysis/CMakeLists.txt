@@ -1,4 +1,4 @@
-add_library(protogal_analysis STATIC energy.cpp fof.cpp fof_catalogue.cpp galaxy.cpp map.cpp profile.cpp)
+add_library(protogal_analysis STATIC energy.cpp fof.cpp fof_catalogue.cpp galaxy.cpp map.cpp map_fits.cpp profile.cpp)
 target_include_directories(protogal_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # SPH re-analysis uses the simulator's own density solver (physics/): one implementation.
 target_link_libraries(protogal_analysis PUBLIC protogal_physics)
@@ -9,4 +9,4 @@ foreach(tool energy profile sampling rotcurve hotgas fof map)
 endforeach()
 
 # The maps are FITS files.
-target_link_libraries(protogal-map PRIVATE PkgConfig::CFITSIO)
+target_link_libraries(protogal_analysis PRIVATE PkgConfig::CFITSIO)

@@ -82,6 +82,74 @@ std::vector<Vec3> wrapped(const std::vector<Vec3>& pos, double box) {
   return w;
 }
 
+/// Secondaries (types not linked themselves) join the group of their nearest linked
+/// particle within l, if any.
+void attach_secondaries(const ParticleStore& p, const FofOptions& opt, const std::vector<Vec3>& pos,
+                        const std::vector<uint32_t>& root, double l, double box, std::vector<int64_t>& group_of) {
+  bool any_secondary = false;
+  for (int t = 0; t < num_types; ++t) any_secondary |= opt.secondary[t] && !opt.primary[t];
+  if (!any_secondary) return;
+  const std::vector<Vec3> wpos = wrapped(pos, box);
+  const LinkTree lt(wpos, l);
+  std::vector<uint32_t> sec;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (opt.secondary[p.type[i]] && !opt.primary[p.type[i]]) sec.push_back(uint32_t(i));
+#pragma omp parallel for schedule(dynamic, 256)
+  for (size_t s = 0; s < sec.size(); ++s) {
+    Vec3 x = p.pos[sec[s]];
+    if (box > 0)
+      for (int d = 0; d < 3; ++d) x[d] -= box * std::floor(x[d] / box);
+    double best = HUGE_VAL;
+    int64_t best_k = -1;
+    lt.neighbours(x, l, box, [&](uint32_t k, double r2) {
+      if (r2 < best || (r2 == best && int64_t(k) < best_k)) {
+        best = r2;
+        best_k = k;
+      }
+    });
+    if (best_k >= 0) group_of[sec[s]] = int64_t(root[best_k]);
+  }
+}
+
+/// The groups of `group_of` (store index -> provisional group slot) with at least
+/// `min_length` members, measured (centre of mass by the minimum image in a periodic box)
+/// and sorted by decreasing length, then mass, then smallest member ID.
+std::vector<FofGroup> measure_groups(const ParticleStore& p, const std::vector<int64_t>& group_of, size_t slots,
+                                     size_t min_length, double box) {
+  std::vector<std::vector<uint32_t>> members(slots);
+  for (size_t i = 0; i < p.size(); ++i)
+    if (group_of[i] >= 0) members[size_t(group_of[i])].push_back(uint32_t(i));
+  std::vector<FofGroup> groups;
+  for (auto& m : members) {
+    if (m.size() < min_length || m.empty()) continue;
+    FofGroup g;
+    g.members = std::move(m);
+    const Vec3 ref = p.pos[g.members.front()];
+    for (uint32_t i : g.members) {
+      Vec3 d = p.pos[i] - ref;
+      if (box > 0)
+        for (int k = 0; k < 3; ++k) d[k] -= box * std::round(d[k] / box);  // minimum image
+      g.len++;
+      g.mass += p.mass[i];
+      g.pos += p.mass[i] * d;
+      g.vel += p.mass[i] * p.vel[i];
+      g.len_type[p.type[i]]++;
+      g.mass_type[p.type[i]] += p.mass[i];
+    }
+    g.pos = ref + g.pos / g.mass;
+    if (box > 0)
+      for (int k = 0; k < 3; ++k) g.pos[k] -= box * std::floor(g.pos[k] / box);
+    g.vel /= g.mass;
+    groups.push_back(std::move(g));
+  }
+  std::sort(groups.begin(), groups.end(), [&](const FofGroup& a, const FofGroup& b) {
+    if (a.len != b.len) return a.len > b.len;
+    if (a.mass != b.mass) return a.mass > b.mass;
+    return p.id[a.members.front()] < p.id[b.members.front()];
+  });
+  return groups;
+}
+
 std::array<bool, num_types> parse_types(const std::string& s, const char* key) {
   std::array<bool, num_types> out{};
   std::stringstream ss(s);
@@ -227,62 +295,8 @@ FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt) {
   const std::vector<uint32_t> root = fof_roots(pos, l, h.box_size);
   std::vector<int64_t> group_of(p.size(), -1);  // store index -> provisional group (the root's slot)
   for (size_t k = 0; k < linked.size(); ++k) group_of[linked[k]] = int64_t(root[k]);
-  // Secondaries: to the nearest linked particle within l, if any.
-  bool any_secondary = false;
-  for (int t = 0; t < num_types; ++t) any_secondary |= opt.secondary[t] && !opt.primary[t];
-  if (any_secondary) {
-    const std::vector<Vec3> wpos = wrapped(pos, h.box_size);
-    const LinkTree lt(wpos, l);
-    std::vector<uint32_t> sec;
-    for (size_t i = 0; i < p.size(); ++i)
-      if (opt.secondary[p.type[i]] && !opt.primary[p.type[i]]) sec.push_back(uint32_t(i));
-#pragma omp parallel for schedule(dynamic, 256)
-    for (size_t s = 0; s < sec.size(); ++s) {
-      Vec3 x = p.pos[sec[s]];
-      if (h.box_size > 0)
-        for (int d = 0; d < 3; ++d) x[d] -= h.box_size * std::floor(x[d] / h.box_size);
-      double best = HUGE_VAL;
-      int64_t best_k = -1;
-      lt.neighbours(x, l, h.box_size, [&](uint32_t k, double r2) {
-        if (r2 < best || (r2 == best && int64_t(k) < best_k)) {
-          best = r2;
-          best_k = k;
-        }
-      });
-      if (best_k >= 0) group_of[sec[s]] = int64_t(root[best_k]);
-    }
-  }
-  // Collect, measure, keep the large ones, sort.
-  std::vector<std::vector<uint32_t>> members(linked.size());
-  for (size_t i = 0; i < p.size(); ++i)
-    if (group_of[i] >= 0) members[size_t(group_of[i])].push_back(uint32_t(i));
-  for (auto& m : members) {
-    if (m.size() < opt.min_length || m.empty()) continue;
-    FofGroup g;
-    g.members = std::move(m);
-    const Vec3 ref = p.pos[g.members.front()];
-    for (uint32_t i : g.members) {
-      Vec3 d = p.pos[i] - ref;
-      if (h.box_size > 0)
-        for (int k = 0; k < 3; ++k) d[k] -= h.box_size * std::round(d[k] / h.box_size);  // minimum image
-      g.len++;
-      g.mass += p.mass[i];
-      g.pos += p.mass[i] * d;
-      g.vel += p.mass[i] * p.vel[i];
-      g.len_type[p.type[i]]++;
-      g.mass_type[p.type[i]] += p.mass[i];
-    }
-    g.pos = ref + g.pos / g.mass;
-    if (h.box_size > 0)
-      for (int k = 0; k < 3; ++k) g.pos[k] -= h.box_size * std::floor(g.pos[k] / h.box_size);
-    g.vel /= g.mass;
-    cat.groups.push_back(std::move(g));
-  }
-  std::sort(cat.groups.begin(), cat.groups.end(), [&](const FofGroup& a, const FofGroup& b) {
-    if (a.len != b.len) return a.len > b.len;
-    if (a.mass != b.mass) return a.mass > b.mass;
-    return p.id[a.members.front()] < p.id[b.members.front()];
-  });
+  attach_secondaries(p, opt, pos, root, l, h.box_size, group_of);
+  cat.groups = measure_groups(p, group_of, linked.size(), opt.min_length, h.box_size);
   return cat;
 }
 

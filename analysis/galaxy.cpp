@@ -107,4 +107,34 @@ HotGas hot_gas(const ParticleStore& p, const CoolingTable& table, double u_to_cg
   return h;
 }
 
+void rotcurve_declare_params(Parameters& prm) {
+  declare_centre_params(prm, "Rotcurve");
+  prm.declare({.section = "Rotcurve", .key = "rmin", .type = ParamType::real, .default_value = "0.5",
+               .unit = "kpc (physical)", .doc = "innermost radius (log bins) or 0 (linear bins)", .min = 0.0});
+  prm.declare({.section = "Rotcurve", .key = "rmax", .type = ParamType::real, .default_value = "50",
+               .unit = "kpc (physical)", .doc = "outermost radius", .min = 1e-300});
+  prm.declare({.section = "Rotcurve", .key = "bins", .type = ParamType::integer, .default_value = "40",
+               .doc = "number of radii", .min = 1.0, .max = 100000.0});
+  prm.declare({.section = "Rotcurve", .key = "spacing", .type = ParamType::string, .default_value = "log",
+               .doc = "log or linear radii", .choices = {"log", "linear"}});
+}
+
+void hotgas_declare_params(Parameters& prm) {
+  prm.declare({.section = "Hotgas", .key = "T_threshold", .type = ParamType::real, .default_value = "3e4",
+               .unit = "K", .doc = "gas hotter than this counts as hot (the paper: 3e4 K)", .min = 0.0});
+  prm.declare({.section = "Hotgas", .key = "radius", .type = ParamType::real, .default_value = "0",
+               .unit = "internal length", .doc = "only gas within this radius of the centre (0: all gas)", .min = 0.0});
+  for (const char* k : {"centre_x", "centre_y", "centre_z"})
+    prm.declare({.section = "Hotgas", .key = k, .type = ParamType::real, .default_value = "0",
+                 .unit = "internal length", .doc = "centre for Hotgas:radius"});
+  prm.declare({.section = "Hotgas", .key = "hydrogen_fraction", .type = ParamType::real, .default_value = "0.76",
+               .doc = "X of the primordial ionisation-equilibrium mu(T)", .min = 0.5, .max = 1.0});
+  prm.declare({.section = "Hotgas", .key = "table", .type = ParamType::string, .default_value = "",
+               .doc = "a Sutherland & Dopita table for mu(T) instead of the primordial one: a file or a name from "
+                      "data/sd93 such as m-10 (the simulation's Cooling:table)"});
+  prm.declare({.section = "Hotgas", .key = "gamma", .type = ParamType::real, .default_value = "1.6666666666666667",
+               .doc = "adiabatic index in T = (gamma - 1) mu m_p u / k (the simulation's Hydro:gamma)",
+               .min = 1.0001, .max = 10.0});
+}
+
 }  // namespace protogal

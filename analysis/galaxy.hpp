@@ -24,6 +24,11 @@ void declare_centre_params(Parameters& p, const std::string& section);
 /// of mass with a radius holding every particle.
 Vec3 centre_from_params(const Parameters& p, const std::string& section, const ParticleStore& particles);
 
+/// The Rotcurve section of protogal-rotcurve (the centre's keys included).
+void rotcurve_declare_params(Parameters& p);
+/// The Hotgas section of protogal-hotgas.
+void hotgas_declare_params(Parameters& p);
+
 struct RotationBin {
   double r;  ///< outer radius of the bin
   double m_all, m_gas, m_dm;     ///< enclosed masses (dm: every non-gas type)

@@ -24,21 +24,7 @@ int main(int argc, char** argv) {
   return cli_run(app, argc, argv, [&]() -> int {
     cli_apply_log_level(common);
     Parameters prm;
-    prm.declare({.section = "Hotgas", .key = "T_threshold", .type = ParamType::real, .default_value = "3e4",
-                 .unit = "K", .doc = "gas hotter than this counts as hot (the paper: 3e4 K)", .min = 0.0});
-    prm.declare({.section = "Hotgas", .key = "radius", .type = ParamType::real, .default_value = "0",
-                 .unit = "internal length", .doc = "only gas within this radius of the centre (0: all gas)", .min = 0.0});
-    for (const char* k : {"centre_x", "centre_y", "centre_z"})
-      prm.declare({.section = "Hotgas", .key = k, .type = ParamType::real, .default_value = "0",
-                   .unit = "internal length", .doc = "centre for Hotgas:radius"});
-    prm.declare({.section = "Hotgas", .key = "hydrogen_fraction", .type = ParamType::real, .default_value = "0.76",
-                 .doc = "X of the primordial ionisation-equilibrium mu(T)", .min = 0.5, .max = 1.0});
-    prm.declare({.section = "Hotgas", .key = "table", .type = ParamType::string, .default_value = "",
-                 .doc = "a Sutherland & Dopita table for mu(T) instead of the primordial one: a file or a name from "
-                        "data/sd93 such as m-10 (the simulation's Cooling:table)"});
-    prm.declare({.section = "Hotgas", .key = "gamma", .type = ParamType::real, .default_value = "1.6666666666666667",
-                 .doc = "adiabatic index in T = (gamma - 1) mu m_p u / k (the simulation's Hydro:gamma)",
-                 .min = 1.0001, .max = 10.0});
+    hotgas_declare_params(prm);
     if (common.help_params) {
       std::fputs(prm.describe().c_str(), stdout);
       return 0;

@@ -7,9 +7,11 @@
 #include <numeric>
 
 #include "error.hpp"
-#include "sph_density.hpp"
+#include "galaxy.hpp"
 #include "kernel.hpp"
+#include "log.hpp"
 #include "octree.hpp"
+#include "sph_density.hpp"
 
 namespace protogal {
 
@@ -137,6 +139,60 @@ std::vector<double> adaptive_smoothing(const ParticleStore& p, const std::vector
   std::iota(all.begin(), all.end(), 0u);
   sph_density(q, tree, all, prm, Frame{}, now);
   return q.smoothing_length;
+}
+
+void MapSettings::declare(Parameters& prm) {
+  prm.declare({.section = "Map", .key = "frame", .type = ParamType::real, .default_value = "136",
+               .unit = "kpc (physical)", .doc = "side of each square view (the paper: 136 kpc)", .min = 1e-300});
+  prm.declare({.section = "Map", .key = "depth", .type = ParamType::real, .default_value = "0", .unit = "kpc (physical)",
+               .doc = "depth of the projected slab along the line of sight (0: the frame side)", .min = 0.0});
+  prm.declare({.section = "Map", .key = "pixels", .type = ParamType::integer, .default_value = "256",
+               .doc = "pixels along each side", .min = 8.0, .max = 16384.0});
+  prm.declare({.section = "Map", .key = "species", .type = ParamType::string, .default_value = "auto",
+               .doc = "gas, dm (every non-gas type), both, or auto (whichever of the two the snapshot has)",
+               .choices = {"auto", "gas", "dm", "both"}});
+  prm.declare({.section = "Map", .key = "dm_neighbours", .type = ParamType::real, .default_value = "32",
+               .doc = "neighbour number of the dark matter's smoothing lengths", .min = 4.0, .max = 1000.0});
+  declare_centre_params(prm, "Map");
+}
+
+MapSettings MapSettings::from(const Parameters& prm) {
+  MapSettings m;
+  m.frame_kpc = prm.real("Map", "frame");
+  m.depth_kpc = prm.real("Map", "depth");
+  m.pixels = int(prm.integer("Map", "pixels"));
+  m.species = prm.string("Map", "species");
+  m.dm_neighbours = prm.real("Map", "dm_neighbours");
+  return m;
+}
+
+std::vector<MapLayer> map_layers(const ParticleStore& p, const std::string& path, std::string species,
+                                 double dm_neighbours) {
+  const size_t ng = p.count(type_gas);
+  if (species == "auto") {
+    species = ng == 0 ? "dm" : ng == p.size() ? "gas" : "both";
+    if (species != "both")
+      log::info(log::format("'%s' has %s particles only: mapping %s", path.c_str(), ng ? "gas" : "non-gas",
+                            ng ? "the gas" : "the dark matter"));
+  }
+  std::vector<MapLayer> layers;
+  if (species != "dm") {
+    if (ng == 0) throw InputError("'" + path + "' has no gas particles (Map:species " + species + ")");
+    MapLayer g{"GAS", {}, {}};
+    for (uint32_t i = 0; i < ng; ++i) {
+      g.which.push_back(i);
+      g.h.push_back(p.smoothing_length[i]);
+    }
+    layers.push_back(std::move(g));
+  }
+  if (species != "gas") {
+    MapLayer d{"DM", {}, {}};
+    for (uint32_t i = uint32_t(ng); i < p.size(); ++i) d.which.push_back(i);
+    if (d.which.empty()) throw InputError("'" + path + "' has no dark-matter particles (Map:species " + species + ")");
+    d.h = adaptive_smoothing(p, d.which, dm_neighbours);
+    layers.push_back(std::move(d));
+  }
+  return layers;
 }
 
 }  // namespace protogal

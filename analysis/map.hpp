@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "params.hpp"
 #include "snapshot.hpp"
 
 namespace protogal {
@@ -36,6 +37,28 @@ const std::array<MapView, 3>& map_views();
 /// frame is lost); h below half a pixel puts it all in its pixel.
 std::vector<double> surface_density(const ParticleStore& p, const std::vector<uint32_t>& which,
                                     const std::vector<double>& h, const MapFrame& frame, const MapView& view);
+
+/// The Map section of protogal-map's parameters (with the centre's, galaxy.hpp).
+struct MapSettings {
+  double frame_kpc = 136, depth_kpc = 0;  ///< physical; depth 0: the frame side
+  int pixels = 256;
+  std::string species = "auto";  ///< gas, dm, both, or auto (what the snapshot has)
+  double dm_neighbours = 32;
+  static void declare(Parameters& p);
+  static MapSettings from(const Parameters& p);
+};
+
+/// One species to map: its particles and their smoothing lengths; name GAS or DM.
+struct MapLayer {
+  std::string name;
+  std::vector<uint32_t> which;
+  std::vector<double> h;
+};
+
+/// The layers `species` asks for (auto: gas and dark matter, or whichever the snapshot
+/// has, and says so); InputError naming `path` when a species asked for is absent.
+std::vector<MapLayer> map_layers(const ParticleStore& p, const std::string& path, std::string species,
+                                 double dm_neighbours);
 
 /// Smoothing lengths for the listed particles from the SPH density solver, with
 /// `neighbours` neighbours among the listed particles (for dark matter).

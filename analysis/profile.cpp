@@ -154,4 +154,48 @@ SamplingErrors sph_sampling_errors(const Snapshot& snap, const Vec3& centre, dou
   return {stats_of(unity), stats_of(gradient)};
 }
 
+CsvTable reference_table(const ReferenceProfile& ref, const std::string& path, double gamma) {
+  CsvTable r;
+  r.comments = {"1-D reference solution " + path + " in G = M = R = 1 units (docs/physics.md#evrard-reference)",
+                "r: length, rho: mass/length^3, P: mass/(length time^2), u and v_r: velocity^2 and velocity"};
+  r.columns = {"r", "rho", "P", "u", "v_r", "mach"};
+  for (size_t k = 0; k < ref.r.size(); ++k) {
+    const double rho = ref.density[k], P = ref.pressure[k], v = ref.velocity[k];
+    r.rows.push_back({ref.r[k], rho, P, P / ((gamma - 1) * rho), v, std::fabs(v) / std::sqrt(gamma * P / rho)});
+  }
+  return r;
+}
+
+void profile_declare_params(Parameters& prm) {
+  prm.declare({.section = "Profile", .key = "rmin", .type = ParamType::real, .default_value = "0.005",
+               .unit = "internal length", .doc = "inner edge of the first shell", .min = 1e-300});
+  prm.declare({.section = "Profile", .key = "rmax", .type = ParamType::real, .default_value = "2",
+               .unit = "internal length", .doc = "outer edge of the last shell", .min = 1e-300});
+  prm.declare({.section = "Profile", .key = "bins", .type = ParamType::integer, .default_value = "40",
+               .doc = "number of logarithmic shells", .min = 1.0, .max = 100000.0});
+  prm.declare({.section = "Profile", .key = "gamma", .type = ParamType::real, .default_value = "1.6666666666666667",
+               .doc = "adiabatic index for P = (gamma - 1) rho u", .min = 1.0001});
+  for (const char* k : {"centre_x", "centre_y", "centre_z"})
+    prm.declare({.section = "Profile", .key = k, .type = ParamType::real, .default_value = "0",
+                 .unit = "internal length", .doc = "profile centre"});
+  prm.declare({.section = "Profile", .key = "reference", .type = ParamType::string, .default_value = "",
+               .doc = "1-D reference profile in GADGET-4's ppm1oaf format: a file, or a name from data/evrard "
+                      "(ppm1oaf_SM93_t0.8, Steinmetz & Mueller 1993 at t = 0.8); empty: none"});
+  prm.declare({.section = "Profile", .key = "compare_rmin", .type = ParamType::real, .default_value = "0.05",
+               .unit = "internal length", .doc = "inner radius of the density comparison"});
+  prm.declare({.section = "Profile", .key = "compare_rmax", .type = ParamType::real, .default_value = "0.8",
+               .unit = "internal length", .doc = "outer radius of the density comparison"});
+}
+
+void sampling_declare_params(Parameters& prm) {
+  prm.declare({.section = "Sampling", .key = "rmax", .type = ParamType::real, .default_value = "0.7",
+               .unit = "internal length", .doc = "use particles within this radius (the paper: 0.7, avoiding the edge)",
+               .min = 1e-300});
+  prm.declare({.section = "Sampling", .key = "neighbours", .type = ParamType::real, .default_value = "64",
+               .doc = "N_ngb for the density solve", .min = 8.0, .max = 1000.0});
+  for (const char* k : {"centre_x", "centre_y", "centre_z"})
+    prm.declare({.section = "Sampling", .key = k, .type = ParamType::real, .default_value = "0",
+                 .unit = "internal length", .doc = "centre"});
+}
+
 }  // namespace protogal

@@ -5,9 +5,16 @@
 #include <string>
 #include <vector>
 
+#include "csv.hpp"
+#include "params.hpp"
 #include "snapshot.hpp"
 
 namespace protogal {
+
+/// The Profile section of protogal-profile (shells, centre, the 1-D reference).
+void profile_declare_params(Parameters& p);
+/// The Sampling section of protogal-sampling.
+void sampling_declare_params(Parameters& p);
 
 struct ProfileBin {
   double r_lo, r_hi, r;  ///< bin edges and mass-weighted mean radius
@@ -31,6 +38,10 @@ struct ReferenceProfile {
 /// e = 0.1054811 (without GADGET-4's extra /1.05, which breaks energy conservation:
 /// docs/physics.md#evrard-reference).
 ReferenceProfile read_ppm_reference(const std::string& path);
+
+/// The reference solution itself (read from `path`) as a table of r, rho, P, u, v_r and
+/// the Mach number, for plots.
+CsvTable reference_table(const ReferenceProfile& ref, const std::string& path, double gamma);
 
 /// Mean |log10(rho_i / rho_ref(r_i))| over the gas particles with r_min < r < r_max.
 double mean_log_density_deviation(const Snapshot& s, const Vec3& centre, const ReferenceProfile& ref,

@@ -1,6 +1,5 @@
 // protogal-profile: radial gas profiles of a snapshot (density, pressure, internal energy,
 // radial velocity, Mach number; paper Fig. 4), optionally against the 1-D reference.
-#include <cmath>
 #include <cstdio>
 
 #include "cli.hpp"
@@ -28,24 +27,7 @@ int main(int argc, char** argv) {
   return cli_run(app, argc, argv, [&]() -> int {
     cli_apply_log_level(common);
     Parameters prm;
-    prm.declare({.section = "Profile", .key = "rmin", .type = ParamType::real, .default_value = "0.005",
-                 .unit = "internal length", .doc = "inner edge of the first shell", .min = 1e-300});
-    prm.declare({.section = "Profile", .key = "rmax", .type = ParamType::real, .default_value = "2",
-                 .unit = "internal length", .doc = "outer edge of the last shell", .min = 1e-300});
-    prm.declare({.section = "Profile", .key = "bins", .type = ParamType::integer, .default_value = "40",
-                 .doc = "number of logarithmic shells", .min = 1.0, .max = 100000.0});
-    prm.declare({.section = "Profile", .key = "gamma", .type = ParamType::real, .default_value = "1.6666666666666667",
-                 .doc = "adiabatic index for P = (gamma - 1) rho u", .min = 1.0001});
-    for (const char* k : {"centre_x", "centre_y", "centre_z"})
-      prm.declare({.section = "Profile", .key = k, .type = ParamType::real, .default_value = "0",
-                   .unit = "internal length", .doc = "profile centre"});
-    prm.declare({.section = "Profile", .key = "reference", .type = ParamType::string, .default_value = "",
-                 .doc = "1-D reference profile in GADGET-4's ppm1oaf format: a file, or a name from data/evrard "
-                        "(ppm1oaf_SM93_t0.8, Steinmetz & Mueller 1993 at t = 0.8); empty: none"});
-    prm.declare({.section = "Profile", .key = "compare_rmin", .type = ParamType::real, .default_value = "0.05",
-                 .unit = "internal length", .doc = "inner radius of the density comparison"});
-    prm.declare({.section = "Profile", .key = "compare_rmax", .type = ParamType::real, .default_value = "0.8",
-                 .unit = "internal length", .doc = "outer radius of the density comparison"});
+    profile_declare_params(prm);
     if (common.help_params) {
       std::fputs(prm.describe().c_str(), stdout);
       return 0;
@@ -74,18 +56,7 @@ int main(int argc, char** argv) {
       t.comments.push_back(log::format("mean |log10(rho/rho_ref)| over %g < r < %g: %.4f (reference %s)", lo, hi, dev,
                                        ref_path.c_str()));
       log::info(log::format("t = %g: mean |log10(rho/rho_ref)| over %g < r < %g = %.4f", snap.header.time, lo, hi, dev));
-      if (!reference_out.empty()) {
-        const double gamma = prm.real("Profile", "gamma");
-        CsvTable r;
-        r.comments = {"1-D reference solution " + ref_path + " in G = M = R = 1 units (docs/physics.md#evrard-reference)",
-                      "r: length, rho: mass/length^3, P: mass/(length time^2), u and v_r: velocity^2 and velocity"};
-        r.columns = {"r", "rho", "P", "u", "v_r", "mach"};
-        for (size_t k = 0; k < ref.r.size(); ++k) {
-          const double rho = ref.density[k], P = ref.pressure[k], v = ref.velocity[k];
-          r.rows.push_back({ref.r[k], rho, P, P / ((gamma - 1) * rho), v, std::fabs(v) / std::sqrt(gamma * P / rho)});
-        }
-        write_csv(reference_out, r);
-      }
+      if (!reference_out.empty()) write_csv(reference_out, reference_table(ref, ref_path, prm.real("Profile", "gamma")));
       if (!summary.empty()) {
         CsvTable s;
         s.comments = {"density against the 1-D reference " + ref_path + " for " + snap_path};

@@ -19,15 +19,7 @@ int main(int argc, char** argv) {
   return cli_run(app, argc, argv, [&]() -> int {
     cli_apply_log_level(common);
     Parameters prm;
-    declare_centre_params(prm, "Rotcurve");
-    prm.declare({.section = "Rotcurve", .key = "rmin", .type = ParamType::real, .default_value = "0.5",
-                 .unit = "kpc (physical)", .doc = "innermost radius (log bins) or 0 (linear bins)", .min = 0.0});
-    prm.declare({.section = "Rotcurve", .key = "rmax", .type = ParamType::real, .default_value = "50",
-                 .unit = "kpc (physical)", .doc = "outermost radius", .min = 1e-300});
-    prm.declare({.section = "Rotcurve", .key = "bins", .type = ParamType::integer, .default_value = "40",
-                 .doc = "number of radii", .min = 1.0, .max = 100000.0});
-    prm.declare({.section = "Rotcurve", .key = "spacing", .type = ParamType::string, .default_value = "log",
-                 .doc = "log or linear radii", .choices = {"log", "linear"}});
+    rotcurve_declare_params(prm);
     if (common.help_params) {
       std::fputs(prm.describe().c_str(), stdout);
       return 0;

@@ -21,14 +21,7 @@ int main(int argc, char** argv) {
   return cli_run(app, argc, argv, [&]() -> int {
     cli_apply_log_level(common);
     Parameters prm;
-    prm.declare({.section = "Sampling", .key = "rmax", .type = ParamType::real, .default_value = "0.7",
-                 .unit = "internal length", .doc = "use particles within this radius (the paper: 0.7, avoiding the edge)",
-                 .min = 1e-300});
-    prm.declare({.section = "Sampling", .key = "neighbours", .type = ParamType::real, .default_value = "64",
-                 .doc = "N_ngb for the density solve", .min = 8.0, .max = 1000.0});
-    for (const char* k : {"centre_x", "centre_y", "centre_z"})
-      prm.declare({.section = "Sampling", .key = k, .type = ParamType::real, .default_value = "0",
-                   .unit = "internal length", .doc = "centre"});
+    sampling_declare_params(prm);
     if (common.help_params) {
       std::fputs(prm.describe().c_str(), stdout);
       return 0;

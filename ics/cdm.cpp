@@ -63,50 +63,71 @@ Snapshot cdm_make(const Parameters& p) {
   return cdm_make(p, r);
 }
 
-Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
-  Cosmology cosmo;
-  cosmo.omega0 = prm.real("CDM", "Omega0");
-  cosmo.omega_lambda = prm.real("CDM", "OmegaLambda");
-  cosmo.omega_baryon = prm.real("CDM", "OmegaBaryon");
-  cosmo.hubble_param = prm.real("CDM", "HubbleParam");
-  if (cosmo.omega_baryon >= cosmo.omega0)
-    throw InputError(log::format("CDM:OmegaBaryon (%g) must be below CDM:Omega0 (%g)", cosmo.omega_baryon, cosmo.omega0));
-  const double h = cosmo.hubble_param;
-  const UnitSystem units = [] {
-    UnitSystem u;  // GADGET defaults: kpc/h, 1e10 Msun/h, km/s
-    u.G = u.G_from_units();
-    return u;
-  }();
-  const Background bg(cosmo, hubble_100_internal(units));
-  const double z = prm.real("CDM", "z_start"), a = 1 / (1 + z);
-  const double R = prm.real("CDM", "radius") * h * 1e3;  // kpc/h, comoving
-  const double box = prm.real("CDM", "box") * h;         // Mpc/h
-  if (box < 2.5 * R * 1e-3)
-    throw InputError(log::format("CDM:box (%g Mpc) must be at least 2.5 times CDM:radius (%g Mpc): the sphere must "
-                                 "sit well inside the periodic field", prm.real("CDM", "box"), prm.real("CDM", "radius")));
-  const int grid = static_cast<int>(prm.integer("CDM", "grid"));
-  if (grid % 2) throw InputError("CDM:grid must be even");
-  const size_t ng = static_cast<size_t>(prm.integer("CDM", "N_gas"));
-  const size_t nd = static_cast<size_t>(prm.integer("CDM", "N_dm"));
-  const double rho_mean = bg.mean_matter_density(units.G);
-  const double fb = cosmo.omega_baryon / cosmo.omega0;
-  if (ng == 0 && fb > 0) log::info("CDM:N_gas = 0: dark matter only, carrying the whole matter density");
+namespace {
 
-  // Spectrum and constrained field (normalised at z = 0; Mpc/h).
-  const double gamma = prm.real("CDM", "shape_gamma") > 0 ? prm.real("CDM", "shape_gamma") : cosmo.omega0 * h;
+/// The CDM section as the generator's numbers: GADGET units (comoving kpc/h, 1e10 Msun/h,
+/// km/s), the field in Mpc/h.
+struct CdmSettings {
+  Cosmology cosmo;
+  UnitSystem units;
+  double h = 0, z = 0, a = 0;
+  double R = 0;       ///< sphere radius, kpc/h comoving
+  double box = 0;     ///< field box, Mpc/h
+  int grid = 0;
+  size_t ng = 0, nd = 0;
+  double rho_mean = 0, fb = 0;  ///< mean matter density (internal units) and baryon fraction
+
+  static CdmSettings from(const Parameters& prm) {
+    CdmSettings c;
+    c.cosmo.omega0 = prm.real("CDM", "Omega0");
+    c.cosmo.omega_lambda = prm.real("CDM", "OmegaLambda");
+    c.cosmo.omega_baryon = prm.real("CDM", "OmegaBaryon");
+    c.cosmo.hubble_param = prm.real("CDM", "HubbleParam");
+    if (c.cosmo.omega_baryon >= c.cosmo.omega0)
+      throw InputError(log::format("CDM:OmegaBaryon (%g) must be below CDM:Omega0 (%g)", c.cosmo.omega_baryon,
+                                   c.cosmo.omega0));
+    c.h = c.cosmo.hubble_param;
+    c.units.G = c.units.G_from_units();  // GADGET defaults: kpc/h, 1e10 Msun/h, km/s
+    c.z = prm.real("CDM", "z_start");
+    c.a = 1 / (1 + c.z);
+    c.R = prm.real("CDM", "radius") * c.h * 1e3;
+    c.box = prm.real("CDM", "box") * c.h;
+    if (c.box < 2.5 * c.R * 1e-3)
+      throw InputError(log::format("CDM:box (%g Mpc) must be at least 2.5 times CDM:radius (%g Mpc): the sphere must "
+                                   "sit well inside the periodic field", prm.real("CDM", "box"),
+                                   prm.real("CDM", "radius")));
+    c.grid = static_cast<int>(prm.integer("CDM", "grid"));
+    if (c.grid % 2) throw InputError("CDM:grid must be even");
+    c.ng = static_cast<size_t>(prm.integer("CDM", "N_gas"));
+    c.nd = static_cast<size_t>(prm.integer("CDM", "N_dm"));
+    c.rho_mean = Background(c.cosmo, hubble_100_internal(c.units)).mean_matter_density(c.units.G);
+    c.fb = c.cosmo.omega_baryon / c.cosmo.omega0;
+    if (c.ng == 0 && c.fb > 0) log::info("CDM:N_gas = 0: dark matter only, carrying the whole matter density");
+    return c;
+  }
+};
+
+/// Stage 1a: the spectrum, normalised at z = 0 (Mpc/h).
+PowerSpectrum cdm_spectrum(const Parameters& prm, const CdmSettings& c) {
+  const double gamma = prm.real("CDM", "shape_gamma") > 0 ? prm.real("CDM", "shape_gamma") : c.cosmo.omega0 * c.h;
   const double n_s = prm.real("CDM", "spectral_index"), s8 = prm.real("CDM", "sigma8");
-  const PowerSpectrum P = prm.string("CDM", "transfer") == "table"
-                              ? PowerSpectrum::tabulated(TransferTable(prm.string("CDM", "transfer_table"),
-                                                                       int(prm.integer("CDM", "transfer_column"))),
-                                                         n_s, s8)
-                              : PowerSpectrum::bbks(gamma, n_s, s8);
-  LinearField field(grid, box, P, static_cast<unsigned long>(prm.integer("CDM", "seed")));
-  double Rf = R * 1e-3;
+  return prm.string("CDM", "transfer") == "table"
+             ? PowerSpectrum::tabulated(TransferTable(prm.string("CDM", "transfer_table"),
+                                                      int(prm.integer("CDM", "transfer_column"))),
+                                        n_s, s8)
+             : PowerSpectrum::bbks(gamma, n_s, s8);
+}
+
+/// Stage 1b: the Hoffman-Ribak constraint on the top-hat-filtered overdensity at the
+/// origin (or, unconstrained, what the realisation has there).
+void constrain(const Parameters& prm, const CdmSettings& c, const PowerSpectrum& P, LinearField& field,
+               CdmReport& rep) {
+  double Rf = c.R * 1e-3;
   if (prm.real("CDM", "filter_mass") > 0) {
-    const double Mf = prm.real("CDM", "filter_mass") * constants::solar_mass_g / units.mass_g * h;  // 1e10 Msun/h
-    Rf = std::cbrt(3 * Mf / (4 * M_PI * rho_mean)) * 1e-3;
+    const double Mf = prm.real("CDM", "filter_mass") * constants::solar_mass_g / c.units.mass_g * c.h;  // 1e10 Msun/h
+    Rf = std::cbrt(3 * Mf / (4 * M_PI * c.rho_mean)) * 1e-3;
   } else if (prm.real("CDM", "filter_radius") > 0) {
-    Rf = prm.real("CDM", "filter_radius") * h;
+    Rf = prm.real("CDM", "filter_radius") * c.h;
   }
   rep.filter_radius = Rf;
   rep.sigma_filter = P.sigma(Rf);
@@ -117,23 +138,24 @@ Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
     rep.filtered_before = field.filtered_at_origin(Rf);
   }
   rep.filtered_after = field.filtered_at_origin(Rf);
-  const auto disp_grid = field.displacement();
+}
 
-  // Zel'dovich: x = q + D s(q), u = a dx/dt = a H f D s (docs/physics.md#cdm-proto-galaxy).
-  rep.growth = bg.growth(a);
-  rep.growth_rate = bg.growth_rate(a);
-  rep.hubble = bg.hubble(a);
-  rep.radius = R;
-  rep.mean_density = rho_mean;
+/// Stage 2: gas and dark matter on their lattices, displaced by the Zel'dovich
+/// approximation, x = q + D s(q), u = a dx/dt = a H f D s (docs/physics.md#cdm-proto-galaxy).
+/// Returns the peculiar velocities u; positions, masses and gas state go into `snap`.
+std::vector<Vec3> zeldovich_particles(const Parameters& prm, const CdmSettings& c, const LinearField& field,
+                                      CdmReport& rep, Snapshot& snap) {
+  const size_t ng = c.ng, nd = c.nd;
+  const auto disp_grid = field.displacement();
+  const double R = c.R, rho_mean = c.rho_mean, fb = c.fb, a = c.a;
   const std::vector<Vec3> qg = ng > 0 ? place_lattice_sphere(ng, R, 0.5) : std::vector<Vec3>{};
   const std::vector<Vec3> qd = place_lattice_sphere(nd, R, 0.0);
   const double cell_volume_gas = ng > 0 ? 4 * M_PI * R * R * R / (3 * double(ng)) : 0;
   const double cell_volume_dm = 4 * M_PI * R * R * R / (3 * double(nd));
-  Snapshot snap;
   ParticleStore& p = snap.particles;
   p.resize(ng + nd, ng);
   const double u0 = CoolingTable::primordial(prm.real("CDM", "hydrogen_fraction")).internal_energy(prm.real("CDM", "T0")) /
-                    units.specific_energy_cgs();
+                    c.units.specific_energy_cgs();
   std::vector<Vec3> disp(ng + nd);
   Vec3 mean_disp = Vec3::Zero(), lattice_centre = Vec3::Zero();
   double total = 0;
@@ -170,8 +192,13 @@ Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
     }
   }
   rep.sphere_mass = p.total_mass();
+  return u_pec;
+}
 
-  // Spin of the whole sphere in the physical frame (Hubble flow included), then the rotation.
+/// Stage 3: the solid-body rotation that gives the whole sphere (physical frame, Hubble
+/// flow included) the spin CDM:lambda; sets GADGET's velocity variable u / sqrt(a).
+void spin_up(const Parameters& prm, const CdmSettings& c, std::vector<Vec3>& u_pec, CdmReport& rep, ParticleStore& p) {
+  const double a = c.a, h = c.h;
   ParticleStore phys = p;
   for (size_t i = 0; i < p.size(); ++i) {
     phys.pos[i] = a * p.pos[i];
@@ -179,28 +206,45 @@ Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
   }
   const double eg = prm.real("CDM", "softening_gas") * h, ed = prm.real("CDM", "softening_dm") * h;
   const double lambda = prm.real("CDM", "lambda");
-  rep.omega = lambda > 0 ? solid_body_omega(phys, lambda, units.G, eg, ed) : 0.0;
+  rep.omega = lambda > 0 ? solid_body_omega(phys, lambda, c.units.G, eg, ed) : 0.0;
   for (size_t i = 0; i < p.size(); ++i) {
     const Vec3 rot = rep.omega * Vec3(0, 0, 1).cross(phys.pos[i]);
     phys.vel[i] += rot;
     u_pec[i] += rot;
     p.vel[i] = u_pec[i] / std::sqrt(a);  // GADGET's velocity variable
   }
-  rep.lambda = spin_parameter(phys, units.G, eg, ed);
+  rep.lambda = spin_parameter(phys, c.units.G, eg, ed);
+}
 
-  snap.header.time = a;
-  snap.header.redshift = z;
+}  // namespace
+
+Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
+  const CdmSettings c = CdmSettings::from(prm);
+  const PowerSpectrum P = cdm_spectrum(prm, c);
+  LinearField field(c.grid, c.box, P, static_cast<unsigned long>(prm.integer("CDM", "seed")));
+  constrain(prm, c, P, field, rep);
+  const Background bg(c.cosmo, hubble_100_internal(c.units));
+  rep.growth = bg.growth(c.a);
+  rep.growth_rate = bg.growth_rate(c.a);
+  rep.hubble = bg.hubble(c.a);
+  rep.radius = c.R;
+  rep.mean_density = c.rho_mean;
+  Snapshot snap;
+  std::vector<Vec3> u_pec = zeldovich_particles(prm, c, field, rep, snap);
+  spin_up(prm, c, u_pec, rep, snap.particles);
+  snap.header.time = c.a;
+  snap.header.redshift = c.z;
   snap.header.comoving = true;
   snap.header.has_cosmology = true;
-  snap.header.cosmology = cosmo;
-  snap.header.units = units;
+  snap.header.cosmology = c.cosmo;
+  snap.header.units = c.units;
   log::info(log::format(
       "CDM sphere: %zu gas + %zu DM, R = %g Mpc (comoving), M = %.4g Msun, z = %g; sigma_TH(R_f = %.3f Mpc) = %.4f "
       "(grid %.4f) at z = 0; centre filtered delta %.4f -> %.4f (nu = %.3f); D = %.5f, f = %.4f; omega = %.4g km/s/kpc, "
       "lambda = %.4f",
-      ng, nd, prm.real("CDM", "radius"), rep.sphere_mass * units.mass_g / constants::solar_mass_g / h, z, Rf / h,
-      rep.sigma_filter, rep.sigma_filter_grid, rep.filtered_before, rep.filtered_after,
-      rep.filtered_after / rep.sigma_filter, rep.growth, rep.growth_rate, rep.omega * h, rep.lambda));
+      c.ng, c.nd, prm.real("CDM", "radius"), rep.sphere_mass * c.units.mass_g / constants::solar_mass_g / c.h, c.z,
+      rep.filter_radius / c.h, rep.sigma_filter, rep.sigma_filter_grid, rep.filtered_before, rep.filtered_after,
+      rep.filtered_after / rep.sigma_filter, rep.growth, rep.growth_rate, rep.omega * c.h, rep.lambda));
   return snap;
 }
 
