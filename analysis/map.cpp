@@ -49,7 +49,7 @@ struct ProjectedTable {
 
 double projected_kernel(double q) {
   static const ProjectedTable table;
-  if (q >= 2 || q < 0) return 0;
+  if (!(q >= 0 && q < 2)) return 0;  // also NaN
   const double x = q * ProjectedTable::n / 2;
   const int k = std::min(int(x), ProjectedTable::n - 1);
   const double t = x - k;
@@ -76,14 +76,21 @@ std::vector<double> surface_density(const ParticleStore& p, const std::vector<ui
     stamp.clear();
     double total = 0;
     if (hp >= 0.5) {
-      for (int jj = int(std::floor(y - reach)); jj <= int(std::ceil(y + reach)); ++jj)
-        for (int ii = int(std::floor(x - reach)); ii <= int(std::ceil(x + reach)); ++ii) {
+      // A kernel much wider than the frame (a far-flung particle's h) is summed over the
+      // frame only, normalised by its continuum integral hp^2 (the projected kernel
+      // integrates to 1 in units of h): no stamp larger than the image.
+      const bool wide = reach > 4.0 * n;
+      auto first = [&](double c) { return wide ? 0 : int(std::floor(c - reach)); };
+      auto last = [&](double c) { return wide ? n - 1 : int(std::ceil(c + reach)); };
+      for (int jj = first(y); jj <= last(y); ++jj)
+        for (int ii = first(x); ii <= last(x); ++ii) {
           const double dx = ii + 0.5 - x, dy = jj + 0.5 - y;
           const double w = projected_kernel(std::sqrt(dx * dx + dy * dy) / hp);
           if (w <= 0) continue;
           total += w;
           if (ii >= 0 && jj >= 0 && ii < n && jj < n) stamp.push_back({size_t(jj) * n + ii, w});
         }
+      if (wide) total = hp * hp;
     }
     if (total <= 0) {  // kernel smaller than a pixel: all in the particle's own pixel
       const int ii = int(std::floor(x)), jj = int(std::floor(y));

@@ -66,6 +66,25 @@ void assemble(const std::array<TypeData, num_types>& data, const std::array<uint
 
 namespace {
 
+/// Periodic files: a position outside [0, BoxSize) (another code's rounding, an edited file)
+/// is the same point wrapped into the box, which is what every tool then sees.
+void wrap_into_box(const std::string& path, Snapshot& s) {
+  const double L = s.header.box_size;
+  if (!(L > 0)) return;
+  size_t wrapped = 0;
+  for (Vec3& x : s.particles.pos) {
+    if ((x.array() >= 0).all() && (x.array() < L).all()) continue;
+    ++wrapped;
+    for (int d = 0; d < 3; ++d) {
+      x[d] -= L * std::floor(x[d] / L);
+      if (!(x[d] < L)) x[d] = 0;  // rounding of a tiny negative coordinate up to L
+    }
+  }
+  if (wrapped > 0)
+    log::info(log::format("'%s': %zu particles outside the periodic box of side %g wrapped into it", path.c_str(),
+                          wrapped, L));
+}
+
 bool is_hdf5(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char sig[8] = {};
@@ -97,9 +116,11 @@ std::string describe_snapshot(const std::string& path, const Snapshot& snap) {
 Snapshot read_snapshot(const std::string& path) {
   namespace fs = std::filesystem;
   const bool exists = fs::exists(path);
-  if ((exists && !is_hdf5(path)) || (!exists && fs::exists(path + ".0") && !is_hdf5(path + ".0")))
-    return snapshot_detail::read_gadget_binary(path);
-  return snapshot_detail::read_hdf5_snapshot(path);
+  Snapshot s = (exists && !is_hdf5(path)) || (!exists && fs::exists(path + ".0") && !is_hdf5(path + ".0"))
+                   ? snapshot_detail::read_gadget_binary(path)
+                   : snapshot_detail::read_hdf5_snapshot(path);
+  wrap_into_box(path, s);
+  return s;
 }
 
 }  // namespace protogal
