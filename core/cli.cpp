@@ -1,5 +1,6 @@
 #include "cli.hpp"
 
+#include <csignal>
 #include <cstdio>
 
 #include "error.hpp"
@@ -41,6 +42,9 @@ void drop_requirements(CLI::App& app) {
 
 int cli_run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
   const std::string prog = app.get_name();
+  // A file-size limit (ulimit -f) then fails the write, which is reported and cleaned up
+  // like a full disk, instead of killing the process mid-file.
+  std::signal(SIGXFSZ, SIG_IGN);
   for (int k = 1; k < argc; ++k)
     if (std::string(argv[k]) == "--help-params") drop_requirements(app);
   try {

@@ -21,7 +21,15 @@ void Handle::reset() {
   id_ = -1;
 }
 
-void silence_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+void silence_errors() {
+  // At exit HDF5 closes whatever is still open, and a file whose write failed (a full disk)
+  // is left half-closed: that clean-up crashed the process after its error message. Every
+  // file is closed by its Handle, so the library's exit handler is not needed. (It must be
+  // declined before the library's first use: the first thing create_file and open_file do.)
+  static const bool no_exit_handler = H5dont_atexit() >= 0;
+  (void)no_exit_handler;
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
 
 namespace {
 

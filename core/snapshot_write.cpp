@@ -93,8 +93,10 @@ void write_parameters_group(hid_t file, const Snapshot& snap, const Parameters* 
     h5::write_attr(g.get(), "ParameterFile", params->source_file());
 }
 
-void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params,
-                    bool extra_fields) {
+namespace {
+
+void write_snapshot_file(const std::string& path, const Snapshot& snap, const Parameters* params,
+                         bool extra_fields) {
   const auto& p = snap.particles;
   p.check_consistent();
   const auto counts = p.counts();
@@ -152,9 +154,20 @@ void write_snapshot(const std::string& path, const Snapshot& snap, const Paramet
     }
     write_parameters_group(file.get(), snap, params);
     write_config_group(file.get());
-    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw InputError("cannot flush '" + path + "'");
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw InputError("cannot flush it (is the disk full?)");
   }
   out.commit();
+}
+
+}  // namespace
+
+void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params, bool extra_fields) {
+  // Whatever fails (a full disk, a write error) is reported with the file it was for.
+  try {
+    write_snapshot_file(path, snap, params, extra_fields);
+  } catch (const InputError& e) {
+    throw InputError("cannot write '" + path + "': " + e.what());
+  }
 }
 
 }  // namespace protogal

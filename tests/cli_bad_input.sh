@@ -121,6 +121,19 @@ expect_failure "unknown table lists the available ones" out_g/snap_0000.hdf5 "av
 expect_failure "hotgas: unknown table" hot.csv "Hotgas:table: 'solar'" -- \
   "$bin/protogal-hotgas" good.hdf5 -o hot.csv -P Hotgas:table=solar
 expect_failure "hotgas: no gas" hot.csv "has no gas particles" -- "$bin/protogal-hotgas" good.hdf5 -o hot.csv
+# A file that cannot be written (a full disk; here a file-size limit of 64 kB): one line
+# naming the file, exit status 2, no partial file under the final name, and no crash on
+# the way out (HDF5's exit clean-up used to segfault on the half-closed file).
+"$bin/protogal-ics" king -q -o big.hdf5 -P King:N=4000
+sim_yml big.hdf5 out_full > full.yml
+rc=0
+msg=$( (ulimit -f 64; "$bin/protogal-sim" -q full.yml) 2>&1) || rc=$?
+if [ "$rc" -eq 2 ] && grep -q "out_full/snap_0000.hdf5" <<<"$msg" && [ ! -e out_full/snap_0000.hdf5 ] &&
+   [ -z "$(ls out_full | grep -v -e energy.csv -e timesteps.csv || true)" ]; then
+  echo "ok   full disk: $msg"; pass=$((pass + 1))
+else
+  echo "FAIL full disk: status $rc, $msg, left: $(ls out_full)"; fail=$((fail + 1))
+fi
 printf 'InitialConditions:\n  file: good.hdf5\n' > req.yml
 expect_failure "missing required key" out_g/snap_0000.hdf5 "missing required parameter TimeIntegration:max_step" -- "$bin/protogal-sim" req.yml
 expect_failure "energy: missing snapshot" diff.csv "no such file" -- \
