@@ -10,6 +10,7 @@
 
 namespace {
 void on_signal(int sig) { protogal::g_stop_signal.store(sig); }
+void on_checkpoint_signal(int) { protogal::g_checkpoint_signal.store(1); }
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -18,7 +19,9 @@ int main(int argc, char** argv) {
                "Reads PARAMS.yml; writes snapshots, energy.csv, timesteps.csv, timing.csv and\n"
                "used_parameters.yml into Output:directory. Exit status: 0 finished, 2 bad input,\n"
                "3 stopped early with a checkpoint (resume with --restart), 4 stopped by the conservation guard\n"
-               "(Statistics:energy_limit, momentum_limit).",
+               "(Statistics:energy_limit, momentum_limit), 5 stopped on a numerical fault (crash.hdf5 written).\n"
+               "SIGINT and SIGTERM checkpoint and stop; SIGUSR1 checkpoints and goes on; a file STOP in\n"
+               "Output:directory checkpoints and stops (it is removed).",
                "protogal-sim"};
   CommonOptions common;
   std::string param_file;
@@ -47,6 +50,7 @@ int main(int argc, char** argv) {
     params.write_used(params.string("Output", "directory") + "/used_parameters.yml");
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    std::signal(SIGUSR1, on_checkpoint_signal);
     return sim.run();
   });
 }

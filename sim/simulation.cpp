@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 
 #include "clock.hpp"
@@ -11,6 +12,7 @@
 namespace protogal {
 
 std::atomic<int> g_stop_signal{0};
+std::atomic<int> g_checkpoint_signal{0};
 
 double Simulation::wall_seconds() const { return st_.wall_before + now_seconds() - wall_start_; }
 double Simulation::cpu_seconds() const { return st_.cpu_before + process_cpu_seconds() - cpu_start_; }
@@ -254,6 +256,7 @@ bool Simulation::do_step() {
   const uint64_t before = interactions_;
   last_active_ = active.size();
   compute_forces(active, true);
+  check_numerics(active);
   ++st_.step;
   {
     ScopedTimer t(timers_.integrate);
@@ -333,11 +336,54 @@ void Simulation::progress_line() {
                              false);
 }
 
+void Simulation::check_numerics(const std::vector<uint32_t>& which) {
+  const ParticleStore& p = snap_.particles;
+  const double dt_min = ts_.min_step;
+  for (uint32_t i : which) {
+    const char* field = nullptr;
+    if (!p.pos[i].allFinite()) field = "position";
+    else if (!p.vel[i].allFinite()) field = "velocity";
+    else if (!p.acc[i].allFinite()) field = "acceleration";
+    else if (p.type[i] == type_gas && !(std::isfinite(p.internal_energy[i]) && p.internal_energy[i] >= 0))
+      field = "internal energy (negative or not finite)";
+    else if (p.type[i] == type_gas && !(std::isfinite(p.density[i]) && p.density[i] > 0))
+      field = "density (not positive or not finite)";
+    else if (p.type[i] == type_gas && !(std::isfinite(p.smoothing_length[i]) && p.smoothing_length[i] > 0))
+      field = "smoothing length";
+    else if (dt_min > 0 && std::ldexp(line_.position().dt_top, -wanted_bin(i)) < dt_min)
+      field = "time step (below TimeIntegration:min_step)";
+    if (!field) continue;
+    fault_ = log::format("%s: particle ID %llu (type %d) has a bad %s", line_.when(time()).c_str(),
+                         static_cast<unsigned long long>(p.id[i]), int(p.type[i]), field);
+    return;
+  }
+}
+
+int Simulation::stop_on_fault() {
+  const std::string path = out_dir_ + "/crash.hdf5";
+  ParticleStore& p = snap_.particles;
+  std::vector<Vec3> w = p.vel;
+  if (line_.comoving()) {
+    snap_.header.time = scale_factor();
+    snap_.header.redshift = 1 / scale_factor() - 1;
+    const double divisor = line_.file_velocity_divisor();
+    for (auto& v : p.vel) v /= divisor;
+  } else {
+    snap_.header.time = time();
+  }
+  write_snapshot(path, snap_, &params_, true);
+  p.vel = std::move(w);
+  log::error(fault_ + "; the state is in " + path + " (Potential and Acceleration included)");
+  outputs_.timing(timers_, wall_seconds(), cpu_seconds(), counts());
+  return 5;
+}
+
 RunCounts Simulation::counts() const { return {st_.step, woken_, st_.merges, interactions_}; }
 
 int Simulation::run() {
   while (true) {
     const bool more = do_step();
+    if (!fault_.empty()) return stop_on_fault();
     if (!guard_stop_.empty()) {
       log::error(guard_stop_ + "; stopping");
       outputs_.timing(timers_, wall_seconds(), cpu_seconds(), counts());
@@ -345,14 +391,19 @@ int Simulation::run() {
     }
     if (!more) break;
     const bool signalled = g_stop_signal.load() != 0;
-    const bool stop_now = stop_after_steps_ > 0 && st_.step >= uint64_t(stop_after_steps_);
+    // GADGET's stop file: a file STOP in the output folder checkpoints and stops the run.
+    std::error_code ec;
+    const bool stop_file = std::filesystem::remove(out_dir_ + "/STOP", ec);
+    const bool stop_now = stop_file || (stop_after_steps_ > 0 && st_.step >= uint64_t(stop_after_steps_));
     const bool periodic = checkpoint_interval_ > 0 && now_seconds() - last_checkpoint_wall_ > checkpoint_interval_;
-    if (signalled || stop_now || periodic) {
+    const bool requested = g_checkpoint_signal.exchange(0) != 0;
+    if (signalled || stop_now || periodic || requested) {
       write_checkpoint();
       last_checkpoint_wall_ = now_seconds();
       if (signalled || stop_now) {
         log::info(log::format("stopped at t = %.6g after step %llu%s; resume with --restart", time(),
-                              static_cast<unsigned long long>(st_.step), signalled ? " (signal)" : ""));
+                              static_cast<unsigned long long>(st_.step),
+                              signalled ? " (signal)" : stop_file ? " (STOP file)" : ""));
         outputs_.timing(timers_, wall_seconds(), cpu_seconds(), counts());
         return 3;
       }

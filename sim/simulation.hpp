@@ -32,6 +32,8 @@ namespace protogal {
 
 /// Set by the SIGINT/SIGTERM handler; the run checkpoints and stops after the current step.
 extern std::atomic<int> g_stop_signal;
+/// Set by the SIGUSR1 handler; the run checkpoints after the current step and goes on.
+extern std::atomic<int> g_checkpoint_signal;
 
 /// The run's counters and sums beyond the time line's position (checkpointed).
 struct RunState {
@@ -58,8 +60,9 @@ class Simulation {
   void start();
   /// Loads the latest checkpoint instead of the initial conditions.
   void resume();
-  /// Runs to the end. Returns 0 when finished, 3 when stopped early with a checkpoint, 4
-  /// when the conservation guard stopped it.
+  /// Runs to the end. Returns 0 when finished, 3 when stopped early with a checkpoint (a
+  /// signal, a STOP file, Restart:stop_after_steps), 4 when the conservation guard stopped
+  /// it, 5 on a numerical fault (with crash.hdf5 in the output folder).
   int run();
   /// Progress lines on stderr even under -q (protogal-sim --progress), labelled `name`.
   void show_progress(const std::string& name) { outputs_.progress().configure(name, true); }
@@ -106,6 +109,11 @@ class Simulation {
   double cpu_seconds() const;
   void progress_line();
   RunCounts counts() const;
+  /// Checks the particles just given forces for NaN or infinite values, negative u or
+  /// density and steps below TimeIntegration:min_step; sets fault_ naming the first.
+  void check_numerics(const std::vector<uint32_t>& which);
+  /// Writes crash.hdf5 (the state at the fault, for our tools and yt) and says why.
+  int stop_on_fault();
 
   const Parameters& params_;
   UnitSystem units_;
@@ -132,6 +140,7 @@ class Simulation {
   size_t last_active_ = 0;
   uint64_t woken_ = 0;  ///< particles whose step the limiter shortened
   std::string guard_stop_;  ///< why the conservation guard stops the run ("" while it goes on)
+  std::string fault_;       ///< a numerical fault of the last force computation ("" if none)
   std::vector<uint32_t> active_gas_;                  ///< this step's active gas particles
   std::vector<std::vector<uint32_t>> neighbours_;     ///< their SPH neighbours (from the force loop)
   std::vector<Vec3> hydro_acc_;  ///< comoving runs: the hydrodynamic part of each gas particle's acc

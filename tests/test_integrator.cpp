@@ -113,6 +113,46 @@ TEST(Integrator, ConservationGuardWarnsOnceAndStopsPastItsLimit) {
   EXPECT_EQ(rc, 0);
 }
 
+TEST(Integrator, StopFileAndCheckpointSignal) {
+  // A file STOP in the output folder: checkpoint, stop (status 3), the file removed; the
+  // resumed run ends where an uninterrupted one does. SIGUSR1 (its flag here): a checkpoint
+  // after the step, and the run goes on.
+  const std::string dir = fresh_dir("stop_file");
+  const std::string ics = king_ics(dir, 400);
+  ASSERT_EQ(protogal_test::run_simulation(sim_params(dir + "/a", ics, 0.5)), 0);
+  fs::create_directories(dir + "/b/out");
+  std::ofstream(dir + "/b/out/STOP") << "";
+  ASSERT_EQ(protogal_test::run_simulation(sim_params(dir + "/b", ics, 0.5)), 3);
+  EXPECT_FALSE(fs::exists(dir + "/b/out/STOP"));
+  EXPECT_TRUE(fs::exists(dir + "/b/out/restart/restart.hdf5"));
+  ASSERT_EQ(protogal_test::run_simulation(sim_params(dir + "/b", ics, 0.5), true), 0);
+  const Snapshot a = read_snapshot(dir + "/a/out/snap_0001.hdf5"), b = read_snapshot(dir + "/b/out/snap_0001.hdf5");
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (size_t i = 0; i < a.particles.size(); ++i) ASSERT_EQ(a.particles.pos[i], b.particles.pos[i]) << i;
+  g_checkpoint_signal.store(1);
+  ASSERT_EQ(protogal_test::run_simulation(sim_params(dir + "/c", ics, 0.5)), 0);
+  EXPECT_EQ(g_checkpoint_signal.load(), 0);
+  EXPECT_TRUE(fs::exists(dir + "/c/out/restart/restart.hdf5"));
+  EXPECT_TRUE(fs::exists(dir + "/c/out/snap_0001.hdf5"));
+}
+
+TEST(Integrator, NumericalFaultStopsWithACrashSnapshot) {
+  // A step below TimeIntegration:min_step is a fault: status 5, the particle and the field
+  // named, and crash.hdf5 with the state, which the snapshot reader opens.
+  const std::string dir = fresh_dir("fault");
+  const std::string ics = king_ics(dir, 300);
+  testing::internal::CaptureStderr();
+  const int rc = protogal_test::run_simulation(sim_params(dir, ics, 0.5, {{"TimeIntegration:min_step", "0.04"}}));
+  const std::string msg = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(rc, 5);
+  EXPECT_NE(msg.find("particle ID"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("time step (below TimeIntegration:min_step)"), std::string::npos) << msg;
+  const Snapshot crash = read_snapshot(dir + "/out/crash.hdf5");
+  EXPECT_EQ(crash.particles.size(), 300u);
+  EXPECT_GT(crash.header.time, 0.0);
+  EXPECT_LT(crash.header.time, 0.5);
+}
+
 TEST(Integrator, ConstantStepOccupiesOneLevel) {
   const std::string dir = fresh_dir("constant");
   ASSERT_EQ(protogal_test::run_simulation(sim_params(

@@ -8,6 +8,11 @@
 namespace protogal {
 
 void TimestepParams::declare(Parameters& p) {
+  p.declare({.section = "TimeIntegration", .key = "min_step", .type = ParamType::real, .default_value = "0",
+             .unit = "internal time",
+             .doc = "a particle that wants a shorter step stops the run as a numerical fault, with crash.hdf5 "
+                    "(0: no floor; comoving runs: in ln a)",
+             .min = 0.0});
   p.declare({.section = "TimeIntegration", .key = "eta", .type = ParamType::real, .default_value = "0.2",
              .doc = "accuracy of the acceleration criterion dt_i = eta sqrt(eps_i / |a_i|), eps the "
                     "Plummer-equivalent softening",
@@ -27,6 +32,7 @@ TimestepParams TimestepParams::from(const Parameters& p) {
   t.eta = p.real("TimeIntegration", "eta");
   t.max_step = p.real("TimeIntegration", "max_step");
   t.individual_steps = p.boolean("TimeIntegration", "individual_steps");
+  t.min_step = p.real("TimeIntegration", "min_step");
   return t;
 }
 

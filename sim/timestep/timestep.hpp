@@ -22,6 +22,7 @@ struct TimestepParams {
   double eta = 0.2;             ///< dt_i = eta * sqrt(eps_i / |a_i|)
   double max_step = 0.01;       ///< largest step (internal time); the top of the hierarchy
   bool individual_steps = true; ///< false: every particle takes the top step (constant step)
+  double min_step = 0;          ///< a step below this is a numerical fault (0: no floor)
 
   static void declare(Parameters& p);
   static TimestepParams from(const Parameters& p);
