@@ -98,14 +98,21 @@ void Parameters::read_file(const std::string& path) {
   if (root.IsNull()) return;  // an empty file means "all defaults"
   if (!root.IsMap())
     throw InputError(path + ": expected a map of sections (Section: key: value)");
+  // Section names and keys must be plain scalars: a YAML complex key (`? [a, b]`) is
+  // refused with its position, like any other malformed line.
+  auto scalar_name = [&](const YAML::Node& n, const char* what) {
+    if (!n.IsScalar())
+      throw InputError(path + ":" + std::to_string(n.Mark().line + 1) + ": a " + what + " must be a plain name");
+    return n.Scalar();
+  };
   for (const auto& sec : root) {
-    const std::string section = sec.first.as<std::string>();
+    const std::string section = scalar_name(sec.first, "section");
     const int sline = sec.first.Mark().line + 1;
     if (!sec.second.IsMap())
       throw InputError(path + ":" + std::to_string(sline) + ": section '" + section +
                        "' must be a map of key: value");
     for (const auto& kv : sec.second) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = scalar_name(kv.first, "key");
       const std::string origin = path + ":" + std::to_string(kv.first.Mark().line + 1);
       if (!kv.second.IsScalar())
         throw InputError(where(origin, name(section, key)) + ": expected a scalar value");

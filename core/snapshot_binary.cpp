@@ -1,5 +1,6 @@
 // Reads legacy GADGET binary snapshots: SnapFormat 1 and 2, either byte order, single or
 // multi-file (NAME.0, NAME.1, ...).
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -22,6 +23,9 @@ class BinaryFile {
  public:
   explicit BinaryFile(const std::string& path) : path_(path), in_(path, std::ios::binary) {
     if (!in_) throw InputError("'" + path + "': cannot open");
+    std::error_code ec;
+    size_ = std::filesystem::file_size(path, ec);
+    if (ec) throw InputError("'" + path + "': cannot tell its size: " + ec.message());
     const uint32_t first = raw32();
     const uint32_t swapped = bswap(first);
     if (first == 256 || first == 8) swap_ = false;
@@ -81,6 +85,12 @@ class BinaryFile {
   }
   void record(std::vector<char>& bytes) {
     const uint32_t len = fix(raw32());
+    // The length comes from the file: checked against what is left of it before anything
+    // is allocated.
+    const auto at = static_cast<uint64_t>(in_.tellg());
+    if (uint64_t(len) + 4 > size_ - std::min<uint64_t>(at, size_))
+      throw InputError("'" + path_ + "': a record claims " + std::to_string(len) + " bytes, more than the " +
+                       std::to_string(size_ - std::min<uint64_t>(at, size_)) + " left in the file (truncated or damaged)");
     bytes.resize(len);
     in_.read(bytes.data(), len);
     if (uint32_t(in_.gcount()) != len) throw InputError("'" + path_ + "': truncated inside a record of " + std::to_string(len) + " bytes");
@@ -88,20 +98,21 @@ class BinaryFile {
   }
   std::string path_;
   std::ifstream in_;
+  uint64_t size_ = 0;
   bool swap_ = false, format2_ = false;
 };
 
 /// Values of a block as doubles, float32 or float64 by its length.
 std::vector<double> block_reals(const BinaryFile& f, const std::vector<char>& b, size_t count, const std::string& what) {
-  std::vector<double> out(count);
-  if (count == 0) return out;
-  if (b.size() == 4 * count) {
-    for (size_t i = 0; i < count; ++i) out[i] = f.f32(b.data() + 4 * i);
-  } else if (b.size() == 8 * count) {
-    for (size_t i = 0; i < count; ++i) out[i] = f.f64(b.data() + 8 * i);
-  } else {
+  // `count` comes from the header: the block's real length is checked before allocating.
+  if (count > 0 && b.size() != 4 * count && b.size() != 8 * count)
     throw InputError("'" + f.path() + "': block " + what + " holds " + std::to_string(b.size()) + " bytes, expected " +
                      std::to_string(count) + " float32 or float64 values");
+  std::vector<double> out(count);
+  if (b.size() == 4 * count) {
+    for (size_t i = 0; i < count; ++i) out[i] = f.f32(b.data() + 4 * i);
+  } else {
+    for (size_t i = 0; i < count; ++i) out[i] = f.f64(b.data() + 8 * i);
   }
   return out;
 }

@@ -56,6 +56,14 @@ endforeach()
 add_test(NAME install_tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_tree.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install_tree PROPERTIES TIMEOUT 600)
 
+# Every fuzz target briefly, on its seed corpus and the inputs of the crashes it found
+# (tests/fuzz/run.sh: a clang build of its own with libFuzzer, ASan and UBSan).
+find_program(PROTOGAL_CLANGXX clang++)
+if(PROTOGAL_CLANGXX)
+  add_test(NAME fuzz_short COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run.sh 10 ${CMAKE_BINARY_DIR}/fuzz-build)
+  set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1500)
+endif()
+
 # Every analysis tool on GADGET-4, GADGET-2 (single and multi-file), SWIFT and legacy binary snapshots.
 add_test(NAME foreign_snapshots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_snapshots.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(foreign_snapshots PROPERTIES TIMEOUT 300)

@@ -134,6 +134,23 @@ if [ "$rc" -eq 2 ] && grep -q "out_full/snap_0000.hdf5" <<<"$msg" && [ ! -e out_
 else
   echo "FAIL full disk: status $rc, $msg, left: $(ls out_full)"; fail=$((fail + 1))
 fi
+# Sizes from a file are not trusted: a binary record that claims 2 GB in a 300-byte file,
+# and a YAML complex key (both found by tests/fuzz/run.sh).
+"$py" -c "
+import struct
+hdr = struct.pack('<6i', 0, 16, 0, 0, 0, 0) + bytes(232)
+open('huge_record', 'wb').write(struct.pack('<i', 256) + hdr + struct.pack('<i', 256) + struct.pack('<I', 2**31))"
+expect_failure "binary record longer than the file" "" "more than the" -- "$bin/protogal-fof" huge_record -o fof_huge
+"$py" -c "
+import struct
+hdr = struct.pack('<6i', 0, 10**9, 0, 0, 0, 0) + struct.pack('<6d', 0, 0.01, 0, 0, 0, 0) + bytes(184)
+rec = lambda b: struct.pack('<i', len(b)) + b + struct.pack('<i', len(b))
+open('header_count', 'wb').write(rec(hdr) + rec(bytes(48)) + rec(bytes(48)) + rec(bytes(16)))"
+expect_failure "binary header claims 1e9 particles" "" "block POS holds 48 bytes, expected 3000000000" -- \
+  "$bin/protogal-fof" header_count -o fof_count
+printf -- '? [a, b]\n: 1\n' > complex_key.yml
+expect_failure "YAML complex key" "" "complex_key.yml:1: a section must be a plain name" -- \
+  "$bin/protogal-sim" complex_key.yml
 printf 'InitialConditions:\n  file: good.hdf5\n' > req.yml
 expect_failure "missing required key" out_g/snap_0000.hdf5 "missing required parameter TimeIntegration:max_step" -- "$bin/protogal-sim" req.yml
 expect_failure "energy: missing snapshot" diff.csv "no such file" -- \

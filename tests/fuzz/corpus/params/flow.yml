@@ -1,0 +1,2 @@
+# a comment
+CDM: {grid: 32, nu: 2.5, seed: 7}
