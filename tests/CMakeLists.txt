@@ -61,7 +61,7 @@ set_tests_properties(install_tree PROPERTIES TIMEOUT 600)
 find_program(PROTOGAL_CLANGXX clang++)
 if(PROTOGAL_CLANGXX)
   add_test(NAME fuzz_short COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run.sh 10 ${CMAKE_BINARY_DIR}/fuzz-build)
-  set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1500)
+  set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1500 ENVIRONMENT FUZZ_SEED=1)
 endif()
 
 # Every analysis tool on GADGET-4, GADGET-2 (single and multi-file), SWIFT and legacy binary snapshots.

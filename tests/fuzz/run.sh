@@ -4,7 +4,8 @@
 # hang (-timeout), leak or sanitizer report fails it, and the input that did it is kept in
 # BUILD_DIR/crashes/TARGET. Prints the executions per target.
 # Usage: tests/fuzz/run.sh [SECONDS] [BUILD_DIR]   (default 60 s, build-fuzz); FUZZ_TARGETS
-# names others (snapshot_hdf5 mostly exercises libhdf5 itself: see fuzz_snapshot_hdf5.cpp).
+# names others (snapshot_hdf5 mostly exercises libhdf5 itself: see fuzz_snapshot_hdf5.cpp);
+# FUZZ_SEED fixes libFuzzer's seed (the test suite's short run uses 1, so CI repeats itself).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -22,7 +23,7 @@ for t in "${targets[@]}"; do
   cp -r "$here/corpus/$t/." "$work/"
   mkdir -p "$build/crashes/$t"
   log="$build/fuzz_$t.log"
-  if "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+  if "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 -seed="${FUZZ_SEED:-0}" \
        -artifact_prefix="$build/crashes/$t/" "$work" > "$log" 2>&1; then
     echo "ok   fuzz_$t: $(grep -o 'Done [0-9]* runs' "$log" | tail -1) in $seconds s, no crash"
   else
