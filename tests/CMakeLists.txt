@@ -64,6 +64,10 @@ if(PROTOGAL_CLANGXX)
   set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1500 ENVIRONMENT FUZZ_SEED=1)
 endif()
 
+# kill -9 at random instants of an Evrard run, resumed each time: complete files, a bit-identical end.
+add_test(NAME torture_kill9 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/torture/kill9.sh ${CMAKE_BINARY_DIR}/bin 8 1)
+set_tests_properties(torture_kill9 PROPERTIES TIMEOUT 600)
+
 # Every analysis tool on GADGET-4, GADGET-2 (single and multi-file), SWIFT and legacy binary snapshots.
 add_test(NAME foreign_snapshots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_snapshots.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(foreign_snapshots PROPERTIES TIMEOUT 300)
