@@ -51,6 +51,7 @@ RunOutputs::Lengths RunOutputs::lengths() const { return {energy_.bytes(), times
 void RunOutputs::step(uint64_t step, double time, double dt, size_t active, uint64_t interactions, double wall) {
   const std::string row = csv_row({double(step), time, dt, double(active), double(interactions), wall});
   timesteps_ << row;
+  timesteps_.flush();  // whole rows only: a run killed at any instant leaves no partial line
   timesteps_bytes_ += row.size();
 }
 
