@@ -306,8 +306,7 @@ void Simulation::write_statistics(bool force) {
     while (st_.next_stat_time <= t + tol) st_.next_stat_time += stat_interval_;
 }
 
-void Simulation::write_output() {
-  ScopedTimer t(timers_.io);
+void Simulation::write_state(const std::string& path) {
   ParticleStore& p = snap_.particles;
   std::vector<Vec3> w;
   if (line_.comoving()) {
@@ -321,9 +320,14 @@ void Simulation::write_output() {
   } else {
     snap_.header.time = time();
   }
-  const std::string path = log::format("%s/%s_%04d.hdf5", out_dir_.c_str(), basename_.c_str(), st_.next_snapshot);
   write_snapshot(path, snap_, &params_);
   if (line_.comoving()) p.vel = std::move(w);
+}
+
+void Simulation::write_output() {
+  ScopedTimer t(timers_.io);
+  const std::string path = log::format("%s/%s_%04d.hdf5", out_dir_.c_str(), basename_.c_str(), st_.next_snapshot);
+  write_state(path);
   log::info(line_.when(time()) + ": wrote " + path);
   ++st_.next_snapshot;
 }
@@ -361,18 +365,7 @@ void Simulation::check_numerics(const std::vector<uint32_t>& which) {
 
 int Simulation::stop_on_fault() {
   const std::string path = out_dir_ + "/crash.hdf5";
-  ParticleStore& p = snap_.particles;
-  std::vector<Vec3> w = p.vel;
-  if (line_.comoving()) {
-    snap_.header.time = scale_factor();
-    snap_.header.redshift = 1 / scale_factor() - 1;
-    const double divisor = line_.file_velocity_divisor();
-    for (auto& v : p.vel) v /= divisor;
-  } else {
-    snap_.header.time = time();
-  }
-  write_snapshot(path, snap_, &params_, true);
-  p.vel = std::move(w);
+  write_state(path);
   log::error(fault_ + "; the state is in " + path + " (Potential and Acceleration included)");
   outputs_.timing(timers_, wall_seconds(), cpu_seconds(), counts());
   return 5;

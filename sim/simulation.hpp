@@ -102,6 +102,9 @@ class Simulation {
   void compute_forces(const std::vector<uint32_t>& which, bool use_old_acc);
   bool do_step();  ///< false when the run has reached its end
   void write_statistics(bool force);
+  /// Writes the state as a snapshot at `path` in the files' conventions (time or a,
+  /// GADGET's velocity variable).
+  void write_state(const std::string& path);
   void write_output();
   void write_checkpoint();
   std::string checkpoint_path() const;

@@ -19,7 +19,6 @@
 
 #include "cosmology.hpp"
 #include "frame.hpp"
-#include "gravity/gravity.hpp"
 #include "params.hpp"
 
 namespace protogal {
