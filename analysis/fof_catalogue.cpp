@@ -19,9 +19,7 @@ std::string units_note(const Snapshot& s) {
                      s.header.units.length_cm, s.header.has_cosmology ? "/h, comoving" : "");
 }
 
-}  // namespace
-
-void write_fof_catalogue(const std::string& path, const Snapshot& snap, const FofCatalogue& cat) {
+void write_fof_catalogue_file(const std::string& path, const Snapshot& snap, const FofCatalogue& cat) {
   const ParticleStore& p = snap.particles;
   const SnapshotHeader& h = snap.header;
   const size_t n = cat.groups.size();
@@ -97,8 +95,15 @@ void write_fof_catalogue(const std::string& path, const Snapshot& snap, const Fo
     h5::Handle idg = h5::create_group(f.get(), "IDs");
     h5::write_dataset(idg.get(), "ID", ids.data(), ids.size());
     h5::write_dataset(idg.get(), "GroupNr", group_nr.data(), group_nr.size());  // each listed particle's group
+    h5::finish_file(f);
   }
   out.commit();
+}
+
+}  // namespace
+
+void write_fof_catalogue(const std::string& path, const Snapshot& snap, const FofCatalogue& cat) {
+  write_named(path, [&] { write_fof_catalogue_file(path, snap, cat); });
 }
 
 std::string snapshot_number(const std::string& path, size_t index) {

@@ -6,6 +6,7 @@
 
 #include "error.hpp"
 #include "hdf5_util.hpp"
+#include "log.hpp"
 #include "units.hpp"
 
 namespace protogal {
@@ -55,13 +56,47 @@ Vec3 centre_from_params(const Parameters& p, const std::string& section, const P
     const auto pos = h5::read_doubles(g.get(), "GroupPos", n, 3, "'" + path + "' /Group");
     return Vec3(pos[0], pos[1], pos[2]);  // groups are sorted by decreasing length
   }
-  if (particles.size() == 0) throw InputError("no particles to find a centre in");
+  return shrinking_sphere_centre(particles);
+}
+
+Vec3 shrinking_sphere_centre(const ParticleStore& p) {
+  // Far-flung particles (a damaged or foreign file: 1e306, NaN) must not drag the first
+  // sphere's centre of mass away, nor overflow it: the first sphere holds the particles
+  // within 1000 median distances of the coordinate-wise median, the rest are named.
+  std::vector<uint32_t> finite;
+  for (uint32_t i = 0; i < p.size(); ++i)
+    if (p.pos[i].allFinite()) finite.push_back(i);
+  if (finite.empty()) throw InputError("no particles with finite positions to find a centre in");
+  Vec3 median;
+  std::vector<double> x(finite.size());
+  for (int k = 0; k < 3; ++k) {
+    for (size_t j = 0; j < finite.size(); ++j) x[j] = p.pos[finite[j]][k];
+    std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+    median[k] = x[x.size() / 2];
+  }
+  for (size_t j = 0; j < finite.size(); ++j) x[j] = (p.pos[finite[j]] - median).lpNorm<Eigen::Infinity>();
+  std::vector<double> d = x;
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  const double reach = 1e3 * d[d.size() / 2];
+  double m = 0, rmax = 0;
   Vec3 start = Vec3::Zero();
-  for (size_t i = 0; i < particles.size(); ++i) start += particles.mass[i] * particles.pos[i];
-  start /= particles.total_mass();
-  double rmax = 0;
-  for (const auto& x : particles.pos) rmax = std::max(rmax, (x - start).norm());
-  return shrinking_sphere_centre(particles, start, rmax * 1.0001);
+  for (size_t j = 0; j < finite.size(); ++j) {
+    if (!(x[j] <= reach)) continue;
+    const uint32_t i = finite[j];
+    m += p.mass[i];
+    start += p.mass[i] * p.pos[i];
+  }
+  if (!(m > 0)) throw InputError("no particles with positive mass to find a centre in");
+  start /= m;
+  size_t far = p.size() - finite.size();
+  for (size_t j = 0; j < finite.size(); ++j) {
+    if (x[j] <= reach) rmax = std::max(rmax, (p.pos[finite[j]] - start).norm());
+    else ++far;
+  }
+  if (far > 0)
+    log::warn(log::format("%zu particle(s) farther than %.3g length units from the median position (or not finite) "
+                          "are left out of the shrinking-sphere centre", far, reach));
+  return shrinking_sphere_centre(p, start, rmax * 1.0001);
 }
 
 std::vector<RotationBin> rotation_curve(const ParticleStore& p, const Vec3& centre, double r_min, double r_max,

@@ -16,12 +16,15 @@ namespace protogal {
 /// fewer than `min_particles` remain.
 Vec3 shrinking_sphere_centre(const ParticleStore& p, Vec3 start, double radius, double factor = 0.9,
                              size_t min_particles = 100);
+/// The same, started from the centre of mass with a radius holding every particle, except
+/// those (named in a warning) beyond 1000 median distances of the median position or not
+/// finite: a far-flung particle neither drags the start away nor overflows it.
+Vec3 shrinking_sphere_centre(const ParticleStore& p);
 
 /// Declares SECTION:centre (shrinking | given) and SECTION:centre_x, _y, _z, the one way the
 /// analysis tools take a centre.
 void declare_centre_params(Parameters& p, const std::string& section);
-/// The centre those parameters ask for: given, or shrinking spheres started from the centre
-/// of mass with a radius holding every particle.
+/// The centre those parameters ask for: given, the largest FoF group's, or shrinking spheres.
 Vec3 centre_from_params(const Parameters& p, const std::string& section, const ParticleStore& particles);
 
 /// The Rotcurve section of protogal-rotcurve (the centre's keys included).

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -106,6 +107,25 @@ std::vector<NumberRow> read_number_rows(const std::string& path, const std::stri
     if (!r.values.empty()) rows.push_back(std::move(r));
   }
   return rows;
+}
+
+void create_appended_csv(std::ofstream& out, const std::string& path, const std::string& header) {
+  out.open(path, std::ios::trunc);
+  out << header;
+  out.flush();
+  if (!out) throw InputError("cannot write '" + path + "'");
+}
+
+void resume_appended_csv(std::ofstream& out, const std::string& path, uint64_t bytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path) || fs::file_size(path, ec) < bytes)
+    throw InputError("'" + path + "': shorter than at the checkpoint (" + std::to_string(bytes) +
+                     " bytes); cannot resume");
+  fs::resize_file(path, bytes, ec);
+  if (ec) throw InputError("cannot cut '" + path + "' back to its length at the checkpoint: " + ec.message());
+  out.open(path, std::ios::app);
+  if (!out) throw InputError("cannot append to '" + path + "'");
 }
 
 }  // namespace protogal

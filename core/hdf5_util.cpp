@@ -103,6 +103,12 @@ Handle create_file(const std::string& path) {
                  "cannot create HDF5 file '" + path + "'");
 }
 
+void finish_file(Handle& file) {
+  if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) fail("cannot flush it (is the disk full?)");
+  // Objects still open keep the file open past H5Fclose; the flush above has written them.
+  if (H5Fclose(file.release()) < 0) fail("cannot close it (is the disk full?)");
+}
+
 Handle open_file(const std::string& path) {
   silence_errors();
   if (!std::filesystem::exists(path)) fail("'" + path + "': no such file");

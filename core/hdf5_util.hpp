@@ -29,6 +29,12 @@ class Handle {
   hid_t get() const { return id_; }
   explicit operator bool() const { return id_ >= 0; }
   void reset();
+  /// Gives up ownership: the caller closes the identifier.
+  hid_t release() {
+    const hid_t id = id_;
+    id_ = -1;
+    return id;
+  }
 
  private:
   hid_t id_ = -1;
@@ -38,6 +44,9 @@ class Handle {
 void silence_errors();
 
 Handle create_file(const std::string& path);
+/// Writes everything of a file being created to disk and closes it, failing where a full disk
+/// or a file-size limit stops the write (the destructor's close cannot report that).
+void finish_file(Handle& file);
 /// Opens read-only; a missing, truncated or non-HDF5 file gives a clear InputError.
 Handle open_file(const std::string& path);
 Handle create_group(hid_t loc, const std::string& name);

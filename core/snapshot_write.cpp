@@ -154,7 +154,7 @@ void write_snapshot_file(const std::string& path, const Snapshot& snap, const Pa
     }
     write_parameters_group(file.get(), snap, params);
     write_config_group(file.get());
-    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw InputError("cannot flush it (is the disk full?)");
+    h5::finish_file(file);
   }
   out.commit();
 }
@@ -162,12 +162,7 @@ void write_snapshot_file(const std::string& path, const Snapshot& snap, const Pa
 }  // namespace
 
 void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params, bool extra_fields) {
-  // Whatever fails (a full disk, a write error) is reported with the file it was for.
-  try {
-    write_snapshot_file(path, snap, params, extra_fields);
-  } catch (const InputError& e) {
-    throw InputError("cannot write '" + path + "': " + e.what());
-  }
+  write_named(path, [&] { write_snapshot_file(path, snap, params, extra_fields); });
 }
 
 }  // namespace protogal

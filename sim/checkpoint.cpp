@@ -73,6 +73,10 @@ std::vector<int32_t> widen(const std::vector<T>& v) {
 std::string Simulation::checkpoint_path() const { return out_dir_ + "/restart/restart.hdf5"; }
 
 void Simulation::write_checkpoint() {
+  write_named(checkpoint_path(), [&] { write_checkpoint_file(); });
+}
+
+void Simulation::write_checkpoint_file() {
   const double t0 = wall_seconds();
   const std::string path = checkpoint_path();
   ensure_parent_directory(path);
@@ -120,17 +124,32 @@ void Simulation::write_checkpoint() {
     h5::write_dataset(g.get(), "step_begin", b.data(), n);
     h5::write_dataset(g.get(), "step_end", e.data(), n);
     if (line_.comoving()) h5::write_dataset(g.get(), "hydro_acc", flatten(hydro_acc_).data(), ng, 3);
+    h5::finish_file(f);
   }
-  // Keep the previous checkpoint until the new one is complete.
-  std::error_code ec;
-  if (std::filesystem::exists(path)) std::filesystem::rename(path, path + ".bak", ec);
-  out.commit();
+  out.commit_keeping_previous(path + ".bak");
   timers_.io += wall_seconds() - t0;
   log::info(log::format("t = %.6g: checkpoint %s", time(), path.c_str()));
 }
 
 void Simulation::resume() {
-  const std::string path = checkpoint_path();
+  const std::string path = checkpoint_path(), backup = path + ".bak";
+  try {
+    resume_from(path);
+  } catch (const InputError& e) {
+    if (!std::filesystem::exists(backup)) throw;
+    // The damaged file is kept aside for a look, and the previous checkpoint takes its name,
+    // so the next one keeps a good file as its backup.
+    std::error_code ec;
+    std::filesystem::rename(path, path + ".damaged", ec);
+    std::filesystem::create_hard_link(backup, path, ec);
+    if (ec) std::filesystem::copy_file(backup, path, ec);
+    log::warn(std::string(e.what()) + "; resuming from the previous checkpoint (the damaged file is now " + path +
+              ".damaged)");
+    resume_from(path);
+  }
+}
+
+void Simulation::resume_from(const std::string& path) {
   const std::string w = "'" + path + "'";
   h5::Handle f = h5::open_file(path);
   h5::Handle s = h5::open_group(f.get(), "State", path);

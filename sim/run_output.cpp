@@ -1,48 +1,32 @@
 #include "run_output.hpp"
 
-#include <filesystem>
-
 #include "csv.hpp"
 #include "error.hpp"
 #include "log.hpp"
 
 namespace protogal {
 
-namespace {
-
-/// Cuts `path` back to `bytes` and opens it for appending.
-void reopen_at(std::ofstream& out, const std::string& path, uint64_t bytes) {
-  std::error_code ec;
-  std::filesystem::resize_file(path, bytes, ec);
-  if (ec) throw InputError("cannot truncate '" + path + "' to its length at the checkpoint: " + ec.message());
-  out.open(path, std::ios::app);
-}
-
-}  // namespace
-
 void RunOutputs::open(const UnitSystem& units, const std::string& cooling, bool merging) {
   energy_.open(dir_ + "/energy.csv", units, 0, false, cooling);
-  timesteps_.open(dir_ + "/timesteps.csv", std::ios::trunc);
   const std::string head = csv_header({"one row per step; time in internal units, wall_s in seconds"},
                                       {"step", "time", "dt", "active", "interactions", "wall_s"});
-  timesteps_ << head;
+  create_appended_csv(timesteps_, dir_ + "/timesteps.csv", head);
   timesteps_bytes_ = head.size();
   if (!merging) return;
-  merges_.open(dir_ + "/merges.csv", std::ios::trunc);
   const std::string mh = csv_header(
       {"gas particle merges: the survivor keeps its ID and absorbs the other; masses before the merge; "
        "internal units (kinetic_to_heat: energy of the relative motion, heat or lost; spin_lost: |L| about the "
        "pair's centre of mass)"},
       {"time", "survivor_id", "absorbed_id", "survivor_mass", "absorbed_mass", "kinetic_to_heat", "spin_lost"});
-  merges_ << mh;
+  create_appended_csv(merges_, dir_ + "/merges.csv", mh);
   merges_bytes_ = mh.size();
 }
 
 void RunOutputs::resume(const UnitSystem& units, bool merging, const Lengths& at) {
   energy_.open(dir_ + "/energy.csv", units, at.energy, true);
-  reopen_at(timesteps_, dir_ + "/timesteps.csv", at.timesteps);
+  resume_appended_csv(timesteps_, dir_ + "/timesteps.csv", at.timesteps);
   timesteps_bytes_ = at.timesteps;
-  if (merging) reopen_at(merges_, dir_ + "/merges.csv", at.merges);
+  if (merging) resume_appended_csv(merges_, dir_ + "/merges.csv", at.merges);
   merges_bytes_ = at.merges;
 }
 
@@ -56,13 +40,15 @@ void RunOutputs::step(uint64_t step, double time, double dt, size_t active, uint
 }
 
 void RunOutputs::merges(double time, const std::vector<MergeRecord>& records) {
-  for (const MergeRecord& r : records) {
-    const std::string row = csv_row({time, double(r.survivor), double(r.absorbed), r.survivor_mass, r.absorbed_mass,
-                                     r.kinetic_to_heat, r.spin_lost});
-    merges_ << row;
-    merges_bytes_ += row.size();
-  }
+  // One write of whole rows (the stream's buffer would otherwise spill part of a line, and a
+  // run killed then leaves it half-written).
+  std::string rows;
+  for (const MergeRecord& r : records)
+    rows += csv_row({time, double(r.survivor), double(r.absorbed), r.survivor_mass, r.absorbed_mass,
+                     r.kinetic_to_heat, r.spin_lost});
+  merges_ << rows;
   merges_.flush();
+  merges_bytes_ += rows.size();
 }
 
 void RunOutputs::timing(const Timers& tm, double wall, double cpu, const RunCounts& n) const {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "atomic_file.hpp"
 #include "clock.hpp"
 #include "error.hpp"
 #include "log.hpp"
@@ -53,6 +54,8 @@ Simulation::Simulation(const Parameters& params)
   cpu_start_ = process_cpu_seconds();
   last_checkpoint_wall_ = wall_start_;
   std::filesystem::create_directories(out_dir_);
+  const int stale = remove_stale_temporaries(out_dir_) + remove_stale_temporaries(out_dir_ + "/restart");
+  if (stale > 0) log::info(log::format("removed %d unfinished file(s) left in %s by an earlier run", stale, out_dir_.c_str()));
 }
 
 void Simulation::adopt_units(const UnitSystem& u, const Cosmology* cosmology) {

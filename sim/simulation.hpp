@@ -107,7 +107,9 @@ class Simulation {
   void write_state(const std::string& path);
   void write_output();
   void write_checkpoint();
+  void write_checkpoint_file();
   std::string checkpoint_path() const;
+  void resume_from(const std::string& checkpoint);
   double wall_seconds() const;
   double cpu_seconds() const;
   void progress_line();

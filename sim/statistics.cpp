@@ -1,7 +1,5 @@
 #include "statistics.hpp"
 
-#include <filesystem>
-
 #include "csv.hpp"
 #include "error.hpp"
 #include "log.hpp"
@@ -102,17 +100,10 @@ const std::vector<std::string>& StatisticsFile::columns() {
 void StatisticsFile::open(const std::string& path, const UnitSystem& u, uint64_t resume_bytes, bool resume,
                           const std::string& cooling) {
   path_ = path;
-  namespace fs = std::filesystem;
   if (resume) {
-    std::error_code ec;
-    if (!fs::exists(path) || fs::file_size(path, ec) < resume_bytes)
-      throw InputError("'" + path + "': statistics file shorter than at the checkpoint; cannot resume");
-    fs::resize_file(path, resume_bytes, ec);
-    if (ec) throw InputError("cannot truncate '" + path + "': " + ec.message());
-    out_.open(path, std::ios::app);
+    resume_appended_csv(out_, path, resume_bytes);
     bytes_ = resume_bytes;
   } else {
-    out_.open(path, std::ios::trunc);
     const std::string head = csv_header(
         {"protogal statistics: one row per synchronisation point",
          log::format("units: internal (length %.6e cm, mass %.6e g, velocity %.6e cm/s, time %.6e s, G = %.10g); "
@@ -124,10 +115,9 @@ void StatisticsFile::open(const std::string& path, const UnitSystem& u, uint64_t
                      u.length_cm, u.mass_g, u.velocity_cm_per_s, u.time_s(), u.G),
          "cooling: " + cooling},
         columns());
-    out_ << head;
+    create_appended_csv(out_, path, head);
     bytes_ = head.size();
   }
-  if (!out_) throw InputError("cannot write '" + path + "'");
 }
 
 void StatisticsFile::write(double time, const GlobalStats& s, double wall) {

@@ -65,8 +65,12 @@ if(PROTOGAL_CLANGXX)
 endif()
 
 # kill -9 at random instants of an Evrard run, resumed each time: complete files, a bit-identical end.
-add_test(NAME torture_kill9 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/torture/kill9.sh ${CMAKE_BINARY_DIR}/bin 8 1)
-set_tests_properties(torture_kill9 PROPERTIES TIMEOUT 600)
+foreach(case evrard galaxy)
+  add_test(NAME torture_kill9_${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/torture/kill9.sh ${CMAKE_BINARY_DIR}/bin 6 1 ${case})
+  set_tests_properties(torture_kill9_${case} PROPERTIES TIMEOUT 600)
+endforeach()
+add_test(NAME torture_full_disk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/torture/full_disk.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(torture_full_disk PROPERTIES TIMEOUT 300)
 
 # Every analysis tool on GADGET-4, GADGET-2 (single and multi-file), SWIFT and legacy binary snapshots.
 add_test(NAME foreign_snapshots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_snapshots.sh ${CMAKE_BINARY_DIR}/bin)

@@ -39,4 +39,8 @@ check("masses", np.allclose(ad["PartType1", "particle_mass"].d[o], mass, rtol=1e
 r = np.linalg.norm(pos, axis=1)
 sp = ds.sphere([0.0, 0.0, 0.0], (0.5, "code_length"))
 check("sphere selection", len(sp["PartType1", "particle_mass"]) == int((r < 0.5).sum()))
+with h5py.File(path, "r") as f:
+    extra = [k for k in ("Potential", "Acceleration") if k in f["PartType1"]]
+    for k in extra:  # a crash snapshot's extra fields, as yt reads them
+        check(f"{k} through yt", np.allclose(ad["PartType1", k].d[o], f["PartType1"][k][:][order], rtol=1e-12, atol=0))
 finish()

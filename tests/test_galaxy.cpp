@@ -61,6 +61,28 @@ TEST(Galaxy, ShrinkingSpheresFindTheDensityPeak) {
   EXPECT_LT((found - c).norm(), 0.5) << found.transpose();
 }
 
+TEST(Galaxy, ShrinkingSpheresIgnoreFarFlungParticles) {
+  // A damaged or foreign file: one coordinate at -1.3e306 (its square overflows), one at
+  // 1.7e308 (its mass-weighted sum overflows), a NaN, and a heavy particle 1e12 away. The
+  // centre must be the one found without them (to rounding), and finite.
+  const Vec3 c(30, -20, 10);
+  ParticleStore p = sis(20000, 0, 1, 20, c, 5);
+  const Vec3 clean = shrinking_sphere_centre(p);
+  EXPECT_LT((clean - c).norm(), 0.5) << clean.transpose();
+  const size_t n0 = p.size();
+  p.resize(n0 + 4, 0);
+  const Vec3 far[4] = {Vec3(-1.3e306, 0, 0), Vec3(0, 1.7e308, 0), Vec3(std::nan(""), 0, 0), Vec3(0, 0, 1e12)};
+  for (size_t k = 0; k < 4; ++k) {
+    p.type[n0 + k] = type_dm;
+    p.id[n0 + k] = n0 + k + 1;
+    p.mass[n0 + k] = k == 3 ? 1.0 : 1e-4;
+    p.pos[n0 + k] = far[k];
+  }
+  const Vec3 found = shrinking_sphere_centre(p);
+  ASSERT_TRUE(found.allFinite());
+  EXPECT_LT((found - clean).norm(), 1e-9) << found.transpose() << " against " << clean.transpose();
+}
+
 TEST(Galaxy, HotGasFractionUsesEquilibriumTemperatures) {
   const CoolingTable table = CoolingTable::primordial(0.76);
   ParticleStore p;

@@ -5,7 +5,8 @@
 # BUILD_DIR/crashes/TARGET. Prints the executions per target.
 # Usage: tests/fuzz/run.sh [SECONDS] [BUILD_DIR]   (default 60 s, build-fuzz); FUZZ_TARGETS
 # names others (snapshot_hdf5 mostly exercises libhdf5 itself: see fuzz_snapshot_hdf5.cpp);
-# FUZZ_SEED fixes libFuzzer's seed (the test suite's short run uses 1, so CI repeats itself).
+# FUZZ_SEED fixes libFuzzer's seed (the test suite's short run uses 1, so CI repeats itself);
+# FUZZ_RUNS stops each target after that many executions (SECONDS is then only a cap).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -23,9 +24,9 @@ for t in "${targets[@]}"; do
   cp -r "$here/corpus/$t/." "$work/"
   mkdir -p "$build/crashes/$t"
   log="$build/fuzz_$t.log"
-  if "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 -seed="${FUZZ_SEED:-0}" \
+  if "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 -seed="${FUZZ_SEED:-0}" -runs="${FUZZ_RUNS:--1}" \
        -artifact_prefix="$build/crashes/$t/" "$work" > "$log" 2>&1; then
-    echo "ok   fuzz_$t: $(grep -o 'Done [0-9]* runs' "$log" | tail -1) in $seconds s, no crash"
+    echo "ok   fuzz_$t: $(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | tail -1)s, no crash"
   else
     echo "FAIL fuzz_$t: see $log and $build/crashes/$t/"; tail -30 "$log"; fail=1
   fi
