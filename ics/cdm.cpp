@@ -7,6 +7,7 @@
 #include "linear_field.hpp"
 #include "log.hpp"
 #include "placement.hpp"
+#include "spectrum_params.hpp"
 #include "spin.hpp"
 
 namespace protogal {
@@ -17,20 +18,8 @@ void cdm_declare_params(Parameters& p) {
     p.declare({.section = "CDM", .key = key, .type = ParamType::real, .default_value = def, .unit = unit, .doc = doc,
                .min = lo, .max = hi});
   };
-  real("Omega0", "1", "", "matter density parameter today", 1e-3, 10.0);
-  real("OmegaLambda", "0", "", "cosmological constant today", -10.0, 10.0);
-  real("OmegaBaryon", "0.1", "", "baryon density parameter; the gas mass fraction is OmegaBaryon / Omega0", 0.0, 10.0);
-  real("HubbleParam", "0.5", "", "h = H0 / (100 km/s/Mpc)", 0.01, 10.0);
-  real("spectral_index", "1", "", "primordial spectral index n of P(k) = A k^n T(k)^2", -3.0, 5.0);
-  real("sigma8", "0.7", "", "rms linear overdensity in 8 Mpc/h spheres at z = 0 (the paper's value is lost)", 1e-6);
-  p.declare({.section = "CDM", .key = "transfer", .type = ParamType::string, .default_value = "bbks",
-             .doc = "transfer function: bbks (Bardeen et al. 1986, shape Gamma) or table (CDM:transfer_table)",
-             .choices = {"bbks", "table"}});
-  real("shape_gamma", "0", "", "BBKS shape parameter Gamma (0: Omega0 h)", 0.0);
-  p.declare({.section = "CDM", .key = "transfer_table", .type = ParamType::string, .default_value = "",
-             .doc = "text file of k [h/Mpc] and T(k) (e.g. CAMB or CLASS output), for transfer: table"});
-  p.declare({.section = "CDM", .key = "transfer_column", .type = ParamType::integer, .default_value = "2",
-             .doc = "1-based column of T(k) in the transfer table (column 1 is k)", .min = 2.0, .max = 100.0});
+  declare_cosmology_params(p, "CDM", {.omega0 = "1", .omega_lambda = "0", .omega_baryon = "0.1", .hubble = "0.5",
+                                      .spectral_index = "1", .sigma8 = "0.7", .transfer = "bbks"});
   real("z_start", "30", "", "redshift of the initial conditions", 0.0, 1e4);
   real("radius", "1.46", "Mpc (comoving)", "radius of the sphere kept (physical Mpc at z = 0, no h)", 1e-4);
   real("box", "12", "Mpc (comoving)", "side of the periodic box of the random field (must be well above 2 radius)",
@@ -79,13 +68,7 @@ struct CdmSettings {
 
   static CdmSettings from(const Parameters& prm) {
     CdmSettings c;
-    c.cosmo.omega0 = prm.real("CDM", "Omega0");
-    c.cosmo.omega_lambda = prm.real("CDM", "OmegaLambda");
-    c.cosmo.omega_baryon = prm.real("CDM", "OmegaBaryon");
-    c.cosmo.hubble_param = prm.real("CDM", "HubbleParam");
-    if (c.cosmo.omega_baryon >= c.cosmo.omega0)
-      throw InputError(log::format("CDM:OmegaBaryon (%g) must be below CDM:Omega0 (%g)", c.cosmo.omega_baryon,
-                                   c.cosmo.omega0));
+    c.cosmo = cosmology_from_params(prm, "CDM");
     c.h = c.cosmo.hubble_param;
     c.units.G = c.units.G_from_units();  // GADGET defaults: kpc/h, 1e10 Msun/h, km/s
     c.z = prm.real("CDM", "z_start");
@@ -106,17 +89,6 @@ struct CdmSettings {
     return c;
   }
 };
-
-/// Stage 1a: the spectrum, normalised at z = 0 (Mpc/h).
-PowerSpectrum cdm_spectrum(const Parameters& prm, const CdmSettings& c) {
-  const double gamma = prm.real("CDM", "shape_gamma") > 0 ? prm.real("CDM", "shape_gamma") : c.cosmo.omega0 * c.h;
-  const double n_s = prm.real("CDM", "spectral_index"), s8 = prm.real("CDM", "sigma8");
-  return prm.string("CDM", "transfer") == "table"
-             ? PowerSpectrum::tabulated(TransferTable(prm.string("CDM", "transfer_table"),
-                                                      int(prm.integer("CDM", "transfer_column"))),
-                                        n_s, s8)
-             : PowerSpectrum::bbks(gamma, n_s, s8);
-}
 
 /// Stage 1b: the Hoffman-Ribak constraint on the top-hat-filtered overdensity at the
 /// origin (or, unconstrained, what the realisation has there).
@@ -220,7 +192,7 @@ void spin_up(const Parameters& prm, const CdmSettings& c, std::vector<Vec3>& u_p
 
 Snapshot cdm_make(const Parameters& prm, CdmReport& rep) {
   const CdmSettings c = CdmSettings::from(prm);
-  const PowerSpectrum P = cdm_spectrum(prm, c);
+  const PowerSpectrum P = spectrum_from_params(prm, "CDM");
   LinearField field(c.grid, c.box, P, static_cast<unsigned long>(prm.integer("CDM", "seed")));
   constrain(prm, c, P, field, rep);
   const Background bg(c.cosmo, hubble_100_internal(c.units));

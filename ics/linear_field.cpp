@@ -10,7 +10,8 @@
 
 namespace protogal {
 
-LinearField::LinearField(int n, double box, const PowerSpectrum& P, unsigned long seed) : n_(n), box_(box), P_(P) {
+LinearField::LinearField(int n, double box, const PowerSpectrum& P, unsigned long seed, FieldRealisation how)
+    : n_(n), box_(box), P_(P) {
   if (n < 4 || n % 2 != 0) throw InputError("the field grid size must be even and >= 4");
   if (!(box > 0)) throw InputError("the field box side must be > 0");
   const size_t nr = size_t(n) * n * n, nk = size_t(n) * n * (n / 2 + 1);
@@ -28,16 +29,31 @@ LinearField::LinearField(int n, double box, const PowerSpectrum& P, unsigned lon
   fftw_execute(r2c);
   fftw_destroy_plan(r2c);
   // <|W_k|^2> = n^3 for unit white noise, so this scaling gives <|d_k|^2> = P(k) / L^3.
+  // A fixed amplitude keeps the phase only; the scaling by a real function of |k| keeps the
+  // Hermitian pairs on the self-conjugate planes consistent.
   const double volume = box * box * box;
-  const double norm = 1.0 / std::sqrt(double(nr));
+  const double norm = (how.inverted ? -1.0 : 1.0) / std::sqrt(double(nr));
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
       for (int l = 0; l <= n / 2; ++l) {
         const double kx = k_wave(i), ky = k_wave(j), kz = k_wave(l);
         const double k = std::sqrt(kx * kx + ky * ky + kz * kz);
         const size_t idx = k_index(i, j, l);
-        modes_[idx] = k > 0 ? work_k_[idx] * (norm * std::sqrt(P(k) / volume)) : 0.0;
+        std::complex<double> w = work_k_[idx];
+        if (how.fixed_amplitude && std::abs(w) > 0) w *= std::sqrt(double(nr)) / std::abs(w);
+        modes_[idx] = k > 0 ? w * (norm * std::sqrt(P(k) / volume)) : 0.0;
       }
+}
+
+LinearField::LinearField(int n, double box, const PowerSpectrum& P, const std::vector<double>& density)
+    : n_(n), box_(box), P_(P) {
+  if (n < 4 || n % 2 != 0) throw InputError("the field grid size must be even and >= 4");
+  if (density.size() != size_t(n) * n * n) throw InputError("the density grid does not hold n^3 values");
+  work_k_.resize(size_t(n) * n * (n / 2 + 1));
+  work_x_.resize(density.size());
+  c2r_ = fftw_plan_dft_c2r_3d(n, n, n, reinterpret_cast<fftw_complex*>(work_k_.data()), work_x_.data(),
+                              FFTW_ESTIMATE);
+  modes_ = to_modes(density);
 }
 
 LinearField::~LinearField() {
@@ -118,9 +134,22 @@ std::vector<double> LinearField::filtered_density(double R) const {
   return to_real(m);
 }
 
-std::array<std::vector<double>, 3> LinearField::displacement() const {
+std::vector<std::complex<double>> LinearField::to_modes(const std::vector<double>& field) const {
+  std::vector<double> x = field;
+  std::vector<std::complex<double>> m(work_k_.size());
+  fftw_plan r2c = fftw_plan_dft_r2c_3d(n_, n_, n_, x.data(), reinterpret_cast<fftw_complex*>(m.data()), FFTW_ESTIMATE);
+  fftw_execute(r2c);
+  fftw_destroy_plan(r2c);
+  const double inv = 1.0 / double(field.size());  // delta(x) = sum_k d_k e^{ikx}
+  for (auto& c : m) c *= inv;
+  m[0] = 0;
+  return m;
+}
+
+std::array<std::vector<double>, 3> LinearField::gradient_of_inverse_laplacian(
+    const std::vector<std::complex<double>>& modes, const Vec3& shift) const {
   std::array<std::vector<double>, 3> s;
-  std::vector<std::complex<double>> m(modes_.size());
+  std::vector<std::complex<double>> m(modes.size());
   const std::complex<double> I(0, 1);
   for (int axis = 0; axis < 3; ++axis) {
     for (int i = 0; i < n_; ++i)
@@ -130,11 +159,45 @@ std::array<std::vector<double>, 3> LinearField::displacement() const {
           const double k2 = kx * kx + ky * ky + kz * kz;
           const double ka = axis == 0 ? kx : axis == 1 ? ky : kz;
           const size_t idx = k_index(i, j, l);
-          m[idx] = k2 > 0 ? I * ka / k2 * modes_[idx] : 0.0;  // s_k = i k d_k / k^2
+          const double phase = kx * shift[0] + ky * shift[1] + kz * shift[2];
+          const std::complex<double> moved = phase != 0 ? std::polar(1.0, phase) : 1.0;
+          m[idx] = k2 > 0 ? I * ka / k2 * modes[idx] * moved : 0.0;  // s_k = i k d_k / k^2
         }
     s[axis] = to_real(m);
   }
   return s;
+}
+
+std::array<std::vector<double>, 3> LinearField::displacement(const Vec3& shift) const {
+  return gradient_of_inverse_laplacian(modes_, shift);
+}
+
+std::array<std::vector<double>, 3> LinearField::second_order_displacement(const Vec3& shift) const {
+  // phi_,ab from its modes k_a k_b d_k / k^2 (lap phi = delta); the diagonal keeps the
+  // Nyquist frequency, the mixed ones drop it as first derivatives do.
+  auto hessian = [&](int a, int b) {
+    std::vector<std::complex<double>> m(modes_.size());
+    for (int i = 0; i < n_; ++i)
+      for (int j = 0; j < n_; ++j)
+        for (int l = 0; l <= n_ / 2; ++l) {
+          const double kw[3] = {k_wave(i), k_wave(j), k_wave(l)};
+          const double kc[3] = {k_component(i), k_component(j), k_component(l)};
+          const double k2 = kw[0] * kw[0] + kw[1] * kw[1] + kw[2] * kw[2];
+          const double kk = a == b ? kw[a] * kw[a] : kc[a] * kc[b];
+          const size_t idx = k_index(i, j, l);
+          m[idx] = k2 > 0 ? kk / k2 * modes_[idx] : 0.0;
+        }
+    return to_real(m);
+  };
+  const auto xx = hessian(0, 0), yy = hessian(1, 1), zz = hessian(2, 2);
+  const auto xy = hessian(0, 1), xz = hessian(0, 2), yz = hessian(1, 2);
+  std::vector<double> source(xx.size());
+  for (size_t c = 0; c < source.size(); ++c)
+    source[c] = xx[c] * yy[c] + xx[c] * zz[c] + yy[c] * zz[c] - xy[c] * xy[c] - xz[c] * xz[c] - yz[c] * yz[c];
+  // grad phi2 = i k phi2_k with phi2_k = -S_k / k^2: the first-order operator on -S.
+  std::vector<std::complex<double>> m = to_modes(source);
+  for (auto& c : m) c = -c;
+  return gradient_of_inverse_laplacian(m, shift);
 }
 
 std::vector<LinearField::PowerBin> LinearField::measure_power(int bins) const {

@@ -1,6 +1,7 @@
 // A Gaussian random realisation of the linear density field on a periodic FFTW grid, the
-// Hoffman & Ribak (1991) constraint on its top-hat-filtered value at the origin, and the
-// Zel'dovich displacement field (docs/physics.md#cdm-proto-galaxy).
+// Hoffman & Ribak (1991) constraint on its top-hat-filtered value at the origin, the
+// Zel'dovich displacement field and the second-order (2LPT) one
+// (docs/physics.md#cdm-proto-galaxy, #periodic-boxes).
 //
 // Conventions: cell j sits at x = j L / n (the origin is cell 0); delta(x) = sum_k d_k
 // e^{ik.x} with <|d_k|^2> = P(k) / L^3. The white noise is drawn serially in real space
@@ -20,10 +21,20 @@
 
 namespace protogal {
 
+/// How the modes are drawn: Gaussian (Rayleigh amplitudes), or with |d_k|^2 = P(k)/L^3
+/// exactly and random phases (Angulo & Pontzen 2016); `inverted` flips every phase by pi,
+/// the partner of a pair whose mean cancels the leading cosmic variance.
+struct FieldRealisation {
+  bool fixed_amplitude = false;
+  bool inverted = false;
+};
+
 class LinearField {
  public:
   /// Unconstrained realisation: n^3 cells (n even), box side L [Mpc/h].
-  LinearField(int n, double box, const PowerSpectrum& P, unsigned long seed);
+  LinearField(int n, double box, const PowerSpectrum& P, unsigned long seed, FieldRealisation how = {});
+  /// A given field on the grid (row-major, index (i n + j) n + k): for tests with known modes.
+  LinearField(int n, double box, const PowerSpectrum& P, const std::vector<double>& density);
   ~LinearField();
   LinearField(const LinearField&) = delete;
   LinearField& operator=(const LinearField&) = delete;
@@ -45,8 +56,14 @@ class LinearField {
   std::vector<double> density() const;
   /// The top-hat-smoothed field in real space (an independent check of the constraint).
   std::vector<double> filtered_density(double R) const;
-  /// Zel'dovich displacement s with div s = -delta, on the grid (Mpc/h), one array per axis.
-  std::array<std::vector<double>, 3> displacement() const;
+  /// Zel'dovich displacement s with div s = -delta, on the grid (Mpc/h), one array per axis;
+  /// with `shift`, at the grid points moved by it (a phase in Fourier space, exact for the
+  /// grid's modes: the gas lattice sits half a cell from the dark matter's).
+  std::array<std::vector<double>, 3> displacement(const Vec3& shift = Vec3::Zero()) const;
+  /// The second-order displacement grad phi2, with lap phi2 = sum_{i<j} (phi_,ii phi_,jj -
+  /// phi_,ij^2) and lap phi = delta (Scoccimarro 1998): x = q + D1 s + D2 grad phi2 with
+  /// D2 ~ -3/7 D1^2 (the caller's factor).
+  std::array<std::vector<double>, 3> second_order_displacement(const Vec3& shift = Vec3::Zero()) const;
 
   /// Spherically averaged power of the realisation in `bins` logarithmic k bins between
   /// the fundamental and the Nyquist frequency: k, measured P, mean of the input P over
@@ -69,6 +86,11 @@ class LinearField {
   template <class F>
   void for_each_mode(F&& f) const;
   std::vector<double> to_real(const std::vector<std::complex<double>>& modes) const;
+  /// The modes of a real grid field, in this class's normalisation.
+  std::vector<std::complex<double>> to_modes(const std::vector<double>& field) const;
+  /// i k m_k / k^2 at the grid moved by `shift`, in real space, per axis.
+  std::array<std::vector<double>, 3> gradient_of_inverse_laplacian(const std::vector<std::complex<double>>& m,
+                                                                    const Vec3& shift) const;
 
   int n_;
   double box_;

@@ -1,5 +1,6 @@
 #include "models.hpp"
 
+#include "box.hpp"
 #include "cdm.hpp"
 #include "error.hpp"
 #include "evrard.hpp"
@@ -17,6 +18,8 @@ const std::vector<IcModel>& ic_models() {
        rotating_declare_params, rotating_make},
       {"cdm-sphere", "CDM proto-galaxy: constrained BBKS peak, Zel'dovich ICs at z_start, GADGET units (paper Sect. 4.4)",
        cdm_declare_params, [](const Parameters& p) { return cdm_make(p); }},
+      {"cdm-box", "periodic LCDM box: N^3 dark matter (and gas), Zel'dovich or 2LPT at z_start, GADGET units",
+       box_declare_params, box_make},
   };
   return models;
 }

@@ -55,12 +55,83 @@ double TransferTable::operator()(double k) const {
   return std::exp(gsl_spline_eval(spline_.get(), lk, accel_.get()));
 }
 
-double PowerSpectrum::transfer(double k) const { return table_ ? (*table_)(k) : bbks_transfer(k, gamma_); }
+EisensteinHu::EisensteinHu(double omega_matter, double omega_baryon, double h, bool wiggles)
+    : wiggles_(wiggles), h_(h), om_hh_(omega_matter * h * h), fb_(omega_baryon / omega_matter),
+      fc_(1 - omega_baryon / omega_matter), theta_(2.728 / 2.7) {
+  if (!(omega_matter > 0) || omega_baryon < 0 || omega_baryon >= omega_matter || !(h > 0))
+    throw InputError(log::format("Eisenstein & Hu transfer function: need 0 <= Omega_b (%g) < Omega_m (%g) and h > 0",
+                                 omega_baryon, omega_matter));
+  const double ob_hh = omega_baryon * h * h, t2 = theta_ * theta_, t4 = t2 * t2;
+  if (!wiggles) {
+    s_ = 44.5 * std::log(9.83 / om_hh_) / std::sqrt(1 + 10 * std::pow(ob_hh, 0.75));  // eq. 26, Mpc
+    alpha_gamma_ = 1 - 0.328 * std::log(431 * om_hh_) * fb_ + 0.38 * std::log(22.3 * om_hh_) * fb_ * fb_;  // eq. 31
+    return;
+  }
+  if (!(omega_baryon > 0)) throw InputError("Eisenstein & Hu transfer function with wiggles: need Omega_b > 0");
+  const double z_eq = 2.50e4 * om_hh_ / t4;  // eq. 2
+  k_eq_ = 7.46e-2 * om_hh_ / t2;             // eq. 3, 1/Mpc
+  const double b1 = 0.313 * std::pow(om_hh_, -0.419) * (1 + 0.607 * std::pow(om_hh_, 0.674));  // eq. 4
+  const double b2 = 0.238 * std::pow(om_hh_, 0.223);
+  const double z_d = 1291 * std::pow(om_hh_, 0.251) / (1 + 0.659 * std::pow(om_hh_, 0.828)) * (1 + b1 * std::pow(ob_hh, b2));
+  const double R_d = 31.5 * ob_hh / t4 * (1e3 / z_d), R_eq = 31.5 * ob_hh / t4 * (1e3 / z_eq);  // eq. 5
+  s_ = 2 / (3 * k_eq_) * std::sqrt(6 / R_eq) *
+       std::log((std::sqrt(1 + R_d) + std::sqrt(R_d + R_eq)) / (1 + std::sqrt(R_eq)));  // eq. 6
+  k_silk_ = 1.6 * std::pow(ob_hh, 0.52) * std::pow(om_hh_, 0.73) * (1 + std::pow(10.4 * om_hh_, -0.95));  // eq. 7
+  const double a1 = std::pow(46.9 * om_hh_, 0.670) * (1 + std::pow(32.1 * om_hh_, -0.532));  // eq. 11
+  const double a2 = std::pow(12.0 * om_hh_, 0.424) * (1 + std::pow(45.0 * om_hh_, -0.582));
+  alpha_c_ = std::pow(a1, -fb_) * std::pow(a2, -fb_ * fb_ * fb_);
+  const double bb1 = 0.944 / (1 + std::pow(458 * om_hh_, -0.708));  // eq. 12
+  const double bb2 = std::pow(0.395 * om_hh_, -0.0266);
+  beta_c_ = 1 / (1 + bb1 * (std::pow(fc_, bb2) - 1));
+  const double y = (1 + z_eq) / (1 + z_d);  // eq. 15
+  const double G = y * (-6 * std::sqrt(1 + y) + (2 + 3 * y) * std::log((std::sqrt(1 + y) + 1) / (std::sqrt(1 + y) - 1)));
+  alpha_b_ = 2.07 * k_eq_ * s_ * std::pow(1 + R_d, -0.75) * G;  // eq. 14
+  beta_node_ = 8.41 * std::pow(om_hh_, 0.435);                  // eq. 23
+  beta_b_ = 0.5 + fb_ + (3 - 2 * fb_) * std::sqrt(std::pow(17.2 * om_hh_, 2) + 1);  // eq. 24
+}
+
+namespace {
+
+/// The pressureless T_0(k, alpha_c, beta_c) of eqs. 19-20 (q from eq. 10).
+double eh_t0(double q, double alpha, double beta) {
+  const double L = std::log(M_E + 1.8 * beta * q);
+  const double C = 14.2 / alpha + 386 / (1 + 69.9 * std::pow(q, 1.08));
+  return L / (L + C * q * q);
+}
+
+}  // namespace
+
+double EisensteinHu::full(double k) const {
+  const double q = k / (13.41 * k_eq_);  // eq. 10
+  const double ks = k * s_;
+  const double f = 1 / (1 + std::pow(ks / 5.4, 4));  // eq. 18
+  const double Tc = f * eh_t0(q, 1, beta_c_) + (1 - f) * eh_t0(q, alpha_c_, beta_c_);  // eq. 17
+  const double s_tilde = s_ / std::cbrt(1 + std::pow(beta_node_ / ks, 3));          // eq. 22
+  const double x = k * s_tilde;
+  const double j0 = x < 1e-6 ? 1 - x * x / 6 : std::sin(x) / x;
+  const double Tb = (eh_t0(q, 1, 1) / (1 + std::pow(ks / 5.2, 2)) +
+                     alpha_b_ / (1 + std::pow(beta_b_ / ks, 3)) * std::exp(-std::pow(k / k_silk_, 1.4))) *
+                    j0;  // eq. 21
+  return fb_ * Tb + fc_ * Tc;  // eq. 16
+}
+
+double EisensteinHu::no_wiggle(double k) const {
+  const double gamma_eff = om_hh_ / h_ * (alpha_gamma_ + (1 - alpha_gamma_) / (1 + std::pow(0.43 * k * s_, 4)));  // eq. 30
+  const double q = k / h_ * theta_ * theta_ / gamma_eff;  // eq. 28
+  const double L = std::log(2 * M_E + 1.8 * q), C = 14.2 + 731 / (1 + 62.5 * q);  // eq. 29
+  return L / (L + C * q * q);
+}
+
+double EisensteinHu::operator()(double k) const {
+  if (!(k > 0)) return 1;
+  return wiggles_ ? full(k * h_) : no_wiggle(k * h_);
+}
+
 
 PowerSpectrum PowerSpectrum::bbks(double gamma, double spectral_index, double sigma8) {
   if (!(gamma > 0)) throw InputError("BBKS shape parameter Gamma must be > 0");
   PowerSpectrum P;
-  P.gamma_ = gamma;
+  P.transfer_ = [gamma](double k) { return bbks_transfer(k, gamma); };
   P.n_ = spectral_index;
   P.normalise(sigma8);
   return P;
@@ -68,7 +139,15 @@ PowerSpectrum PowerSpectrum::bbks(double gamma, double spectral_index, double si
 
 PowerSpectrum PowerSpectrum::tabulated(const TransferTable& table, double spectral_index, double sigma8) {
   PowerSpectrum P;
-  P.table_ = std::make_shared<TransferTable>(table);
+  P.transfer_ = [t = std::make_shared<TransferTable>(table)](double k) { return (*t)(k); };
+  P.n_ = spectral_index;
+  P.normalise(sigma8);
+  return P;
+}
+
+PowerSpectrum PowerSpectrum::eisenstein_hu(const EisensteinHu& fit, double spectral_index, double sigma8) {
+  PowerSpectrum P;
+  P.transfer_ = fit;
   P.n_ = spectral_index;
   P.normalise(sigma8);
   return P;

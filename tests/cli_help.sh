@@ -19,7 +19,7 @@ check() {
   done
   echo "ok   $tool: --help and --help-params ($(wc -l <<<"$params") lines)"
 }
-check protogal-ics "# protogal-ics king" "King:" "Evrard:" "Rotating:" "CDM:"
+check protogal-ics "# protogal-ics king" "King:" "Evrard:" "Rotating:" "CDM:" "Box:"
 check protogal-sim "Gravity:" "Hydro:" "Cooling:" "TimeIntegration:" "Output:"
 check protogal-energy "protogal-energy takes no parameters"
 check protogal-profile "Profile:"
@@ -28,6 +28,7 @@ check protogal-rotcurve "Rotcurve:"
 check protogal-hotgas "Hotgas:"
 check protogal-fof "FoF:"
 check protogal-map "Map:"
+check protogal-power "Power:"
 # One model's parameters alone.
 one=$("$bin/protogal-ics" evrard --help-params)
 if grep -q "^Evrard:" <<<"$one" && ! grep -q "^King:" <<<"$one"; then echo "ok   protogal-ics evrard --help-params: Evrard only"

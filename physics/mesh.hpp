@@ -1,0 +1,54 @@
+// Particles on a periodic mesh and the power spectrum of the result (docs/physics.md#power-spectrum):
+// cloud-in-cell or triangular-shaped-cloud assignment, FFTW transforms, the assignment
+// window divided out, Poisson shot noise removed, and folding to reach beyond the mesh's
+// Nyquist frequency (Jenkins et al. 1998). Shared by protogal-power and the checks of the
+// box initial conditions; the particle-mesh force of TreePM builds on the same assignment.
+#pragma once
+#include <complex>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "particles.hpp"
+
+namespace protogal {
+
+enum class MeshAssignment { cic, tsc };
+/// "cic" or "tsc"; InputError otherwise.
+MeshAssignment mesh_assignment(const std::string& name);
+
+/// The density contrast rho / rho_mean - 1 on n^3 cells of a periodic box of side `box`
+/// (row-major, cell (i, j, l) at (i, j, l) box / n), from the particles `which` (all when
+/// empty). Positions are taken modulo the box, so a folded box is `box / F`; with `offset`
+/// the mesh's points sit that much further along every axis.
+std::vector<double> density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
+                                     MeshAssignment scheme, double offset = 0);
+/// The modes (FFTW's r2c layout, unnormalised) of a real field on n^3 cells.
+std::vector<std::complex<double>> mesh_modes(const std::vector<double>& field, int n);
+/// The modes of the particles' density contrast from two interlaced meshes, which cancels
+/// the aliased images of odd order.
+std::vector<std::complex<double>> interlaced_modes(const ParticleStore& p, const std::vector<uint32_t>& which,
+                                                   double box, int n, MeshAssignment scheme);
+
+struct PowerEstimate {
+  double k = 0;      ///< mean |k| of the bin's modes
+  double power = 0;  ///< P(k), in box-length^3 units, window and (optionally) shot noise removed
+  double shot_noise = 0;
+  uint64_t modes = 0;  ///< independent modes (Hermitian pairs counted once)
+};
+
+/// P(k) from the modes of a density contrast on n^3 cells, in bins of width 2 pi / box from
+/// the fundamental up to the Nyquist frequency, the assignment's window divided out;
+/// `shot_noise` (box^3 / N for N equal masses) is subtracted.
+std::vector<PowerEstimate> mesh_power(const std::vector<std::complex<double>>& modes, int n, double box,
+                                      MeshAssignment scheme, double shot_noise);
+
+/// The power spectrum of particles (interlaced meshes): the estimate up to half the mesh's
+/// Nyquist frequency, then
+/// that of the box folded `fold`, `fold^2`, ... times (`levels` in all), each over the next
+/// range of k. Shot noise sum(m^2) / (sum m)^2 box^3 is removed when `subtract_shot_noise`.
+std::vector<PowerEstimate> particle_power(const ParticleStore& p, const std::vector<uint32_t>& which, double box,
+                                          int n, MeshAssignment scheme, int fold, int levels,
+                                          bool subtract_shot_noise);
+
+}  // namespace protogal
