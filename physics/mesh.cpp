@@ -96,6 +96,23 @@ std::vector<double> density_contrast(const ParticleStore& p, const std::vector<u
   return rho;
 }
 
+double mesh_interpolate(const std::vector<double>& field, int n, double box, const Vec3& x, MeshAssignment scheme) {
+  long long first[3];
+  double w[3][3];
+  int width = 0;
+  for (int d = 0; d < 3; ++d) {
+    const double y = x[d] - box * std::floor(x[d] / box);
+    width = axis_weights(y / box * n, scheme, first[d], w[d]);
+  }
+  double v = 0;
+  for (int a = 0; a < width; ++a)
+    for (int b = 0; b < width; ++b)
+      for (int c = 0; c < width; ++c)
+        v += w[0][a] * w[1][b] * w[2][c] *
+             field[(wrap(first[0] + a, n) * n + wrap(first[1] + b, n)) * n + wrap(first[2] + c, n)];
+  return v;
+}
+
 std::vector<PowerEstimate> mesh_power(const std::vector<std::complex<double>>& dk, int n, double box,
                                       MeshAssignment scheme, double shot_noise) {
   const double kf = 2 * M_PI / box, volume = box * box * box, norm = 1.0 / (double(n) * n * n);

@@ -30,6 +30,10 @@ std::vector<std::complex<double>> mesh_modes(const std::vector<double>& field, i
 std::vector<std::complex<double>> interlaced_modes(const ParticleStore& p, const std::vector<uint32_t>& which,
                                                    double box, int n, MeshAssignment scheme);
 
+/// A mesh field (row-major, as density_contrast's) at position x, with the weights of the
+/// same assignment (so that a particle feels no force of its own from the mesh).
+double mesh_interpolate(const std::vector<double>& field, int n, double box, const Vec3& x, MeshAssignment scheme);
+
 struct PowerEstimate {
   double k = 0;      ///< mean |k| of the bin's modes
   double power = 0;  ///< P(k), in box-length^3 units, window and (optionally) shot noise removed

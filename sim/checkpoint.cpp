@@ -15,7 +15,7 @@ namespace protogal {
 
 namespace {
 
-constexpr int32_t kCheckpointVersion = 4;
+constexpr int32_t kCheckpointVersion = 5;
 
 /// Every scalar of the checkpointed state, by attribute name: `f(name, field)` for each.
 template <class F>
@@ -124,6 +124,10 @@ void Simulation::write_checkpoint_file() {
     h5::write_dataset(g.get(), "step_begin", b.data(), n);
     h5::write_dataset(g.get(), "step_end", e.data(), n);
     if (line_.comoving()) h5::write_dataset(g.get(), "hydro_acc", flatten(hydro_acc_).data(), ng, 3);
+    if (gravity_.periodic_box() > 0) {
+      h5::write_dataset(g.get(), "pm_acc", flatten(gravity_.long_range_acc()).data(), n, 3);
+      h5::write_dataset(g.get(), "pm_pot", gravity_.long_range_pot().data(), n, 1);
+    }
     h5::finish_file(f);
   }
   out.commit_keeping_previous(path + ".bak");
@@ -181,6 +185,7 @@ void Simulation::resume_from(const std::string& path) {
   adopt_units(us, comoving ? &snap_.header.cosmology : nullptr);
   line_.restore(h5::read_attr_doubles(s.get(), "sync_times", w), pos);
   snap_.header.box_size = h5::read_attr_double(s.get(), "box_size", w);
+  gravity_.set_periodic(snap_.header.box_size);
   const double end_param = params_.real("TimeIntegration", "time_end");
   const double t_last = line_.sync_times().back();
   if (std::fabs(t_last - (comoving ? std::log(std::max(end_param, 1e-300)) : end_param)) >
@@ -215,6 +220,9 @@ void Simulation::resume_from(const std::string& path) {
   snap_.header.units = units_;
   setup_hydro();
   if (comoving) hydro_acc_ = unflatten(h5::read_doubles(g.get(), "hydro_acc", ng, 3, w));
+  if (gravity_.periodic_box() > 0)
+    gravity_.restore_long_range(unflatten(h5::read_doubles(g.get(), "pm_acc", n, 3, w)),
+                                h5::read_doubles(g.get(), "pm_pot", n, 1, w));
   outputs_.resume(units_, merging_.enabled, lengths);
   outputs_.progress().start(log::format("resumed from %s at %s, step %llu", path.c_str(),
                                         line_.span(time()).c_str(), static_cast<unsigned long long>(st_.step)));

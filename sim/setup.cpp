@@ -115,6 +115,20 @@ double Simulation::read_initial_conditions() {
                                  "(Omega0, OmegaLambda, HubbleParam in /Header or /Parameters)",
                                  ic.c_str(), hd.redshift));
   adopt_units(units, comoving ? &hd.cosmology : nullptr);
+  if (hd.box_size > 0) {
+    // A periodic box: TreePM gravity. Gas needs the same nearest-image rule in every SPH
+    // walk, which the hydrodynamics does not have yet.
+    if (snap_.particles.count(type_gas) > 0)
+      throw InputError(log::format("'%s': a periodic box (BoxSize %g) with gas particles: periodic SPH is not "
+                                   "implemented yet; periodic runs take dark matter only (protogal-ics cdm-box "
+                                   "-P Box:gas=false)",
+                                   ic.c_str(), hd.box_size));
+    gravity_.set_periodic(hd.box_size);
+    log::info(log::format("periodic box of side %g: TreePM gravity, mesh %d^3, r_s = %g, tree cut-off %g", hd.box_size,
+                          gravity_.params().pm_mesh, gravity_.params().pm_split_cells * hd.box_size /
+                          gravity_.params().pm_mesh, gravity_.params().pm_cutoff * gravity_.params().pm_split_cells *
+                          hd.box_size / gravity_.params().pm_mesh));
+  }
   const double t_begin = params_.real("TimeIntegration", "time_begin");
   if (!comoving) return t_begin;
   // TimeIntegration:time_begin is the starting scale factor (0: the file's redshift).
@@ -126,9 +140,9 @@ double Simulation::read_initial_conditions() {
   // GADGET's velocity variable v_pec / sqrt(a) to w = a^2 dx/dt = a v_pec.
   for (auto& v : snap_.particles.vel) v *= std::pow(a0, 1.5);
   const Cosmology& c = hd.cosmology;
-  log::info(log::format("comoving integration: Omega0 = %g, OmegaLambda = %g, h = %g, from z = %g; "
-                        "vacuum boundaries around the centre of mass", c.omega0, c.omega_lambda, c.hubble_param,
-                        1 / a0 - 1));
+  log::info(log::format("comoving integration: Omega0 = %g, OmegaLambda = %g, h = %g, from z = %g; %s", c.omega0,
+                        c.omega_lambda, c.hubble_param, 1 / a0 - 1,
+                        hd.box_size > 0 ? "periodic box" : "vacuum boundaries around the centre of mass"));
   return std::log(a0);
 }
 

@@ -86,7 +86,7 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
     if (gravity_.params().enabled) {
       const GravityStats s = gravity_.compute(p, tree_, which, use_old_acc);
       interactions_ += s.node_interactions + s.particle_interactions;
-      if (frame_.comoving) {
+      if (frame_.comoving && gravity_.periodic_box() == 0) {
         // Vacuum boundaries: the particles' comoving force plus (4 pi G / 3) rho_mean x, which
         // takes out the pull of the uniform background the isolated region stands in. x is
         // taken from the centre of mass, where the region's own Hubble flow is centred, so
@@ -249,6 +249,11 @@ bool Simulation::do_step() {
     ScopedTimer t(timers_.integrate);
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; ++i) p.pos[i] += dt_drift * p.vel[i];
+    if (const double box = gravity_.periodic_box(); box > 0) {
+#pragma omp parallel for schedule(static)
+      for (size_t i = 0; i < n; ++i)
+        for (int d = 0; d < 3; ++d) p.pos[i][d] -= box * std::floor(p.pos[i][d] / box);
+    }
     line_.advance_to(next);
     for (size_t i = 0; i < n; ++i)
       if (step_end_[i] == next) active.push_back(static_cast<uint32_t>(i));
@@ -292,7 +297,8 @@ void Simulation::write_statistics(bool force) {
   const ParticleStore& p = snap_.particles;
   GlobalStats s = compute_global_stats(p);
   s.radiated = st_.radiated;
-  if (line_.comoving()) st_.layzer_irvine.update(s, p, t, scale_factor(), line_.background(), hydro_.gamma);
+  if (line_.comoving())
+    st_.layzer_irvine.update(s, p, t, scale_factor(), line_.background(), hydro_.gamma, gravity_.periodic_box() == 0);
   if (!due) return;
   int lo = kMaxBin, hi = 0;
   std::vector<char> used(kMaxBin + 1, 0);

@@ -75,10 +75,11 @@ std::string ConservationGuard::check(const GlobalStats& s, double time, bool com
 }
 
 void LayzerIrvine::update(GlobalStats& s, const ParticleStore& p, double t, double a, const Background& bg,
-                          double gamma) {
+                          double gamma, bool vacuum) {
   const double H0 = bg.H0();
   double mx2 = 0;
-  for (size_t i = 0; i < p.size(); ++i) mx2 += p.mass[i] * (p.pos[i] - s.centre_of_mass).squaredNorm();
+  if (vacuum)
+    for (size_t i = 0; i < p.size(); ++i) mx2 += p.mass[i] * (p.pos[i] - s.centre_of_mass).squaredNorm();
   s.kinetic /= a * a;
   s.potential = (s.potential - 0.25 * bg.cosmology().omega0 * H0 * H0 * mx2) / a;
   s.scale_factor = a;

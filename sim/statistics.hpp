@@ -40,7 +40,10 @@ struct LayzerIrvine {
   bool started = false;
   /// Converts `s` at ln a = t, adds the interval since the last call to the integral and
   /// sets s.layzer_irvine.
-  void update(GlobalStats& s, const ParticleStore& p, double t, double a, const Background& bg, double gamma);
+  /// `vacuum`: an isolated region, whose potential energy takes the uniform background's
+  /// potential out; a periodic box's is already that of the density contrast.
+  void update(GlobalStats& s, const ParticleStore& p, double t, double a, const Background& bg, double gamma,
+              bool vacuum = true);
 };
 
 /// A run-time guard on what a run should conserve: E_tot + E_rad (+ E_LI when comoving)

@@ -7,7 +7,7 @@ set(PROTOGAL_TEST_SOURCES
   test_integrator.cpp test_energy_analysis.cpp test_sph.cpp
   test_evrard.cpp test_profile.cpp test_shocktube.cpp test_cooling.cpp
   test_rotating.cpp test_merging.cpp test_data_files.cpp test_galaxy.cpp test_cosmology.cpp test_comoving.cpp test_fof.cpp test_map.cpp
-  test_box.cpp)
+  test_box.cpp test_treepm.cpp)
 add_executable(protogal_tests ${PROTOGAL_TEST_SOURCES})
 target_link_libraries(protogal_tests PRIVATE protogal_sim protogal_ics protogal_analysis GTest::gtest_main)
 target_compile_definitions(protogal_tests PRIVATE PROTOGAL_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
@@ -34,6 +34,8 @@ add_test(NAME params_doc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/params_doc.sh 
 # Client test: yt opens the cosmological initial conditions (flat LCDM and the standard-CDM workaround).
 add_test(NAME client_yt_ics COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_yt_ics.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(client_yt_ics PROPERTIES TIMEOUT 300)
+add_test(NAME box_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/box_run.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(box_run PROPERTIES TIMEOUT 300)
 add_test(NAME client_yt_box COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_yt_box.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(client_yt_box PROPERTIES TIMEOUT 300)
 

@@ -27,6 +27,17 @@ void GravityParams::declare(Parameters& p) {
              .min = 1e-8, .max = 1.0});
   p.declare({.section = "Gravity", .key = "group_size", .type = ParamType::integer, .default_value = "128",
              .doc = "particles per walk group (they share one interaction list)", .min = 1.0, .max = 4096.0});
+  p.declare({.section = "Gravity", .key = "pm_mesh", .type = ParamType::integer, .default_value = "64",
+             .doc = "periodic boxes (TreePM): cells per side of the particle mesh of the long-range force (even)",
+             .min = 4.0, .max = 4096.0});
+  p.declare({.section = "Gravity", .key = "pm_split", .type = ParamType::real, .default_value = "1.5",
+             .doc = "periodic boxes: the force split r_s in mesh cells (GADGET's ASMTH); 1.5 with the TSC mesh keeps "
+                    "the p99 force error below 5e-3 (docs/physics.md#treepm)",
+             .min = 0.5, .max = 10.0});
+  p.declare({.section = "Gravity", .key = "pm_cutoff", .type = ParamType::real, .default_value = "4.5",
+             .doc = "periodic boxes: the tree's pairs end at this many r_s, where erfc(r / 2 r_s) < 1.5e-3 "
+                    "(GADGET's RCUT)",
+             .min = 2.0, .max = 10.0});
   p.declare({.section = "Gravity", .key = "leaf_size", .type = ParamType::integer, .default_value = "16",
              .doc = "maximum particles in a tree leaf", .min = 1.0, .max = 1024.0});
   for (int t = 0; t < num_types; ++t)
@@ -54,6 +65,9 @@ GravityParams GravityParams::from(const Parameters& p, double G) {
   g.force_tolerance = p.real("Gravity", "ErrTolForceAcc");
   g.group_size = static_cast<int>(p.integer("Gravity", "group_size"));
   g.leaf_size = static_cast<int>(p.integer("Gravity", "leaf_size"));
+  g.pm_mesh = static_cast<int>(p.integer("Gravity", "pm_mesh"));
+  g.pm_split_cells = p.real("Gravity", "pm_split");
+  g.pm_cutoff = p.real("Gravity", "pm_cutoff");
   for (int t = 0; t < num_types; ++t) {
     g.softening[t] = p.real("Gravity", "softening_type" + std::to_string(t));
     g.softening_max_physical[t] = p.real("Gravity", "softening_max_physical_type" + std::to_string(t));
@@ -75,6 +89,13 @@ void Gravity::check_softening(const ParticleStore& p) const {
     if (counts[t] > 0 && !(params_.softening[t] > 0))
       throw InputError("Gravity:softening_type" + std::to_string(t) + " must be > 0: the initial conditions hold " +
                        std::to_string(counts[t]) + " particles of type " + std::to_string(t));
+}
+
+void Gravity::set_periodic(double box) {
+  box_ = box;
+  pm_.reset();
+  if (box > 0)
+    pm_.emplace(params_.pm_mesh, box, params_.G, params_.pm_split_cells * box / params_.pm_mesh);
 }
 
 void Gravity::build_tree(Octree& tree, const ParticleStore& p, const Frame& frame) {
@@ -123,6 +144,7 @@ struct Columns {
 /// Interaction lists of one walk group, in single precision relative to the group centre.
 struct Lists {
   Columns<10> nodes;  ///< accepted nodes: x, y, z, mass, traceless quadrupole (xx xy xz yy yz zz)
+  Columns<11> trunc;  ///< periodic boxes: accepted nodes as `nodes`, then the second moment
   Columns<12> soft;   ///< accepted nodes within a softening length: as `nodes`, then second moment, support
   Columns<4> far;     ///< particles certainly outside every softening support: x, y, z, mass
   Columns<5> near;    ///< particles that may need softening (the group's own included): x, y, z, mass, support
@@ -130,6 +152,7 @@ struct Lists {
 
   void clear() {
     nodes.clear();
+    trunc.clear();
     soft.clear();
     far.clear();
     near.clear();
@@ -154,8 +177,15 @@ struct GroupGeometry {
   float amin = 0;       // smallest |a_old| among targets (relative criterion)
 };
 
+/// The periodic box of a TreePM walk: side (0: isolated) and the tree's cut-off radius.
+struct Periodic {
+  float box = 0, cutoff2 = 0;
+  /// d moved to its nearest image.
+  float wrap(float d) const { return box > 0 ? d - box * std::nearbyint(d / box) : d; }
+};
+
 void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const GroupGeometry& g,
-                 const GravityParams& prm, bool relative, Lists& L) {
+                 const GravityParams& prm, bool relative, const Periodic& per, Lists& L) {
   const auto& nodes = tree.nodes();
   const auto& X = tree.x();
   const auto& Y = tree.y();
@@ -167,14 +197,28 @@ void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const Gr
   const uint32_t nn = static_cast<uint32_t>(walk.size());
   for (uint32_t i = 0; i < nn;) {
     const WalkNode& w = walk[i];
-    // Smallest distance from the group's box to the node's centre of mass.
+    // Smallest distance from the group's box to the node's centre of mass (nearest images
+    // in a periodic box).
     float r2 = 0;
     for (int d = 0; d < 3; ++d) {
-      const float t = std::max(0.0f, std::fabs(w.com[d] - g.cf[d]) - g.ext[d]);
+      const float t = std::max(0.0f, std::fabs(per.wrap(w.com[d] - g.cf[d])) - g.ext[d]);
       r2 += t * t;
     }
     const float hs = std::max(w.max_softening, g.hmax);
-    const float gap2 = box_gap2(g.lo, g.hi, w.lo, w.hi);
+    float gap2 = 0;
+    if (per.box > 0) {
+      for (int d = 0; d < 3; ++d) {
+        const float centre = 0.5f * (w.lo[d] + w.hi[d]), half = 0.5f * (w.hi[d] - w.lo[d]);
+        const float t = std::max(0.0f, std::fabs(per.wrap(centre - g.cf[d])) - half - g.ext[d]);
+        gap2 += t * t;
+      }
+      if (gap2 > per.cutoff2) {  // beyond the short-range force's reach
+        i = w.skip;
+        continue;
+      }
+    } else {
+      gap2 = box_gap2(g.lo, g.hi, w.lo, w.hi);
+    }
     const bool newtonian = gap2 > hs * hs;
     bool accept = false;
     if (w.count > 1) {
@@ -192,12 +236,15 @@ void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const Gr
       // Both lists start with centre of mass, mass and quadrupole; softened ones add more.
       auto push_multipoles = [&](auto& cols) {
         const size_t k = cols.push();
-        for (int d = 0; d < 3; ++d) cols[d][k] = float(nd.com[d] - g.c[d]);
+        for (int d = 0; d < 3; ++d) cols[d][k] = per.wrap(float(nd.com[d] - g.c[d]));
         cols[3][k] = float(nd.mass);
         for (int q = 0; q < 6; ++q) cols[4 + q][k] = float(nd.quad[q]);
         return k;
       };
-      if (newtonian) {
+      if (newtonian && per.box > 0) {
+        const size_t k = push_multipoles(L.trunc);
+        L.trunc[10][k] = float(nd.second_moment);
+      } else if (newtonian) {
         push_multipoles(L.nodes);
       } else {
         const size_t k = push_multipoles(L.soft);
@@ -208,7 +255,8 @@ void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const Gr
     } else if (w.leaf) {
       const OctreeNode& nd = nodes[i];
       for (uint32_t p = nd.begin; p < nd.end; ++p) {
-        const float dx = float(X[p] - g.c[0]), dy = float(Y[p] - g.c[1]), dz = float(Z[p] - g.c[2]);
+        const float dx = per.wrap(float(X[p] - g.c[0])), dy = per.wrap(float(Y[p] - g.c[1])),
+                    dz = per.wrap(float(Z[p] - g.c[2]));
         if (newtonian) {
           const size_t k = L.far.push();
           L.far[0][k] = dx; L.far[1][k] = dy; L.far[2][k] = dz; L.far[3][k] = float(M[p]);
@@ -238,9 +286,58 @@ inline QuadrupoleContraction quadrupole_contraction(float xx, float xy, float xz
   return {qx, qy, qz, dx * qx + dy * qy + dz * qz};
 }
 
-/// Sums the lists for one target at (x, y, z) relative to the group centre (G = 1).
-void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t self, double out[4]) {
+/// erfc(x) for x >= 0 to 1.5e-7 absolute (Abramowitz & Stegun 7.1.26), given e^{-x^2}: a
+/// polynomial the SIMD loops can take, where std::erfc would not vectorise.
+inline float erfc_with(float x, float exp_mx2) {
+  const float t = 1.0f / (1.0f + 0.3275911f * x);
+  return t * (0.254829592f + t * (-0.284496736f + t * (1.421413741f + t * (-1.453152027f + t * 1.061405429f)))) *
+         exp_mx2;
+}
+
+/// The short-range pair of TreePM: Phi_T = -erfc(alpha r) / r (alpha = 1 / 2 r_s) and its
+/// radial functions g1 = Phi'/r, g2 = g1'/r, g3 = g2'/r (the Newtonian ones times the
+/// truncation; docs/physics.md#treepm).
+struct Truncated {
+  float phi, g1, g2, g3;
+};
+inline Truncated truncated_terms(float r2, float alpha) {
+  const float r = std::sqrt(r2), rinv = 1.0f / r, rinv2 = rinv * rinv;
+  const float x = alpha * r, e = std::exp(-x * x), erfc = erfc_with(x, e);
+  const float c = 1.1283791671f * alpha;  // 2 alpha / sqrt(pi)
+  const float a2 = alpha * alpha;
+  const float ce = c * e;
+  Truncated t;
+  t.phi = -erfc * rinv;
+  t.g1 = (erfc * rinv + ce) * rinv2;
+  t.g2 = (-3 * erfc * rinv * rinv2 - 3 * ce * rinv2 - 2 * ce * a2) * rinv2;
+  t.g3 = (15 * erfc * rinv * rinv2 * rinv2 + 15 * ce * rinv2 * rinv2 + 10 * ce * a2 * rinv2 + 4 * ce * a2 * a2) *
+         rinv2;
+  return t;
+}
+
+/// What the mesh adds at separation r, erf(alpha r) / r, taken back out of a softened pair:
+/// its potential and g1 (a series where the closed form cancels).
+inline void long_range_correction(float r2, float alpha, float& phi, float& g1) {
+  const float c = 1.1283791671f * alpha, a2 = alpha * alpha, x2 = a2 * r2;
+  if (x2 < 2.5e-3f) {
+    phi = c * (1 - x2 / 3 + x2 * x2 / 10);
+    g1 = c * a2 * (-2.0f / 3 + 0.4f * x2);
+    return;
+  }
+  const float r = std::sqrt(r2), x = alpha * r, e = std::exp(-x * x), erf = 1 - erfc_with(x, e);
+  phi = erf / r;
+  g1 = (c * r * e - erf) / (r2 * r);
+}
+
+/// Sums the lists for one target at (x, y, z) relative to the group centre (G = 1). In a
+/// periodic box (kPeriodic) every pair has the short-range force of TreePM: accepted nodes
+/// the truncated kernel, softened pairs their spline kernel less the part the mesh supplies
+/// (exact in the monopole), and the mesh's self-potential is taken back out.
+template <bool kPeriodic>
+void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t self, float m_self, float alpha,
+               double out[4]) {
   float ax = 0, ay = 0, az = 0, phi = 0;
+  const float sixth = 1.0f / 6.0f;
   const size_t nn = L.nodes.n;
   const float *nx = L.nodes[0], *ny = L.nodes[1], *nz = L.nodes[2], *nm = L.nodes[3];
   const float *q0 = L.nodes[4], *q1 = L.nodes[5], *q2 = L.nodes[6], *q3 = L.nodes[7], *q4 = L.nodes[8],
@@ -260,6 +357,27 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
     ay += -mr3 * dy + qy * rinv5 - fq * dy;
     az += -mr3 * dz + qz * rinv5 - fq * dz;
   }
+  if constexpr (kPeriodic) {
+    const size_t nt = L.trunc.n;
+    const float *tx = L.trunc[0], *ty = L.trunc[1], *tz = L.trunc[2], *tm = L.trunc[3];
+    const float *t0 = L.trunc[4], *t1 = L.trunc[5], *t2 = L.trunc[6], *t3 = L.trunc[7], *t4 = L.trunc[8],
+                *t5 = L.trunc[9], *ts = L.trunc[10];
+#pragma omp simd reduction(+ : ax, ay, az, phi)
+    for (size_t k = 0; k < nt; ++k) {
+      const float dx = x - tx[k], dy = y - ty[k], dz = z - tz[k];
+      const float r2 = dx * dx + dy * dy + dz * dz;
+      const Truncated t = truncated_terms(r2, alpha);
+      const auto [qx, qy, qz, rqr] = quadrupole_contraction(t0[k], t1[k], t2[k], t3[k], t4[k], t5[k], dx, dy, dz);
+      // The expansion of the softened multipoles below, with the truncated kernel's radial
+      // functions (the second moment S no longer drops out: the potential is not harmonic).
+      phi += tm[k] * t.phi + sixth * (t.g2 * rqr + ts[k] * (r2 * t.g2 + 3 * t.g1));
+      const float radial = tm[k] * t.g1 + sixth * (t.g3 * rqr + ts[k] * (5 * t.g2 + r2 * t.g3));
+      const float cq = 2 * sixth * t.g2;
+      ax -= radial * dx + cq * qx;
+      ay -= radial * dy + cq * qy;
+      az -= radial * dz + cq * qz;
+    }
+  }
   // Softened multipoles: Phi = P(u)/h per unit mass, and with the radial functions
   // g1 = Phi'/r, g2 = g1'/r, g3 = g2'/r the Taylor expansion about the node's centre of mass
   // gives phi = M Phi + g2 dQd / 6 + S (r^2 g2 + 3 g1) / 6 and
@@ -277,9 +395,10 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
     const SplineTerms<float> s = spline_multipole_terms(std::sqrt(r2) * hinv);
     const float g1 = s.q1 * hinv3, g2 = s.q2 * hinv5, g3r2 = s.q3u2 * hinv5;
     const auto [qx, qy, qz, rqr] = quadrupole_contraction(t0[k], t1[k], t2[k], t3[k], t4[k], t5[k], dx, dy, dz);
-    const float sixth = 1.0f / 6.0f;
-    phi += tm[k] * s.P * hinv + sixth * (g2 * rqr + ts[k] * (r2 * g2 + 3 * g1));
-    const float radial = tm[k] * g1 + sixth * (g3r2 * rqr / r2 + ts[k] * (5 * g2 + g3r2));
+    float cphi = 0, cg1 = 0;
+    if constexpr (kPeriodic) long_range_correction(r2, alpha, cphi, cg1);
+    phi += tm[k] * (s.P * hinv + cphi) + sixth * (g2 * rqr + ts[k] * (r2 * g2 + 3 * g1));
+    const float radial = tm[k] * (g1 + cg1) + sixth * (g3r2 * rqr / r2 + ts[k] * (5 * g2 + g3r2));
     const float cq = 2 * sixth * g2;
     ax -= radial * dx + cq * qx;
     ay -= radial * dy + cq * qy;
@@ -291,13 +410,21 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
   for (size_t k = 0; k < np; ++k) {
     const float dx = x - px[k], dy = y - py[k], dz = z - pz[k];
     const float r2 = dx * dx + dy * dy + dz * dz;
-    const float rinv = 1.0f / std::sqrt(r2);
-    const float mr = pm[k] * rinv;
-    const float mr3 = mr * rinv * rinv;
-    phi -= mr;
-    ax -= mr3 * dx;
-    ay -= mr3 * dy;
-    az -= mr3 * dz;
+    if constexpr (kPeriodic) {
+      const Truncated t = truncated_terms(r2, alpha);
+      phi += pm[k] * t.phi;
+      ax -= pm[k] * t.g1 * dx;
+      ay -= pm[k] * t.g1 * dy;
+      az -= pm[k] * t.g1 * dz;
+    } else {
+      const float rinv = 1.0f / std::sqrt(r2);
+      const float mr = pm[k] * rinv;
+      const float mr3 = mr * rinv * rinv;
+      phi -= mr;
+      ax -= mr3 * dx;
+      ay -= mr3 * dy;
+      az -= mr3 * dz;
+    }
   }
   // Particles within a softening length; the target itself is in this list with its mass
   // masked to zero, so that the loop vectorises.
@@ -311,12 +438,16 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
     const float hinv = 1.0f / std::max(h_self, sh[k]);
     const SplineTerms<float> s = spline_multipole_terms(std::sqrt(r2) * hinv);
     const float m = sid[k] == self ? 0.0f : sm[k];
-    const float f = m * s.q1 * hinv * hinv * hinv;
-    phi += m * s.P * hinv;
+    float cphi = 0, cg1 = 0;
+    if constexpr (kPeriodic) long_range_correction(r2, alpha, cphi, cg1);
+    const float f = m * (s.q1 * hinv * hinv * hinv + cg1);
+    phi += m * (s.P * hinv + cphi);
     ax -= f * dx;
     ay -= f * dy;
     az -= f * dz;
   }
+  // The mesh's potential includes the particle's own mass, -m erf(alpha r)/r at r = 0.
+  if constexpr (kPeriodic) phi += m_self * 1.1283791671f * alpha;
   out[0] = ax; out[1] = ay; out[2] = az; out[3] = phi;
 }
 
@@ -345,6 +476,14 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   }
   const bool relative = params_.opening == OpeningCriterion::relative && use_old_acc;
   const double G = params_.G;
+  Periodic per;
+  float alpha = 0;
+  if (pm_) {
+    per.box = float(box_);
+    const float cutoff = float(params_.pm_cutoff * pm_->split());
+    per.cutoff2 = cutoff * cutoff;
+    alpha = float(0.5 / pm_->split());
+  }
 
   uint64_t node_int = 0, part_int = 0;
 #pragma omp parallel reduction(+ : node_int, part_int)
@@ -379,17 +518,37 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
       g.hmin = float(hmin);
       g.amin = float(amin);
       L.clear();
-      build_lists(tree, walk_, g, params_, relative && amin > 0, L);
+      build_lists(tree, walk_, g, params_, relative && amin > 0, per, L);
       for (uint32_t k : targets) {
         double out[4];
-        sum_lists(L, float(tree.x()[k] - g.c[0]), float(tree.y()[k] - g.c[1]), float(tree.z()[k] - g.c[2]),
-                  float(tree.softening()[k]), k, out);
+        const float tx = float(tree.x()[k] - g.c[0]), ty = float(tree.y()[k] - g.c[1]),
+                    tz = float(tree.z()[k] - g.c[2]);
+        if (pm_)
+          sum_lists<true>(L, tx, ty, tz, float(tree.softening()[k]), k, float(tree.m()[k]), alpha, out);
+        else
+          sum_lists<false>(L, tx, ty, tz, float(tree.softening()[k]), k, 0.0f, 0.0f, out);
         const uint32_t i = order[k];
         p.acc[i] = Vec3(G * out[0], G * out[1], G * out[2]);
         p.pot[i] = G * out[3];
       }
-      node_int += (L.nodes.n + L.soft.n) * targets.size();
+      node_int += (L.nodes.n + L.trunc.n + L.soft.n) * targets.size();
       part_int += (L.far.n + L.near.n) * targets.size() - targets.size();
+    }
+  }
+  if (pm_) {
+    // The long-range part changes on the scale of the mesh: it is computed when every
+    // particle is active (a synchronisation point, as GADGET's PM step) and held for the
+    // steps in between, where the tree supplies the short-range part afresh.
+    if (active.size() == n || long_acc_.size() != n) {
+      long_acc_.assign(n, Vec3::Zero());
+      long_pot_.assign(n, 0.0);
+      std::vector<uint32_t> all(n);
+      for (size_t i = 0; i < n; ++i) all[i] = static_cast<uint32_t>(i);
+      pm_->add_long_range(p, all, long_acc_, long_pot_);
+    }
+    for (uint32_t i : active) {
+      p.acc[i] += long_acc_[i];
+      p.pot[i] += long_pot_[i];
     }
   }
   GravityStats s;

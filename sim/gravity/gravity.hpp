@@ -12,6 +12,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@
 #include "octree.hpp"
 #include "params.hpp"
 #include "particles.hpp"
+#include "pm.hpp"
 
 namespace protogal {
 
@@ -34,6 +36,11 @@ struct GravityParams {
   int leaf_size = 16;
   std::array<double, num_types> softening{};  ///< Plummer-equivalent, internal length units (comoving runs: comoving, before the cap)
   std::array<double, num_types> softening_max_physical{};  ///< comoving runs: cap on a * softening (0: none)
+  // Periodic boxes (TreePM): the mesh, the split r_s in mesh cells and the tree's cut-off
+  // radius in units of r_s (GADGET's PMGRID, ASMTH, RCUT).
+  int pm_mesh = 64;
+  double pm_split_cells = 1.5;
+  double pm_cutoff = 4.5;
 
   static void declare(Parameters& p);
   static GravityParams from(const Parameters& p, double G);
@@ -78,9 +85,27 @@ class Gravity {
   /// `use_old_acc` enables the relative criterion (it needs the previous accelerations).
   GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc);
   const GravityParams& params() const { return params_; }
+  /// A periodic box of side `box` (0: isolated, vacuum outside): from then on compute() is
+  /// TreePM, the tree's pairs truncated at r_cut and found through the box's faces by the
+  /// nearest image, the rest from the mesh (recomputed when all particles are active, held
+  /// for the individual steps between).
+  void set_periodic(double box);
+  double periodic_box() const { return box_; }
+  /// The held long-range part (periodic boxes), for checkpoints: a resumed run must hold
+  /// the same until its next synchronisation point.
+  const std::vector<Vec3>& long_range_acc() const { return long_acc_; }
+  const std::vector<double>& long_range_pot() const { return long_pot_; }
+  void restore_long_range(std::vector<Vec3> acc, std::vector<double> pot) {
+    long_acc_ = std::move(acc);
+    long_pot_ = std::move(pot);
+  }
 
  private:
   GravityParams params_;
+  double box_ = 0;
+  std::optional<ParticleMesh> pm_;
+  std::vector<Vec3> long_acc_;  ///< the mesh's part, from the last synchronisation point
+  std::vector<double> long_pot_;
   std::vector<WalkNode> walk_;
   double build_seconds_ = 0;
 };

@@ -1,0 +1,30 @@
+// The long-range part of TreePM gravity in a periodic box (docs/physics.md#treepm): the
+// particles' mass on a mesh (physics/mesh), the potential of the density contrast from
+// FFTW with the Green's function -4 pi G / k^2 exp(-k^2 r_s^2), the assignment window
+// divided out twice (assignment and interpolation), accelerations by spectral gradients,
+// interpolated back with the same weights. The tree supplies the rest, each pair's force
+// times the complement erfc(r / 2 r_s) + (r / r_s sqrt(pi)) exp(-r^2 / 4 r_s^2).
+#pragma once
+#include <vector>
+
+#include "mesh.hpp"
+#include "particles.hpp"
+
+namespace protogal {
+
+class ParticleMesh {
+ public:
+  /// n^3 cells on a periodic box of side `box`; split scale r_s (internal length).
+  ParticleMesh(int n, double box, double G, double split, MeshAssignment scheme = MeshAssignment::tsc);
+  /// Adds the long-range acceleration and potential of all particles to those of `which`.
+  void add_long_range(const ParticleStore& p, const std::vector<uint32_t>& which, std::vector<Vec3>& acc,
+                      std::vector<double>& pot) const;
+  double split() const { return split_; }
+
+ private:
+  int n_;
+  double box_, G_, split_;
+  MeshAssignment scheme_;
+};
+
+}  // namespace protogal

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# A periodic dark-matter box through the simulator (TreePM): 16^3 particles in 200 Mpc/h from
+# z = 49 to z = 0. Checks: a run stopped and resumed from its checkpoint ends bit-identical
+# to an uninterrupted one (the held long-range force is in the checkpoint); the total
+# momentum stays at rounding level of sum m |v|; E_tot + E_LI (Layzer-Irvine) is conserved to
+# 1% of |E_pot|; every position stays inside the box; protogal-fof and protogal-power take the
+# snapshots; a box with gas is refused by name (periodic SPH is not there yet).
+# Usage: box_run.sh BIN_DIR
+source "$(dirname "$0")/script_setup.sh" "$1"
+cd "$work"
+"$bin/protogal-ics" cdm-box -q -o box.hdf5 -P Box:N=16 -P Box:size=200
+printf '3\n1\n' > outputs.txt
+printf 'InitialConditions: {file: box.hdf5}\nGravity: {softening_type1: 400.0, pm_mesh: 32}\nTimeIntegration: {time_end: 1.0, max_step: 0.05}\nOutput: {output_list: outputs.txt}\n' > run.yml
+export OMP_NUM_THREADS=2
+"$bin/protogal-sim" -q run.yml -P Output:directory=ref
+set +e
+"$bin/protogal-sim" -q run.yml -P Output:directory=cut -P Restart:stop_after_steps=40
+rc=$?
+set -e
+[ "$rc" -eq 3 ] || { echo "FAIL the stopped run ended with status $rc, not 3"; exit 1; }
+"$bin/protogal-sim" -q run.yml -P Output:directory=cut --restart
+"$bin/protogal-fof" -q ref/snap_0003.hdf5 -o fof > /dev/null
+"$bin/protogal-power" -q ref/snap_0003.hdf5 -o power.csv -P Power:mesh=64
+"$py" - "$here" <<'PY'
+import os, sys
+import h5py, numpy as np
+sys.path.insert(0, sys.argv[1])
+from checks import check, finish
+a, b = h5py.File("ref/snap_0003.hdf5", "r"), h5py.File("cut/snap_0003.hdf5", "r")
+check("resumed run bit-identical to the uninterrupted one",
+      all(np.array_equal(a["PartType1"][k][()], b["PartType1"][k][()]) for k in a["PartType1"]))
+box = a["Header"].attrs["BoxSize"]
+x, v, m = a["PartType1/Coordinates"][()], a["PartType1/Velocities"][()], a["PartType1/Masses"][()]
+check("every position inside [0, BoxSize)", bool(np.all((x >= 0) & (x < box))))
+p = np.abs((m[:, None] * v).sum(axis=0)).max() / (m * np.linalg.norm(v, axis=1)).sum()
+check(f"total momentum {p:.2e} of sum m |v| (< 1e-3)", p < 1e-3)
+rows = [l for l in open("ref/energy.csv") if not l.startswith("#")]
+cols = rows[0].strip().split(",")
+d = np.genfromtxt(rows[1:], delimiter=",")
+e = d[:, cols.index("E_tot")] + d[:, cols.index("E_LI")]
+drift = np.abs(e - e[0]).max() / np.abs(d[:, cols.index("E_pot")]).max()
+check(f"Layzer-Irvine: E_tot + E_LI within {drift:.2e} of |E_pot| (< 1e-2)", drift < 1e-2)
+check("FoF catalogue written", os.path.exists("fof/fof_tab_0003.hdf5"))
+rows = [l for l in open("power.csv") if not l.startswith("#")]
+check("power spectrum of the z = 0 box", len(rows) > 5)
+finish()
+PY
+"$bin/protogal-ics" cdm-box -q -o gas.hdf5 -P Box:N=8 -P Box:gas=true
+if "$bin/protogal-sim" -q run.yml -P InitialConditions:file=gas.hdf5 -P Output:directory=gas 2> err.txt ||
+   ! grep -q "gas.hdf5': a periodic box" err.txt; then
+  echo "FAIL a periodic box with gas: $(cat err.txt)"; exit 1
+fi
+echo "ok   a periodic box with gas is refused by name: periodic SPH comes next"
