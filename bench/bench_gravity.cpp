@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <numeric>
 
+#include "box.hpp"
 #include "gravity/gravity.hpp"
 #include "gravity_direct.hpp"
 #include "king.hpp"
@@ -166,8 +167,44 @@ void BM_TreeBuild(benchmark::State& state) {
                                                          benchmark::Counter::kIsRate);
 }
 
+/// Issue 16: one all-active TreePM step (tree build, short-range walk, mesh) on 64^3 dark-
+/// matter particles of a 100 Mpc/h box displaced to z = 0 by the Zel'dovich approximation
+/// (shell-crossed, clustered), mesh 128^3; range(1) = 0 runs the same particles with the
+/// isolated tree (vacuum outside) as the baseline of the same run.
+void BM_TreePmBox(benchmark::State& state) {
+  static const Snapshot box = [] {
+    log::set_level(log::Level::warn);
+    Parameters prm;
+    box_declare_params(prm);
+    prm.set("Box", "N", "64");
+    prm.set("Box", "size", "100");
+    prm.set("Box", "z_start", "0");
+    prm.set("Box", "lpt_order", "1");
+    prm.resolve();
+    return box_make(prm);
+  }();
+  ParticleStore p = box.particles;
+  GravityParams gp;
+  gp.G = box.header.units.G;
+  gp.theta = 0.5;
+  gp.softening.fill(0.04 * box.header.box_size / 64);
+  gp.pm_mesh = 128;
+  Gravity g(gp);
+  if (state.range(1)) g.set_periodic(box.header.box_size);
+  std::vector<uint32_t> all(p.size());
+  std::iota(all.begin(), all.end(), 0u);
+  Octree tree;
+  for (auto _ : state) {
+    g.build_tree(tree, p, gp.static_frame());
+    g.compute(p, tree, all, false);
+  }
+  state.counters["updates_per_s"] = benchmark::Counter(double(p.size()) * double(state.iterations()),
+                                                       benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
+BENCHMARK(BM_TreePmBox)->Args({64, 1})->Args({64, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_TreeBuild)->Arg(8000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KingForce)
     ->ArgsProduct({{100000, 1000000}, {50, 70, 100}})
