@@ -4,7 +4,8 @@
 # to an uninterrupted one (the held long-range force is in the checkpoint); the total
 # momentum stays at rounding level of sum m |v|; E_tot + E_LI (Layzer-Irvine) is conserved to
 # 1% of |E_pot|; every position stays inside the box; protogal-fof and protogal-power take the
-# snapshots; a box with gas is refused by name (periodic SPH is not there yet).
+# snapshots and yt opens them as periodic and cosmological; a box with gas is refused by name
+# (periodic SPH is not there yet).
 # Usage: box_run.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
@@ -41,6 +42,13 @@ e = d[:, cols.index("E_tot")] + d[:, cols.index("E_LI")]
 drift = np.abs(e - e[0]).max() / np.abs(d[:, cols.index("E_pot")]).max()
 check(f"Layzer-Irvine: E_tot + E_LI within {drift:.2e} of |E_pot| (< 1e-2)", drift < 1e-2)
 check("FoF catalogue written", os.path.exists("fof/fof_tab_0003.hdf5"))
+import yt
+yt.set_log_level(40)
+ds = yt.load("ref/snap_0003.hdf5")
+check("yt opens the z = 0 box as a periodic, cosmological dataset",
+      bool(ds.cosmological_simulation) and all(ds.periodicity) and abs(ds.current_redshift) < 1e-9
+      and np.allclose(ds.domain_right_edge.to("code_length").d, box)
+      and len(ds.all_data()["all", "particle_mass"]) == len(m))
 rows = [l for l in open("power.csv") if not l.startswith("#")]
 check("power spectrum of the z = 0 box", len(rows) > 5)
 finish()
