@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Linear growth in a periodic ΛCDM box through TreePM (issue 16): a fixed-amplitude pair
+# (Angulo & Pontzen 2016: the same phases, and those turned by pi) of 32^3 dark-matter
+# particles in 1000 Mpc/h, linear at every scale, from z = 49 to z = 0. The pair's mean P(k)
+# at the fundamental mode (k = 0.063 k_Nyquist of the particles) must grow as D(a)^2 to 1%,
+# at z = 9 and z = 0. A single realisation scatters by about 1% (seeds 3, 4, 5 gave 0.984,
+# 0.991, 1.007 at z = 0: mode coupling of odd order, which the pair cancels).
+# Usage: box_growth.sh BIN_DIR
+source "$(dirname "$0")/script_setup.sh" "$1"
+cd "$work"
+printf '9\n' > outputs.txt
+export OMP_NUM_THREADS=2
+for half in plain inverted; do
+  inv=false; [ $half = inverted ] && inv=true
+  "$bin/protogal-ics" cdm-box -q -o $half.hdf5 -P Box:N=32 -P Box:size=1000 -P Box:seed=3 -P Box:fixed_amplitude=true \
+    -P Box:inverted=$inv
+  printf 'InitialConditions: {file: %s.hdf5}\nGravity: {softening_type1: 1000.0, pm_mesh: 64}\nTimeIntegration: {time_end: 1.0, max_step: 0.05}\nOutput: {directory: %s, output_list: outputs.txt}\n' $half $half > $half.yml
+  "$bin/protogal-sim" -q $half.yml
+  for s in 0 1 2; do "$bin/protogal-power" -q $half/snap_000$s.hdf5 -o $half/power_$s.csv -P Power:mesh=128 -P Power:shot_noise=false; done
+done
+"$py" - "$here" <<'PY'
+import sys
+import h5py, numpy as np
+sys.path.insert(0, sys.argv[1])
+from checks import check, finish
+def table(path):
+    rows = [l for l in open(path) if not l.startswith("#")]
+    return np.genfromtxt(rows[1:], delimiter=",")
+with h5py.File("plain/snap_0000.hdf5", "r") as f:
+    om, ol = f["Header"].attrs["Omega0"], f["Header"].attrs["OmegaLambda"]
+E = lambda a: np.sqrt(om / a**3 + ol + (1 - om - ol) / a**2)
+def D(a):  # the growing mode, E(a) int_0^a dx / (x E(x))^3; the integrand ~ x^1.5 near 0
+    x = np.linspace(0, a, 200001)[1:]
+    y = np.concatenate([[0.0], 1 / (x * E(x)) ** 3])
+    return E(a) * np.trapz(y, dx=a / 200000)
+mean = lambda s: table(f"plain/power_{s}.csv")[0, 1] + table(f"inverted/power_{s}.csv")[0, 1]
+for s in (1, 2):
+    with h5py.File(f"plain/snap_000{s}.hdf5", "r") as f:
+        a = f["Header"].attrs["Time"]
+    growth = mean(s) / mean(0) / (D(a) / D(1 / 50)) ** 2
+    check(f"z = {1 / a - 1:.0f}: the pair's fundamental mode grew {growth:.4f} of D^2 (1%)", abs(growth - 1) < 0.01)
+finish()
+PY
