@@ -54,7 +54,7 @@ add_test(NAME pipeline_galaxy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_
 set_tests_properties(pipeline_galaxy PROPERTIES TIMEOUT 900)
 
 # The other pipelines' CI-sized chains through make, with their products and physics checked.
-foreach(pipeline king evrard rotating)
+foreach(pipeline king evrard rotating box)
   add_test(NAME pipeline_${pipeline} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_tiny.sh ${CMAKE_BINARY_DIR}/bin ${pipeline})
   set_tests_properties(pipeline_${pipeline} PROPERTIES TIMEOUT 600)
 endforeach()

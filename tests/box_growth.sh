@@ -19,7 +19,7 @@ for half in plain inverted; do
   for s in 0 1 2; do "$bin/protogal-power" -q $half/snap_000$s.hdf5 -o $half/power_$s.csv -P Power:mesh=128 -P Power:shot_noise=false; done
 done
 "$py" - "$here" <<'PY'
-import sys
+import os, sys
 import h5py, numpy as np
 sys.path.insert(0, sys.argv[1])
 from checks import check, finish
@@ -28,16 +28,13 @@ def table(path):
     return np.genfromtxt(rows[1:], delimiter=",")
 with h5py.File("plain/snap_0000.hdf5", "r") as f:
     om, ol = f["Header"].attrs["Omega0"], f["Header"].attrs["OmegaLambda"]
-E = lambda a: np.sqrt(om / a**3 + ol + (1 - om - ol) / a**2)
-def D(a):  # the growing mode, E(a) int_0^a dx / (x E(x))^3; the integrand ~ x^1.5 near 0
-    x = np.linspace(0, a, 200001)[1:]
-    y = np.concatenate([[0.0], 1 / (x * E(x)) ** 3])
-    return E(a) * np.trapz(y, dx=a / 200000)
+sys.path.insert(0, os.path.join(sys.argv[1], "..", "pipelines", "common"))
+from growth import growth as D
 mean = lambda s: table(f"plain/power_{s}.csv")[0, 1] + table(f"inverted/power_{s}.csv")[0, 1]
 for s in (1, 2):
     with h5py.File(f"plain/snap_000{s}.hdf5", "r") as f:
         a = f["Header"].attrs["Time"]
-    growth = mean(s) / mean(0) / (D(a) / D(1 / 50)) ** 2
+    growth = mean(s) / mean(0) / (D(a, om, ol) / D(1 / 50, om, ol)) ** 2
     check(f"z = {1 / a - 1:.0f}: the pair's fundamental mode grew {growth:.4f} of D^2 (1%)", abs(growth - 1) < 0.01)
 finish()
 PY

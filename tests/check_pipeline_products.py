@@ -1,6 +1,6 @@
 """Checks the products of a pipeline's tiny run: every figure a PNG, every table complete,
 and the physics each test of the paper is about, within bounds measured on these sizes.
-Usage: check_pipeline_products.py king|evrard|rotating OUT_DIR"""
+Usage: check_pipeline_products.py king|evrard|rotating|box OUT_DIR"""
 import os
 import sys
 
@@ -70,6 +70,19 @@ elif which == "rotating":
     for run in t:
         hot = np.array(protocsv.column(os.path.join(out, run, "hotgas.csv"), "hot_fraction"))
         check(f"{run}: hot fraction in [0, 1] at every output", np.all((hot >= 0) & (hot <= 1)))
+elif which == "box":
+    pngs(out, ["fig_power.png", "fig_massfunction.png"])
+    g = table(os.path.join(out, "growth.csv"))
+    check("growth.csv has the ICs, the three listed redshifts and z = 0",
+          [round(r["z"], 2) for r in g] == [49, 3, 1, 0.5, 0])
+    # (D(1) / D(1/50))^2 for Omega0 = 0.3, OmegaLambda = 0.7 (scipy quadrature: 1517.04).
+    check(f"linear theory's D^2 from z = 49 to 0: {g[-1]['D2_ratio']:.2f} (1517.04)", abs(g[-1]["D2_ratio"] / 1517.04 - 1) < 1e-4)
+    # Measured (16^3 in 50 Mpc/h): 0.991 at z = 3, the same modes compared, so no cosmic variance.
+    check(f"the largest mode grows linearly to z = 3: {g[1]['bin1']:.3f} of D^2 (10%)", abs(g[1]["bin1"] - 1) < 0.1)
+    _, cols, rows = protocsv.read(os.path.join(out, "massfunction.csv"))
+    m = np.array([r[cols.index("M")] for r in rows])
+    n = np.array([r[cols.index("n_greater")] for r in rows])
+    check(f"{len(m)} FoF groups at z = 0, n(>M) rising as M falls", len(m) > 0 and np.all(np.diff(m) <= 0) and np.all(np.diff(n) > 0))
 else:
     raise SystemExit(__doc__)
 finish()
