@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "error.hpp"
+#include "mesh.hpp"
 #include "placement.hpp"
 
 namespace protogal {
@@ -135,11 +136,7 @@ std::vector<double> LinearField::filtered_density(double R) const {
 }
 
 std::vector<std::complex<double>> LinearField::to_modes(const std::vector<double>& field) const {
-  std::vector<double> x = field;
-  std::vector<std::complex<double>> m(work_k_.size());
-  fftw_plan r2c = fftw_plan_dft_r2c_3d(n_, n_, n_, x.data(), reinterpret_cast<fftw_complex*>(m.data()), FFTW_ESTIMATE);
-  fftw_execute(r2c);
-  fftw_destroy_plan(r2c);
+  std::vector<std::complex<double>> m = mesh_modes(field, n_);
   const double inv = 1.0 / double(field.size());  // delta(x) = sum_k d_k e^{ikx}
   for (auto& c : m) c *= inv;
   m[0] = 0;

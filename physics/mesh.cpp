@@ -39,6 +39,12 @@ int axis_weights(double u, MeshAssignment scheme, long long& first, double w[3])
 
 }  // namespace
 
+double assignment_window(int m, int n, MeshAssignment scheme) {
+  if (m == 0) return 1.0;
+  const double arg = M_PI * m / n;
+  return std::pow(std::sin(arg) / arg, scheme == MeshAssignment::cic ? 2 : 3);
+}
+
 std::vector<std::complex<double>> mesh_modes(const std::vector<double>& field, int n) {
   std::vector<double> x(field.size());
   std::vector<std::complex<double>> dk(size_t(n) * n * (n / 2 + 1));
@@ -116,15 +122,10 @@ double mesh_interpolate(const std::vector<double>& field, int n, double box, con
 std::vector<PowerEstimate> mesh_power(const std::vector<std::complex<double>>& dk, int n, double box,
                                       MeshAssignment scheme, double shot_noise) {
   const double kf = 2 * M_PI / box, volume = box * box * box, norm = 1.0 / (double(n) * n * n);
-  const int power = scheme == MeshAssignment::cic ? 2 : 3;
   const int bins = n / 2;
   std::vector<PowerEstimate> out(bins);
   std::vector<double> ksum(bins, 0), weight(bins, 0);
-  auto window = [&](int m) {  // the assignment's Fourier window along one axis
-    if (m == 0) return 1.0;
-    const double arg = M_PI * m / n;
-    return std::pow(std::sin(arg) / arg, power);
-  };
+  auto window = [&](int m) { return assignment_window(m, n, scheme); };
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
       for (int l = 0; l <= n / 2; ++l) {

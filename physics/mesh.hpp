@@ -23,6 +23,9 @@ MeshAssignment mesh_assignment(const std::string& name);
 /// the mesh's points sit that much further along every axis.
 std::vector<double> density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
                                      MeshAssignment scheme, double offset = 0);
+/// The assignment's Fourier window along one axis for the integer wavenumber m of an n-cell
+/// mesh: [sin(pi m / n) / (pi m / n)]^p, p = 2 (CIC) or 3 (TSC).
+double assignment_window(int m, int n, MeshAssignment scheme);
 /// The modes (FFTW's r2c layout, unnormalised) of a real field on n^3 cells.
 std::vector<std::complex<double>> mesh_modes(const std::vector<double>& field, int n);
 /// The modes of the particles' density contrast from two interlaced meshes, which cancels

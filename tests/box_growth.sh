@@ -23,14 +23,12 @@ import os, sys
 import h5py, numpy as np
 sys.path.insert(0, sys.argv[1])
 from checks import check, finish
-def table(path):
-    rows = [l for l in open(path) if not l.startswith("#")]
-    return np.genfromtxt(rows[1:], delimiter=",")
 with h5py.File("plain/snap_0000.hdf5", "r") as f:
     om, ol = f["Header"].attrs["Omega0"], f["Header"].attrs["OmegaLambda"]
 sys.path.insert(0, os.path.join(sys.argv[1], "..", "pipelines", "common"))
 from growth import growth as D
-mean = lambda s: table(f"plain/power_{s}.csv")[0, 1] + table(f"inverted/power_{s}.csv")[0, 1]
+import protocsv
+mean = lambda s: protocsv.column(f"plain/power_{s}.csv", "P")[0] + protocsv.column(f"inverted/power_{s}.csv", "P")[0]
 for s in (1, 2):
     with h5py.File(f"plain/snap_000{s}.hdf5", "r") as f:
         a = f["Header"].attrs["Time"]

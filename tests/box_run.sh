@@ -26,7 +26,9 @@ set -e
 import os, sys
 import h5py, numpy as np
 sys.path.insert(0, sys.argv[1])
+sys.path.insert(0, os.path.join(sys.argv[1], "..", "pipelines", "common"))
 from checks import check, finish
+import protocsv
 a, b = h5py.File("ref/snap_0003.hdf5", "r"), h5py.File("cut/snap_0003.hdf5", "r")
 check("resumed run bit-identical to the uninterrupted one",
       all(np.array_equal(a["PartType1"][k][()], b["PartType1"][k][()]) for k in a["PartType1"]))
@@ -35,11 +37,9 @@ x, v, m = a["PartType1/Coordinates"][()], a["PartType1/Velocities"][()], a["Part
 check("every position inside [0, BoxSize)", bool(np.all((x >= 0) & (x < box))))
 p = np.abs((m[:, None] * v).sum(axis=0)).max() / (m * np.linalg.norm(v, axis=1)).sum()
 check(f"total momentum {p:.2e} of sum m |v| (< 1e-3)", p < 1e-3)
-rows = [l for l in open("ref/energy.csv") if not l.startswith("#")]
-cols = rows[0].strip().split(",")
-d = np.genfromtxt(rows[1:], delimiter=",")
-e = d[:, cols.index("E_tot")] + d[:, cols.index("E_LI")]
-drift = np.abs(e - e[0]).max() / np.abs(d[:, cols.index("E_pot")]).max()
+col = lambda name: np.array(protocsv.column("ref/energy.csv", name))
+e = col("E_tot") + col("E_LI")
+drift = np.abs(e - e[0]).max() / np.abs(col("E_pot")).max()
 check(f"Layzer-Irvine: E_tot + E_LI within {drift:.2e} of |E_pot| (< 1e-2)", drift < 1e-2)
 check("FoF catalogue written", os.path.exists("fof/fof_tab_0003.hdf5"))
 import yt
@@ -49,8 +49,7 @@ check("yt opens the z = 0 box as a periodic, cosmological dataset",
       bool(ds.cosmological_simulation) and all(ds.periodicity) and abs(ds.current_redshift) < 1e-9
       and np.allclose(ds.domain_right_edge.to("code_length").d, box)
       and len(ds.all_data()["all", "particle_mass"]) == len(m))
-rows = [l for l in open("power.csv") if not l.startswith("#")]
-check("power spectrum of the z = 0 box", len(rows) > 5)
+check("power spectrum of the z = 0 box", len(protocsv.column("power.csv", "P")) > 5)
 finish()
 PY
 "$bin/protogal-ics" cdm-box -q -o gas.hdf5 -P Box:N=8 -P Box:gas=true

@@ -22,12 +22,7 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
   const double mean_density = p.total_mass() / (box_ * box_ * box_);
   // rho - rho_mean = rho_mean delta: the uniform background has no force.
   const std::vector<std::complex<double>> delta_k = mesh_modes(density_contrast(p, {}, box_, n, scheme_), n);
-  const int power = scheme_ == MeshAssignment::cic ? 2 : 3;
-  auto window = [&](int m) {
-    if (m == 0) return 1.0;
-    const double arg = M_PI * m / n;
-    return std::pow(std::sin(arg) / arg, power);
-  };
+  auto window = [&](int m) { return assignment_window(m, n, scheme_); };
   const double kf = 2 * M_PI / box_, norm = 1.0 / double(cells);
   std::vector<std::complex<double>> phi_k(nk);
   for (int i = 0; i < n; ++i)

@@ -38,27 +38,7 @@ if ! grep -qE "disk/run/(snap_[0-9]+\.hdf5|restart/restart\.hdf5|[a-z]+\.csv)" e
   echo "FAIL the message does not name the file:"; cat err.txt; exit 1
 fi
 echo "ok   on $how the run stopped with status 2: $(grep -m1 -iE 'error' err.txt)"
-"$py" - disk/run <<'PY'
-import glob, os, sys
-import h5py
-run = sys.argv[1]
-left = glob.glob(os.path.join(run, "**", "*.tmp.*"), recursive=True)
-bad = [f"{f}: a temporary left behind" for f in left]
-files = sorted(glob.glob(os.path.join(run, "snap_*.hdf5"))) + [os.path.join(run, "restart", "restart.hdf5")]
-for f in files:
-    try:
-        with h5py.File(f, "r") as h:
-            h.visititems(lambda name, obj: obj[()] if isinstance(obj, h5py.Dataset) else None)
-    except Exception as e:
-        bad.append(f"{f}: {e}")
-for f in glob.glob(os.path.join(run, "*.csv")):
-    text = open(f).read()
-    if text and not text.endswith("\n"):
-        bad.append(f"{f}: a partial last line")
-if bad:
-    sys.exit("FAIL after the disk filled: " + "; ".join(bad))
-print(f"ok   {len(files) - 1} snapshots and the checkpoint open and are complete; no partial file, no temporary")
-PY
+"$py" "$here/outputs_complete.py" disk/run --no-temporaries
 mountpoint -q disk && mount -o remount,size=64m disk
 "$bin/protogal-sim" -q run.yml -P Output:directory=disk/run --restart || { echo "FAIL the resumption"; exit 1; }
 "$py" - ref disk/run <<'PY'

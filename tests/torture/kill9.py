@@ -25,6 +25,9 @@ import time
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import outputs_complete  # noqa: E402
+
 bin_dir, work, case, kills, seed = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5])
 rng = random.Random(seed)
 os.chdir(work)
@@ -81,23 +84,6 @@ def start():
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
 
 
-def check_files():
-    bad = []
-    for f in sorted(glob.glob("killed/snap_*.hdf5")) + glob.glob("killed/restart/restart.hdf5*"):
-        if ".tmp." in f or f.endswith(".damaged"):
-            continue
-        try:
-            with h5py.File(f, "r") as h:
-                h.visititems(lambda name, obj: obj[()] if isinstance(obj, h5py.Dataset) else None)
-        except Exception as e:
-            bad.append(f"{f}: {e}")
-    for f in glob.glob("killed/*.csv"):
-        text = open(f).read()
-        if text and not text.endswith("\n"):
-            bad.append(f"{f}: a partial last line")
-    return bad
-
-
 kinds = ["step", "snapshot", "checkpoint"]
 landed = {k: 0 for k in kinds}
 tried = {k: 0 for k in kinds}
@@ -135,7 +121,7 @@ while survived < kills:
     tried[kind] += 1
     if kind == "step" or temporaries(kind):
         landed[kind] += 1
-    bad = check_files()
+    bad = outputs_complete.problems("killed")
     if had_checkpoint and not os.path.exists(checkpoint):
         bad.append("the completed checkpoint is gone")
     if bad:
@@ -152,8 +138,9 @@ proc = start()
 _, err = proc.communicate()
 if proc.returncode != 0:
     sys.exit(f"FAIL the last resumption (status {proc.returncode}): {err.decode()}")
-if glob.glob("killed/*.tmp.*") or glob.glob("killed/restart/*.tmp.*"):
-    sys.exit("FAIL unfinished temporaries were left behind")
+left = outputs_complete.problems("killed", temporaries_allowed=False)
+if left:
+    sys.exit("FAIL after the last resumption: " + "; ".join(left))
 
 last = sorted(glob.glob("ref/snap_*.hdf5"))[-1]
 mismatch = []
