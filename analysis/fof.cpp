@@ -10,6 +10,7 @@
 #include "error.hpp"
 #include "log.hpp"
 #include "octree.hpp"
+#include "periodic.hpp"
 
 namespace protogal {
 
@@ -50,35 +51,25 @@ class UnionFind {
 /// return the neighbours within l, adaptively in clustered regions.
 struct LinkTree {
   Octree tree;
-  LinkTree(const std::vector<Vec3>& pos, double l) {
+  LinkTree(const std::vector<Vec3>& pos, double l, double box) {
     const std::vector<double> mass(pos.size(), 1.0), support(pos.size(), 0.0);
     tree.build(pos, mass, support, 16);
     tree.set_sph_support(std::vector<double>(pos.size(), l), pos.size());
+    tree.set_period(box);
   }
-  /// f(j, r2) for every point within l of x, with periodic images when box > 0.
+  /// f(j, r2) for every point within l of x (through the faces of a periodic box).
   template <class F>
-  void neighbours(const Vec3& x, double l, double box, F&& f) const {
+  void neighbours(const Vec3& x, double l, F&& f) const {
     const auto& order = tree.order();
-    int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-    if (box > 0)
-      for (int d = 0; d < 3; ++d) {
-        if (x[d] < l) hi[d] = 1;
-        if (x[d] > box - l) lo[d] = -1;
-      }
-    for (int sx = lo[0]; sx <= hi[0]; ++sx)
-      for (int sy = lo[1]; sy <= hi[1]; ++sy)
-        for (int sz = lo[2]; sz <= hi[2]; ++sz) {
-          const double c[3] = {x[0] + sx * box, x[1] + sy * box, x[2] + sz * box};
-          tree.for_each_sph_in_ball(c, l, [&](uint32_t k, double r2) { f(order[k], r2); });
-        }
+    const double c[3] = {x[0], x[1], x[2]};
+    tree.for_each_sph_in_ball(c, l, [&](uint32_t k, double r2, const double*) { f(order[k], r2); });
   }
 };
 
 std::vector<Vec3> wrapped(const std::vector<Vec3>& pos, double box) {
   std::vector<Vec3> w(pos);
-  if (box > 0)
-    for (auto& x : w)
-      for (int d = 0; d < 3; ++d) x[d] -= box * std::floor(x[d] / box);
+  for (auto& x : w)
+    for (int d = 0; d < 3; ++d) x[d] = into_box(x[d], box);
   return w;
 }
 
@@ -90,18 +81,17 @@ void attach_secondaries(const ParticleStore& p, const FofOptions& opt, const std
   for (int t = 0; t < num_types; ++t) any_secondary |= opt.secondary[t] && !opt.primary[t];
   if (!any_secondary) return;
   const std::vector<Vec3> wpos = wrapped(pos, box);
-  const LinkTree lt(wpos, l);
+  const LinkTree lt(wpos, l, box);
   std::vector<uint32_t> sec;
   for (size_t i = 0; i < p.size(); ++i)
     if (opt.secondary[p.type[i]] && !opt.primary[p.type[i]]) sec.push_back(uint32_t(i));
 #pragma omp parallel for schedule(dynamic, 256)
   for (size_t s = 0; s < sec.size(); ++s) {
     Vec3 x = p.pos[sec[s]];
-    if (box > 0)
-      for (int d = 0; d < 3; ++d) x[d] -= box * std::floor(x[d] / box);
+    for (int d = 0; d < 3; ++d) x[d] = into_box(x[d], box);
     double best = HUGE_VAL;
     int64_t best_k = -1;
-    lt.neighbours(x, l, box, [&](uint32_t k, double r2) {
+    lt.neighbours(x, l, [&](uint32_t k, double r2) {
       if (r2 < best || (r2 == best && int64_t(k) < best_k)) {
         best = r2;
         best_k = k;
@@ -127,8 +117,7 @@ std::vector<FofGroup> measure_groups(const ParticleStore& p, const std::vector<i
     const Vec3 ref = p.pos[g.members.front()];
     for (uint32_t i : g.members) {
       Vec3 d = p.pos[i] - ref;
-      if (box > 0)
-        for (int k = 0; k < 3; ++k) d[k] -= box * std::round(d[k] / box);  // minimum image
+      for (int k = 0; k < 3; ++k) d[k] = nearest_image(d[k], box);
       g.len++;
       g.mass += p.mass[i];
       g.pos += p.mass[i] * d;
@@ -137,8 +126,7 @@ std::vector<FofGroup> measure_groups(const ParticleStore& p, const std::vector<i
       g.mass_type[p.type[i]] += p.mass[i];
     }
     g.pos = ref + g.pos / g.mass;
-    if (box > 0)
-      for (int k = 0; k < 3; ++k) g.pos[k] -= box * std::floor(g.pos[k] / box);
+    for (int k = 0; k < 3; ++k) g.pos[k] = into_box(g.pos[k], box);
     g.vel /= g.mass;
     groups.push_back(std::move(g));
   }
@@ -218,11 +206,11 @@ std::vector<uint32_t> fof_roots(const std::vector<Vec3>& pos_in, double l, doubl
   if (!(l > 0)) throw InputError("friends-of-friends: the linking length must be > 0");
   if (box > 0 && l >= 0.5 * box) throw InputError("friends-of-friends: the linking length must be below half the box");
   const std::vector<Vec3> pos = wrapped(pos_in, box);
-  const LinkTree lt(pos, l);
+  const LinkTree lt(pos, l, box);
   UnionFind uf(n);
 #pragma omp parallel for schedule(dynamic, 256)
   for (size_t i = 0; i < n; ++i)
-    lt.neighbours(pos[i], l, box, [&](uint32_t j, double) {
+    lt.neighbours(pos[i], l, [&](uint32_t j, double) {
       if (j > i) uf.unite(uint32_t(i), j);  // each pair is found from both ends; one is enough
     });
   std::vector<uint32_t> root(n);

@@ -142,7 +142,7 @@ SamplingErrors sph_sampling_errors(const Snapshot& snap, const Vec3& centre, dou
     const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
     double sum = 0;
     Vec3 grad = Vec3::Zero();
-    tree.for_each_sph_in_ball(c, CubicSplineKernel::support * h, [&](uint32_t k, double r2) {
+    tree.for_each_sph_in_ball(c, CubicSplineKernel::support * h, [&](uint32_t k, double r2, const double*) {
       const uint32_t j = order[k];
       const double r = std::sqrt(r2), vol = p.mass[j] / p.density[j];
       sum += vol * kernel_w<CubicSplineKernel>(r, h);

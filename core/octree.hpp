@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "particles.hpp"
+#include "periodic.hpp"
 
 namespace protogal {
 
@@ -44,12 +45,19 @@ class Octree {
   /// and whenever smoothing lengths change; the topology is kept.
   void set_sph_support(const std::vector<double>& sph_support, size_t n_sph);
 
-  /// Calls f(k, r2) for every SPH particle (tree position k) with |x_k - c|^2 = r2 < radius^2.
+  /// A periodic box of this side (0: isolated) for the SPH walks: neighbours are found
+  /// through the faces and handed over at their images. Kept across rebuilds.
+  void set_period(double box) { period_ = box; }
+  double period() const { return period_; }
+
+  /// Calls f(k, r2, d) for every SPH particle (tree position k) with offset d = x_k - c
+  /// (its nearest image in a periodic box) and |d|^2 = r2 < radius^2.
   template <class F>
   void for_each_sph_in_ball(const double c[3], double radius, F&& f) const;
-  /// Calls f(k) for every SPH particle that may lie within `radius` of the box [lo, hi]
-  /// (or, with `symmetric`, within its own support of it): candidates for all the
-  /// targets inside the box at once, so that one walk serves a whole group.
+  /// Calls f(k, x, y, z) for every SPH particle that may lie within `radius` of the box
+  /// [lo, hi] (or, with `symmetric`, within its own support of it), with (x, y, z) its
+  /// position, or in a periodic box each image that may: candidates for all the targets
+  /// inside the box at once, so that one walk serves a whole group.
   template <class F>
   void for_each_sph_near_box(const double lo[3], const double hi[3], double radius, bool symmetric, F&& f) const;
   /// SPH kernel support of the particle at tree position k (0 for non-SPH particles).
@@ -73,6 +81,8 @@ class Octree {
  private:
   uint32_t build_node(uint32_t begin, uint32_t end, int level, const double center[3], double half);
   void compute_moments();
+  template <bool kPeriodic, class F>
+  void sph_walk(const double lo[3], const double hi[3], double radius, bool symmetric, F& f) const;
 
   std::vector<OctreeNode> nodes_;
   std::vector<uint32_t> order_;
@@ -80,10 +90,25 @@ class Octree {
   std::vector<double> x_, y_, z_, m_, h_, hs_;
   std::vector<uint8_t> sph_;
   int leaf_size_ = 8;
+  double period_ = 0;
 };
 
 template <class F>
 void Octree::for_each_sph_near_box(const double lo[3], const double hi[3], double radius, bool symmetric, F&& f) const {
+  if (period_ > 0)
+    sph_walk<true>(lo, hi, radius, symmetric, f);
+  else
+    sph_walk<false>(lo, hi, radius, symmetric, f);
+}
+
+template <bool kPeriodic, class F>
+void Octree::sph_walk(const double lo[3], const double hi[3], double radius, bool symmetric, F& f) const {
+  const double box = period_;
+  double qc[3], qh[3];  // the query box's centre and half extent
+  for (int d = 0; d < 3; ++d) {
+    qc[d] = 0.5 * (lo[d] + hi[d]);
+    qh[d] = 0.5 * (hi[d] - lo[d]);
+  }
   const uint32_t nn = static_cast<uint32_t>(nodes_.size());
   for (uint32_t i = 0; i < nn;) {
     const OctreeNode& nd = nodes_[i];
@@ -93,15 +118,45 @@ void Octree::for_each_sph_near_box(const double lo[3], const double hi[3], doubl
     }
     double gap2 = 0;
     for (int d = 0; d < 3; ++d) {
-      const double g = std::max({0.0, nd.lo[d] - hi[d], lo[d] - nd.hi[d]});
+      // Periodic: the gap to the node's nearest image, the smallest over all images.
+      const double g = kPeriodic ? std::max(0.0, std::fabs(nearest_image(0.5 * (nd.lo[d] + nd.hi[d]) - qc[d], box)) -
+                                                   0.5 * (nd.hi[d] - nd.lo[d]) - qh[d])
+                               : std::max({0.0, nd.lo[d] - hi[d], lo[d] - nd.hi[d]});
       gap2 += g * g;
     }
     const double reach = symmetric ? std::max(radius, nd.max_sph_support) : radius;
     if (gap2 >= reach * reach) {
       i = nd.skip;
     } else if (nd.leaf) {
-      for (uint32_t k = nd.begin; k < nd.end; ++k)
-        if (sph_[k]) f(k);
+      for (uint32_t k = nd.begin; k < nd.end; ++k) {
+        if (!sph_[k]) continue;
+        if constexpr (!kPeriodic) {
+          f(k, x_[k], y_[k], z_[k]);
+          continue;
+        }
+        const double x[3] = {x_[k], y_[k], z_[k]};
+        double near[3];  // the image nearest the query's centre
+        int extra[3];    // 1 where the images on both sides may also be in reach (a query near half the box)
+        for (int d = 0; d < 3; ++d) {
+          near[d] = x[d] - box * std::nearbyint((x[d] - qc[d]) / box);
+          extra[d] = qh[d] + reach > 0.5 * box;
+        }
+        if (!(extra[0] | extra[1] | extra[2])) {
+          f(k, near[0], near[1], near[2]);
+          continue;
+        }
+        for (int sx = -extra[0]; sx <= extra[0]; ++sx)
+          for (int sy = -extra[1]; sy <= extra[1]; ++sy)
+            for (int sz = -extra[2]; sz <= extra[2]; ++sz) {
+              const double im[3] = {near[0] + sx * box, near[1] + sy * box, near[2] + sz * box};
+              double g2 = 0;
+              for (int d = 0; d < 3; ++d) {
+                const double g = std::max(0.0, std::fabs(im[d] - qc[d]) - qh[d]);
+                g2 += g * g;
+              }
+              if (g2 < reach * reach) f(k, im[0], im[1], im[2]);
+            }
+      }
       i = nd.skip;
     } else {
       ++i;
@@ -112,10 +167,10 @@ void Octree::for_each_sph_near_box(const double lo[3], const double hi[3], doubl
 template <class F>
 void Octree::for_each_sph_in_ball(const double c[3], double radius, F&& f) const {
   const double r2max = radius * radius;
-  for_each_sph_near_box(c, c, radius, false, [&](uint32_t k) {
-    const double dx = x_[k] - c[0], dy = y_[k] - c[1], dz = z_[k] - c[2];
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    if (r2 < r2max) f(k, r2);
+  for_each_sph_near_box(c, c, radius, false, [&](uint32_t k, double x, double y, double z) {
+    const double d[3] = {x - c[0], y - c[1], z - c[2]};
+    const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if (r2 < r2max) f(k, r2, d);
   });
 }
 

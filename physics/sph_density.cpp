@@ -49,13 +49,14 @@ class NeighbourGather {
  public:
   NeighbourGather(const Octree& tree, const ParticleStore& p) : tree_(tree), p_(p) {}
 
-  /// The candidates within `radius` of the group's bounding box (absolute positions).
+  /// The candidates within `radius` of the group's bounding box (absolute positions, at
+  /// their images near the group in a periodic box).
   void collect(const double lo[3], const double hi[3], double radius, NeighbourColumns& nb) {
     group_radius_ = radius;
     candidates_.n = 0;
     const auto& order = tree_.order();
-    tree_.for_each_sph_near_box(lo, hi, radius, false, [&](uint32_t k) {
-      candidates_.push(tree_.x()[k], tree_.y()[k], tree_.z()[k], p_.mass[order[k]], order[k]);
+    tree_.for_each_sph_near_box(lo, hi, radius, false, [&](uint32_t k, double x, double y, double z) {
+      candidates_.push(x, y, z, p_.mass[order[k]], order[k]);
     });
     nb.reserve(candidates_.n);
   }
@@ -85,8 +86,8 @@ class NeighbourGather {
       nb.n = n;
     } else {
       const auto& order = tree_.order();
-      tree_.for_each_sph_in_ball(c, radius, [&](uint32_t k, double) {
-        nb.push(tree_.x()[k] - c[0], tree_.y()[k] - c[1], tree_.z()[k] - c[2], p_.mass[order[k]], order[k]);
+      tree_.for_each_sph_in_ball(c, radius, [&](uint32_t k, double, const double* d) {
+        nb.push(d[0], d[1], d[2], p_.mass[order[k]], order[k]);
       });
     }
     nb.set_distances();

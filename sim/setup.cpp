@@ -116,13 +116,7 @@ double Simulation::read_initial_conditions() {
                                  ic.c_str(), hd.redshift));
   adopt_units(units, comoving ? &hd.cosmology : nullptr);
   if (hd.box_size > 0) {
-    // A periodic box: TreePM gravity. Gas needs the same nearest-image rule in every SPH
-    // walk, which the hydrodynamics does not have yet.
-    if (snap_.particles.count(type_gas) > 0)
-      throw InputError(log::format("'%s': a periodic box (BoxSize %g) with gas particles: periodic SPH is not "
-                                   "implemented yet; periodic runs take dark matter only (protogal-ics cdm-box "
-                                   "-P Box:gas=false)",
-                                   ic.c_str(), hd.box_size));
+    // A periodic box: TreePM gravity; the SPH walks use the tree's nearest images.
     gravity_.set_periodic(hd.box_size);
     log::info(log::format("periodic box of side %g: TreePM gravity, mesh %d^3, r_s = %g, tree cut-off %g", hd.box_size,
                           gravity_.params().pm_mesh, gravity_.params().pm_split_cells * hd.box_size /

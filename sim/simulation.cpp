@@ -8,6 +8,7 @@
 
 #include "clock.hpp"
 #include "log.hpp"
+#include "periodic.hpp"
 
 namespace protogal {
 
@@ -252,7 +253,7 @@ bool Simulation::do_step() {
     if (const double box = gravity_.periodic_box(); box > 0) {
 #pragma omp parallel for schedule(static)
       for (size_t i = 0; i < n; ++i)
-        for (int d = 0; d < 3; ++d) p.pos[i][d] -= box * std::floor(p.pos[i][d] / box);
+        for (int d = 0; d < 3; ++d) p.pos[i][d] = into_box(p.pos[i][d], box);
     }
     line_.advance_to(next);
     for (size_t i = 0; i < n; ++i)

@@ -36,6 +36,8 @@ add_test(NAME client_yt_ics COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_yt_i
 set_tests_properties(client_yt_ics PROPERTIES TIMEOUT 300)
 add_test(NAME box_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/box_run.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(box_run PROPERTIES TIMEOUT 300)
+add_test(NAME box_gas COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/box_gas.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(box_gas PROPERTIES TIMEOUT 300)
 add_test(NAME box_growth COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/box_growth.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(box_growth PROPERTIES TIMEOUT 600)
 add_test(NAME client_yt_box COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_yt_box.sh ${CMAKE_BINARY_DIR}/bin)

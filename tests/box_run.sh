@@ -4,8 +4,7 @@
 # to an uninterrupted one (the held long-range force is in the checkpoint); the total
 # momentum stays at rounding level of sum m |v|; E_tot + E_LI (Layzer-Irvine) is conserved to
 # 1% of |E_pot|; every position stays inside the box; protogal-fof and protogal-power take the
-# snapshots and yt opens them as periodic and cosmological; a box with gas is refused by name
-# (periodic SPH is not there yet).
+# snapshots and yt opens them as periodic and cosmological (boxes with gas: box_gas.sh).
 # Usage: box_run.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
@@ -52,9 +51,3 @@ check("yt opens the z = 0 box as a periodic, cosmological dataset",
 check("power spectrum of the z = 0 box", len(protocsv.column("power.csv", "P")) > 5)
 finish()
 PY
-"$bin/protogal-ics" cdm-box -q -o gas.hdf5 -P Box:N=8 -P Box:gas=true
-if "$bin/protogal-sim" -q run.yml -P InitialConditions:file=gas.hdf5 -P Output:directory=gas 2> err.txt ||
-   ! grep -q "gas.hdf5': a periodic box" err.txt; then
-  echo "FAIL a periodic box with gas: $(cat err.txt)"; exit 1
-fi
-echo "ok   a periodic box with gas is refused by name: periodic SPH comes next"

@@ -1,7 +1,8 @@
 // SPH: kernel normalisation and gradient, density and neighbour numbers on a lattice, the
 // grouped neighbour walk against brute force, div v and curl v against analytic flows with
 // their order of convergence, and conservation of momentum and energy by one force
-// evaluation (to rounding).
+// evaluation (to rounding); in a periodic box the same against minimum-image sums, through
+// the faces and for kernels wider than half the box.
 #include <gtest/gtest.h>
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_randist.h>
@@ -26,6 +27,7 @@ struct GasSetup {
   SphState now;
   HydroParams prm;
   std::vector<uint32_t> all;
+  double box = 0;  ///< periodic side (0: isolated)
 
   explicit GasSetup(std::vector<Vec3> pos, double mass) {
     const size_t n = pos.size();
@@ -53,6 +55,7 @@ struct GasSetup {
   }
   void density() {
     tree.build(p.pos, p.mass, std::vector<double>(p.size(), 0.01), 8);
+    tree.set_period(box);
     sync_now();
     sph_density(p, tree, all, prm, Frame{}, now);
     sync_now();
@@ -268,4 +271,163 @@ TEST(Sph, GroupedNeighbourWalksAgreeWithBruteForce) {
   EXPECT_LT(worst_rho, 1e-12);
   EXPECT_EQ(missing, 0u);
   EXPECT_EQ(extra, 0u);
+}
+
+namespace {
+
+/// rho_i of every particle and the pairs r_ij < max(2h_i, 2h_j) by direct sums over the
+/// periodic images within `images` boxes, against the density and force passes.
+struct PeriodicCheck {
+  double worst_rho = 0;
+  size_t missing = 0, extra = 0;
+};
+
+PeriodicCheck check_periodic_against_images(GasSetup& g, int images) {
+  std::vector<std::vector<uint32_t>> pairs;
+  for (auto& a : g.p.acc) a = Vec3::Zero();
+  sph_forces(g.p, g.tree, g.all, g.prm, Frame{}, g.now, &pairs);
+  PeriodicCheck c;
+  const size_t n = g.p.size();
+  for (size_t i = 0; i < n; ++i) {
+    const double hi = g.p.smoothing_length[i];
+    double rho = 0;
+    std::vector<uint32_t> expected;
+    for (size_t j = 0; j < n; ++j)
+      for (int sx = -images; sx <= images; ++sx)
+        for (int sy = -images; sy <= images; ++sy)
+          for (int sz = -images; sz <= images; ++sz) {
+            const double r = (g.p.pos[i] - g.p.pos[j] - g.box * Vec3(sx, sy, sz)).norm();
+            rho += g.p.mass[j] * kernel_w<CubicSplineKernel>(r, hi);
+            if (j != i && r < 2 * std::max(hi, g.p.smoothing_length[j])) expected.push_back(uint32_t(j));
+          }
+    c.worst_rho = std::max(c.worst_rho, std::fabs(g.p.density[i] / rho - 1));
+    std::vector<uint32_t> got = pairs[i];
+    std::sort(got.begin(), got.end());
+    std::sort(expected.begin(), expected.end());
+    std::vector<uint32_t> diff;
+    std::set_difference(expected.begin(), expected.end(), got.begin(), got.end(), std::back_inserter(diff));
+    c.missing += diff.size();
+    diff.clear();
+    std::set_difference(got.begin(), got.end(), expected.begin(), expected.end(), std::back_inserter(diff));
+    c.extra += diff.size();
+  }
+  return c;
+}
+
+std::vector<Vec3> random_in_box(size_t n, double box, unsigned long seed) {
+  gsl_rng* rng = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(rng, seed);
+  std::vector<Vec3> pos(n);
+  // Half the gas in a clump that straddles a corner of the box, so that groups, walks and
+  // pairs cross the faces.
+  for (size_t i = 0; i < n; ++i) {
+    Vec3 x(gsl_rng_uniform(rng), gsl_rng_uniform(rng), gsl_rng_uniform(rng));
+    if (i % 2) x = Vec3(gsl_ran_gaussian(rng, 0.05), gsl_ran_gaussian(rng, 0.05), gsl_ran_gaussian(rng, 0.05));
+    for (int d = 0; d < 3; ++d) x[d] = into_box(x[d] * box, box);
+    pos[i] = x;
+  }
+  gsl_rng_free(rng);
+  return pos;
+}
+
+}  // namespace
+
+TEST(Sph, PeriodicLatticeIsUniformThroughTheFaces) {
+  // A 12^3 lattice filling a periodic box of side 1 (mass 1/12^3: rho = 1): every particle
+  // is equivalent, at the faces as inside, so all densities, h and Omega are the same and
+  // every force vanishes by symmetry.
+  const int n = 12;
+  std::vector<Vec3> pos = lattice(n, 1.0 / n);
+  for (auto& x : pos) x += Vec3::Constant(0.5 / n);
+  GasSetup g(pos, 1.0 / (n * n * n));
+  g.box = 1;
+  g.density();
+  const auto [lo, hi] = std::minmax_element(g.p.density.begin(), g.p.density.end());
+  EXPECT_LT(*hi / *lo - 1, 1e-9);
+  EXPECT_REL_NEAR(g.p.density[0], 1.0, 0.01);
+  g.forces();
+  const double scale = g.now.pressure[0] / g.p.density[0] / (2 * g.p.smoothing_length[0]);  // P / (rho 2h)
+  double worst = 0;
+  for (const auto& a : g.p.acc) worst = std::max(worst, a.norm() / scale);
+  EXPECT_LT(worst, 1e-10);
+}
+
+TEST(Sph, PeriodicWalksAgreeWithImageSums) {
+  // Clustered gas across a corner of the box: densities and pair lists against sums over
+  // the 27 nearest boxes.
+  GasSetup g(random_in_box(1500, 1.0, 5), 1.0 / 1500);
+  g.box = 1;
+  g.density();
+  const PeriodicCheck c = check_periodic_against_images(g, 1);
+  EXPECT_LT(c.worst_rho, 1e-12);
+  EXPECT_EQ(c.missing, 0u);
+  EXPECT_EQ(c.extra, 0u);
+}
+
+TEST(Sph, PeriodicKernelsWiderThanHalfTheBox) {
+  // 4^3 particles with 64 neighbours: 2h is about 0.62 of the box, so a particle meets
+  // several images of one neighbour (and of itself), which the walk must all hand over.
+  GasSetup g(random_in_box(64, 1.0, 9), 1.0 / 64);
+  g.box = 1;
+  g.density();
+  double worst = 0;
+  for (size_t i = 0; i < g.p.size(); ++i) {
+    double rho = 0;
+    for (size_t j = 0; j < g.p.size(); ++j)
+      for (int sx = -2; sx <= 2; ++sx)
+        for (int sy = -2; sy <= 2; ++sy)
+          for (int sz = -2; sz <= 2; ++sz)
+            rho += g.p.mass[j] *
+                   kernel_w<CubicSplineKernel>((g.p.pos[i] - g.p.pos[j] - Vec3(sx, sy, sz)).norm(),
+                                               g.p.smoothing_length[i]);
+    worst = std::max(worst, std::fabs(g.p.density[i] / rho - 1));
+  }
+  EXPECT_GT(2 * *std::max_element(g.p.smoothing_length.begin(), g.p.smoothing_length.end()), 0.5);
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(Sph, PeriodicForcesConserveAndDoNotDependOnWhereTheBoxIsCut) {
+  // Random velocities and energies in a clustered periodic box: one force evaluation
+  // conserves momentum and energy to rounding, and moving every particle by a fixed offset
+  // (wrapped, so the box faces cut the gas elsewhere) changes rho, the accelerations and
+  // du/dt by rounding only (with h solved to rounding).
+  const std::vector<Vec3> pos = random_in_box(2000, 2.0, 21);
+  auto run = [&](const Vec3& offset) {
+    std::vector<Vec3> moved(pos);
+    for (auto& x : moved)
+      for (int d = 0; d < 3; ++d) x[d] = into_box(x[d] + offset[d], 2.0);
+    GasSetup g(moved, 1.0 / 2000);
+    g.box = 2;
+    g.prm.neighbour_tolerance = 1e-12;  // h to rounding: the iteration starts from a different guess
+    gsl_rng* rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 4);
+    for (size_t i = 0; i < g.p.size(); ++i) {
+      g.p.vel[i] = Vec3(gsl_ran_gaussian(rng, 1), gsl_ran_gaussian(rng, 1), gsl_ran_gaussian(rng, 1));
+      g.p.internal_energy[i] = 0.5 + gsl_rng_uniform(rng);
+    }
+    gsl_rng_free(rng);
+    g.density();
+    g.forces();
+    return g;
+  };
+  GasSetup a = run(Vec3::Zero()), b = run(Vec3(0.61, 1.37, 0.05));
+  Vec3 momentum = Vec3::Zero();
+  double power = 0, scale_p = 0, scale_e = 0, d_rho = 0, d_acc = 0, d_dudt = 0, acc_scale = 0, dudt_scale = 0;
+  for (size_t i = 0; i < a.p.size(); ++i) {
+    const double m = a.p.mass[i];
+    momentum += m * a.p.acc[i];
+    scale_p += m * a.p.acc[i].norm();
+    power += m * (a.p.vel[i].dot(a.p.acc[i]) + a.p.internal_energy_rate[i]);
+    scale_e += m * (std::fabs(a.p.vel[i].dot(a.p.acc[i])) + std::fabs(a.p.internal_energy_rate[i]));
+    d_rho = std::max(d_rho, std::fabs(b.p.density[i] / a.p.density[i] - 1));
+    d_acc = std::max(d_acc, (b.p.acc[i] - a.p.acc[i]).norm());
+    d_dudt = std::max(d_dudt, std::fabs(b.p.internal_energy_rate[i] - a.p.internal_energy_rate[i]));
+    acc_scale = std::max(acc_scale, a.p.acc[i].norm());
+    dudt_scale = std::max(dudt_scale, std::fabs(a.p.internal_energy_rate[i]));
+  }
+  EXPECT_LT(momentum.norm() / scale_p, 1e-14);
+  EXPECT_LT(std::fabs(power) / scale_e, 1e-14);
+  EXPECT_LT(d_rho, 1e-10);
+  EXPECT_LT(d_acc / acc_scale, 1e-9);
+  EXPECT_LT(d_dudt / dudt_scale, 1e-9);
 }

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "error.hpp"
+#include "periodic.hpp"
 #include "softening.hpp"
 
 namespace protogal {
@@ -101,6 +102,7 @@ void Gravity::set_periodic(double box) {
 void Gravity::build_tree(Octree& tree, const ParticleStore& p, const Frame& frame) {
   const auto t0 = std::chrono::steady_clock::now();
   tree.build(p.pos, p.mass, softening_support(p, frame), params_.leaf_size);
+  tree.set_period(box_);  // the SPH walks on this tree go through the same faces
   // A compact copy of what the walk reads at every node (one cache line per node).
   const auto& nodes = tree.nodes();
   walk_.resize(nodes.size());
@@ -181,7 +183,7 @@ struct GroupGeometry {
 struct Periodic {
   float box = 0, cutoff2 = 0;
   /// d moved to its nearest image.
-  float wrap(float d) const { return box > 0 ? d - box * std::nearbyint(d / box) : d; }
+  float wrap(float d) const { return nearest_image(d, box); }
 };
 
 void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const GroupGeometry& g,

@@ -77,9 +77,16 @@ void update_equation_of_state(SphState& now, const ParticleStore& p, const Hydro
   }
 }
 
-HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
-                      const HydroParams& prm, const Frame& frame, const SphState& now,
-                      std::vector<std::vector<uint32_t>>* neighbours, std::vector<Vec3>* hydro_acc) {
+namespace {
+
+/// The force pass. Isolated, candidates are tree positions and pairs read the store's
+/// positions; in a periodic box (kPeriodic) each candidate comes with the position of its
+/// image near the group, so every pair is a nearest-image pair (and a kernel wider than
+/// half the box meets all the images it covers).
+template <bool kPeriodic>
+HydroStats sph_forces_walk(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+                           const HydroParams& prm, const Frame& frame, const SphState& now,
+                           std::vector<std::vector<uint32_t>>* neighbours, std::vector<Vec3>* hydro_acc) {
   const auto& order = tree.order();
   const double vfac = frame.velocity_factor(), hubble_flow = frame.hubble_flow();
   if (neighbours && neighbours->size() < active_gas.size()) neighbours->resize(active_gas.size());
@@ -100,6 +107,7 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
 #pragma omp parallel reduction(+ : pairs)
   {
     std::vector<uint32_t> candidates, partners;
+    std::vector<double> image_x, image_y, image_z;  // periodic: the candidates' image positions
 #pragma omp for schedule(dynamic, 2)
     for (size_t gi = 0; gi < groups.size(); ++gi) {
       const auto& members = groups[gi];
@@ -107,8 +115,19 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
       bounding_box(p, members, lo, hi);
       for (uint32_t i : members) hmax = std::max(hmax, now.h[i]);
       candidates.clear();
-      tree.for_each_sph_near_box(lo, hi, Kernel::support * hmax, true, [&](uint32_t k) { candidates.push_back(k); });
+      image_x.clear();
+      image_y.clear();
+      image_z.clear();
+      tree.for_each_sph_near_box(lo, hi, Kernel::support * hmax, true, [&](uint32_t k, double x, double y, double z) {
+        candidates.push_back(k);
+        if constexpr (kPeriodic) {
+          image_x.push_back(x);
+          image_y.push_back(y);
+          image_z.push_back(z);
+        }
+      });
       partners.resize(candidates.size());
+      const double *IX = image_x.data(), *IY = image_y.data(), *IZ = image_z.data();
       for (uint32_t i : members) {
         const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
         const double hi_ = now.h[i], hinv_i = now.hinv[i], rhoi = now.rho[i];
@@ -117,11 +136,13 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
         // is unpredictable), then the pair terms on that compact list.
         size_t n_pairs = 0;
         uint32_t* out = partners.data();
-        for (const uint32_t k : candidates) {
-          const double dx = c[0] - X[k], dy = c[1] - Y[k], dz = c[2] - Z[k];
+        for (size_t q = 0; q < candidates.size(); ++q) {
+          const uint32_t k = candidates[q];
+          const double dx = c[0] - (kPeriodic ? IX[q] : X[k]), dy = c[1] - (kPeriodic ? IY[q] : Y[k]),
+                       dz = c[2] - (kPeriodic ? IZ[q] : Z[k]);
           const double r2 = dx * dx + dy * dy + dz * dz;
           const uint32_t j = order_of[k];
-          out[n_pairs] = j;
+          out[n_pairs] = kPeriodic ? uint32_t(q) : j;  // periodic: the candidate slot, for its image
           n_pairs += (r2 < std::max(Hi2, HS[k] * HS[k])) & (j != i);
         }
         const double Pi_rho2 = now.p_over_rho2[i];
@@ -131,11 +152,13 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
         const double alpha = prm.alpha, beta = prm.beta, eta2 = prm.eta2;
         double ax = 0, ay = 0, az = 0, dudt = 0, vsig_max = 2 * ci;
         const uint32_t* J = partners.data();
+        const uint32_t* C = candidates.data();
         // Offsets are recomputed here: cheaper than storing them for every candidate above.
 #pragma omp simd reduction(+ : ax, ay, az, dudt) reduction(max : vsig_max)
         for (size_t q = 0; q < n_pairs; ++q) {
-          const uint32_t j = J[q];
-          const double dx = c[0] - pos[3 * j], dy = c[1] - pos[3 * j + 1], dz = c[2] - pos[3 * j + 2];
+          const uint32_t j = kPeriodic ? order_of[C[J[q]]] : J[q];
+          const double dx = c[0] - (kPeriodic ? IX[J[q]] : pos[3 * j]), dy = c[1] - (kPeriodic ? IY[J[q]] : pos[3 * j + 1]),
+                       dz = c[2] - (kPeriodic ? IZ[J[q]] : pos[3 * j + 2]);
           const double r2 = dx * dx + dy * dy + dz * dz;
           const double r = std::sqrt(r2), rinv = 1.0 / r;
           const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, hinv[j]);
@@ -162,7 +185,12 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
           dudt += mj * (Pi_rho2 * dwi + 0.5 * visc * dwbar) * vdotr * rinv;
         }
         pairs += n_pairs;
-        if (neighbours) (*neighbours)[slot[i]].assign(partners.begin(), partners.begin() + n_pairs);
+        if (neighbours) {
+          auto& list = (*neighbours)[slot[i]];
+          list.assign(partners.begin(), partners.begin() + n_pairs);
+          if constexpr (kPeriodic)
+            for (auto& q : list) q = order_of[C[q]];
+        }
         p.acc[i] += Vec3(ax, ay, az);
         if (hydro_acc) (*hydro_acc)[i] = Vec3(ax, ay, az);
         p.internal_energy_rate[i] = dudt * vfac;
@@ -173,6 +201,15 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
   HydroStats st;
   st.neighbour_pairs = pairs;
   return st;
+}
+
+}  // namespace
+
+HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+                      const HydroParams& prm, const Frame& frame, const SphState& now,
+                      std::vector<std::vector<uint32_t>>* neighbours, std::vector<Vec3>* hydro_acc) {
+  return tree.period() > 0 ? sph_forces_walk<true>(p, tree, active_gas, prm, frame, now, neighbours, hydro_acc)
+                           : sph_forces_walk<false>(p, tree, active_gas, prm, frame, now, neighbours, hydro_acc);
 }
 
 double sph_courant_timestep(const ParticleStore& p, size_t i, const HydroParams& prm) {

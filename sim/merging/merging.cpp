@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "periodic.hpp"
+
 namespace protogal {
 
 void MergingParams::declare(Parameters& p) {
@@ -33,25 +35,29 @@ MergingParams MergingParams::from(const Parameters& p) {
   return m;
 }
 
-MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, const Frame& frame) {
+MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, const Frame& frame, double box) {
   MergeRecord r;
   r.survivor = p.id[i];
   r.absorbed = p.id[j];
   r.survivor_mass = p.mass[i];
   r.absorbed_mass = p.mass[j];
   const double mi = p.mass[i], mj = p.mass[j], m = mi + mj;
-  const Vec3 x = (mi * p.pos[i] + mj * p.pos[j]) / m;
+  Vec3 xj = p.pos[j];
+  if (box > 0)
+    for (int d = 0; d < 3; ++d) xj[d] = p.pos[i][d] + nearest_image(p.pos[j][d] - p.pos[i][d], box);
+  Vec3 x = (mi * p.pos[i] + mj * xj) / m;
   const Vec3 v = (mi * p.vel[i] + mj * p.vel[j]) / m;
   // Physical relative velocity; in comoving runs vel is w = a^2 dx/dt and the pair also
   // separates with the Hubble flow.
-  const Vec3 dv = (p.vel[i] - p.vel[j]) / frame.a + (frame.a * frame.hubble) * (p.pos[i] - p.pos[j]);
+  const Vec3 dv = (p.vel[i] - p.vel[j]) / frame.a + (frame.a * frame.hubble) * (p.pos[i] - xj);
   r.kinetic_to_heat = 0.5 * mi * mj / m * dv.squaredNorm();
-  r.spin_lost = (mi * (p.pos[i] - x).cross(p.vel[i] - v) + mj * (p.pos[j] - x).cross(p.vel[j] - v)).norm();
+  r.spin_lost = (mi * (p.pos[i] - x).cross(p.vel[i] - v) + mj * (xj - x).cross(p.vel[j] - v)).norm();
   p.internal_energy[i] = (mi * p.internal_energy[i] + mj * p.internal_energy[j] + (heat ? r.kinetic_to_heat : 0)) / m;
   // Rates and accelerations as mass-weighted means, so the next kick conserves momentum;
   // the simulator recomputes both for the new configuration before using them.
   p.acc[i] = (mi * p.acc[i] + mj * p.acc[j]) / m;
   p.internal_energy_rate[i] = (mi * p.internal_energy_rate[i] + mj * p.internal_energy_rate[j]) / m;
+  for (int d = 0; d < 3; ++d) x[d] = into_box(x[d], box);
   p.pos[i] = x;
   p.vel[i] = v;
   p.mass[i] = m;
@@ -84,7 +90,7 @@ std::vector<MergeRecord> merge_gas(ParticleStore& p, const Octree& tree, const M
     const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
     uint32_t best = UINT32_MAX;
     double best_r2 = HUGE_VAL;
-    tree.for_each_sph_in_ball(c, 2 * p.smoothing_length[i], [&](uint32_t k, double r2) {
+    tree.for_each_sph_in_ball(c, 2 * p.smoothing_length[i], [&](uint32_t k, double r2, const double*) {
       const uint32_t j = torder[k];
       if (j == i || j >= ng || !eligible[j] || used[j] || p.mass[i] + p.mass[j] > m_max) return;
       if (r2 < best_r2 || (r2 == best_r2 && j < best)) {
@@ -96,7 +102,7 @@ std::vector<MergeRecord> merge_gas(ParticleStore& p, const Octree& tree, const M
     // The heavier particle survives (the smaller ID on a tie), so histories follow the bulk.
     uint32_t s = i, a = best;
     if (p.mass[a] > p.mass[s] || (p.mass[a] == p.mass[s] && p.id[a] < p.id[s])) std::swap(s, a);
-    records.push_back(merge_pair(p, s, a, prm.heat_internal_kinetic, frame));
+    records.push_back(merge_pair(p, s, a, prm.heat_internal_kinetic, frame, tree.period()));
     used[s] = used[a] = 1;
     drop[a] = 1;
   }

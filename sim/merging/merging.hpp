@@ -40,8 +40,10 @@ struct MergeRecord {
 
 /// Merges particle j into particle i (both gas): i becomes the pair's centre of mass with
 /// the pair's momentum; u absorbs the relative kinetic energy when `heat` is set, with the
-/// physical relative velocity of the frame.
-MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, const Frame& frame = Frame{});
+/// physical relative velocity of the frame. In a periodic box of side `box` the pair is
+/// taken at its nearest images and the merged particle put back inside the box.
+MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, const Frame& frame = Frame{},
+                       double box = 0);
 
 /// Finds and merges pairs among the gas particles (the tree must hold their current
 /// positions and smoothing lengths). Absorbed particles are marked in `drop` (sized to the
