@@ -72,7 +72,7 @@ add_subdirectory(analysis)
 # whose Makefiles find P/bin from there (pipelines/common/config.mk).
 include(GNUInstallDirs)
 install(TARGETS protogal-ics protogal-sim protogal-energy protogal-profile protogal-sampling protogal-rotcurve
-                protogal-hotgas protogal-fof protogal-map protogal-power
+                protogal-hotgas protogal-fof protogal-map protogal-power protogal-massfunction
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/protogal/data)
 install(DIRECTORY pipelines/ DESTINATION ${CMAKE_INSTALL_DATADIR}/protogal/pipelines

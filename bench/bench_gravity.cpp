@@ -18,6 +18,7 @@
 #include "box.hpp"
 #include "gravity/gravity.hpp"
 #include "gravity_direct.hpp"
+#include "hydro/sph.hpp"
 #include "king.hpp"
 #include "log.hpp"
 #include "snapshot.hpp"
@@ -202,8 +203,57 @@ void BM_TreePmBox(benchmark::State& state) {
                                                        benchmark::Counter::kIsRate);
 }
 
+/// Issue 16: one all-active step of a gas box, 2 x 64^3 particles in 100 Mpc/h displaced
+/// to z = 0 (clustered): tree build, TreePM gravity for all, then the SPH density (h from
+/// the last iteration's) and forces for the gas. range(1) = 0: the same particles isolated
+/// (the tree alone, SPH without the faces), the baseline of the same run.
+void BM_TreePmGasBoxStep(benchmark::State& state) {
+  static const Snapshot box = [] {
+    log::set_level(log::Level::warn);
+    Parameters prm;
+    box_declare_params(prm);
+    prm.set("Box", "N", "64");
+    prm.set("Box", "size", "100");
+    prm.set("Box", "z_start", "0");
+    prm.set("Box", "lpt_order", "1");
+    prm.set("Box", "gas", "true");
+    prm.resolve();
+    return box_make(prm);
+  }();
+  ParticleStore p = box.particles;
+  const size_t ng = p.count(type_gas);
+  GravityParams gp;
+  gp.G = box.header.units.G;
+  gp.softening.fill(0.04 * box.header.box_size / 64);
+  gp.pm_mesh = 128;
+  Gravity g(gp);
+  if (state.range(1)) g.set_periodic(box.header.box_size);
+  std::vector<uint32_t> all(p.size()), gas(ng);
+  std::iota(all.begin(), all.end(), 0u);
+  std::iota(gas.begin(), gas.end(), 0u);
+  HydroParams hp;
+  SphState now;
+  now.resize(ng);
+  for (size_t i = 0; i < ng; ++i) {
+    now.v[i] = p.vel[i];
+    now.u[i] = std::max(p.internal_energy[i], 1.0);
+  }
+  const Frame frame = gp.static_frame();
+  Octree tree;
+  for (auto _ : state) {
+    g.build_tree(tree, p, frame);
+    sph_density(p, tree, gas, hp, frame, now);
+    g.compute(p, tree, all, false);
+    update_equation_of_state(now, p, hp);
+    sph_forces(p, tree, gas, hp, frame, now);
+  }
+  state.counters["updates_per_s"] = benchmark::Counter(double(p.size()) * double(state.iterations()),
+                                                       benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
+BENCHMARK(BM_TreePmGasBoxStep)->Args({64, 1})->Args({64, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_TreePmBox)->Args({64, 1})->Args({64, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_TreeBuild)->Arg(8000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KingForce)

@@ -64,4 +64,8 @@ void write_parameters_group(int64_t file, const Snapshot& snap, const Parameters
 /// lengths are turned into ours, support 2h).
 Snapshot read_snapshot(const std::string& path);
 
+/// The Header of any GADGET-style HDF5 file, a snapshot or a group catalogue: time,
+/// redshift, box, cosmology and units (from /Parameters or /Units, else GADGET's defaults).
+SnapshotHeader read_hdf5_header(const std::string& path);
+
 }  // namespace protogal

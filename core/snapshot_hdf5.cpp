@@ -237,3 +237,14 @@ Snapshot read_hdf5_snapshot(const std::string& path) {
 }
 
 }  // namespace protogal::snapshot_detail
+
+namespace protogal {
+
+SnapshotHeader read_hdf5_header(const std::string& path) {
+  h5::Handle f = h5::open_file(path);
+  SnapshotHeader h;
+  snapshot_detail::read_header(f.get(), path, h);
+  return h;
+}
+
+}  // namespace protogal

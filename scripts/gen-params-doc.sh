@@ -24,7 +24,7 @@ for model in $("$bin/protogal-ics" --help | awk '/^Models:/{m=1; next} m && /^  
   echo '```'
 done
 # Analysis tools (--help-params needs no other argument).
-for tool in protogal-profile protogal-sampling protogal-rotcurve protogal-hotgas protogal-fof protogal-map protogal-power; do
+for tool in protogal-profile protogal-sampling protogal-rotcurve protogal-hotgas protogal-fof protogal-map protogal-power protogal-massfunction; do
   echo
   echo "## $tool"
   echo

@@ -7,7 +7,7 @@ set(PROTOGAL_TEST_SOURCES
   test_integrator.cpp test_energy_analysis.cpp test_sph.cpp
   test_evrard.cpp test_profile.cpp test_shocktube.cpp test_cooling.cpp
   test_rotating.cpp test_merging.cpp test_data_files.cpp test_galaxy.cpp test_cosmology.cpp test_comoving.cpp test_fof.cpp test_map.cpp
-  test_box.cpp test_treepm.cpp)
+  test_box.cpp test_treepm.cpp test_massfunction.cpp)
 add_executable(protogal_tests ${PROTOGAL_TEST_SOURCES})
 target_link_libraries(protogal_tests PRIVATE protogal_sim protogal_ics protogal_analysis GTest::gtest_main)
 target_compile_definitions(protogal_tests PRIVATE PROTOGAL_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
@@ -36,6 +36,7 @@ add_test(NAME client_yt_ics COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_yt_i
 set_tests_properties(client_yt_ics PROPERTIES TIMEOUT 300)
 add_test(NAME box_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/box_run.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(box_run PROPERTIES TIMEOUT 300)
+add_test(NAME foreign_catalogue COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_catalogue.sh ${CMAKE_BINARY_DIR}/bin)
 add_test(NAME box_gas COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/box_gas.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(box_gas PROPERTIES TIMEOUT 300)
 add_test(NAME box_growth COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/box_growth.sh ${CMAKE_BINARY_DIR}/bin)

@@ -73,16 +73,31 @@ elif which == "rotating":
 elif which == "box":
     pngs(out, ["fig_power.png", "fig_massfunction.png"])
     g = table(os.path.join(out, "growth.csv"))
-    check("growth.csv has the ICs, the three listed redshifts and z = 0",
-          [round(r["z"], 2) for r in g] == [49, 3, 1, 0.5, 0])
+    check("growth.csv has the ICs, the four listed redshifts and z = 0",
+          [round(r["z"], 2) for r in g] == [49, 15, 3, 1, 0.5, 0])
     # (D(1) / D(1/50))^2 for Omega0 = 0.3, OmegaLambda = 0.7 (scipy quadrature: 1517.04).
     check(f"linear theory's D^2 from z = 49 to 0: {g[-1]['D2_ratio']:.2f} (1517.04)", abs(g[-1]["D2_ratio"] / 1517.04 - 1) < 1e-4)
     # Measured (16^3 in 50 Mpc/h): 0.991 at z = 3, the same modes compared, so no cosmic variance.
-    check(f"the largest mode grows linearly to z = 3: {g[1]['bin1']:.3f} of D^2 (10%)", abs(g[1]["bin1"] - 1) < 0.1)
-    _, cols, rows = protocsv.read(os.path.join(out, "massfunction.csv"))
-    m = np.array([r[cols.index("M")] for r in rows])
-    n = np.array([r[cols.index("n_greater")] for r in rows])
-    check(f"{len(m)} FoF groups at z = 0, n(>M) rising as M falls", len(m) > 0 and np.all(np.diff(m) <= 0) and np.all(np.diff(n) > 0))
+    z3 = next(r for r in g if round(r["z"]) == 3)
+    check(f"the largest mode grows linearly to z = 3: {z3['bin1']:.3f} of D^2 (10%)", abs(z3["bin1"] - 1) < 0.1)
+    notes, cols, rows = protocsv.read(os.path.join(out, "massfunction.csv"))
+    mf = {name: np.array([r[cols.index(name)] for r in rows]) for name in cols}
+    check(f"{len(rows)} mass-function bins at z = 0, masses rising, every count positive",
+          len(rows) > 0 and np.all(np.diff(mf["M_mean"]) > 0) and np.all(mf["N"] > 0))
+    # sigma(M) of the ICs' spectrum: 0.8 at 8 Mpc/h, above 1 for the tiny box's 1e13 Msun/h halos.
+    check("the fits are there and positive, sigma(M) falls with mass",
+          np.all(mf["warren"] > 0) and np.all(mf["sheth_tormen"] > 0) and np.all(np.diff(mf["sigma"]) < 0))
+    check("the table's note compares the halo count with both fits",
+          any(n.startswith("all ") and "Warren" in n and "Sheth-Tormen" in n for n in notes))
+    if os.path.exists(os.path.join(out, "gas.csv")):
+        pngs(out, ["fig_gas.png"])
+        gas = table(os.path.join(out, "gas.csv"))
+        # Before structure forms the gas follows its adiabat (box_gas.sh: 1% at z = 15 with
+        # steps of 0.025 in ln a; the pipeline's 0.05 runs 1.5% warmer).
+        z15 = next(r for r in gas if round(r["z"]) == 15)
+        check(f"gas on its adiabatic track at z = 15: {z15['ratio']:.3f} of it (within 5%)", abs(z15["ratio"] - 1) < 0.05)
+        check(f"shock heating by z = 0: mean T {gas[-1]['T_mean']:.3g} K above the track's {gas[-1]['T_adiabatic']:.3g} K",
+              gas[-1]["T_mean"] > 10 * gas[-1]["T_adiabatic"])
 else:
     raise SystemExit(__doc__)
 finish()

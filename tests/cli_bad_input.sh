@@ -153,6 +153,11 @@ expect_failure "YAML complex key" "" "complex_key.yml:1: a section must be a pla
   "$bin/protogal-sim" complex_key.yml
 printf 'InitialConditions:\n  file: good.hdf5\n' > req.yml
 expect_failure "missing required key" out_g/snap_0000.hdf5 "missing required parameter TimeIntegration:max_step" -- "$bin/protogal-sim" req.yml
+expect_failure "massfunction: a snapshot, not a group catalogue" mf.csv "no Ngroups_Total: not a group catalogue" -- \
+  "$bin/protogal-massfunction" good.hdf5 -o mf.csv -P MassFunction:min_particles=1
+"$bin/protogal-fof" -q good.hdf5 -o fof_iso -P FoF:linking_length=0.1 -P FoF:min_length=2 > /dev/null 2>&1
+expect_failure "massfunction: an isolated run's catalogue" mf.csv "Header/BoxSize is 0: a mass function needs" -- \
+  "$bin/protogal-massfunction" fof_iso/fof_tab_0000.hdf5 -o mf.csv
 expect_failure "energy: missing snapshot" diff.csv "no such file" -- \
   "$bin/protogal-energy" diffusion good.hdf5 absent.hdf5 -o diff.csv
 printf 'time,E_tot\n0,1\n' > short.csv

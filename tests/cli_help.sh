@@ -29,6 +29,7 @@ check protogal-hotgas "Hotgas:"
 check protogal-fof "FoF:"
 check protogal-map "Map:"
 check protogal-power "Power:"
+check protogal-massfunction "MassFunction:"
 # One model's parameters alone.
 one=$("$bin/protogal-ics" evrard --help-params)
 if grep -q "^Evrard:" <<<"$one" && ! grep -q "^King:" <<<"$one"; then echo "ok   protogal-ics evrard --help-params: Evrard only"

@@ -1,17 +1,22 @@
-# A periodic LCDM dark-matter box (issue 16; docs/physics.md#periodic-boxes, #treepm, #power-spectrum).
-#   make small   32^3 dark matter in 50 Mpc/h, z = 49 to 0      -> out-small/
-#   make paper   64^3 dark matter in 100 Mpc/h                   -> out-paper/
-#   make tiny    16^3 dark matter in 50 Mpc/h (a CI-sized chain) -> out-tiny/
+# A periodic LCDM box (issue 16; docs/physics.md#periodic-boxes, #treepm, #periodic-sph,
+# #power-spectrum, #mass-function), z = 49 to 0, gas without cooling (GAS=false: dark matter only).
+#   make small   2 x 32^3 in 25 Mpc/h                        -> out-small/
+#   make paper   64^3 dark matter in 100 Mpc/h (SEED=...)     -> out-paper/
+#   make tiny    2 x 16^3 in 50 Mpc/h (a CI-sized chain)       -> out-tiny/
 # Products: power_NNNN.csv (P(k) of every output), fig_power.png (against the linear theory
 # D(a)^2 P_ICs), growth.csv (the largest modes' growth against D^2), fof/ (FoF b = 0.2
-# catalogues of z = 0), massfunction.csv and fig_massfunction.png (cumulative n(>M)).
-# Gas boxes wait for periodic SPH.
+# catalogue of z = 0), massfunction.csv and fig_massfunction.png (dn/dln M of halos of at
+# least MIN_PARTICLES against Warren et al. 2006 and Sheth & Tormen 1999), with gas
+# gas.csv and fig_gas.png (the mean gas temperature against its adiabatic track).
 
 HERE   := $(dir $(abspath $(lastword $(MAKEFILE_LIST))))
 include $(HERE)../common/config.mk
 OUT    ?= out
 N      ?= 32
 SIZE   ?= 50
+GAS    ?= true
+SEED   ?= 1
+MIN_PARTICLES ?= 100
 SIM_YML := $(HERE)sim.yml
 OUTPUTS ?= $(HERE)outputs.txt
 # Softening 1/25 of the mean spacing (comoving kpc/h); the mesh twice the particles per side.
@@ -21,25 +26,27 @@ MESH   = $(shell awk 'BEGIN {print 2 * $(N)}')
 .DELETE_ON_ERROR:
 .PHONY: all small paper tiny clean
 
-all: $(OUT)/fig_power.png $(OUT)/growth.csv $(OUT)/fig_massfunction.png
+GAS_PRODUCTS := $(if $(filter true,$(GAS)),$(OUT)/fig_gas.png $(OUT)/gas.csv)
+all: $(OUT)/fig_power.png $(OUT)/growth.csv $(OUT)/fig_massfunction.png $(GAS_PRODUCTS)
 	@$(PY) $(HERE)summary.py $(OUT)
 
 small:
-	$(MAKE) -f $(HERE)Makefile all OUT=out-small N=32 SIZE=50
+	$(MAKE) -f $(HERE)Makefile all OUT=out-small N=32 SIZE=25
 paper:
-	$(MAKE) -f $(HERE)Makefile all OUT=out-paper N=64 SIZE=100
+	$(MAKE) -f $(HERE)Makefile all OUT=out-paper$(if $(filter-out 1,$(SEED)),-seed$(SEED)) N=64 SIZE=100 GAS=false
 TINY_OUT ?= out-tiny
 tiny:
-	$(MAKE) -f $(HERE)Makefile all OUT=$(TINY_OUT) N=16 SIZE=50
+	$(MAKE) -f $(HERE)Makefile all OUT=$(TINY_OUT) N=16 SIZE=50 MIN_PARTICLES=20
 
 $(OUT)/ics.hdf5: $(BIN)/protogal-ics
 	mkdir -p $(OUT)
-	$(BIN)/protogal-ics cdm-box -q -o $@ -P Box:N=$(N) -P Box:size=$(SIZE)
+	$(BIN)/protogal-ics cdm-box -q -o $@ -P Box:N=$(N) -P Box:size=$(SIZE) -P Box:gas=$(GAS) -P Box:seed=$(SEED)
 
 $(OUT)/run/.done: $(OUT)/ics.hdf5 $(SIM_YML) $(OUTPUTS) $(BIN)/protogal-sim
 	rm -rf $(OUT)/run
 	@$(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/run \
-	  -P Output:output_list=$(OUTPUTS) -P Gravity:softening_type1=$(SOFT) -P Gravity:pm_mesh=$(MESH)
+	  -P Output:output_list=$(OUTPUTS) -P Gravity:softening_type0=$(SOFT) -P Gravity:softening_type1=$(SOFT) \
+	  -P Gravity:pm_mesh=$(MESH)
 	touch $@
 
 # P(k) of every output, four mesh cells per particle spacing. No shot noise is subtracted:
@@ -59,8 +66,14 @@ $(OUT)/fof/.done: $(OUT)/run/.done $(BIN)/protogal-fof
 
 $(OUT)/fig_power.png $(OUT)/growth.csv: $(OUT)/power.done $(HERE)plot_box.py
 	$(PY) $(HERE)plot_box.py power $(OUT) $(OUT)/fig_power.png $(OUT)/growth.csv
-$(OUT)/fig_massfunction.png $(OUT)/massfunction.csv: $(OUT)/fof/.done $(HERE)plot_box.py
-	$(PY) $(HERE)plot_box.py massfunction $(OUT) $(OUT)/fig_massfunction.png $(OUT)/massfunction.csv
+# The fits take the ICs' cosmology and spectrum (the defaults of both tools).
+$(OUT)/massfunction.csv: $(OUT)/fof/.done $(BIN)/protogal-massfunction
+	$(BIN)/protogal-massfunction -q $$(ls $(OUT)/fof/fof_tab_*[0-9].hdf5 | tail -1) -o $@ \
+	  -P MassFunction:min_particles=$(MIN_PARTICLES)
+$(OUT)/fig_massfunction.png: $(OUT)/massfunction.csv $(HERE)plot_box.py
+	$(PY) $(HERE)plot_box.py massfunction $< $@
+$(OUT)/fig_gas.png $(OUT)/gas.csv: $(OUT)/run/.done $(HERE)plot_box.py
+	$(PY) $(HERE)plot_box.py gas $(OUT) $(OUT)/fig_gas.png $(OUT)/gas.csv
 
 .PRECIOUS: $(OUT)/ics.hdf5 $(OUT)/run/.done $(OUT)/power.done $(OUT)/fof/.done
 clean:

@@ -1,8 +1,10 @@
 #include "power_spectrum.hpp"
 
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "csv.hpp"
 #include "error.hpp"
@@ -171,8 +173,29 @@ double PowerSpectrum::sigma(double R) const {
   std::unique_ptr<gsl_integration_workspace, decltype(&gsl_integration_workspace_free)> ws(
       gsl_integration_workspace_alloc(4000), gsl_integration_workspace_free);
   double result = 0, err = 0;
-  gsl_integration_qag(&F, std::log(1e-6), std::log(1e4 / R), 0, 1e-10, 4000, GSL_INTEG_GAUSS61, ws.get(), &result,
-                      &err);
+  // GSL's handler would abort; its status is checked here instead.
+  gsl_error_handler_t* handler = gsl_set_error_handler_off();
+  const double lo = std::log(1e-6), hi = std::log(1e4 / R);
+  int status = gsl_integration_qag(&F, lo, hi, 0, 1e-10, 4000, GSL_INTEG_GAUSS61, ws.get(), &result, &err);
+  if (status) {
+    // Small radii reach far into the window's dense oscillations, where rounding stops the
+    // one adaptive integral: sum pieces of ln 2 in ln k, each to 1e-10 of the total so far.
+    result = 0;
+    status = 0;
+    double total_err = 0;
+    for (double a = lo; a < hi && !status; a += std::log(2.0)) {
+      const double b = std::min(hi, a + std::log(2.0));
+      double piece = 0, piece_err = 0;
+      const int st = gsl_integration_qag(&F, a, b, 0, 1e-10, 4000, GSL_INTEG_GAUSS61, ws.get(), &piece, &piece_err);
+      if (st && st != GSL_EROUND) status = st;
+      result += piece;
+      total_err += piece_err;
+    }
+    if (!status && total_err > 1e-8 * std::fabs(result)) status = GSL_EROUND;
+  }
+  gsl_set_error_handler(handler);
+  if (status)
+    throw std::runtime_error(log::format("sigma(R = %g Mpc/h): the quadrature failed (%s)", R, gsl_strerror(status)));
   return std::sqrt(result / (2 * M_PI * M_PI));
 }
 
