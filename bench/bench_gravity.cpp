@@ -168,22 +168,27 @@ void BM_TreeBuild(benchmark::State& state) {
                                                          benchmark::Counter::kIsRate);
 }
 
+/// 64^3 particles (and as many gas particles) of a 100 Mpc/h box displaced to z = 0 by the
+/// Zel'dovich approximation: shell-crossed and clustered.
+Snapshot clustered_box(bool gas) {
+  log::set_level(log::Level::warn);
+  Parameters prm;
+  box_declare_params(prm);
+  prm.set("Box", "N", "64");
+  prm.set("Box", "size", "100");
+  prm.set("Box", "z_start", "0");
+  prm.set("Box", "lpt_order", "1");
+  prm.set("Box", "gas", gas ? "true" : "false");
+  prm.resolve();
+  return box_make(prm);
+}
+
 /// Issue 16: one all-active TreePM step (tree build, short-range walk, mesh) on 64^3 dark-
 /// matter particles of a 100 Mpc/h box displaced to z = 0 by the Zel'dovich approximation
 /// (shell-crossed, clustered), mesh 128^3; range(1) = 0 runs the same particles with the
 /// isolated tree (vacuum outside) as the baseline of the same run.
 void BM_TreePmBox(benchmark::State& state) {
-  static const Snapshot box = [] {
-    log::set_level(log::Level::warn);
-    Parameters prm;
-    box_declare_params(prm);
-    prm.set("Box", "N", "64");
-    prm.set("Box", "size", "100");
-    prm.set("Box", "z_start", "0");
-    prm.set("Box", "lpt_order", "1");
-    prm.resolve();
-    return box_make(prm);
-  }();
+  static const Snapshot box = clustered_box(false);
   ParticleStore p = box.particles;
   GravityParams gp;
   gp.G = box.header.units.G;
@@ -208,18 +213,7 @@ void BM_TreePmBox(benchmark::State& state) {
 /// the last iteration's) and forces for the gas. range(1) = 0: the same particles isolated
 /// (the tree alone, SPH without the faces), the baseline of the same run.
 void BM_TreePmGasBoxStep(benchmark::State& state) {
-  static const Snapshot box = [] {
-    log::set_level(log::Level::warn);
-    Parameters prm;
-    box_declare_params(prm);
-    prm.set("Box", "N", "64");
-    prm.set("Box", "size", "100");
-    prm.set("Box", "z_start", "0");
-    prm.set("Box", "lpt_order", "1");
-    prm.set("Box", "gas", "true");
-    prm.resolve();
-    return box_make(prm);
-  }();
+  static const Snapshot box = clustered_box(true);
   ParticleStore p = box.particles;
   const size_t ng = p.count(type_gas);
   GravityParams gp;
@@ -240,19 +234,37 @@ void BM_TreePmGasBoxStep(benchmark::State& state) {
   }
   const Frame frame = gp.static_frame();
   Octree tree;
+  HydroStats density{}, forces{};
   for (auto _ : state) {
     g.build_tree(tree, p, frame);
-    sph_density(p, tree, gas, hp, frame, now);
+    density = sph_density(p, tree, gas, hp, frame, now);
     g.compute(p, tree, all, false);
     update_equation_of_state(now, p, hp);
-    sph_forces(p, tree, gas, hp, frame, now);
+    forces = sph_forces(p, tree, gas, hp, frame, now);
   }
+  state.counters["pairs_per_gas"] = double(forces.neighbour_pairs) / double(ng);
+  state.counters["h_iterations"] = double(density.density_iterations) / double(ng);
   state.counters["updates_per_s"] = benchmark::Counter(double(p.size()) * double(state.iterations()),
+                                                       benchmark::Counter::kIsRate);
+}
+
+/// The long-range part alone (TSC assignment, five FFTs, interpolation) of BM_TreePmBox:
+/// 64^3 particles on a 128^3 mesh.
+void BM_ParticleMesh(benchmark::State& state) {
+  static const Snapshot box = clustered_box(false);
+  const ParticleMesh pm(128, box.header.box_size, box.header.units.G, 1.5 * box.header.box_size / 128);
+  std::vector<uint32_t> all(box.particles.size());
+  std::iota(all.begin(), all.end(), 0u);
+  std::vector<Vec3> acc(all.size(), Vec3::Zero());
+  std::vector<double> pot(all.size(), 0.0);
+  for (auto _ : state) pm.add_long_range(box.particles, all, acc, pot);
+  state.counters["updates_per_s"] = benchmark::Counter(double(all.size()) * double(state.iterations()),
                                                        benchmark::Counter::kIsRate);
 }
 
 }  // namespace
 
+BENCHMARK(BM_ParticleMesh)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_TreePmGasBoxStep)->Args({64, 1})->Args({64, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_TreePmBox)->Args({64, 1})->Args({64, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_TreeBuild)->Arg(8000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -68,4 +68,26 @@ int cli_run(CLI::App& app, int argc, char** argv, const std::function<int()>& bo
   }
 }
 
+int cli_run_file_tool(int argc, char** argv, const FileTool& tool) {
+  CLI::App app{tool.description, tool.name};
+  CommonOptions common;
+  std::string input, param_file, output;
+  app.add_option(tool.input_name, input, tool.input_help)->required();
+  app.add_option("params", param_file, "YAML parameter file (optional)")->type_name("PARAMS.yml");
+  app.add_option("-o,--output", output, tool.output_help)->required();
+  cli_add_common_options(app, common);
+  return cli_run(app, argc, argv, [&]() -> int {
+    cli_apply_log_level(common);
+    Parameters prm;
+    tool.declare(prm);
+    if (common.help_params) {
+      std::fputs(prm.describe().c_str(), stdout);
+      return 0;
+    }
+    cli_load_parameters(prm, param_file, common);
+    tool.body(prm, input, output);
+    return 0;
+  });
+}
+
 }  // namespace protogal

@@ -32,4 +32,15 @@ void cli_load_parameters(Parameters& params, const std::string& file, const Comm
 /// 2 bad input or usage, or whatever `body` returns.
 int cli_run(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 
+/// A tool of the shape `TOOL INPUT [PARAMS.yml] -o OUTPUT`, with the common options:
+/// `declare` fills the parameter table (--help-params prints it), `body` runs with the
+/// parameters resolved.
+struct FileTool {
+  std::string name, description;
+  std::string input_name, input_help, output_help;
+  std::function<void(Parameters&)> declare;
+  std::function<void(const Parameters&, const std::string& input, const std::string& output)> body;
+};
+int cli_run_file_tool(int argc, char** argv, const FileTool& tool);
+
 }  // namespace protogal

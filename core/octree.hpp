@@ -49,6 +49,15 @@ class Octree {
   /// through the faces and handed over at their images. Kept across rebuilds.
   void set_period(double box) { period_ = box; }
   double period() const { return period_; }
+  /// Whether a query within `reach` of the box [lo, hi] can meet a periodic image: only
+  /// near the faces (or when particles lie outside the box); elsewhere the isolated walk,
+  /// which is cheaper, finds the same neighbours.
+  bool needs_images(const double lo[3], const double hi[3], double reach) const;
+  /// How far for_each_sph_near_box looks: `radius`, or with `symmetric` at most the largest
+  /// SPH support in the tree.
+  double sph_reach(double radius, bool symmetric) const {
+    return symmetric && !nodes_.empty() ? std::max(radius, nodes_[0].max_sph_support) : radius;
+  }
 
   /// Calls f(k, r2, d) for every SPH particle (tree position k) with offset d = x_k - c
   /// (its nearest image in a periodic box) and |d|^2 = r2 < radius^2.
@@ -93,9 +102,17 @@ class Octree {
   double period_ = 0;
 };
 
+inline bool Octree::needs_images(const double lo[3], const double hi[3], double reach) const {
+  if (!(period_ > 0) || nodes_.empty()) return false;
+  const OctreeNode& root = nodes_[0];
+  for (int d = 0; d < 3; ++d)
+    if (!(root.lo[d] >= 0 && root.hi[d] < period_ && lo[d] - reach > 0 && hi[d] + reach < period_)) return true;
+  return false;
+}
+
 template <class F>
 void Octree::for_each_sph_near_box(const double lo[3], const double hi[3], double radius, bool symmetric, F&& f) const {
-  if (period_ > 0)
+  if (needs_images(lo, hi, sph_reach(radius, symmetric)))
     sph_walk<true>(lo, hi, radius, symmetric, f);
   else
     sph_walk<false>(lo, hi, radius, symmetric, f);
@@ -103,7 +120,10 @@ void Octree::for_each_sph_near_box(const double lo[3], const double hi[3], doubl
 
 template <bool kPeriodic, class F>
 void Octree::sph_walk(const double lo[3], const double hi[3], double radius, bool symmetric, F& f) const {
-  const double box = period_;
+  const double box = period_, inv_box = kPeriodic ? 1 / period_ : 0;
+  // The nearest image of a separation (the rule of periodic.hpp, with the division taken out
+  // of the walk's inner loops).
+  auto nearest = [&](double d) { return d - box * std::nearbyint(d * inv_box); };
   double qc[3], qh[3];  // the query box's centre and half extent
   for (int d = 0; d < 3; ++d) {
     qc[d] = 0.5 * (lo[d] + hi[d]);
@@ -119,7 +139,7 @@ void Octree::sph_walk(const double lo[3], const double hi[3], double radius, boo
     double gap2 = 0;
     for (int d = 0; d < 3; ++d) {
       // Periodic: the gap to the node's nearest image, the smallest over all images.
-      const double g = kPeriodic ? std::max(0.0, std::fabs(nearest_image(0.5 * (nd.lo[d] + nd.hi[d]) - qc[d], box)) -
+      const double g = kPeriodic ? std::max(0.0, std::fabs(nearest(0.5 * (nd.lo[d] + nd.hi[d]) - qc[d])) -
                                                    0.5 * (nd.hi[d] - nd.lo[d]) - qh[d])
                                : std::max({0.0, nd.lo[d] - hi[d], lo[d] - nd.hi[d]});
       gap2 += g * g;
@@ -138,7 +158,7 @@ void Octree::sph_walk(const double lo[3], const double hi[3], double radius, boo
         double near[3];  // the image nearest the query's centre
         int extra[3];    // 1 where the images on both sides may also be in reach (a query near half the box)
         for (int d = 0; d < 3; ++d) {
-          near[d] = x[d] - box * std::nearbyint((x[d] - qc[d]) / box);
+          near[d] = x[d] - box * std::nearbyint((x[d] - qc[d]) * inv_box);
           extra[d] = qh[d] + reach > 0.5 * box;
         }
         if (!(extra[0] | extra[1] | extra[2])) {

@@ -75,9 +75,16 @@ std::vector<std::complex<double>> interlaced_modes(const ParticleStore& p, const
 
 std::vector<double> density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
                                      MeshAssignment scheme, double offset) {
+  std::vector<double> rho(size_t(n) * n * n);
+  assign_density_contrast(p, which, box, n, scheme, offset, rho);
+  return rho;
+}
+
+void assign_density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
+                             MeshAssignment scheme, double offset, std::vector<double>& rho) {
   if (n < 2) throw InputError("the mesh needs at least 2 cells a side");
   if (!(box > 0)) throw InputError("the mesh needs a box side > 0");
-  std::vector<double> rho(size_t(n) * n * n, 0.0);
+  rho.assign(size_t(n) * n * n, 0.0);
   const size_t count = which.empty() ? p.size() : which.size();
   double total = 0;
   for (size_t m = 0; m < count; ++m) {
@@ -89,20 +96,22 @@ std::vector<double> density_contrast(const ParticleStore& p, const std::vector<u
       const double y = p.pos[i][d] - offset, x = y - box * std::floor(y / box);
       width = axis_weights(x / box * n, scheme, first[d], w[d]);
     }
+    size_t cell[3][3];  // the cells along each axis, wrapped once
+    for (int d = 0; d < 3; ++d)
+      for (int a = 0; a < width; ++a) cell[d][a] = wrap(first[d] + a, n);
     for (int a = 0; a < width; ++a)
       for (int b = 0; b < width; ++b)
         for (int c = 0; c < width; ++c)
-          rho[(wrap(first[0] + a, n) * n + wrap(first[1] + b, n)) * n + wrap(first[2] + c, n)] +=
-              p.mass[i] * w[0][a] * w[1][b] * w[2][c];
+          rho[(cell[0][a] * n + cell[1][b]) * n + cell[2][c]] += p.mass[i] * w[0][a] * w[1][b] * w[2][c];
     total += p.mass[i];
   }
   if (!(total > 0)) throw InputError("no particle mass to put on the mesh");
   const double mean = total / double(rho.size());
   for (double& r : rho) r = r / mean - 1;
-  return rho;
 }
 
-double mesh_interpolate(const std::vector<double>& field, int n, double box, const Vec3& x, MeshAssignment scheme) {
+void mesh_interpolate(const std::vector<std::vector<double>>& fields, int n, double box, const Vec3& x,
+                      MeshAssignment scheme, double* values) {
   long long first[3];
   double w[3][3];
   int width = 0;
@@ -110,13 +119,18 @@ double mesh_interpolate(const std::vector<double>& field, int n, double box, con
     const double y = x[d] - box * std::floor(x[d] / box);
     width = axis_weights(y / box * n, scheme, first[d], w[d]);
   }
-  double v = 0;
-  for (int a = 0; a < width; ++a)
-    for (int b = 0; b < width; ++b)
-      for (int c = 0; c < width; ++c)
-        v += w[0][a] * w[1][b] * w[2][c] *
-             field[(wrap(first[0] + a, n) * n + wrap(first[1] + b, n)) * n + wrap(first[2] + c, n)];
-  return v;
+  size_t cell[3][3];
+  for (int d = 0; d < 3; ++d)
+    for (int a = 0; a < width; ++a) cell[d][a] = wrap(first[d] + a, n);
+  for (size_t f = 0; f < fields.size(); ++f) {
+    const double* field = fields[f].data();
+    double v = 0;
+    for (int a = 0; a < width; ++a)
+      for (int b = 0; b < width; ++b)
+        for (int c = 0; c < width; ++c)
+          v += w[0][a] * w[1][b] * w[2][c] * field[(cell[0][a] * n + cell[1][b]) * n + cell[2][c]];
+    values[f] = v;
+  }
 }
 
 std::vector<PowerEstimate> mesh_power(const std::vector<std::complex<double>>& dk, int n, double box,

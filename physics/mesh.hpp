@@ -23,6 +23,9 @@ MeshAssignment mesh_assignment(const std::string& name);
 /// the mesh's points sit that much further along every axis.
 std::vector<double> density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
                                      MeshAssignment scheme, double offset = 0);
+/// The same into `rho` (sized n^3), for a caller that keeps its mesh between calls.
+void assign_density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
+                             MeshAssignment scheme, double offset, std::vector<double>& rho);
 /// The assignment's Fourier window along one axis for the integer wavenumber m of an n-cell
 /// mesh: [sin(pi m / n) / (pi m / n)]^p, p = 2 (CIC) or 3 (TSC).
 double assignment_window(int m, int n, MeshAssignment scheme);
@@ -33,9 +36,10 @@ std::vector<std::complex<double>> mesh_modes(const std::vector<double>& field, i
 std::vector<std::complex<double>> interlaced_modes(const ParticleStore& p, const std::vector<uint32_t>& which,
                                                    double box, int n, MeshAssignment scheme);
 
-/// A mesh field (row-major, as density_contrast's) at position x, with the weights of the
-/// same assignment (so that a particle feels no force of its own from the mesh).
-double mesh_interpolate(const std::vector<double>& field, int n, double box, const Vec3& x, MeshAssignment scheme);
+/// Several mesh fields (row-major, as density_contrast's) at position x, with the weights of
+/// the assignment (so that interpolation and assignment are one operator): values[f] of fields[f].
+void mesh_interpolate(const std::vector<std::vector<double>>& fields, int n, double box, const Vec3& x,
+                      MeshAssignment scheme, double* values);
 
 struct PowerEstimate {
   double k = 0;      ///< mean |k| of the bin's modes

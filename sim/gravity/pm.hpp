@@ -5,6 +5,9 @@
 // interpolated back with the same weights. The tree supplies the rest, each pair's force
 // times the complement erfc(r / 2 r_s) + (r / r_s sqrt(pi)) exp(-r^2 / 4 r_s^2).
 #pragma once
+#include <array>
+#include <complex>
+#include <memory>
 #include <vector>
 
 #include "mesh.hpp"
@@ -22,9 +25,16 @@ class ParticleMesh {
   double split() const { return split_; }
 
  private:
+  /// The meshes and FFTW plans, made once and reused by every call (fresh meshes cost more
+  /// in page faults and zeroing than the transforms).
+  struct Workspace;
+  struct WorkspaceDeleter {
+    void operator()(Workspace* w) const;
+  };
   int n_;
   double box_, G_, split_;
   MeshAssignment scheme_;
+  std::unique_ptr<Workspace, WorkspaceDeleter> ws_;
 };
 
 }  // namespace protogal

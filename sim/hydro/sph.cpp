@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "error.hpp"
 #include "kernel.hpp"
@@ -77,16 +78,9 @@ void update_equation_of_state(SphState& now, const ParticleStore& p, const Hydro
   }
 }
 
-namespace {
-
-/// The force pass. Isolated, candidates are tree positions and pairs read the store's
-/// positions; in a periodic box (kPeriodic) each candidate comes with the position of its
-/// image near the group, so every pair is a nearest-image pair (and a kernel wider than
-/// half the box meets all the images it covers).
-template <bool kPeriodic>
-HydroStats sph_forces_walk(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
-                           const HydroParams& prm, const Frame& frame, const SphState& now,
-                           std::vector<std::vector<uint32_t>>* neighbours, std::vector<Vec3>* hydro_acc) {
+HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+                      const HydroParams& prm, const Frame& frame, const SphState& now,
+                      std::vector<std::vector<uint32_t>>* neighbours, std::vector<Vec3>* hydro_acc) {
   const auto& order = tree.order();
   const double vfac = frame.velocity_factor(), hubble_flow = frame.hubble_flow();
   if (neighbours && neighbours->size() < active_gas.size()) neighbours->resize(active_gas.size());
@@ -114,102 +108,106 @@ HydroStats sph_forces_walk(ParticleStore& p, const Octree& tree, const std::vect
       double lo[3], hi[3], hmax = 0;
       bounding_box(p, members, lo, hi);
       for (uint32_t i : members) hmax = std::max(hmax, now.h[i]);
-      candidates.clear();
-      image_x.clear();
-      image_y.clear();
-      image_z.clear();
-      tree.for_each_sph_near_box(lo, hi, Kernel::support * hmax, true, [&](uint32_t k, double x, double y, double z) {
-        candidates.push_back(k);
-        if constexpr (kPeriodic) {
-          image_x.push_back(x);
-          image_y.push_back(y);
-          image_z.push_back(z);
-        }
-      });
-      partners.resize(candidates.size());
-      const double *IX = image_x.data(), *IY = image_y.data(), *IZ = image_z.data();
-      for (uint32_t i : members) {
-        const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
-        const double hi_ = now.h[i], hinv_i = now.hinv[i], rhoi = now.rho[i];
-        const double Hi2 = (Kernel::support * hi_) * (Kernel::support * hi_);
-        // The pairs first, without branches (whether a candidate is inside either kernel
-        // is unpredictable), then the pair terms on that compact list.
-        size_t n_pairs = 0;
-        uint32_t* out = partners.data();
-        for (size_t q = 0; q < candidates.size(); ++q) {
-          const uint32_t k = candidates[q];
-          const double dx = c[0] - (kPeriodic ? IX[q] : X[k]), dy = c[1] - (kPeriodic ? IY[q] : Y[k]),
-                       dz = c[2] - (kPeriodic ? IZ[q] : Z[k]);
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          const uint32_t j = order_of[k];
-          out[n_pairs] = kPeriodic ? uint32_t(q) : j;  // periodic: the candidate slot, for its image
-          n_pairs += (r2 < std::max(Hi2, HS[k] * HS[k])) & (j != i);
-        }
-        const double Pi_rho2 = now.p_over_rho2[i];
-        const double ci = now.sound_speed[i], bi = now.balsara[i];
-        const double vix = now.v[i][0], viy = now.v[i][1], viz = now.v[i][2];
-        const bool gather_vsig = prm.gather_signal_velocity;
-        const double alpha = prm.alpha, beta = prm.beta, eta2 = prm.eta2;
-        double ax = 0, ay = 0, az = 0, dudt = 0, vsig_max = 2 * ci;
-        const uint32_t* J = partners.data();
-        const uint32_t* C = candidates.data();
-        // Offsets are recomputed here: cheaper than storing them for every candidate above.
+      // A group away from the faces of a periodic box meets no image: candidates are tree
+      // positions and pairs read the store's. Near the faces (kPeriodic) each candidate
+      // comes with the position of its image near the group, so every pair is a
+      // nearest-image pair (and a kernel wider than half the box meets all it covers).
+      const double radius = Kernel::support * hmax;
+      auto group_forces = [&](auto periodic) {
+        constexpr bool kPeriodic = decltype(periodic)::value;
+        candidates.clear();
+        image_x.clear();
+        image_y.clear();
+        image_z.clear();
+        tree.for_each_sph_near_box(lo, hi, radius, true, [&](uint32_t k, double x, double y, double z) {
+          candidates.push_back(k);
+          if constexpr (kPeriodic) {
+            image_x.push_back(x);
+            image_y.push_back(y);
+            image_z.push_back(z);
+          }
+        });
+        partners.resize(candidates.size());
+        const double *IX = image_x.data(), *IY = image_y.data(), *IZ = image_z.data();
+        for (uint32_t i : members) {
+          const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
+          const double hi_ = now.h[i], hinv_i = now.hinv[i], rhoi = now.rho[i];
+          const double Hi2 = (Kernel::support * hi_) * (Kernel::support * hi_);
+          // The pairs first, without branches (whether a candidate is inside either kernel
+          // is unpredictable), then the pair terms on that compact list.
+          size_t n_pairs = 0;
+          uint32_t* out = partners.data();
+          for (size_t q = 0; q < candidates.size(); ++q) {
+            const uint32_t k = candidates[q];
+            const double dx = c[0] - (kPeriodic ? IX[q] : X[k]), dy = c[1] - (kPeriodic ? IY[q] : Y[k]),
+                         dz = c[2] - (kPeriodic ? IZ[q] : Z[k]);
+            const double r2 = dx * dx + dy * dy + dz * dz;
+            const uint32_t j = order_of[k];
+            out[n_pairs] = kPeriodic ? uint32_t(q) : j;  // periodic: the candidate slot, for its image
+            n_pairs += (r2 < std::max(Hi2, HS[k] * HS[k])) & (j != i);
+          }
+          const double Pi_rho2 = now.p_over_rho2[i];
+          const double ci = now.sound_speed[i], bi = now.balsara[i];
+          const double vix = now.v[i][0], viy = now.v[i][1], viz = now.v[i][2];
+          const bool gather_vsig = prm.gather_signal_velocity;
+          const double alpha = prm.alpha, beta = prm.beta, eta2 = prm.eta2;
+          double ax = 0, ay = 0, az = 0, dudt = 0, vsig_max = 2 * ci;
+          const uint32_t* J = partners.data();
+          const uint32_t* C = candidates.data();
+          // Offsets are recomputed here: cheaper than storing them for every candidate above.
 #pragma omp simd reduction(+ : ax, ay, az, dudt) reduction(max : vsig_max)
-        for (size_t q = 0; q < n_pairs; ++q) {
-          const uint32_t j = kPeriodic ? order_of[C[J[q]]] : J[q];
-          const double dx = c[0] - (kPeriodic ? IX[J[q]] : pos[3 * j]), dy = c[1] - (kPeriodic ? IY[J[q]] : pos[3 * j + 1]),
-                       dz = c[2] - (kPeriodic ? IZ[J[q]] : pos[3 * j + 2]);
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          const double r = std::sqrt(r2), rinv = 1.0 / r;
-          const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, hinv[j]);
-          const double vx = vfac * (vix - vel[3 * j]) + hubble_flow * dx;
-          const double vy = vfac * (viy - vel[3 * j + 1]) + hubble_flow * dy;
-          const double vz = vfac * (viz - vel[3 * j + 2]) + hubble_flow * dz;
-          const double vdotr = vx * dx + vy * dy + vz * dz;
-          const double cj = sound[j];
-          // Viscosity only between approaching particles (mu = 0 otherwise).
-          const double hbar = 0.5 * (hi_ + hsm[j]);
-          const double mu = hbar * std::min(vdotr, 0.0) / (r2 + eta2 * hbar * hbar);
-          const double visc = (-alpha * 0.5 * (ci + cj) * mu + beta * mu * mu) / (0.5 * (rhoi + rho[j])) * 0.5 *
-                              (bi + balsara[j]);
-          // Approaching pairs give v_sig = c_i + c_j - 3 v.r/r; with gather, only inside i's own kernel.
-          const bool counts = !(vdotr < 0 && gather_vsig && r2 >= Hi2);
-          vsig_max = std::max(vsig_max, counts ? ci + cj - 3 * std::min(vdotr, 0.0) * rinv : 0.0);
-          const double mj = mass[j];
-          const double dwbar = 0.5 * (dwi + dwj);
-          // grad_i W = dW/dr (x_i - x_j) / r
-          const double f = mj * (Pi_rho2 * dwi + p_over_rho2[j] * dwj + visc * dwbar) * rinv;
-          ax -= f * dx;
-          ay -= f * dy;
-          az -= f * dz;
-          dudt += mj * (Pi_rho2 * dwi + 0.5 * visc * dwbar) * vdotr * rinv;
+          for (size_t q = 0; q < n_pairs; ++q) {
+            const uint32_t j = kPeriodic ? order_of[C[J[q]]] : J[q];
+            const double dx = c[0] - (kPeriodic ? IX[J[q]] : pos[3 * j]),
+                         dy = c[1] - (kPeriodic ? IY[J[q]] : pos[3 * j + 1]),
+                         dz = c[2] - (kPeriodic ? IZ[J[q]] : pos[3 * j + 2]);
+            const double r2 = dx * dx + dy * dy + dz * dz;
+            const double r = std::sqrt(r2), rinv = 1.0 / r;
+            const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, hinv[j]);
+            const double vx = vfac * (vix - vel[3 * j]) + hubble_flow * dx;
+            const double vy = vfac * (viy - vel[3 * j + 1]) + hubble_flow * dy;
+            const double vz = vfac * (viz - vel[3 * j + 2]) + hubble_flow * dz;
+            const double vdotr = vx * dx + vy * dy + vz * dz;
+            const double cj = sound[j];
+            // Viscosity only between approaching particles (mu = 0 otherwise).
+            const double hbar = 0.5 * (hi_ + hsm[j]);
+            const double mu = hbar * std::min(vdotr, 0.0) / (r2 + eta2 * hbar * hbar);
+            const double visc =
+                (-alpha * 0.5 * (ci + cj) * mu + beta * mu * mu) / (0.5 * (rhoi + rho[j])) * 0.5 * (bi + balsara[j]);
+            // Approaching pairs give v_sig = c_i + c_j - 3 v.r/r; with gather, only inside i's own kernel.
+            const bool counts = !(vdotr < 0 && gather_vsig && r2 >= Hi2);
+            vsig_max = std::max(vsig_max, counts ? ci + cj - 3 * std::min(vdotr, 0.0) * rinv : 0.0);
+            const double mj = mass[j];
+            const double dwbar = 0.5 * (dwi + dwj);
+            // grad_i W = dW/dr (x_i - x_j) / r
+            const double f = mj * (Pi_rho2 * dwi + p_over_rho2[j] * dwj + visc * dwbar) * rinv;
+            ax -= f * dx;
+            ay -= f * dy;
+            az -= f * dz;
+            dudt += mj * (Pi_rho2 * dwi + 0.5 * visc * dwbar) * vdotr * rinv;
+          }
+          pairs += n_pairs;
+          if (neighbours) {
+            auto& list = (*neighbours)[slot[i]];
+            list.assign(partners.begin(), partners.begin() + n_pairs);
+            if constexpr (kPeriodic)
+              for (auto& q : list) q = order_of[C[q]];
+          }
+          p.acc[i] += Vec3(ax, ay, az);
+          if (hydro_acc) (*hydro_acc)[i] = Vec3(ax, ay, az);
+          p.internal_energy_rate[i] = dudt * vfac;
+          p.signal_velocity[i] = vsig_max;
         }
-        pairs += n_pairs;
-        if (neighbours) {
-          auto& list = (*neighbours)[slot[i]];
-          list.assign(partners.begin(), partners.begin() + n_pairs);
-          if constexpr (kPeriodic)
-            for (auto& q : list) q = order_of[C[q]];
-        }
-        p.acc[i] += Vec3(ax, ay, az);
-        if (hydro_acc) (*hydro_acc)[i] = Vec3(ax, ay, az);
-        p.internal_energy_rate[i] = dudt * vfac;
-        p.signal_velocity[i] = vsig_max;
-      }
+      };
+      if (tree.needs_images(lo, hi, tree.sph_reach(radius, true)))
+        group_forces(std::true_type{});
+      else
+        group_forces(std::false_type{});
     }
   }
   HydroStats st;
   st.neighbour_pairs = pairs;
   return st;
-}
-
-}  // namespace
-
-HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
-                      const HydroParams& prm, const Frame& frame, const SphState& now,
-                      std::vector<std::vector<uint32_t>>* neighbours, std::vector<Vec3>* hydro_acc) {
-  return tree.period() > 0 ? sph_forces_walk<true>(p, tree, active_gas, prm, frame, now, neighbours, hydro_acc)
-                           : sph_forces_walk<false>(p, tree, active_gas, prm, frame, now, neighbours, hydro_acc);
 }
 
 double sph_courant_timestep(const ParticleStore& p, size_t i, const HydroParams& prm) {
