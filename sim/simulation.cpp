@@ -239,6 +239,24 @@ void Simulation::limit_timesteps() {
   }
 }
 
+void Simulation::correct_long_range_kicks(int64_t sync_tick) {
+  // TreePM holds the mesh's force between synchronisation points. A particle on shorter
+  // steps than the top step therefore took the held force a_0 over [t_0, m] and the new
+  // one a_1 only in its closing half-kick over [m, t_1] (m: the middle of its last step).
+  // GADGET's split kicks a_0 over the first half of the top step and a_1 over the second;
+  // this kick makes up the difference, (a_1 - a_0) over [t_mid, m], so that the long-range
+  // impulse is second order whatever the particle's step.
+  const std::vector<Vec3>& change = gravity_.long_range_change();
+  ParticleStore& p = snap_.particles;
+  if (change.size() != p.size()) return;
+  ScopedTimer t(timers_.integrate);
+  const double t_mid = double(sync_tick) - 0.5 * double(bin_ticks(0));
+  for (size_t i = 0; i < p.size(); ++i) {
+    const double m = 0.5 * double(step_begin_[i] + step_end_[i]);
+    if (m > t_mid) p.vel[i] += line_.kick_factors(t_mid, m).gravity * change[i];
+  }
+}
+
 bool Simulation::do_step() {
   ParticleStore& p = snap_.particles;
   const size_t n = p.size();
@@ -264,6 +282,7 @@ bool Simulation::do_step() {
   compute_forces(active, true);
   check_numerics(active);
   ++st_.step;
+  correct_long_range_kicks(next);
   {
     ScopedTimer t(timers_.integrate);
     kick_all(active, [&](uint32_t i) { return std::pair{0.5 * double(step_begin_[i] + step_end_[i]), double(step_end_[i])}; });

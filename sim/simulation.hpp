@@ -101,6 +101,8 @@ class Simulation {
   bool merge_step(std::vector<uint32_t>& active);
   void compute_forces(const std::vector<uint32_t>& which, bool use_old_acc);
   bool do_step();  ///< false when the run has reached its end
+  /// TreePM: the kick that makes the held long-range force act as GADGET's split would.
+  void correct_long_range_kicks(int64_t sync_tick);
   void write_statistics(bool force);
   /// Writes the state as a snapshot at `path` in the files' conventions (time or a,
   /// GADGET's velocity variable).

@@ -5,18 +5,22 @@
 # at the fundamental mode (k = 0.063 k_Nyquist of the particles) must grow as D(a)^2 to 1%,
 # at z = 9 and z = 0. A single realisation scatters by about 1% (seeds 3, 4, 5 gave 0.984,
 # 0.991, 1.007 at z = 0: mode coupling of odd order, which the pair cancels).
-# Usage: box_growth.sh BIN_DIR
+# With N = 64 (`box_growth.sh BIN_DIR 64`, 6 minutes, not in ctest) the fundamental lies at
+# 0.031 k_Nyquist, below the 0.05 the issue names.
+# Usage: box_growth.sh BIN_DIR [N]
 source "$(dirname "$0")/script_setup.sh" "$1"
+n=${2:-32}
+soft=$(awk "BEGIN {print 1000 * 32 / $n}")
 cd "$work"
 printf '9\n' > outputs.txt
 export OMP_NUM_THREADS=2
 for half in plain inverted; do
   inv=false; [ $half = inverted ] && inv=true
-  "$bin/protogal-ics" cdm-box -q -o $half.hdf5 -P Box:N=32 -P Box:size=1000 -P Box:seed=3 -P Box:fixed_amplitude=true \
+  "$bin/protogal-ics" cdm-box -q -o $half.hdf5 -P Box:N=$n -P Box:size=1000 -P Box:seed=3 -P Box:fixed_amplitude=true \
     -P Box:inverted=$inv
-  printf 'InitialConditions: {file: %s.hdf5}\nGravity: {softening_type1: 1000.0, pm_mesh: 64}\nTimeIntegration: {time_end: 1.0, max_step: 0.05}\nOutput: {directory: %s, output_list: outputs.txt}\n' $half $half > $half.yml
+  printf 'InitialConditions: {file: %s.hdf5}\nGravity: {softening_type1: %s, pm_mesh: %d}\nTimeIntegration: {time_end: 1.0, max_step: 0.05}\nOutput: {directory: %s, output_list: outputs.txt}\n' $half $soft $((2 * n)) $half > $half.yml
   "$bin/protogal-sim" -q $half.yml
-  for s in 0 1 2; do "$bin/protogal-power" -q $half/snap_000$s.hdf5 -o $half/power_$s.csv -P Power:mesh=128 -P Power:shot_noise=false; done
+  for s in 0 1 2; do "$bin/protogal-power" -q $half/snap_000$s.hdf5 -o $half/power_$s.csv -P Power:mesh=$((4 * n)) -P Power:shot_noise=false; done
 done
 "$py" - "$here" <<'PY'
 import os, sys

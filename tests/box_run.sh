@@ -5,6 +5,9 @@
 # momentum stays at rounding level of sum m |v|; E_tot + E_LI (Layzer-Irvine) is conserved to
 # 1% of |E_pot|; every position stays inside the box; protogal-fof and protogal-power take the
 # snapshots and yt opens them as periodic and cosmological (boxes with gas: box_gas.sh).
+# A clustered box (16^3 in 12.5 Mpc/h, six levels of time steps at z = 0) keeps E_tot + E_LI
+# to 2% of |E_pot|: the held mesh force is corrected for particles on short steps (7.5%
+# without the correction).
 # Usage: box_run.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
@@ -19,6 +22,9 @@ rc=$?
 set -e
 [ "$rc" -eq 3 ] || { echo "FAIL the stopped run ended with status $rc, not 3"; exit 1; }
 "$bin/protogal-sim" -q run.yml -P Output:directory=cut --restart
+"$bin/protogal-ics" cdm-box -q -o clustered.hdf5 -P Box:N=16 -P Box:size=12.5
+"$bin/protogal-sim" -q run.yml -P InitialConditions:file=clustered.hdf5 -P Output:directory=clustered \
+  -P Gravity:softening_type1=31.25
 "$bin/protogal-fof" -q ref/snap_0003.hdf5 -o fof > /dev/null
 "$bin/protogal-power" -q ref/snap_0003.hdf5 -o power.csv -P Power:mesh=64
 "$py" - "$here" <<'PY'
@@ -41,6 +47,11 @@ e = col("E_tot") + col("E_LI")
 drift = np.abs(e - e[0]).max() / np.abs(col("E_pot")).max()
 check(f"Layzer-Irvine: E_tot + E_LI within {drift:.2e} of |E_pot| (< 1e-2)", drift < 1e-2)
 check("FoF catalogue written", os.path.exists("fof/fof_tab_0003.hdf5"))
+ccol = lambda name: np.array(protocsv.column("clustered/energy.csv", name))
+e = ccol("E_tot") + ccol("E_LI")
+drift = np.abs(e - e[0]).max() / np.abs(ccol("E_pot")).max()
+check(f"clustered box ({int(ccol('levels').max())} step levels): E_tot + E_LI within {drift:.2e} of |E_pot| (< 2e-2)",
+      drift < 2e-2 and ccol("levels").max() >= 4)
 import yt
 yt.set_log_level(40)
 ds = yt.load("ref/snap_0003.hdf5")

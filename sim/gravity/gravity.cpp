@@ -541,12 +541,19 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
     // The long-range part changes on the scale of the mesh: it is computed when every
     // particle is active (a synchronisation point, as GADGET's PM step) and held for the
     // steps in between, where the tree supplies the short-range part afresh.
+    long_change_.clear();
     if (active.size() == n || long_acc_.size() != n) {
+      std::vector<Vec3> held;
+      if (long_acc_.size() == n) held.swap(long_acc_);
       long_acc_.assign(n, Vec3::Zero());
       long_pot_.assign(n, 0.0);
       std::vector<uint32_t> all(n);
       for (size_t i = 0; i < n; ++i) all[i] = static_cast<uint32_t>(i);
       pm_->add_long_range(p, all, long_acc_, long_pot_);
+      if (!held.empty()) {
+        long_change_.resize(n);
+        for (size_t i = 0; i < n; ++i) long_change_[i] = long_acc_[i] - held[i];
+      }
     }
     for (uint32_t i : active) {
       p.acc[i] += long_acc_[i];

@@ -99,6 +99,10 @@ class Gravity {
     long_acc_ = std::move(acc);
     long_pot_ = std::move(pot);
   }
+  /// After a compute() that renewed the long-range part: each particle's new minus held
+  /// long-range acceleration, for the integrator's correction of the steps that used the
+  /// held one; empty after other computations, or when the particles changed in between.
+  const std::vector<Vec3>& long_range_change() const { return long_change_; }
 
  private:
   GravityParams params_;
@@ -106,6 +110,7 @@ class Gravity {
   std::optional<ParticleMesh> pm_;
   std::vector<Vec3> long_acc_;  ///< the mesh's part, from the last synchronisation point
   std::vector<double> long_pot_;
+  std::vector<Vec3> long_change_;
   std::vector<WalkNode> walk_;
   double build_seconds_ = 0;
 };
