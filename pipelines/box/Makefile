@@ -2,6 +2,7 @@
 # #power-spectrum, #mass-function), z = 49 to 0, gas without cooling (GAS=false: dark matter only).
 #   make small   2 x 32^3 in 25 Mpc/h                        -> out-small/
 #   make paper   64^3 dark matter in 100 Mpc/h (SEED=...)     -> out-paper/
+#   make paper-gas  2 x 64^3 in 100 Mpc/h                     -> out-paper-gas/
 #   make tiny    2 x 16^3 in 50 Mpc/h (a CI-sized chain)       -> out-tiny/
 # Products: power_NNNN.csv (P(k) of every output), fig_power.png (against the linear theory
 # D(a)^2 P_ICs), growth.csv (the largest modes' growth against D^2), fof/ (FoF b = 0.2
@@ -24,7 +25,7 @@ SOFT   = $(shell awk 'BEGIN {print $(SIZE) * 1000 / $(N) / 25}')
 MESH   = $(shell awk 'BEGIN {print 2 * $(N)}')
 
 .DELETE_ON_ERROR:
-.PHONY: all small paper tiny clean
+.PHONY: all small paper paper-gas tiny clean
 
 GAS_PRODUCTS := $(if $(filter true,$(GAS)),$(OUT)/fig_gas.png $(OUT)/gas.csv)
 all: $(OUT)/fig_power.png $(OUT)/growth.csv $(OUT)/fig_massfunction.png $(GAS_PRODUCTS)
@@ -34,6 +35,8 @@ small:
 	$(MAKE) -f $(HERE)Makefile all OUT=out-small N=32 SIZE=25
 paper:
 	$(MAKE) -f $(HERE)Makefile all OUT=out-paper$(if $(filter-out 1,$(SEED)),-seed$(SEED)) N=64 SIZE=100 GAS=false
+paper-gas:
+	$(MAKE) -f $(HERE)Makefile all OUT=out-paper-gas N=64 SIZE=100
 TINY_OUT ?= out-tiny
 tiny:
 	$(MAKE) -f $(HERE)Makefile all OUT=$(TINY_OUT) N=16 SIZE=50 MIN_PARTICLES=20
@@ -77,4 +80,4 @@ $(OUT)/fig_gas.png $(OUT)/gas.csv: $(OUT)/run/.done $(HERE)plot_box.py
 
 .PRECIOUS: $(OUT)/ics.hdf5 $(OUT)/run/.done $(OUT)/power.done $(OUT)/fof/.done
 clean:
-	rm -rf out out-small out-paper out-tiny
+	rm -rf out out-small out-paper out-paper-seed* out-paper-gas out-tiny
