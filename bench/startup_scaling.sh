@@ -20,7 +20,7 @@ for n in "$@"; do
   rc=$?
   set -e
   [ "$rc" -eq 3 ] || { echo "run of N = $n ended with status $rc, not 3 (stopped after its first step)"; exit 1; }
-  read -r wall rss_kb < "time_$n.txt"
+  read -r wall rss_kb < <(tail -1 "time_$n.txt")  # time says first that the status was 3
   per=$(awk -v w="$wall" -v n="$n" 'BEGIN {print w / n * 1e6}')
   norm=$(awk -v p="$per" -v n="$n" 'BEGIN {print p / (log(n) / log(2))}')
   [ -n "$first" ] || first=$norm
