@@ -5,8 +5,9 @@
 # at the fundamental mode (k = 0.063 k_Nyquist of the particles) must grow as D(a)^2 to 1%,
 # at z = 9 and z = 0. A single realisation scatters by about 1% (seeds 3, 4, 5 gave 0.984,
 # 0.991, 1.007 at z = 0: mode coupling of odd order, which the pair cancels).
-# With N = 64 (`box_growth.sh BIN_DIR 64`, 6 minutes, not in ctest) the fundamental lies at
-# 0.031 k_Nyquist, below the 0.05 the issue names.
+# With N = 64 (`box_growth.sh BIN_DIR 64`, 2 minutes, not in ctest) the fundamental lies at
+# 0.031 k_Nyquist, below the 0.05 the issue names: measured 0.9985 of D^2 at z = 9 and 0.9960
+# at z = 0.
 # Usage: box_growth.sh BIN_DIR [N]
 source "$(dirname "$0")/script_setup.sh" "$1"
 n=${2:-32}
