@@ -47,6 +47,39 @@ TEST(Merging, PairConservesMassMomentumCentreOfMassAndEnergy) {
   }
 }
 
+TEST(Merging, PairAcrossAPeriodicFaceMergesAtItsNearestImages) {
+  // Two particles 0.02 apart through the x = 0 face of a box of side 1: the merged particle
+  // sits at the mass-weighted nearest-image centre, inside the box, with the relative
+  // velocity of the nearest-image pair (the Hubble flow of a comoving frame included).
+  ParticleStore p;
+  p.resize(2, 2);
+  p.type = {type_gas, type_gas};
+  p.id = {1, 2};
+  p.mass = {0.25, 0.75};
+  p.pos = {Vec3(0.995, 0.5, 0.5), Vec3(0.005, 0.5, 0.5)};
+  p.vel = {Vec3(0, 0, 0), Vec3(0, 0, 0)};
+  p.internal_energy = {1.0, 1.0};
+  p.smoothing_length = {0.01, 0.01};
+  Frame comoving;
+  comoving.comoving = true;
+  comoving.a = 0.5;
+  comoving.hubble = 3.0;
+  const MergeRecord r = merge_pair(p, 1, 0, true, comoving, 1.0);
+  // Nearest images: x_0 = -0.005, x_1 = 0.005; centre 0.25 (-0.005) + 0.75 (0.005) = 0.0025.
+  EXPECT_NEAR(p.pos[1][0], 0.0025, 1e-15);
+  EXPECT_GE(p.pos[1][0], 0.0);
+  EXPECT_LT(p.pos[1][0], 1.0);
+  // Relative kinetic energy from the Hubble flow alone: dv = a H (x_1 - x_0) = 1.5 * 0.01.
+  const double dv = comoving.a * comoving.hubble * 0.01;
+  EXPECT_NEAR(r.kinetic_to_heat, 0.5 * 0.25 * 0.75 / 1.0 * dv * dv, 1e-15);
+  // The same pair near the far face ends inside the box too.
+  p.resize(2, 2);
+  p.mass = {0.75, 0.25};
+  p.pos = {Vec3(0.999, 0.5, 0.5), Vec3(0.011, 0.5, 0.5)};
+  merge_pair(p, 0, 1, true, comoving, 1.0);
+  EXPECT_NEAR(p.pos[0][0], 0.002, 1e-12);  // 0.75 * 0.999 + 0.25 * 1.011 = 1.002, wrapped
+}
+
 namespace {
 
 /// A cold Evrard sphere (u0 = 0.005) that collapses to a dense core where h drops below
