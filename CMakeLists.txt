@@ -16,6 +16,7 @@ option(PROTOGAL_OPENMP "Use OpenMP" ON)
 option(PROTOGAL_TESTS "Build the test suite" ON)
 option(PROTOGAL_BENCH "Build the benchmarks" ON)
 option(PROTOGAL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan)" OFF)
+option(PROTOGAL_MPI "Build with MPI when it is installed (OpenMPI from Debian; OFF: one process only)" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -51,6 +52,15 @@ pkg_check_modules(CFITSIO REQUIRED IMPORTED_TARGET cfitsio)
 find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 if(PROTOGAL_OPENMP)
   find_package(OpenMP REQUIRED COMPONENTS CXX)
+endif()
+if(PROTOGAL_MPI AND NOT PROTOGAL_FUZZ)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(STATUS "MPI not found: a single-process build (scripts/install-deps.sh installs OpenMPI)")
+    set(PROTOGAL_MPI OFF)
+  endif()
+else()
+  set(PROTOGAL_MPI OFF)
 endif()
 
 # Provenance: the git commit and date are refreshed at every build, not only at configure.

@@ -7,9 +7,12 @@
 #include "fof.hpp"
 #include "fof_catalogue.hpp"
 #include "log.hpp"
+#include "processes.hpp"
 
 int main(int argc, char** argv) {
   using namespace protogal;
+  const ProcessGroup processes(argc, argv);
+  if (const int refused = refuse_several_processes(processes, "protogal-fof")) return refused;
   CLI::App app{"protogal-fof: friends-of-friends group catalogues (GADGET-4 fof_tab format) for snapshots,\n"
                "and the most massive group against time and redshift.",
                "protogal-fof"};

@@ -5,6 +5,7 @@
 #include "cli.hpp"
 #include "error.hpp"
 #include "log.hpp"
+#include "processes.hpp"
 #include "protogal_version.hpp"
 #include "simulation.hpp"
 
@@ -15,6 +16,8 @@ void on_checkpoint_signal(int) { protogal::g_checkpoint_signal.store(1); }
 
 int main(int argc, char** argv) {
   using namespace protogal;
+  const ProcessGroup processes(argc, argv);
+  if (const int refused = refuse_several_processes(processes, "protogal-sim")) return refused;
   CLI::App app{"protogal-sim: TreeSPH simulator (Barnes-Hut gravity, individual time steps).\n"
                "Reads PARAMS.yml; writes snapshots, energy.csv, timesteps.csv, timing.csv and\n"
                "used_parameters.yml into Output:directory. Exit status: 0 finished, 2 bad input,\n"

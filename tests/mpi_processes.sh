@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The MPI build under mpirun (issue 15, its first step): one process gives the same bits as
+# a run started without mpirun; protogal-sim and protogal-fof started as two processes say,
+# once, that they run on one, exit with status 2 and write nothing.
+# Usage: mpi_processes.sh BIN_DIR
+source "$(dirname "$0")/script_setup.sh" "$1"
+cd "$work"
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
+mpi() { mpirun --oversubscribe "$@"; }
+"$bin/protogal-ics" evrard -q -o ics.hdf5 -P Evrard:N=2000
+run() { "$@" -q "$here/../pipelines/evrard/sim.yml" -P InitialConditions:file=ics.hdf5 -P TimeIntegration:time_end=0.3; }
+run "$bin/protogal-sim" -P Output:directory=alone
+run mpi -np 1 "$bin/protogal-sim" -P Output:directory=one
+"$py" - <<'PY'
+import sys
+import h5py, numpy as np
+ok = True
+for n in ("snap_0001", "snap_0002"):
+    a, b = h5py.File(f"alone/{n}.hdf5", "r"), h5py.File(f"one/{n}.hdf5", "r")
+    differ = []
+    a.visititems(lambda name, o: differ.append(name) if isinstance(o, h5py.Dataset)
+                 and not np.array_equal(o[()], b[name][()]) else None)
+    ok &= not differ
+    print(("ok  " if not differ else "FAIL") + f" {n}: mpirun -np 1 gives the bits of a run without mpirun"
+          + (f" (differ: {differ})" if differ else ""))
+sys.exit(0 if ok else 1)
+PY
+fail=0
+for tool in sim fof; do
+  if [ $tool = sim ]; then cmd=(run mpi -np 2 "$bin/protogal-sim" -P Output:directory=two)
+  else cmd=(mpi -np 2 "$bin/protogal-fof" -q alone/snap_0002.hdf5 -o fof_two -P FoF:linking_length=0.05); fi
+  set +e
+  "${cmd[@]}" > out.txt 2> err.txt
+  rc=$?
+  set -e
+  said=$(grep -c "protogal-$tool: error: started as 2 processes, but it runs on one process" err.txt || true)
+  if [ "$rc" -ne 0 ] && [ "$said" -eq 1 ] && [ ! -e two ] && [ ! -e fof_two ]; then
+    echo "ok   protogal-$tool as 2 processes: status $rc, said once, nothing written"
+  else
+    echo "FAIL protogal-$tool as 2 processes: status $rc, said $said times; $(cat err.txt)"; fail=1
+  fi
+done
+exit $fail
