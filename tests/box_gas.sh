@@ -21,12 +21,7 @@ export OMP_NUM_THREADS=2
 "$bin/protogal-sim" -q run.yml -P Output:directory=ref
 "$bin/protogal-sim" -q run.yml -P Output:directory=coarse -P TimeIntegration:max_step=0.05
 "$bin/protogal-sim" -q run.yml -P Output:directory=nograv -P Gravity:enabled=false
-set +e
-"$bin/protogal-sim" -q run.yml -P Output:directory=cut -P Restart:stop_after_steps=30
-rc=$?
-set -e
-[ "$rc" -eq 3 ] || { echo "FAIL the stopped run ended with status $rc, not 3"; exit 1; }
-"$bin/protogal-sim" -q run.yml -P Output:directory=cut --restart
+stop_and_resume run.yml cut 30
 "$py" - "$here" <<'PY'
 import os, sys
 import h5py, numpy as np

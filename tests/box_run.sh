@@ -16,12 +16,7 @@ printf '3\n1\n' > outputs.txt
 printf 'InitialConditions: {file: box.hdf5}\nGravity: {softening_type1: 400.0, pm_mesh: 32}\nTimeIntegration: {time_end: 1.0, max_step: 0.05}\nOutput: {output_list: outputs.txt}\n' > run.yml
 export OMP_NUM_THREADS=2
 "$bin/protogal-sim" -q run.yml -P Output:directory=ref
-set +e
-"$bin/protogal-sim" -q run.yml -P Output:directory=cut -P Restart:stop_after_steps=40
-rc=$?
-set -e
-[ "$rc" -eq 3 ] || { echo "FAIL the stopped run ended with status $rc, not 3"; exit 1; }
-"$bin/protogal-sim" -q run.yml -P Output:directory=cut --restart
+stop_and_resume run.yml cut 40
 "$bin/protogal-ics" cdm-box -q -o clustered.hdf5 -P Box:N=16 -P Box:size=12.5
 "$bin/protogal-sim" -q run.yml -P InitialConditions:file=clustered.hdf5 -P Output:directory=clustered \
   -P Gravity:softening_type1=31.25

@@ -7,3 +7,12 @@ py=/usr/bin/python3
 [ -x "$py" ] || py=python3
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+
+# stop_and_resume PARAMS DIR STEPS: the simulator on PARAMS into DIR, stopped with its
+# checkpoint after STEPS steps (status 3 expected), then resumed to the end.
+stop_and_resume() {
+  local rc=0
+  "$bin/protogal-sim" -q "$1" -P Output:directory="$2" -P Restart:stop_after_steps="$3" || rc=$?
+  [ "$rc" -eq 3 ] || { echo "FAIL the stopped run ended with status $rc, not 3"; exit 1; }
+  "$bin/protogal-sim" -q "$1" -P Output:directory="$2" --restart
+}

@@ -52,8 +52,8 @@ TEST(MassFunction, SigmaOfTheMassInEightMpcIsSigma8) {
   EXPECT_TRUE(std::isfinite(s_small));
   EXPECT_GT(s_small, s_mid);
   EXPECT_GT(s_mid, mf.sigma(1e12));
-  // Growth: sigma(M, a) = D(a) sigma(M) with D(1) = 1.
-  EXPECT_LT(mf.sigma(1e13, 0.5), mf.sigma(1e13));
+  // Growth: sigma(M, a) = D(a) sigma(M) with D(1) = 1 (core/cosmology's growth factor).
+  EXPECT_REL_NEAR(mf.sigma(1e13, 0.5) / mf.sigma(1e13), Background(lcdm(), 1.0).growth(0.5), 1e-12);
 }
 
 TEST(MassFunction, ShethTormenPutsAllMassInHalos) {
