@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <memory>
 #include <numeric>
 
 #include <sstream>
 
 #include "error.hpp"
 #include "log.hpp"
+#include "domain.hpp"
 #include "octree.hpp"
 #include "periodic.hpp"
 
@@ -66,6 +68,21 @@ struct LinkTree {
   }
 };
 
+/// For each point (wrapped into the box), the smallest index of its component.
+std::vector<uint32_t> link_components(const LinkTree& lt, const std::vector<Vec3>& pos, double l) {
+  const size_t n = pos.size();
+  UnionFind uf(n);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (size_t i = 0; i < n; ++i)
+    lt.neighbours(pos[i], l, [&](uint32_t j, double) {
+      if (j > i) uf.unite(uint32_t(i), j);  // each pair is found from both ends; one is enough
+    });
+  std::vector<uint32_t> root(n);
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i) root[i] = uf.find(uint32_t(i));
+  return root;
+}
+
 std::vector<Vec3> wrapped(const std::vector<Vec3>& pos, double box) {
   std::vector<Vec3> w(pos);
   for (auto& x : w)
@@ -73,69 +90,108 @@ std::vector<Vec3> wrapped(const std::vector<Vec3>& pos, double box) {
   return w;
 }
 
-/// Secondaries (types not linked themselves) join the group of their nearest linked
-/// particle within l, if any.
-void attach_secondaries(const ParticleStore& p, const FofOptions& opt, const std::vector<Vec3>& pos,
-                        const std::vector<uint32_t>& root, double l, double box, std::vector<int64_t>& group_of) {
-  bool any_secondary = false;
-  for (int t = 0; t < num_types; ++t) any_secondary |= opt.secondary[t] && !opt.primary[t];
-  if (!any_secondary) return;
-  const std::vector<Vec3> wpos = wrapped(pos, box);
-  const LinkTree lt(wpos, l, box);
-  std::vector<uint32_t> sec;
-  for (size_t i = 0; i < p.size(); ++i)
-    if (opt.secondary[p.type[i]] && !opt.primary[p.type[i]]) sec.push_back(uint32_t(i));
-#pragma omp parallel for schedule(dynamic, 256)
-  for (size_t s = 0; s < sec.size(); ++s) {
-    Vec3 x = p.pos[sec[s]];
-    for (int d = 0; d < 3; ++d) x[d] = into_box(x[d], box);
-    double best = HUGE_VAL;
-    int64_t best_k = -1;
-    lt.neighbours(x, l, [&](uint32_t k, double r2) {
-      if (r2 < best || (r2 == best && int64_t(k) < best_k)) {
-        best = r2;
-        best_k = k;
-      }
-    });
-    if (best_k >= 0) group_of[sec[s]] = int64_t(root[best_k]);
+/// What FoF keeps of a particle while it moves to the process that owns its place.
+struct FofParticle {
+  uint64_t index;  ///< in the whole snapshot's store
+  uint64_t id;
+  double mass;
+  double pos[3];  ///< as read (wrapped only for linking)
+  double vel[3];
+  uint8_t type;
+  uint8_t primary;  ///< 1: linked; 0: a secondary
+};
+
+/// A linked particle of another process lent for linking: its index and wrapped position.
+struct LinkPoint {
+  uint64_t index;
+  double x[3];
+};
+
+/// A particle's group: the smallest whole-store index of the group's linked particles.
+constexpr uint64_t kNoGroup = UINT64_MAX;
+
+/// A member on its way to the process that measures its group.
+struct Member {
+  uint64_t group;
+  FofParticle p;
+};
+
+/// One measured group without its member lists (gathered on rank 0).
+struct GroupSummary {
+  uint64_t len;
+  double mass;
+  double pos[3], vel[3];
+  uint64_t len_type[num_types];
+  double mass_type[num_types];
+};
+
+Vec3 vec(const double x[3]) { return Vec3(x[0], x[1], x[2]); }
+
+double distance2_to_box(const double x[3], const Box& b) {
+  double r2 = 0;
+  for (int d = 0; d < 3; ++d) {
+    const double e = std::max({b.lo[d] - x[d], 0.0, x[d] - b.hi[d]});
+    r2 += e * e;
   }
+  return r2;
 }
 
-/// The groups of `group_of` (store index -> provisional group slot) with at least
-/// `min_length` members, measured (centre of mass by the minimum image in a periodic box)
-/// and sorted by decreasing length, then mass, then smallest member ID.
-std::vector<FofGroup> measure_groups(const ParticleStore& p, const std::vector<int64_t>& group_of, size_t slots,
-                                     size_t min_length, double box) {
-  std::vector<std::vector<uint32_t>> members(slots);
-  for (size_t i = 0; i < p.size(); ++i)
-    if (group_of[i] >= 0) members[size_t(group_of[i])].push_back(uint32_t(i));
-  std::vector<FofGroup> groups;
-  for (auto& m : members) {
-    if (m.size() < min_length || m.empty()) continue;
-    FofGroup g;
-    g.members = std::move(m);
-    const Vec3 ref = p.pos[g.members.front()];
-    for (uint32_t i : g.members) {
-      Vec3 d = p.pos[i] - ref;
-      for (int k = 0; k < 3; ++k) d[k] = nearest_image(d[k], box);
-      g.len++;
-      g.mass += p.mass[i];
-      g.pos += p.mass[i] * d;
-      g.vel += p.mass[i] * p.vel[i];
-      g.len_type[p.type[i]]++;
-      g.mass_type[p.type[i]] += p.mass[i];
+/// Tight boxes around a process's points: the tree's nodes of at most n/256 points.
+std::vector<Box> covering_boxes(const Octree& tree) {
+  std::vector<Box> out;
+  for (uint32_t g : tree.groups(int(std::max<size_t>(16, tree.size() / 256)))) {
+    const OctreeNode& n = tree.nodes()[g];
+    Box b;
+    for (int d = 0; d < 3; ++d) {
+      b.lo[d] = n.lo[d];
+      b.hi[d] = n.hi[d];
     }
-    g.pos = ref + g.pos / g.mass;
-    for (int k = 0; k < 3; ++k) g.pos[k] = into_box(g.pos[k], box);
-    g.vel /= g.mass;
-    groups.push_back(std::move(g));
+    out.push_back(b);
   }
-  std::sort(groups.begin(), groups.end(), [&](const FofGroup& a, const FofGroup& b) {
-    if (a.len != b.len) return a.len > b.len;
-    if (a.mass != b.mass) return a.mass > b.mass;
-    return p.id[a.members.front()] < p.id[b.members.front()];
-  });
-  return groups;
+  return out;
+}
+
+/// Measures the groups of particles `q` (group[k]: its group, or none), as one process
+/// would: members in store order, the centre of mass by the minimum image about the first.
+void measure_groups(const std::vector<FofParticle>& q, const std::vector<uint64_t>& group, size_t min_length,
+                    double box, std::vector<GroupSummary>& out, std::vector<uint64_t>& indices,
+                    std::vector<uint64_t>& ids) {
+  struct Slot {
+    uint64_t group, index;
+    uint32_t k;
+  };
+  std::vector<Slot> m;
+  for (size_t k = 0; k < q.size(); ++k)
+    if (group[k] != kNoGroup) m.push_back(Slot{group[k], q[k].index, uint32_t(k)});
+  std::sort(m.begin(), m.end(),
+            [](const Slot& a, const Slot& b) { return a.group != b.group ? a.group < b.group : a.index < b.index; });
+  for (size_t a = 0, b = 0; a < m.size(); a = b) {
+    for (b = a; b < m.size() && m[b].group == m[a].group; ++b) {}
+    if (b - a < min_length) continue;
+    GroupSummary g{};
+    Vec3 pos = Vec3::Zero(), vel = Vec3::Zero();
+    const Vec3 ref = vec(q[m[a].k].pos);
+    for (size_t j = a; j < b; ++j) {
+      const FofParticle& x = q[m[j].k];
+      Vec3 d = vec(x.pos) - ref;
+      for (int c = 0; c < 3; ++c) d[c] = nearest_image(d[c], box);
+      g.len++;
+      g.mass += x.mass;
+      pos += x.mass * d;
+      vel += x.mass * vec(x.vel);
+      g.len_type[x.type]++;
+      g.mass_type[x.type] += x.mass;
+      indices.push_back(x.index);
+      ids.push_back(x.id);
+    }
+    pos = ref + pos / g.mass;
+    vel /= g.mass;
+    for (int c = 0; c < 3; ++c) {
+      g.pos[c] = into_box(pos[c], box);
+      g.vel[c] = vel[c];
+    }
+    out.push_back(g);
+  }
 }
 
 std::array<bool, num_types> parse_types(const std::string& s, const char* key) {
@@ -192,37 +248,32 @@ FofOptions FofOptions::from(const Parameters& p) {
   return opt;
 }
 
-FofOptions FofOptions::for_snapshot(const ParticleStore& p) const {
+FofOptions FofOptions::for_snapshot(const std::array<uint64_t, num_types>& counts) const {
   if (!primary_auto) return *this;
   FofOptions o = *this;
   o.primary = {};
-  o.primary[p.count(type_dm) > 0 ? type_dm : type_gas] = true;
+  o.primary[counts[type_dm] > 0 ? type_dm : type_gas] = true;
   return o;
 }
 
 std::vector<uint32_t> fof_roots(const std::vector<Vec3>& pos_in, double l, double box) {
-  const size_t n = pos_in.size();
-  if (n == 0) return {};
+  if (pos_in.empty()) return {};
   if (!(l > 0)) throw InputError("friends-of-friends: the linking length must be > 0");
   if (box > 0 && l >= 0.5 * box) throw InputError("friends-of-friends: the linking length must be below half the box");
   const std::vector<Vec3> pos = wrapped(pos_in, box);
-  const LinkTree lt(pos, l, box);
-  UnionFind uf(n);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (size_t i = 0; i < n; ++i)
-    lt.neighbours(pos[i], l, [&](uint32_t j, double) {
-      if (j > i) uf.unite(uint32_t(i), j);  // each pair is found from both ends; one is enough
-    });
-  std::vector<uint32_t> root(n);
-#pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i) root[i] = uf.find(uint32_t(i));
-  return root;
+  return link_components(LinkTree(pos, l, box), pos, l);
 }
 
 FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt) {
-  const ParticleStore& p = snap.particles;
-  const SnapshotHeader& h = snap.header;
-  const size_t ng = p.count(type_gas);
+  const ProcessGroup one;
+  return find_groups(SnapshotShare::whole(snap), opt, one);
+}
+
+FofCatalogue find_groups(const SnapshotShare& share, const FofOptions& opt, const ProcessGroup& processes) {
+  const ParticleStore& p = share.snap.particles;
+  const SnapshotHeader& h = share.snap.header;
+  const double box = h.box_size;
+  const int R = processes.size();
   const bool density_cut = opt.overdensity > 0 || opt.density_min > 0;
   FofCatalogue cat;
   for (int t = 0; t < num_types; ++t)
@@ -243,9 +294,18 @@ FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt) {
   std::vector<uint32_t> candidates, linked;
   for (size_t i = 0; i < p.size(); ++i)
     if (opt.primary[p.type[i]]) candidates.push_back(uint32_t(i));
-  if (candidates.empty()) throw InputError("FoF: the snapshot holds no particles of the primary types");
+  const uint64_t n_candidates = processes.sum(uint64_t(candidates.size()));
+  if (n_candidates == 0) throw InputError("FoF: the snapshot holds no particles of the primary types");
+  // Summed in the order of the whole store (type by type, each through the processes in
+  // turn), so the linking length has the bits of a one-process run.
   double mean_mass = 0;
-  for (uint32_t i : candidates) mean_mass += p.mass[i] / double(candidates.size());
+  for (int t = 0; t < num_types; ++t)
+    if (opt.primary[t] && share.total[t] > 0)
+      mean_mass = processes.in_rank_order(mean_mass, [&](double v) {
+        for (uint32_t i : candidates)
+          if (p.type[i] == t) v += p.mass[i] / double(n_candidates);
+        return v;
+      });
   double rho_select = opt.density_min;
   if (opt.overdensity > 0) {
     if (!(species_density > 0))
@@ -253,6 +313,7 @@ FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt) {
                        "this one has none: use FoF:density_min instead");
     rho_select = std::max(rho_select, opt.overdensity * species_density);
   }
+  const size_t ng = size_t(std::count(p.type.begin(), p.type.end(), uint8_t(type_gas)));
   for (uint32_t i : candidates)
     if (!density_cut || (i < ng && p.density[i] > rho_select)) linked.push_back(i);
   // Linking length.
@@ -260,14 +321,15 @@ FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt) {
   if (!(l > 0)) {
     double sep = 0;
     if (species_density > 0) sep = std::cbrt(mean_mass / species_density);
-    else if (h.box_size > 0) sep = h.box_size / std::cbrt(double(candidates.size()));
+    else if (box > 0) sep = box / std::cbrt(double(n_candidates));
     else
       throw InputError("FoF:b needs a mean interparticle separation, which an isolated run without a cosmology does "
                        "not define: give FoF:linking_length");
     l = opt.b * sep;
   }
+  if (box > 0 && l >= 0.5 * box) throw InputError("friends-of-friends: the linking length must be below half the box");
   cat.linking_length = l;
-  cat.linked = linked.size();
+  cat.linked = processes.sum(uint64_t(linked.size()));
   std::string types;
   for (int t = 0; t < num_types; ++t)
     if (opt.primary[t]) {
@@ -276,15 +338,208 @@ FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt) {
     }
   cat.selection = log::format("types %s%s, linking length %g (internal length)", types.c_str(),
                               density_cut ? log::format(", gas with density > %g", rho_select).c_str() : "", l);
-  if (linked.empty()) return cat;
+  if (cat.linked == 0) return cat;
 
-  std::vector<Vec3> pos(linked.size());
-  for (size_t k = 0; k < linked.size(); ++k) pos[k] = p.pos[linked[k]];
-  const std::vector<uint32_t> root = fof_roots(pos, l, h.box_size);
-  std::vector<int64_t> group_of(p.size(), -1);  // store index -> provisional group (the root's slot)
-  for (size_t k = 0; k < linked.size(); ++k) group_of[linked[k]] = int64_t(root[k]);
-  attach_secondaries(p, opt, pos, root, l, h.box_size, group_of);
-  cat.groups = measure_groups(p, group_of, linked.size(), opt.min_length, h.box_size);
+  // 1. Every linked particle and every secondary goes to the process that owns its place on
+  //    the curve; each process then holds its particles in store order.
+  std::vector<uint8_t> role(p.size(), 0);  // 1: linked, 2: secondary
+  for (uint32_t i : linked) role[i] = 1;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (opt.secondary[p.type[i]] && !opt.primary[p.type[i]]) role[i] = 2;
+  std::vector<FofParticle> mine;
+  mine.reserve(p.size() - size_t(std::count(role.begin(), role.end(), uint8_t(0))));
+  for (size_t i = 0; i < p.size(); ++i) {  // in store order, so in whole-store order
+    if (!role[i]) continue;
+    FofParticle q{};
+    q.index = share.whole_index(i);
+    q.id = p.id[i];
+    q.mass = p.mass[i];
+    for (int d = 0; d < 3; ++d) {
+      q.pos[d] = p.pos[i][d];
+      q.vel[d] = p.vel[i][d];
+    }
+    q.type = p.type[i];
+    q.primary = role[i] == 1;
+    mine.push_back(q);
+  }
+  role = {};
+  std::vector<FofParticle> own;
+  {
+    std::vector<Vec3> wpos(mine.size());
+    for (size_t k = 0; k < mine.size(); ++k)
+      for (int d = 0; d < 3; ++d) wpos[k][d] = into_box(mine[k].pos[d], box);
+    const KeyCube cube = KeyCube::around(wpos, box, processes);
+    std::vector<uint64_t> keys(mine.size());
+    for (size_t k = 0; k < mine.size(); ++k) keys[k] = cube.key(wpos[k]);
+    const Domain domain = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), processes);
+    std::vector<int> dest(keys.size());
+    for (size_t k = 0; k < keys.size(); ++k) dest[k] = domain.owner(keys[k]);
+    std::vector<size_t> from;
+    own = send_to_owners(std::move(mine), dest, processes, &from);
+    merge_runs(own, from, [](const FofParticle& a, const FofParticle& b) { return a.index < b.index; });
+  }
+  std::vector<size_t> own_linked, own_secondary;
+  std::vector<Vec3> all_pos, own_all_pos;  // wrapped; all_pos: own linked, then the lent ones
+  std::vector<uint64_t> all_index;
+  for (size_t k = 0; k < own.size(); ++k) {
+    Vec3 x;
+    for (int d = 0; d < 3; ++d) x[d] = into_box(own[k].pos[d], box);
+    own_all_pos.push_back(x);
+    if (own[k].primary) {
+      own_linked.push_back(k);
+      all_pos.push_back(x);
+      all_index.push_back(own[k].index);
+    } else {
+      own_secondary.push_back(k);
+    }
+  }
+  const size_t n_own = own_linked.size();
+
+  // 2. Each process lends the others its linked particles within l of their boxes (tight
+  //    boxes around all their particles): every pair closer than l then meets on some process.
+  std::vector<std::vector<uint32_t>> lent(static_cast<size_t>(R));  // own linked positions lent to each process
+  if (R > 1) {
+    std::vector<Box> mine_boxes;
+    std::vector<int64_t> linked_slot(own.size(), -1);  // own particle -> its place in all_pos
+    for (size_t k = 0; k < n_own; ++k) linked_slot[own_linked[k]] = int64_t(k);
+    std::unique_ptr<LinkTree> own_tree;
+    if (!own.empty()) {
+      own_tree = std::make_unique<LinkTree>(own_all_pos, l, box);
+      mine_boxes = covering_boxes(own_tree->tree);
+    }
+    std::vector<size_t> box_counts;
+    const std::vector<Box> boxes = processes.all_gather(mine_boxes, &box_counts);
+    std::vector<uint8_t> mark(n_own);
+    size_t first_box = 0;
+    for (int r = 0; r < R && own_tree; first_box += box_counts[size_t(r)], ++r) {
+      if (r == processes.rank()) continue;
+      std::fill(mark.begin(), mark.end(), 0);
+      const auto& order = own_tree->tree.order();
+      for (size_t b = first_box; b < first_box + box_counts[size_t(r)]; ++b)
+        own_tree->tree.for_each_sph_near_box(boxes[b].lo, boxes[b].hi, l, false,
+                                             [&](uint32_t k, double x, double y, double z) {
+                                               const double at[3] = {x, y, z};
+                                               const int64_t slot = linked_slot[order[k]];
+                                               if (slot >= 0 && distance2_to_box(at, boxes[b]) <= l * l)
+                                                 mark[size_t(slot)] = 1;
+                                             });
+      for (size_t k = 0; k < n_own; ++k)
+        if (mark[k]) lent[size_t(r)].push_back(uint32_t(k));
+    }
+  }
+  std::vector<size_t> borrowed_from;  // lent particles received from each process
+  {
+    std::vector<std::vector<LinkPoint>> send(static_cast<size_t>(R));
+    for (int r = 0; r < R; ++r)
+      for (uint32_t k : lent[size_t(r)]) {
+        LinkPoint q{all_index[k], {all_pos[k][0], all_pos[k][1], all_pos[k][2]}};
+        send[size_t(r)].push_back(q);
+      }
+    for (const LinkPoint& q : processes.all_to_all(send, &borrowed_from)) {
+      all_pos.push_back(vec(q.x));
+      all_index.push_back(q.index);
+    }
+  }
+  // 3. Link on each process; a component's label is the smallest store index it holds.
+  const LinkTree link_tree(all_pos, l, box);
+  const std::vector<uint32_t> root = link_components(link_tree, all_pos, l);
+  std::vector<uint64_t> label(all_pos.size(), UINT64_MAX);
+  for (size_t k = 0; k < all_pos.size(); ++k) label[root[k]] = std::min(label[root[k]], all_index[k]);
+  // 4. Labels flow both ways between each lent particle and its owner until every copy
+  //    of a group agrees on the smallest index.
+  for (int round = 0;; ++round) {
+    bool changed = false;
+    std::vector<std::vector<uint64_t>> back(static_cast<size_t>(R));
+    for (size_t r = 0, k = n_own; r < size_t(R); ++r)
+      for (size_t c = 0; c < borrowed_from[r]; ++c, ++k) back[r].push_back(label[root[k]]);
+    const std::vector<uint64_t> to_owner = processes.all_to_all(back);
+    size_t at = 0;
+    for (int r = 0; r < R; ++r)
+      for (uint32_t k : lent[size_t(r)]) {
+        uint64_t& mine_label = label[root[k]];
+        if (to_owner[at] < mine_label) {
+          mine_label = to_owner[at];
+          changed = true;
+        }
+        ++at;
+      }
+    std::vector<std::vector<uint64_t>> forth(static_cast<size_t>(R));
+    for (int r = 0; r < R; ++r)
+      for (uint32_t k : lent[size_t(r)]) forth[size_t(r)].push_back(label[root[k]]);
+    const std::vector<uint64_t> to_borrower = processes.all_to_all(forth);
+    for (size_t c = 0; c < to_borrower.size(); ++c) {
+      uint64_t& copy_label = label[root[n_own + c]];
+      if (to_borrower[c] < copy_label) {
+        copy_label = to_borrower[c];
+        changed = true;
+      }
+    }
+    if (!processes.any(changed)) break;
+    if (round > 4 * R + 64) throw std::logic_error("friends-of-friends: group labels did not settle across processes");
+  }
+
+  // 5. Members go to the process that measures their group (label mod R), secondaries to
+  //    the group of their nearest linked particle within l.
+  std::vector<uint64_t> group(own.size(), kNoGroup);
+  for (size_t k = 0; k < n_own; ++k) group[own_linked[k]] = label[root[k]];
+#pragma omp parallel for schedule(dynamic, 256)
+  for (size_t s = 0; s < own_secondary.size(); ++s) {
+    double best = HUGE_VAL;
+    int64_t best_k = -1;
+    link_tree.neighbours(own_all_pos[own_secondary[s]], l, [&](uint32_t k, double r2) {
+      if (r2 < best || (r2 == best && all_index[k] < all_index[size_t(best_k)])) {
+        best = r2;
+        best_k = k;
+      }
+    });
+    if (best_k >= 0) group[own_secondary[s]] = label[root[size_t(best_k)]];
+  }
+  if (R > 1) {
+    std::vector<Member> members;
+    std::vector<int> dest;
+    for (size_t k = 0; k < own.size(); ++k)
+      if (group[k] != kNoGroup) {
+        members.push_back(Member{group[k], own[k]});
+        dest.push_back(int(group[k] % uint64_t(R)));
+      }
+    own = {};
+    members = send_to_owners(std::move(members), dest, processes);
+    group.resize(members.size());
+    own.resize(members.size());
+    for (size_t k = 0; k < members.size(); ++k) {
+      group[k] = members[k].group;
+      own[k] = members[k].p;
+    }
+  }
+  std::vector<GroupSummary> summaries;
+  std::vector<uint64_t> indices, ids;
+  measure_groups(own, group, opt.min_length, box, summaries, indices, ids);
+  own = {};
+
+  // 6. The catalogue on rank 0, ordered by decreasing length, then mass, then smallest member ID.
+  const std::vector<GroupSummary> all_summaries = processes.gather(summaries);
+  const std::vector<uint64_t> all_indices = processes.gather(indices), all_ids = processes.gather(ids);
+  size_t at = 0;
+  for (const GroupSummary& s : all_summaries) {
+    FofGroup g;
+    g.len = s.len;
+    g.mass = s.mass;
+    g.pos = vec(s.pos);
+    g.vel = vec(s.vel);
+    for (int t = 0; t < num_types; ++t) {
+      g.len_type[t] = s.len_type[t];
+      g.mass_type[t] = s.mass_type[t];
+    }
+    g.members.assign(all_indices.begin() + long(at), all_indices.begin() + long(at + s.len));
+    g.ids.assign(all_ids.begin() + long(at), all_ids.begin() + long(at + s.len));
+    at += s.len;
+    cat.groups.push_back(std::move(g));
+  }
+  std::sort(cat.groups.begin(), cat.groups.end(), [](const FofGroup& a, const FofGroup& b) {
+    if (a.len != b.len) return a.len > b.len;
+    if (a.mass != b.mass) return a.mass > b.mass;
+    return a.ids.front() < b.ids.front();
+  });
   return cat;
 }
 

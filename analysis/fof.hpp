@@ -4,8 +4,8 @@
 // Linking uses the project's octree (every linked particle given the linking length as its
 // "SPH support", so the ball queries adapt to clustering) and a concurrent union-find
 // (roots linked to the smaller index by compare-and-swap), OpenMP over particles. The
-// partition is unique, so the result does not depend on the thread count. Periodic boxes
-// use the minimum image.
+// partition is unique, so the result does not depend on the thread count, nor on the number
+// of processes (find_groups on a SnapshotShare). Periodic boxes use the minimum image.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "params.hpp"
+#include "processes.hpp"
 #include "snapshot.hpp"
 
 namespace protogal {
@@ -34,12 +35,14 @@ struct FofOptions {
   /// The FoF section of a parameter file.
   static void declare(Parameters& p);
   static FofOptions from(const Parameters& p);
-  /// The options for one snapshot: FoF:primary_types auto resolved by what it holds.
-  FofOptions for_snapshot(const ParticleStore& p) const;
+  /// The options for one snapshot: FoF:primary_types auto resolved by what it holds
+  /// (its particles of each type).
+  FofOptions for_snapshot(const std::array<uint64_t, num_types>& counts) const;
 };
 
 struct FofGroup {
-  std::vector<uint32_t> members;  ///< store indices, by type then index
+  std::vector<uint64_t> members;  ///< indices in the whole snapshot's store (by type, then file order)
+  std::vector<uint64_t> ids;      ///< their ParticleIDs
   uint64_t len = 0;
   double mass = 0;
   Vec3 pos = Vec3::Zero(), vel = Vec3::Zero();  ///< centre of mass and its velocity (file convention)
@@ -57,6 +60,12 @@ struct FofCatalogue {
 /// Groups of `snap`; InputError when the options need what the file lacks (a cosmology for
 /// `b` or `overdensity` in an isolated run without one, gas densities for `overdensity`).
 FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt);
+/// The same on R processes, each holding its share: the particles move to the owners of
+/// their places on the curve (core/domain), link there with the linked particles near
+/// their boxes lent by the others, and group labels are settled between the copies. The
+/// catalogue, complete on rank 0 (elsewhere without groups), has the bits of a one-process
+/// run for any R.
+FofCatalogue find_groups(const SnapshotShare& share, const FofOptions& opt, const ProcessGroup& processes);
 
 
 }  // namespace protogal

@@ -20,7 +20,6 @@ std::string units_note(const Snapshot& s) {
 }
 
 void write_fof_catalogue_file(const std::string& path, const Snapshot& snap, const FofCatalogue& cat) {
-  const ParticleStore& p = snap.particles;
   const SnapshotHeader& h = snap.header;
   const size_t n = cat.groups.size();
   uint64_t nids = 0;
@@ -73,8 +72,8 @@ void write_fof_catalogue_file(const std::string& path, const Snapshot& snap, con
         first[t] = at;
         at += gr.len_type[t];
       }
-      for (uint32_t i : gr.members) {
-        ids.push_back(p.id[i]);
+      for (uint64_t id : gr.ids) {
+        ids.push_back(id);
         group_nr.push_back(k);
       }
       for (int t = 0; t < num_types; ++t) {
@@ -108,7 +107,9 @@ void write_fof_catalogue(const std::string& path, const Snapshot& snap, const Fo
 
 std::string snapshot_number(const std::string& path, size_t index) {
   std::smatch m;
-  const std::string stem = std::filesystem::path(path).stem().string();
+  std::string stem = std::filesystem::path(path).stem().string();
+  // A piece of a multi-file set, snap_005.2.hdf5, is numbered by its set.
+  if (std::regex_match(stem, m, std::regex("(.*[0-9])\\.[0-9]+$"))) stem = m[1];
   if (std::regex_search(stem, m, std::regex("([0-9]+)$"))) return m[1];
   return log::format("%04zu", index);
 }

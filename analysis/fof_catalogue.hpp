@@ -13,7 +13,8 @@ namespace protogal {
 /// Writes the catalogue as GADGET-4's fof_tab_NNN.hdf5 (atomically).
 void write_fof_catalogue(const std::string& path, const Snapshot& snap, const FofCatalogue& cat);
 
-/// The snapshot number of a name like snap_0012.hdf5 ("0012"), else `index` as four digits.
+/// The snapshot number of a name like snap_0012.hdf5 or a piece snap_0012.3.hdf5 ("0012"),
+/// else `index` as four digits.
 std::string snapshot_number(const std::string& path, size_t index);
 
 /// Writes fof_tab_NUM.hdf5, its fof_tab_NUM.0.hdf5 link and groups_NUM.csv into `dir` for

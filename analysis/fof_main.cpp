@@ -1,6 +1,8 @@
 // protogal-fof: friends-of-friends groups for one snapshot or a series, as GADGET-4-style
 // group catalogues (fof_tab_NNNN.hdf5), a CSV of each catalogue, and one CSV of the most
-// massive group against time and redshift (paper Fig. 15).
+// massive group against time and redshift (paper Fig. 15). Under mpirun each process reads
+// its share of every snapshot and links its part of the volume (find_groups on a share);
+// rank 0 writes the files.
 #include <cstdio>
 
 #include "cli.hpp"
@@ -12,7 +14,6 @@
 int main(int argc, char** argv) {
   using namespace protogal;
   const ProcessGroup processes(argc, argv);
-  if (const int refused = refuse_several_processes(processes, "protogal-fof")) return refused;
   CLI::App app{"protogal-fof: friends-of-friends group catalogues (GADGET-4 fof_tab format) for snapshots,\n"
                "and the most massive group against time and redshift.",
                "protogal-fof"};
@@ -24,7 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", out_dir,
                  "folder for fof_tab_NNNN.hdf5, groups_NNNN.csv and largest.csv")->required();
   cli_add_common_options(app, common);
-  return cli_run(app, argc, argv, [&]() -> int {
+  return processes.finish(cli_run(app, argc, argv, [&]() -> int {
     cli_apply_log_level(common);
     Parameters prm;
     FofOptions::declare(prm);
@@ -35,17 +36,19 @@ int main(int argc, char** argv) {
     cli_load_parameters(prm, param_file, common);
     const FofOptions options = FofOptions::from(prm);
     std::vector<std::vector<double>> largest;
-    Snapshot last;
+    SnapshotShare last;
     for (size_t k = 0; k < snaps.size(); ++k) {
-      last = read_snapshot(snaps[k]);
-      log::info(describe_snapshot(snaps[k], last));
-      const FofCatalogue cat = find_groups(last, options.for_snapshot(last.particles));
-      largest.push_back(write_fof_outputs(out_dir, snaps[k], snapshot_number(snaps[k], k), last, cat));
+      last = read_snapshot_share(snaps[k], processes.rank(), processes.size());
+      const FofCatalogue cat = find_groups(last, options.for_snapshot(last.total), processes);
+      if (!processes.is_root()) continue;
+      log::info(describe_snapshot(snaps[k], last.snap) +
+                (processes.size() > 1 ? log::format(" (rank 0's share of %d)", processes.size()) : ""));
+      largest.push_back(write_fof_outputs(out_dir, snaps[k], snapshot_number(snaps[k], k), last.snap, cat));
       log::info(log::format("%s: %zu groups (%s); largest %llu particles", snaps[k].c_str(), cat.groups.size(),
                             cat.selection.c_str(),
                             static_cast<unsigned long long>(cat.groups.empty() ? 0 : cat.groups.front().len)));
     }
-    write_csv(out_dir + "/largest.csv", largest_group_table(std::move(largest), last));
+    if (processes.is_root()) write_csv(out_dir + "/largest.csv", largest_group_table(std::move(largest), last.snap));
     return 0;
-  });
+  }));
 }

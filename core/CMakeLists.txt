@@ -1,6 +1,6 @@
 add_library(protogal_core STATIC
   atomic_file.cpp cli.cpp cosmology.cpp csv.cpp data_files.cpp hdf5_util.cpp log.cpp octree.cpp params.cpp particles.cpp
-  processes.cpp
+  domain.cpp processes.cpp
   snapshot.cpp snapshot_binary.cpp snapshot_hdf5.cpp snapshot_write.cpp units.cpp)
 add_dependencies(protogal_core protogal_version)
 # Where data/ lies in the source tree: the last place a table name is looked up (data_files.hpp).

@@ -254,29 +254,54 @@ void check_shape(const Shape& s, size_t rows, size_t ncol, const std::string& na
          std::to_string(ncol) + ") from the header particle counts");
 }
 
+/// Rows [first, first + n) of a (rows, ncol) dataset; the whole of it when that is all.
 template <class T>
-std::vector<T> read_all(hid_t loc, const std::string& name, size_t count, hid_t mem_type,
-                        const std::string& where) {
+std::vector<T> read_rows(hid_t loc, const std::string& name, size_t rows, size_t ncol, size_t first, size_t n,
+                         hid_t mem_type, const std::string& where) {
+  if (first + n > rows)
+    fail(where + ": rows " + std::to_string(first) + "-" + std::to_string(first + n) + " of dataset " + name +
+         " asked for, but it has " + std::to_string(rows));
   Handle ds = checked(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), where + ": cannot open dataset " + name);
-  std::vector<T> v(count);
-  if (count > 0 && H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
-    fail(where + ": cannot read dataset " + name + " (truncated file?)");
+  std::vector<T> v(n * ncol);
+  if (v.empty()) return v;
+  herr_t status;
+  if (first == 0 && n == rows) {
+    status = H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  } else {
+    Handle file_space(H5Dget_space(ds.get()));
+    const hsize_t start[2] = {hsize_t(first), 0}, count[2] = {hsize_t(n), hsize_t(ncol)};
+    H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
+    const hsize_t mem_dims[1] = {hsize_t(n * ncol)};
+    Handle mem_space(H5Screate_simple(1, mem_dims, nullptr));
+    status = H5Dread(ds.get(), mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, v.data());
+  }
+  if (status < 0) fail(where + ": cannot read dataset " + name + " (truncated file?)");
   return v;
 }
 }  // namespace
 
 std::vector<double> read_doubles(hid_t loc, const std::string& name, size_t rows, size_t ncol,
                                  const std::string& where) {
+  return read_doubles(loc, name, rows, ncol, 0, rows, where);
+}
+
+std::vector<double> read_doubles(hid_t loc, const std::string& name, size_t rows, size_t ncol, size_t first,
+                                 size_t n, const std::string& where) {
   check_shape(dataset_shape(loc, name, where), rows, ncol, name, where);
-  return read_all<double>(loc, name, rows * ncol, H5T_NATIVE_DOUBLE, where);
+  return read_rows<double>(loc, name, rows, ncol, first, n, H5T_NATIVE_DOUBLE, where);
 }
 
 std::vector<uint64_t> read_u64s(hid_t loc, const std::string& name, size_t rows,
                                 const std::string& where) {
+  return read_u64s(loc, name, rows, 0, rows, where);
+}
+
+std::vector<uint64_t> read_u64s(hid_t loc, const std::string& name, size_t rows, size_t first, size_t n,
+                                const std::string& where) {
   const Shape s = dataset_shape(loc, name, where);
   check_shape(s, rows, 1, name, where);
   if (!s.is_integer) fail(where + ": dataset " + name + " should hold integers, found floating point");
-  return read_all<uint64_t>(loc, name, rows, H5T_NATIVE_UINT64, where);
+  return read_rows<uint64_t>(loc, name, rows, 1, first, n, H5T_NATIVE_UINT64, where);
 }
 
 std::vector<int32_t> read_i32s(hid_t loc, const std::string& name, size_t rows,
@@ -284,7 +309,7 @@ std::vector<int32_t> read_i32s(hid_t loc, const std::string& name, size_t rows,
   const Shape s = dataset_shape(loc, name, where);
   check_shape(s, rows, 1, name, where);
   if (!s.is_integer) fail(where + ": dataset " + name + " should hold integers, found floating point");
-  return read_all<int32_t>(loc, name, rows, H5T_NATIVE_INT32, where);
+  return read_rows<int32_t>(loc, name, rows, 1, 0, rows, H5T_NATIVE_INT32, where);
 }
 
 }  // namespace protogal::h5

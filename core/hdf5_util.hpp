@@ -84,8 +84,13 @@ Shape dataset_shape(hid_t loc, const std::string& name, const std::string& where
 /// Reads a float or integer dataset converted to double; checks shape (rows, ncol).
 std::vector<double> read_doubles(hid_t loc, const std::string& name, size_t rows, size_t ncol,
                                  const std::string& where);
+/// ... only rows [first, first + n) (one process's share).
+std::vector<double> read_doubles(hid_t loc, const std::string& name, size_t rows, size_t ncol, size_t first,
+                                 size_t n, const std::string& where);
 /// Reads an integer dataset as uint64; refuses floating-point data.
 std::vector<uint64_t> read_u64s(hid_t loc, const std::string& name, size_t rows,
+                                const std::string& where);
+std::vector<uint64_t> read_u64s(hid_t loc, const std::string& name, size_t rows, size_t first, size_t n,
                                 const std::string& where);
 std::vector<int32_t> read_i32s(hid_t loc, const std::string& name, size_t rows,
                                const std::string& where);

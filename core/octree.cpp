@@ -5,23 +5,14 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "morton.hpp"
+
 namespace protogal {
 
 namespace {
 
 constexpr int kMortonBits = 20;  // per dimension: 60-bit keys, the softening class above them
 constexpr size_t kMaxSofteningClasses = 8;  // in 3 bits; more distinct supports than this: one tree, no split
-
-/// Spreads the low 21 bits of v so that there are two zero bits between each.
-uint64_t spread_bits(uint64_t v) {
-  v &= 0x1fffff;
-  v = (v | v << 32) & 0x1f00000000ffffULL;
-  v = (v | v << 16) & 0x1f0000ff0000ffULL;
-  v = (v | v << 8) & 0x100f00f00f00f00fULL;
-  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-  v = (v | v << 2) & 0x1249249249249249ULL;
-  return v;
-}
 
 /// Insertion sort that gives up (returning false, the range partly sorted) after
 /// `max_moves` element moves: linear on an almost sorted list, bounded otherwise.
@@ -82,13 +73,12 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
 #pragma omp parallel for schedule(static)
   for (size_t k = 0; k < n; ++k) {
     const uint32_t i = rebuild ? order_[k] : static_cast<uint32_t>(k);
-    uint64_t key = uint64_t(class_of(i)) << (3 * kMortonBits);
+    uint64_t cell[3];
     for (int d = 0; d < 3; ++d) {
       const double s = (pos[i][d] - root_lo[d]) * scale;
-      const uint64_t cell = std::min<uint64_t>((1u << kMortonBits) - 1, static_cast<uint64_t>(std::max(0.0, s)));
-      key |= spread_bits(cell) << (2 - d);
+      cell[d] = std::min<uint64_t>((1u << kMortonBits) - 1, static_cast<uint64_t>(std::max(0.0, s)));
     }
-    keyed[k] = {key, i};
+    keyed[k] = {uint64_t(class_of(i)) << (3 * kMortonBits) | morton_key(cell), i};
   }
   // Ties broken by index: the same input always gives the same tree, whichever sort runs.
   if (!rebuild || !insertion_sort_within(keyed, 4 * n)) std::sort(keyed.begin(), keyed.end());

@@ -1,7 +1,9 @@
 #include "processes.hpp"
 
+#include <climits>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 
 #include "log.hpp"
 
@@ -19,6 +21,23 @@ bool started_by_launcher() {
     if (std::getenv(v)) return true;
   return false;
 }
+
+#ifdef PROTOGAL_HAVE_MPI
+/// MPI counts are ints: items of `item_bytes` as one derived type keep large messages in range.
+int checked_count(size_t n) {
+  if (n > size_t(INT_MAX)) throw std::runtime_error("more than 2^31 items in one MPI message");
+  return int(n);
+}
+
+struct ItemType {
+  MPI_Datatype type;
+  explicit ItemType(size_t bytes) {
+    MPI_Type_contiguous(checked_count(bytes), MPI_BYTE, &type);
+    MPI_Type_commit(&type);
+  }
+  ~ItemType() { MPI_Type_free(&type); }
+};
+#endif
 
 }  // namespace
 
@@ -50,6 +69,122 @@ ProcessGroup::~ProcessGroup() {
 #ifdef PROTOGAL_HAVE_MPI
   if (entered_) MPI_Finalize();
 #endif
+}
+
+#ifdef PROTOGAL_HAVE_MPI
+#define PROTOGAL_REDUCE(v, type, op) \
+  if (entered_ && size_ > 1) MPI_Allreduce(MPI_IN_PLACE, v.data(), checked_count(v.size()), type, op, MPI_COMM_WORLD)
+#else
+#define PROTOGAL_REDUCE(v, type, op) (void)v
+#endif
+
+void ProcessGroup::sum(std::vector<uint64_t>& v) const { PROTOGAL_REDUCE(v, MPI_UINT64_T, MPI_SUM); }
+void ProcessGroup::min(std::vector<double>& v) const { PROTOGAL_REDUCE(v, MPI_DOUBLE, MPI_MIN); }
+void ProcessGroup::max(std::vector<double>& v) const { PROTOGAL_REDUCE(v, MPI_DOUBLE, MPI_MAX); }
+#undef PROTOGAL_REDUCE
+
+uint64_t ProcessGroup::sum(uint64_t v) const {
+  std::vector<uint64_t> w{v};
+  sum(w);
+  return w[0];
+}
+
+bool ProcessGroup::any(bool v) const { return sum(uint64_t(v)) > 0; }
+
+double ProcessGroup::broadcast(double v) const {
+#ifdef PROTOGAL_HAVE_MPI
+  if (entered_ && size_ > 1) MPI_Bcast(&v, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+#endif
+  return v;
+}
+
+double ProcessGroup::receive_running(double start) const {
+#ifdef PROTOGAL_HAVE_MPI
+  if (entered_ && rank_ > 0) MPI_Recv(&start, 1, MPI_DOUBLE, rank_ - 1, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+#endif
+  return start;
+}
+
+double ProcessGroup::pass_running(double v) const {
+#ifdef PROTOGAL_HAVE_MPI
+  if (entered_ && size_ > 1) {
+    if (rank_ + 1 < size_) MPI_Send(&v, 1, MPI_DOUBLE, rank_ + 1, 7, MPI_COMM_WORLD);
+    MPI_Bcast(&v, 1, MPI_DOUBLE, size_ - 1, MPI_COMM_WORLD);
+  }
+#endif
+  return v;
+}
+
+std::vector<char> ProcessGroup::gather_bytes(const std::vector<char>& mine, size_t item_bytes,
+                                             std::vector<size_t>& counts, bool to_all) const {
+  counts.assign(size_t(size_), mine.size() / item_bytes);
+#ifdef PROTOGAL_HAVE_MPI
+  if (entered_ && size_ > 1) {
+    const ItemType item(item_bytes);
+    const int n = checked_count(mine.size() / item_bytes);
+    std::vector<int> all(static_cast<size_t>(size_)), displ(static_cast<size_t>(size_));
+    MPI_Allgather(&n, 1, MPI_INT, all.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    size_t total = 0;
+    for (int r = 0; r < size_; ++r) {
+      displ[r] = checked_count(total);
+      total += size_t(all[r]);
+      counts[r] = size_t(all[r]);
+    }
+    if (to_all) {
+      std::vector<char> out(total * item_bytes);
+      MPI_Allgatherv(mine.data(), n, item.type, out.data(), all.data(), displ.data(), item.type, MPI_COMM_WORLD);
+      return out;
+    }
+    std::vector<char> out(rank_ == 0 ? total * item_bytes : 0);
+    MPI_Gatherv(mine.data(), n, item.type, out.data(), all.data(), displ.data(), item.type, 0, MPI_COMM_WORLD);
+    if (rank_ != 0) counts.assign(size_t(size_), 0);
+    return out;
+  }
+#else
+  (void)to_all;
+#endif
+  return mine;
+}
+
+std::vector<char> ProcessGroup::exchange_bytes(const std::vector<char>& send, const std::vector<size_t>& send_counts,
+                                               std::vector<size_t>& recv_counts, size_t item_bytes) const {
+#ifdef PROTOGAL_HAVE_MPI
+  if (entered_ && size_ > 1) {
+    const ItemType item(item_bytes);
+    std::vector<int> sc(static_cast<size_t>(size_)), rc(static_cast<size_t>(size_)), sd(static_cast<size_t>(size_)), rd(static_cast<size_t>(size_));
+    size_t at = 0;
+    for (int r = 0; r < size_; ++r) {
+      sc[r] = checked_count(send_counts[r]);
+      sd[r] = checked_count(at);
+      at += send_counts[r];
+    }
+    MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    size_t total = 0;
+    recv_counts.assign(size_t(size_), 0);
+    for (int r = 0; r < size_; ++r) {
+      rd[r] = checked_count(total);
+      total += size_t(rc[r]);
+      recv_counts[r] = size_t(rc[r]);
+    }
+    std::vector<char> out(total * item_bytes);
+    MPI_Alltoallv(send.data(), sc.data(), sd.data(), item.type, out.data(), rc.data(), rd.data(), item.type,
+                  MPI_COMM_WORLD);
+    return out;
+  }
+#endif
+  recv_counts.assign(size_t(size_), 0);
+  recv_counts[0] = send_counts.empty() ? 0 : send_counts[0];
+  return send;
+}
+
+int ProcessGroup::finish(int status) const {
+#ifdef PROTOGAL_HAVE_MPI
+  if (status != 0 && entered_ && size_ > 1) {
+    std::fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, status);
+  }
+#endif
+  return status;
 }
 
 int refuse_several_processes(const ProcessGroup& processes, const std::string& program) {

@@ -1,14 +1,24 @@
 // The processes of a run: one, or the R that mpirun started (issue 15). MPI is entered only
-// when a launcher started this process (or in an MPI build's test of itself), so every tool
-// run on its own behaves as in a build without MPI. Built with MPI when CMake finds it
-// (-DPROTOGAL_MPI=OFF builds without).
+// when a launcher started this process, so every tool run on its own behaves as in a build
+// without MPI. Built with MPI when CMake finds it (-DPROTOGAL_MPI=OFF builds without).
+//
+// The collectives below are the only place the project calls MPI. With one process they
+// copy locally, so code written for R processes is the code that runs on one. Reductions of
+// floating-point numbers go through `in_rank_order`, so their bits depend on R at most, never
+// on timing; integer reductions are exact.
 #pragma once
+#include <cstdint>
+#include <cstring>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 namespace protogal {
 
 class ProcessGroup {
  public:
+  /// One process, without MPI (tests, and code that is handed no group).
+  ProcessGroup() = default;
   /// Enters MPI when a launcher (mpirun, srun) started this process.
   ProcessGroup(int& argc, char**& argv);
   ~ProcessGroup();
@@ -16,10 +26,46 @@ class ProcessGroup {
   ProcessGroup& operator=(const ProcessGroup&) = delete;
   int rank() const { return rank_; }
   int size() const { return size_; }
+  bool is_root() const { return rank_ == 0; }
   /// Whether this build can run on several processes at all.
   static bool built_with_mpi();
 
+  /// Element-wise sums, minima and maxima over all processes (exact for integers).
+  void sum(std::vector<uint64_t>& v) const;
+  uint64_t sum(uint64_t v) const;
+  void min(std::vector<double>& v) const;
+  void max(std::vector<double>& v) const;
+  bool any(bool v) const;
+  /// Every process's `mine`, concatenated in rank order (the same on every process).
+  template <class T>
+  std::vector<T> all_gather(const std::vector<T>& mine, std::vector<size_t>* counts = nullptr) const;
+  /// Every process's `mine`, concatenated in rank order, on rank 0 (empty elsewhere).
+  template <class T>
+  std::vector<T> gather(const std::vector<T>& mine, std::vector<size_t>* counts = nullptr) const;
+  /// send[r] goes to process r; returns what arrived, concatenated by source rank, with
+  /// the number from each source in `counts`.
+  template <class T>
+  std::vector<T> all_to_all(const std::vector<std::vector<T>>& send, std::vector<size_t>* counts = nullptr) const;
+  /// A running value passed from rank 0 to R-1, each process applying `mine` to it in turn
+  /// (so a sum is formed in the order of a one-process loop); every process gets the end value.
+  template <class F>
+  double in_rank_order(double start, F&& mine) const;
+  /// Rank 0's value on every process.
+  double broadcast(double v) const;
+  /// A program's exit status: with several processes a failure on one stops them all (the
+  /// others may be waiting for it in a collective), after the message it printed.
+  int finish(int status) const;
+
  private:
+  std::vector<char> exchange_bytes(const std::vector<char>& send, const std::vector<size_t>& send_counts,
+                                   std::vector<size_t>& recv_counts, size_t item_bytes) const;
+  std::vector<char> gather_bytes(const std::vector<char>& mine, size_t item_bytes, std::vector<size_t>& counts,
+                                 bool to_all) const;
+  template <class T>
+  std::vector<T> gather_items(const std::vector<T>& mine, std::vector<size_t>* counts, bool to_all) const;
+  double receive_running(double start) const;
+  double pass_running(double v) const;  ///< sends v on; returns the last rank's value
+
   bool entered_ = false;
   int rank_ = 0, size_ = 1;
 };
@@ -27,5 +73,53 @@ class ProcessGroup {
 /// For a program that runs on one process: started as several, rank 0 says so in one line
 /// and every rank gets exit status 2; 0 when there is one process.
 int refuse_several_processes(const ProcessGroup& processes, const std::string& program);
+
+template <class T>
+std::vector<T> ProcessGroup::all_gather(const std::vector<T>& mine, std::vector<size_t>* counts) const {
+  return gather_items(mine, counts, true);
+}
+
+template <class T>
+std::vector<T> ProcessGroup::gather(const std::vector<T>& mine, std::vector<size_t>* counts) const {
+  return gather_items(mine, counts, false);
+}
+
+template <class T>
+std::vector<T> ProcessGroup::gather_items(const std::vector<T>& mine, std::vector<size_t>* counts, bool to_all) const {
+  static_assert(std::is_trivially_copyable_v<T>, "sent as bytes");
+  std::vector<char> bytes(mine.size() * sizeof(T));
+  if (!bytes.empty()) std::memcpy(bytes.data(), mine.data(), bytes.size());
+  std::vector<size_t> n;
+  const std::vector<char> got = gather_bytes(bytes, sizeof(T), n, to_all);
+  std::vector<T> out(got.size() / sizeof(T));
+  if (!out.empty()) std::memcpy(out.data(), got.data(), got.size());
+  if (counts) *counts = std::move(n);
+  return out;
+}
+
+template <class T>
+std::vector<T> ProcessGroup::all_to_all(const std::vector<std::vector<T>>& send, std::vector<size_t>* counts) const {
+  static_assert(std::is_trivially_copyable_v<T>, "sent as bytes");
+  std::vector<size_t> send_counts(size_t(size_), 0), recv_counts;
+  size_t total = 0;
+  for (int r = 0; r < size_ && r < int(send.size()); ++r) total += (send_counts[r] = send[r].size());
+  std::vector<char> bytes(total * sizeof(T));
+  size_t at = 0;
+  for (int r = 0; r < size_ && r < int(send.size()); ++r) {
+    if (!send[r].empty()) std::memcpy(bytes.data() + at, send[r].data(), send[r].size() * sizeof(T));
+    at += send[r].size() * sizeof(T);
+  }
+  const std::vector<char> got = exchange_bytes(bytes, send_counts, recv_counts, sizeof(T));
+  std::vector<T> out(got.size() / sizeof(T));
+  if (!out.empty()) std::memcpy(out.data(), got.data(), got.size());
+  if (counts) *counts = std::move(recv_counts);
+  return out;
+}
+
+template <class F>
+double ProcessGroup::in_rank_order(double start, F&& mine) const {
+  const double v = receive_running(start);
+  return pass_running(mine(v));
+}
 
 }  // namespace protogal

@@ -113,14 +113,88 @@ std::string describe_snapshot(const std::string& path, const Snapshot& snap) {
                      h.units_source.c_str());
 }
 
-Snapshot read_snapshot(const std::string& path) {
+namespace {
+
+/// Keeps rows [begin, end) of each type of a whole snapshot.
+void keep_rows(Snapshot& s, const snapshot_detail::TypeRows& rows) {
+  ParticleStore& p = s.particles;
+  std::vector<uint8_t> drop(p.size(), 1);
+  std::array<uint64_t, num_types> seen{};
+  for (size_t i = 0; i < p.size(); ++i) {
+    const int t = p.type[i];
+    drop[i] = !(seen[t] >= rows.begin[t] && seen[t] < rows.end[t]);
+    ++seen[t];
+  }
+  if (!s.electron_abundance.empty()) {
+    std::vector<double> ne;
+    for (size_t i = 0; i < s.electron_abundance.size(); ++i)
+      if (!drop[i]) ne.push_back(s.electron_abundance[i]);
+    s.electron_abundance = std::move(ne);
+  }
+  p.remove_marked(drop);
+}
+
+bool is_gadget_binary(const std::string& path) {
   namespace fs = std::filesystem;
   const bool exists = fs::exists(path);
-  Snapshot s = (exists && !is_hdf5(path)) || (!exists && fs::exists(path + ".0") && !is_hdf5(path + ".0"))
-                   ? snapshot_detail::read_gadget_binary(path)
-                   : snapshot_detail::read_hdf5_snapshot(path);
+  return (exists && !is_hdf5(path)) || (!exists && fs::exists(path + ".0") && !is_hdf5(path + ".0"));
+}
+
+}  // namespace
+
+Snapshot read_snapshot(const std::string& path) {
+  Snapshot s = is_gadget_binary(path) ? snapshot_detail::read_gadget_binary(path)
+                                      : snapshot_detail::read_hdf5_snapshot(path);
   wrap_into_box(path, s);
   return s;
+}
+
+void SnapshotShare::index_types() {
+  const auto mine = snap.particles.counts();
+  uint64_t before = 0, local_start = 0;
+  for (int t = 0; t < num_types; ++t) {
+    shift[t] = before + first[t] - local_start;  // unsigned wrap-around cancels in i + shift
+    before += total[t];
+    local_start += mine[t];
+  }
+}
+
+SnapshotShare SnapshotShare::whole(Snapshot snap) {
+  SnapshotShare s;
+  s.total = snap.particles.counts();
+  s.snap = std::move(snap);
+  s.index_types();
+  return s;
+}
+
+SnapshotShare read_snapshot_share(const std::string& path, int part, int parts) {
+  if (parts == 1) return SnapshotShare::whole(read_snapshot(path));
+  SnapshotShare share;
+  snapshot_detail::TypeRows rows;
+  const bool binary = is_gadget_binary(path);
+  Snapshot whole;
+  if (binary) {
+    whole = read_snapshot(path);
+    share.total = whole.particles.counts();
+  } else {
+    share.total = snapshot_detail::hdf5_type_totals(path);
+  }
+  for (int t = 0; t < num_types; ++t) {
+    rows.begin[t] = share.total[t] * uint64_t(part) / uint64_t(parts);
+    rows.end[t] = share.total[t] * uint64_t(part + 1) / uint64_t(parts);
+    share.first[t] = rows.begin[t];
+  }
+  if (std::accumulate(share.total.begin(), share.total.end(), uint64_t(0)) == 0)
+    throw InputError("'" + path + "': the snapshot holds no particles");
+  if (binary) {
+    share.snap = std::move(whole);
+    keep_rows(share.snap, rows);
+  } else {
+    share.snap = snapshot_detail::read_hdf5_snapshot(path, &rows);
+    wrap_into_box(path, share.snap);
+  }
+  share.index_types();
+  return share;
 }
 
 }  // namespace protogal

@@ -1,6 +1,7 @@
 // GADGET-style HDF5 snapshots and initial conditions ("SnapFormat 3"), as read by yt,
 // pynbody, GADGET-4 and SWIFT. The layout and its pitfalls are in docs/file-formats.md.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -63,6 +64,27 @@ void write_parameters_group(int64_t file, const Snapshot& snap, const Parameters
 /// (SWIFT's h-free lengths, masses and peculiar velocities are converted; its smoothing
 /// lengths are turned into ours, support 2h).
 Snapshot read_snapshot(const std::string& path);
+
+/// One process's share of a snapshot (issue 15): of each type, a contiguous run of its
+/// particles in file order, the runs of processes 0, 1, ... following each other.
+struct SnapshotShare {
+  Snapshot snap;                              ///< the header, and this share's particles in store order
+  std::array<uint64_t, num_types> total{};    ///< particles of each type in the whole snapshot
+  std::array<uint64_t, num_types> first{};    ///< of each type, the index within the type of this share's first
+  /// The store index that the share's particle i has in the whole snapshot read at once.
+  uint64_t whole_index(size_t i) const { return i + shift[snap.particles.type[i]]; }
+  /// The whole snapshot as a share of itself.
+  static SnapshotShare whole(Snapshot snap);
+  /// Sets `shift` from `total`, `first` and the share's own counts.
+  void index_types();
+  std::array<uint64_t, num_types> shift{};  ///< whole_index(i) - i for each type
+};
+
+/// Share `part` of `parts` (0 <= part < parts) of a snapshot: of each type, particles
+/// [total * part / parts, total * (part + 1) / parts). HDF5 files read those rows alone;
+/// legacy binary files are read whole and cut. The checks of read_snapshot apply (unique
+/// IDs within the share).
+SnapshotShare read_snapshot_share(const std::string& path, int part, int parts);
 
 /// The Header of any GADGET-style HDF5 file, a snapshot or a group catalogue: time,
 /// redshift, box, cosmology and units (from /Parameters or /Units, else GADGET's defaults).

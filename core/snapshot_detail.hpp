@@ -24,8 +24,16 @@ void assemble(const std::array<TypeData, num_types>& data, const std::array<uint
 /// Validation shared by every format: finite masses, positions and velocities; unique IDs.
 void check_particles(const std::string& path, const ParticleStore& p);
 
-/// GADGET-2/3/4, SWIFT and our own HDF5, single or multi-file, in GADGET's conventions.
-Snapshot read_hdf5_snapshot(const std::string& path);
+/// Which rows of each type a reader keeps: [begin, end) in the type's order over all pieces.
+struct TypeRows {
+  std::array<uint64_t, num_types> begin{}, end{};
+};
+
+/// GADGET-2/3/4, SWIFT and our own HDF5, single or multi-file, in GADGET's conventions;
+/// with `rows`, only those rows of each type (one process's share).
+Snapshot read_hdf5_snapshot(const std::string& path, const TypeRows* rows = nullptr);
+/// The particles of each type over all pieces, from the headers alone.
+std::array<uint64_t, num_types> hdf5_type_totals(const std::string& path);
 /// Legacy GADGET binary (SnapFormat 1 and 2, either byte order, single or multi-file).
 Snapshot read_gadget_binary(const std::string& path);
 

@@ -141,8 +141,11 @@ void read_header(hid_t file, const std::string& path, SnapshotHeader& h) {
   if (h.units.G <= 0) h.units.G = h.units.G_from_units();
 }
 
+/// Reads one piece; with `rows`, only the rows of each type inside rows->begin/end (counted
+/// over all pieces, `seen` being the rows of the pieces before this one).
 void read_piece(const std::string& path, std::array<TypeData, num_types>& data,
-                std::array<uint64_t, num_types>& total, SnapshotHeader& header, bool first) {
+                std::array<uint64_t, num_types>& total, SnapshotHeader& header, bool first, const TypeRows* rows,
+                std::array<uint64_t, num_types>& seen) {
   h5::Handle f = h5::open_file(path);
   if (first) read_header(f.get(), path, header);
   const std::string where = "'" + path + "' /Header";
@@ -158,43 +161,53 @@ void read_piece(const std::string& path, std::array<TypeData, num_types>& data,
     const std::string gname = "PartType" + std::to_string(t);
     if (t >= static_cast<size_t>(num_types))
       throw InputError(where + ": " + gname + " (" + std::to_string(n) + " particles) is not supported; protogal reads types 0-5");
+    // The rows of this piece to keep: [r0, r0 + m).
+    size_t r0 = 0, m = n;
+    if (rows) {
+      const uint64_t a = std::max<uint64_t>(rows->begin[t], seen[t]), b = std::min<uint64_t>(rows->end[t], seen[t] + n);
+      r0 = size_t(a - seen[t]);
+      m = b > a ? size_t(b - a) : 0;
+      seen[t] += n;
+      if (m == 0) continue;
+    }
     h5::Handle g = h5::open_group(f.get(), gname, path);
     const std::string w = "'" + path + "' /" + gname;
     TypeData& d = data[t];
+    const bool first_of_type = d.id.empty();  // optional fields are kept only if every piece read has them
     auto append = [](std::vector<double>& dst, const std::vector<double>& src) {
       dst.insert(dst.end(), src.begin(), src.end());
     };
-    append(d.pos, h5::read_doubles(g.get(), "Coordinates", n, 3, w));
-    append(d.vel, h5::read_doubles(g.get(), "Velocities", n, 3, w));
-    const auto ids = h5::read_u64s(g.get(), "ParticleIDs", n, w);
+    auto read = [&](const std::string& name, size_t ncol) { return h5::read_doubles(g.get(), name, n, ncol, r0, m, w); };
+    append(d.pos, read("Coordinates", 3));
+    append(d.vel, read("Velocities", 3));
+    const auto ids = h5::read_u64s(g.get(), "ParticleIDs", n, r0, m, w);
     d.id.insert(d.id.end(), ids.begin(), ids.end());
     if (masstable[t] == 0) {
       if (!h5::exists(g.get(), "Masses"))
         throw InputError(w + ": missing dataset Masses (MassTable[" + std::to_string(t) + "] is 0)");
-      append(d.mass, h5::read_doubles(g.get(), "Masses", n, 1, w));
+      append(d.mass, read("Masses", 1));
     } else {
-      d.mass.insert(d.mass.end(), n, masstable[t]);
+      d.mass.insert(d.mass.end(), m, masstable[t]);
     }
-    // Optional fields are kept only if every piece has them.
     const bool pot = h5::exists(g.get(), "Potential");
     const bool acc = h5::exists(g.get(), "Acceleration");
-    if (first || d.has_pot) d.has_pot = pot;
-    if (first || d.has_acc) d.has_acc = acc;
-    if (d.has_pot) append(d.pot, h5::read_doubles(g.get(), "Potential", n, 1, w));
-    if (d.has_acc) append(d.acc, h5::read_doubles(g.get(), "Acceleration", n, 3, w));
+    if (first_of_type || d.has_pot) d.has_pot = pot;
+    if (first_of_type || d.has_acc) d.has_acc = acc;
+    if (d.has_pot) append(d.pot, read("Potential", 1));
+    if (d.has_acc) append(d.acc, read("Acceleration", 3));
     if (t == type_gas) {
       const std::string u = dataset_name(g.get(), {"InternalEnergy", "InternalEnergies"});
       if (u.empty()) throw InputError(w + ": missing dataset InternalEnergy (required for gas particles)");
-      append(d.u, h5::read_doubles(g.get(), u, n, 1, w));
+      append(d.u, read(u, 1));
       const std::string rho = dataset_name(g.get(), {"Density", "Densities"});
       const std::string hs = dataset_name(g.get(), {"SmoothingLength", "SmoothingLengths"});
-      append(d.rho, rho.empty() ? std::vector<double>(n, 0.0) : h5::read_doubles(g.get(), rho, n, 1, w));
-      append(d.hsml, hs.empty() ? std::vector<double>(n, 0.0) : h5::read_doubles(g.get(), hs, n, 1, w));
+      append(d.rho, rho.empty() ? std::vector<double>(m, 0.0) : read(rho, 1));
+      append(d.hsml, hs.empty() ? std::vector<double>(m, 0.0) : read(hs, 1));
       const bool ne = h5::exists(g.get(), "ElectronAbundance");
-      if (first || d.has_ne) d.has_ne = ne;
-      if (d.has_ne) append(d.ne, h5::read_doubles(g.get(), "ElectronAbundance", n, 1, w));
+      if (first_of_type || d.has_ne) d.has_ne = ne;
+      if (d.has_ne) append(d.ne, read("ElectronAbundance", 1));
     }
-    total[t] += n;
+    total[t] += m;
   }
 }
 
@@ -222,13 +235,24 @@ void swift_to_gadget(Snapshot& snap) {
 
 }  // namespace
 
-Snapshot read_hdf5_snapshot(const std::string& path) {
+std::array<uint64_t, num_types> hdf5_type_totals(const std::string& path) {
+  std::array<uint64_t, num_types> total{};
+  for (const std::string& piece : snapshot_pieces(path)) {
+    h5::Handle f = h5::open_file(piece);
+    h5::Handle hdr = h5::open_group(f.get(), "Header", piece);
+    const auto counts = h5::read_attr_u64s(hdr.get(), "NumPart_ThisFile", "'" + piece + "' /Header");
+    for (size_t t = 0; t < counts.size() && t < size_t(num_types); ++t) total[t] += counts[t];
+  }
+  return total;
+}
+
+Snapshot read_hdf5_snapshot(const std::string& path, const TypeRows* rows) {
   const auto pieces = snapshot_pieces(path);
   Snapshot snap;
   std::array<TypeData, num_types> data;
-  std::array<uint64_t, num_types> total{};
-  for (size_t k = 0; k < pieces.size(); ++k) read_piece(pieces[k], data, total, snap.header, k == 0);
-  if (std::accumulate(total.begin(), total.end(), uint64_t(0)) == 0)
+  std::array<uint64_t, num_types> total{}, seen{};
+  for (size_t k = 0; k < pieces.size(); ++k) read_piece(pieces[k], data, total, snap.header, k == 0, rows, seen);
+  if (!rows && std::accumulate(total.begin(), total.end(), uint64_t(0)) == 0)
     throw InputError("'" + path + "': the snapshot holds no particles");
   assemble(data, total, snap);
   if (snap.header.format == "SWIFT") swift_to_gadget(snap);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The MPI build under mpirun (issue 15, its first step): one process gives the same bits as
-# a run started without mpirun; protogal-sim and protogal-fof started as two processes say,
-# once, that they run on one, exit with status 2 and write nothing.
+# a run started without mpirun; protogal-sim started as two processes says, once, that it
+# runs on one, exits with status 2 and writes nothing. (protogal-fof runs on several:
+# mpi_fof.sh.)
 # Usage: mpi_processes.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
@@ -26,18 +27,14 @@ for n in ("snap_0001", "snap_0002"):
 sys.exit(0 if ok else 1)
 PY
 fail=0
-for tool in sim fof; do
-  if [ $tool = sim ]; then cmd=(run mpi -np 2 "$bin/protogal-sim" -P Output:directory=two)
-  else cmd=(mpi -np 2 "$bin/protogal-fof" -q alone/snap_0002.hdf5 -o fof_two -P FoF:linking_length=0.05); fi
-  set +e
-  "${cmd[@]}" > out.txt 2> err.txt
-  rc=$?
-  set -e
-  said=$(grep -c "protogal-$tool: error: started as 2 processes, but it runs on one process" err.txt || true)
-  if [ "$rc" -ne 0 ] && [ "$said" -eq 1 ] && [ ! -e two ] && [ ! -e fof_two ]; then
-    echo "ok   protogal-$tool as 2 processes: status $rc, said once, nothing written"
-  else
-    echo "FAIL protogal-$tool as 2 processes: status $rc, said $said times; $(cat err.txt)"; fail=1
-  fi
-done
+set +e
+run mpi -np 2 "$bin/protogal-sim" -P Output:directory=two > out.txt 2> err.txt
+rc=$?
+set -e
+said=$(grep -c "protogal-sim: error: started as 2 processes, but it runs on one process" err.txt || true)
+if [ "$rc" -ne 0 ] && [ "$said" -eq 1 ] && [ ! -e two ]; then
+  echo "ok   protogal-sim as 2 processes: status $rc, said once, nothing written"
+else
+  echo "FAIL protogal-sim as 2 processes: status $rc, said $said times; $(cat err.txt)"; fail=1
+fi
 exit $fail

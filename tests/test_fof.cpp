@@ -192,13 +192,13 @@ TEST(FriendsOfFriends, DefaultTypesFollowTheFile) {
   gas_only.resize(10, 10);
   both.resize(10, 4);
   for (size_t i = 0; i < 10; ++i) both.type[i] = i < 4 ? type_gas : type_dm;
-  const FofOptions g = opt.for_snapshot(gas_only), d = opt.for_snapshot(both);
+  const FofOptions g = opt.for_snapshot(gas_only.counts()), d = opt.for_snapshot(both.counts());
   EXPECT_TRUE(g.primary[type_gas]);
   EXPECT_FALSE(g.primary[type_dm]);
   EXPECT_TRUE(d.primary[type_dm]);
   EXPECT_FALSE(d.primary[type_gas]);
   prm.set_override("FoF:primary_types=0,4");
   prm.resolve();
-  const FofOptions explicit_types = FofOptions::from(prm).for_snapshot(both);
+  const FofOptions explicit_types = FofOptions::from(prm).for_snapshot(both.counts());
   EXPECT_TRUE(explicit_types.primary[type_gas] && explicit_types.primary[4] && !explicit_types.primary[type_dm]);
 }

@@ -1,0 +1,91 @@
+#include "domain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "morton.hpp"
+
+namespace protogal {
+
+uint64_t KeyCube::key(const Vec3& x) const {
+  const double scale = double(uint64_t(1) << bits) / side;
+  uint64_t cell[3];
+  for (int d = 0; d < 3; ++d) {
+    const double s = (x[d] - lo[d]) * scale;
+    cell[d] = std::min<uint64_t>((uint64_t(1) << bits) - 1, uint64_t(std::max(0.0, s)));
+  }
+  return morton_key(cell);
+}
+
+KeyCube KeyCube::around(const std::vector<Vec3>& pos, double box, const ProcessGroup& processes) {
+  KeyCube c;
+  if (box > 0) {
+    c.side = box;
+    return c;
+  }
+  std::vector<double> lo(3, HUGE_VAL), hi(3, -HUGE_VAL);
+  for (const Vec3& x : pos)
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], x[d]);
+      hi[d] = std::max(hi[d], x[d]);
+    }
+  processes.min(lo);
+  processes.max(hi);
+  double side = 0;
+  for (int d = 0; d < 3; ++d) side = std::max(side, hi[d] - lo[d]);
+  if (!(side > 0)) side = 1;  // one point, or none
+  for (int d = 0; d < 3; ++d) c.lo[d] = std::isfinite(lo[d]) ? lo[d] : 0;
+  c.side = side * (1 + 1e-12);  // the largest coordinate inside the last cell
+  return c;
+}
+
+Domain Domain::balanced(const KeyCube& cube, const std::vector<uint64_t>& keys, const std::vector<uint64_t>& weights,
+                        const ProcessGroup& processes) {
+  const size_t R = size_t(processes.size());
+  Domain d;
+  d.cube_ = cube;
+  const uint64_t end = uint64_t(1) << (3 * KeyCube::bits);
+  if (R == 1) {
+    d.starts_ = {0, end};
+    return d;
+  }
+  // Sorted keys and the running weight below each, so that the weight below any key is one search.
+  std::vector<size_t> order(keys.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return keys[a] < keys[b]; });
+  std::vector<uint64_t> sorted(keys.size()), below(keys.size() + 1, 0);
+  for (size_t k = 0; k < order.size(); ++k) {
+    sorted[k] = keys[order[k]];
+    below[k + 1] = below[k] + weights[order[k]];
+  }
+  auto local_below = [&](uint64_t key) {
+    return below[size_t(std::lower_bound(sorted.begin(), sorted.end(), key) - sorted.begin())];
+  };
+  const unsigned __int128 total = processes.sum(below.back());
+  // Cut j is the smallest key with at least j/R of the weight below it.
+  std::vector<uint64_t> lo(R - 1, 0), hi(R - 1, end);
+  for (int bit = 0; bit <= 3 * KeyCube::bits; ++bit) {
+    std::vector<uint64_t> mid(R - 1), w(R - 1);
+    for (size_t j = 0; j + 1 < R; ++j) {
+      mid[j] = lo[j] + (hi[j] - lo[j]) / 2;
+      w[j] = local_below(mid[j]);
+    }
+    processes.sum(w);
+    for (size_t j = 0; j + 1 < R; ++j) {
+      if (lo[j] == hi[j]) continue;
+      if ((unsigned __int128)w[j] * R >= total * (j + 1)) hi[j] = mid[j];
+      else lo[j] = mid[j] + 1;
+    }
+  }
+  d.starts_.assign(1, 0);
+  for (size_t j = 0; j + 1 < R; ++j) d.starts_.push_back(lo[j]);
+  d.starts_.push_back(end);
+  return d;
+}
+
+int Domain::owner(uint64_t key) const {
+  return int(std::upper_bound(starts_.begin() + 1, starts_.end() - 1, key) - starts_.begin()) - 1;
+}
+
+}  // namespace protogal

@@ -1,0 +1,84 @@
+// Domain decomposition (issue 15): the key line of a Morton curve over the whole volume, cut
+// into one contiguous run per process so that each holds an equal share of the work. The
+// cuts are found by bisection on the key itself, with one sum over the processes per bit,
+// so they depend on the particles and their weights only, never on which process read
+// which particle. protogal-fof uses it; the simulator's decomposition is to be the same.
+#pragma once
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "particles.hpp"
+#include "processes.hpp"
+
+namespace protogal {
+
+/// The cube the keys are measured in: the periodic box, or the bounding cube of every
+/// process's particles.
+struct KeyCube {
+  static constexpr int bits = 21;  ///< per dimension: 63-bit keys
+  double lo[3] = {0, 0, 0};
+  double side = 1;
+  /// The key of a position (clamped into the cube).
+  uint64_t key(const Vec3& x) const;
+  /// `box` > 0: [0, box)^3; else the cube around all processes' `pos`.
+  static KeyCube around(const std::vector<Vec3>& pos, double box, const ProcessGroup& processes);
+};
+
+/// An axis-aligned box, [lo, hi] in every dimension.
+struct Box {
+  double lo[3], hi[3];
+};
+
+class Domain {
+ public:
+  /// Cuts the key line so that every process's summed weight is as equal as whole keys
+  /// allow (particles of one key stay together). `keys` and `weights` are this process's.
+  static Domain balanced(const KeyCube& cube, const std::vector<uint64_t>& keys, const std::vector<uint64_t>& weights,
+                         const ProcessGroup& processes);
+  /// The process that owns a key.
+  int owner(uint64_t key) const;
+  /// Process r owns the keys in [first_key(r), first_key(r + 1)).
+  uint64_t first_key(int r) const { return starts_[size_t(r)]; }
+  int processes() const { return int(starts_.size()) - 1; }
+  const KeyCube& cube() const { return cube_; }
+
+ private:
+  KeyCube cube_;
+  std::vector<uint64_t> starts_;  ///< R + 1 entries, 0 first and 2^63 last
+};
+
+/// Each entry of `items` goes to process `dest[i]`; returns what this process receives,
+/// concatenated by source rank (how many from each in `from`), keeping each source's order.
+template <class T>
+std::vector<T> send_to_owners(std::vector<T> items, const std::vector<int>& dest, const ProcessGroup& processes,
+                              std::vector<size_t>* from = nullptr) {
+  if (processes.size() == 1) {
+    if (from) *from = {items.size()};
+    return items;
+  }
+  std::vector<std::vector<T>> out(size_t(processes.size()));
+  for (size_t i = 0; i < items.size(); ++i) out[size_t(dest[i])].push_back(items[i]);
+  items = {};
+  return processes.all_to_all(out, from);
+}
+
+/// One sorted list from runs that arrived sorted (`counts` long each, in order).
+template <class T, class Less>
+void merge_runs(std::vector<T>& v, const std::vector<size_t>& counts, Less less) {
+  std::vector<size_t> bounds{0};
+  for (size_t c : counts) bounds.push_back(bounds.back() + c);
+  while (bounds.size() > 2) {  // merge neighbours pairwise: log2(runs) passes
+    std::vector<size_t> next{0};
+    for (size_t r = 0; r + 1 < bounds.size(); r += 2) {
+      const size_t end = r + 2 < bounds.size() ? bounds[r + 2] : bounds[r + 1];
+      if (r + 2 < bounds.size())
+        std::inplace_merge(v.begin() + long(bounds[r]), v.begin() + long(bounds[r + 1]), v.begin() + long(end), less);
+      next.push_back(end);
+    }
+    bounds = std::move(next);
+  }
+}
+
+}  // namespace protogal

@@ -1,0 +1,145 @@
+// The collectives of core/processes and the decomposition of core/domain, on however many
+// processes mpirun started (mpi_unit.sh runs 1 and 3; run alone, it is one process). Every
+// process draws the same global particle set and keeps its own slice, so each check can be
+// compared with what one process computes from the whole set.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "domain.hpp"
+#include "processes.hpp"
+
+using namespace protogal;
+
+namespace {
+
+const ProcessGroup* group = nullptr;
+
+/// The same N clustered points on every process (half in three tight clumps).
+std::vector<Vec3> global_points(size_t n, unsigned seed) {
+  std::mt19937_64 gen(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> g(0, 0.01);
+  const Vec3 c[3] = {{0.2, 0.3, 0.4}, {0.8, 0.1, 0.5}, {0.5, 0.9, 0.05}};
+  std::vector<Vec3> p(n);
+  for (size_t i = 0; i < n; ++i) {
+    if (i % 2) p[i] = Vec3(u(gen), u(gen), u(gen));
+    else p[i] = c[i % 3] + Vec3(g(gen), g(gen), g(gen));
+  }
+  return p;
+}
+
+/// This process's slice of [0, n): contiguous, or every R-th when `strided`.
+std::vector<size_t> my_slice(size_t n, bool strided) {
+  const size_t R = size_t(group->size()), r = size_t(group->rank());
+  std::vector<size_t> out;
+  for (size_t i = 0; i < n; ++i)
+    if (strided ? i % R == r : i * R / n == r) out.push_back(i);
+  return out;
+}
+
+}  // namespace
+
+TEST(Processes, InRankOrderHasTheBitsOfOneLoop) {
+  std::mt19937_64 gen(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> x(1001);
+  for (double& v : x) v = std::exp(10 * u(gen));  // a wide range, so that order matters
+  double serial = 0;
+  for (double v : x) serial += v;
+  const double parallel = group->in_rank_order(0.0, [&](double s) {
+    for (size_t i : my_slice(x.size(), false)) s += x[i];
+    return s;
+  });
+  EXPECT_EQ(parallel, serial);
+}
+
+TEST(Processes, AllToAllDeliversEveryItemToItsDestination) {
+  const int R = group->size(), me = group->rank();
+  std::vector<std::vector<uint64_t>> send(static_cast<size_t>(R));
+  for (int r = 0; r < R; ++r)
+    for (int k = 0; k <= r + me; ++k) send[size_t(r)].push_back(uint64_t(1000 * me + 10 * r + k));
+  std::vector<size_t> from;
+  const std::vector<uint64_t> got = group->all_to_all(send, &from);
+  size_t at = 0;
+  for (int s = 0; s < R; ++s) {
+    ASSERT_EQ(from[size_t(s)], size_t(me + s + 1)) << "from " << s;
+    for (int k = 0; k <= me + s; ++k) EXPECT_EQ(got[at++], uint64_t(1000 * s + 10 * me + k));
+  }
+  EXPECT_EQ(at, got.size());
+  EXPECT_EQ(group->sum(uint64_t(me + 1)), uint64_t(R * (R + 1) / 2));
+  const std::vector<int> everyone = group->all_gather(std::vector<int>(size_t(me + 1), me));
+  EXPECT_EQ(everyone.size(), size_t(R * (R + 1) / 2));
+  EXPECT_TRUE(std::is_sorted(everyone.begin(), everyone.end()));
+  const std::vector<int> at_root = group->gather(std::vector<int>{me});
+  EXPECT_EQ(at_root.size(), group->is_root() ? size_t(R) : 0u);
+}
+
+TEST(Domain, EqualSharesWhicheverProcessReadWhichParticle) {
+  // 20000 points, half in clumps: each process's share of the weight is W/R to within the
+  // weight of one key, and the cuts are the same when the particles start out dealt
+  // differently among the processes.
+  const size_t n = 20000;
+  const auto pos = global_points(n, 7);
+  std::vector<uint64_t> weight(n);
+  for (size_t i = 0; i < n; ++i) weight[i] = 1 + i % 5;  // measured work, in whole units
+  const uint64_t total = std::accumulate(weight.begin(), weight.end(), uint64_t(0));
+  std::vector<uint64_t> firsts[2];
+  for (int strided = 0; strided < 2; ++strided) {
+    std::vector<Vec3> mine;
+    std::vector<uint64_t> w;
+    for (size_t i : my_slice(n, strided)) {
+      mine.push_back(pos[i]);
+      w.push_back(weight[i]);
+    }
+    const KeyCube cube = KeyCube::around(mine, 0, *group);
+    std::vector<uint64_t> keys;
+    for (const Vec3& x : mine) keys.push_back(cube.key(x));
+    const Domain d = Domain::balanced(cube, keys, w, *group);
+    for (int r = 0; r <= group->size(); ++r) firsts[strided].push_back(d.first_key(r));
+    // Each process's owned weight, counted over the whole set.
+    std::vector<uint64_t> owned(size_t(group->size()), 0);
+    for (size_t i = 0; i < n; ++i) owned[size_t(d.owner(cube.key(pos[i])))] += weight[i];
+    for (int r = 0; r < group->size(); ++r)
+      EXPECT_NEAR(double(owned[size_t(r)]), double(total) / group->size(), 5.0) << "process " << r;
+  }
+  EXPECT_EQ(firsts[0], firsts[1]);
+}
+
+TEST(Domain, SentParticlesArriveAtTheirOwnersAndMergeInOrder) {
+  const size_t n = 5000;
+  const auto pos = global_points(n, 9);
+  std::vector<uint64_t> index = [&] {
+    std::vector<uint64_t> v;
+    for (size_t i : my_slice(n, false)) v.push_back(i);
+    return v;
+  }();
+  std::vector<Vec3> mine;
+  for (uint64_t i : index) mine.push_back(pos[i]);
+  const KeyCube cube = KeyCube::around(mine, 1.0, *group);
+  std::vector<uint64_t> keys;
+  for (const Vec3& x : mine) keys.push_back(cube.key(x));
+  const Domain d = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), *group);
+  std::vector<int> dest;
+  for (uint64_t k : keys) dest.push_back(d.owner(k));
+  std::vector<size_t> from;
+  std::vector<uint64_t> got = send_to_owners(index, dest, *group, &from);
+  merge_runs(got, from, std::less<uint64_t>());
+  EXPECT_TRUE(std::is_sorted(got.begin(), got.end()));
+  for (uint64_t i : got) EXPECT_EQ(d.owner(cube.key(pos[i])), group->rank());
+  EXPECT_EQ(group->sum(uint64_t(got.size())), n);
+}
+
+int main(int argc, char** argv) {
+  ProcessGroup processes(argc, argv);
+  group = &processes;
+  ::testing::InitGoogleTest(&argc, argv);
+  if (processes.rank() != 0) {  // one process reports; every one's failures set the status
+    auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
+    delete listeners.Release(listeners.default_result_printer());
+  }
+  const int failed = RUN_ALL_TESTS();
+  return int(processes.sum(uint64_t(failed != 0)) > 0);
+}
