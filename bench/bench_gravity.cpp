@@ -34,12 +34,7 @@ constexpr double kCeilingInteractionsPerSecond = 3.7e9;
 
 ParticleStore king_store(size_t n) {
   log::set_level(log::Level::warn);
-  Parameters prm;
-  king_declare_params(prm);
-  prm.set("King", "N", std::to_string(n));
-  prm.set("King", "placement", "random");
-  prm.resolve();
-  return king_make(prm).particles;
+  return king_particles(n);
 }
 
 /// Plummer sphere in Henon units: G = M = 1, scale radius 3 pi / 16, truncated at 99.9% of the mass.

@@ -22,6 +22,7 @@ KeyCube KeyCube::around(const std::vector<Vec3>& pos, double box, const ProcessG
   KeyCube c;
   if (box > 0) {
     c.side = box;
+    for (int d = 0; d < 3; ++d) c.centre[d] = 0.5 * box;
     return c;
   }
   std::vector<double> lo(3, HUGE_VAL), hi(3, -HUGE_VAL);
@@ -32,11 +33,10 @@ KeyCube KeyCube::around(const std::vector<Vec3>& pos, double box, const ProcessG
     }
   processes.min(lo);
   processes.max(hi);
-  double side = 0;
-  for (int d = 0; d < 3; ++d) side = std::max(side, hi[d] - lo[d]);
-  if (!(side > 0)) side = 1;  // one point, or none
-  for (int d = 0; d < 3; ++d) c.lo[d] = std::isfinite(lo[d]) ? lo[d] : 0;
-  c.side = side * (1 + 1e-12);  // the largest coordinate inside the last cell
+  for (int d = 0; d < 3; ++d)
+    if (!std::isfinite(lo[d])) lo[d] = hi[d] = 0;  // no particles anywhere
+  Octree::bounding_cube(lo.data(), hi.data(), c.centre, c.side);
+  for (int d = 0; d < 3; ++d) c.lo[d] = c.centre[d] - 0.5 * c.side;
   return c;
 }
 

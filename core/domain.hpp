@@ -9,16 +9,18 @@
 #include <cstdint>
 #include <vector>
 
+#include "octree.hpp"
 #include "particles.hpp"
 #include "processes.hpp"
 
 namespace protogal {
 
-/// The cube the keys are measured in: the periodic box, or the bounding cube of every
-/// process's particles.
+/// The cube the keys are measured in: the periodic box, or the cube the octree would build
+/// around every process's particles (so that the domains' edges follow the tree's cells).
 struct KeyCube {
   static constexpr int bits = 21;  ///< per dimension: 63-bit keys
   double lo[3] = {0, 0, 0};
+  double centre[3] = {0.5, 0.5, 0.5};
   double side = 1;
   /// The key of a position (clamped into the cube).
   uint64_t key(const Vec3& x) const;

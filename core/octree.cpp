@@ -32,6 +32,11 @@ bool insertion_sort_within(std::vector<std::pair<uint64_t, uint32_t>>& v, size_t
 
 }  // namespace
 
+void Octree::bounding_cube(const double lo[3], const double hi[3], double centre[3], double& side) {
+  side = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-300}) * (1.0 + 1e-9);
+  for (int d = 0; d < 3; ++d) centre[d] = 0.5 * (lo[d] + hi[d]);
+}
+
 void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
                    const std::vector<double>& softening_support, int leaf_size) {
   const size_t n = pos.size();
@@ -39,13 +44,17 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
   if (n >= UINT32_MAX) throw std::invalid_argument("Octree::build: too many particles");
   leaf_size_ = std::max(1, leaf_size);
 
-  Vec3 lo = pos[0], hi = pos[0];
-  for (const auto& p : pos) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
+  double c[3], side = cube_side_;
+  if (cube_side_ > 0) {
+    for (int d = 0; d < 3; ++d) c[d] = cube_centre_[d];
+  } else {
+    Vec3 lo = pos[0], hi = pos[0];
+    for (const auto& p : pos) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    bounding_cube(lo.data(), hi.data(), c, side);
   }
-  const double side = std::max((hi - lo).maxCoeff(), 1e-300) * (1.0 + 1e-9);
-  const Vec3 c = 0.5 * (lo + hi);
   const double root_lo[3] = {c[0] - 0.5 * side, c[1] - 0.5 * side, c[2] - 0.5 * side};
   const double scale = double(1u << kMortonBits) / side;
 

@@ -48,6 +48,16 @@ class Octree {
   /// A periodic box of this side (0: isolated) for the SPH walks: neighbours are found
   /// through the faces and handed over at their images. Kept across rebuilds.
   void set_period(double box) { period_ = box; }
+  /// Builds in this cube rather than the particles' own bounding cube (kept across
+  /// rebuilds): a process's tree in the cube of all processes' particles has the cells,
+  /// and away from the domain's edges the nodes, of the one tree over all of them.
+  void set_root_cube(const double centre[3], double side) {
+    for (int d = 0; d < 3; ++d) cube_centre_[d] = centre[d];
+    cube_side_ = side;
+  }
+  /// The root cube around a bounding box [lo, hi]: its centre, and the largest extent a
+  /// little enlarged so that the largest coordinate falls inside.
+  static void bounding_cube(const double lo[3], const double hi[3], double centre[3], double& side);
   double period() const { return period_; }
   /// Whether a query within `reach` of the box [lo, hi] can meet a periodic image: only
   /// near the faces (or when particles lie outside the box); elsewhere the isolated walk,
@@ -100,6 +110,8 @@ class Octree {
   std::vector<uint8_t> sph_;
   int leaf_size_ = 8;
   double period_ = 0;
+  double cube_centre_[3] = {0, 0, 0};
+  double cube_side_ = 0;  ///< 0: the particles' bounding cube
 };
 
 inline bool Octree::needs_images(const double lo[3], const double hi[3], double reach) const {

@@ -252,4 +252,13 @@ Snapshot king_make(const Parameters& prm) {
   return snap;
 }
 
+ParticleStore king_particles(size_t n, const std::string& placement) {
+  Parameters prm;
+  king_declare_params(prm);
+  prm.set("King", "N", std::to_string(n));
+  prm.set("King", "placement", placement);
+  prm.resolve();
+  return king_make(prm).particles;
+}
+
 }  // namespace protogal

@@ -57,5 +57,8 @@ double king_speed_cumulative(double x, double W);
 
 void king_declare_params(Parameters& p);
 Snapshot king_make(const Parameters& p);
+/// The particles of a King model with the default parameters but N and King:placement
+/// (tests and benchmarks).
+ParticleStore king_particles(size_t n, const std::string& placement = "random");
 
 }  // namespace protogal

@@ -39,9 +39,9 @@ set_tests_properties(box_run PROPERTIES TIMEOUT 300)
 add_test(NAME foreign_catalogue COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_catalogue.sh ${CMAKE_BINARY_DIR}/bin)
 if(PROTOGAL_MPI)
   add_test(NAME mpi_processes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_processes.sh ${CMAKE_BINARY_DIR}/bin)
-  # The collectives and the domain decomposition on 1 and 3 processes.
-  add_executable(protogal_mpi_tests test_processes.cpp)
-  target_link_libraries(protogal_mpi_tests PRIVATE protogal_core GTest::gtest)
+  # The collectives, the domain decomposition and tree gravity on 1, 2, 3 and 4 processes.
+  add_executable(protogal_mpi_tests test_processes.cpp test_gravity_processes.cpp)
+  target_link_libraries(protogal_mpi_tests PRIVATE protogal_sim protogal_ics GTest::gtest)
   add_test(NAME mpi_unit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_unit.sh $<TARGET_FILE:protogal_mpi_tests>)
   # protogal-fof on 1, 2 and 4 processes: identical catalogues, the groups of brute force.
   add_test(NAME mpi_fof COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_fof.sh ${CMAKE_BINARY_DIR}/bin)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The collectives and the domain decomposition (test_processes.cpp) on 1 and 3 processes.
+# The collectives, the domain decomposition (test_processes.cpp) and tree gravity on several
+# processes (test_gravity_processes.cpp): alone, and on 2, 3 and 4 processes.
 # Usage: mpi_unit.sh TEST_BINARY
 set -eu
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
 "$1"
-mpirun --oversubscribe -np 3 "$1"
+for np in 2 3 4; do mpirun --oversubscribe -np $np "$1"; done

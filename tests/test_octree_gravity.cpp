@@ -15,15 +15,6 @@ using namespace protogal;
 
 namespace {
 
-ParticleStore king_particles(size_t n, const char* placement = "grid") {
-  Parameters prm;
-  king_declare_params(prm);
-  prm.set("King", "N", std::to_string(n));
-  prm.set("King", "placement", placement);
-  prm.resolve();
-  return king_make(prm).particles;
-}
-
 struct Errors {
   double median, p99, max;
 };
@@ -105,7 +96,7 @@ TEST(Softening, MultipoleTermsAreTheSplinesDerivatives) {
 TEST(Octree, NodesPartitionParticlesAndCarryTheirMass) {
   // One softening support, and two (alternating particles): with two, each class has its
   // own subtree below the root, so every other node holds a single support.
-  const ParticleStore p = king_particles(5000, "random");
+  const ParticleStore p = king_particles(5000);
   for (const bool two_classes : {false, true}) {
     std::vector<double> support(p.size(), 0.01);
     if (two_classes)
@@ -142,7 +133,7 @@ TEST(Octree, RebuildFromThePreviousOrderGivesTheFreshTree) {
   // A rebuild sorts the keys starting from the previous tree's order (almost sorted after
   // small moves; after a large reshuffle the bounded insertion sort gives up and a full
   // sort runs). Either way the tree must be the one a fresh build gives.
-  ParticleStore p = king_particles(4000, "random");
+  ParticleStore p = king_particles(4000);
   std::vector<double> support(p.size(), 0.01);
   for (size_t i = 0; i < p.size(); i += 3) support[i] = 0.03;
   Octree reused;
@@ -166,7 +157,7 @@ TEST(Octree, RebuildFromThePreviousOrderGivesTheFreshTree) {
 }
 
 TEST(Gravity, DirectSummationConservesMomentum) {
-  ParticleStore p = king_particles(2000, "random");
+  ParticleStore p = king_particles(2000);
   std::vector<Vec3> acc;
   std::vector<double> pot;
   gravity_direct(p.pos, p.mass, std::vector<double>(p.size(), 0.028), 1.0, all_of(p), acc, pot);
@@ -184,7 +175,7 @@ TEST(Gravity, TreeMatchesDirectSummation) {
   // theta 0.5: 1.1e-4, 6.9e-4; 0.7: 5.3e-4, 3.2e-3; 1.0: 1.5e-3, 1.0e-2 (the bounds were set at
   // about 1.5x an earlier, less accurate tree's figures), so a regression in the
   // multipoles or the opening test shows; the issue expects a median well below 1e-3 at theta = 0.5.
-  ParticleStore p = king_particles(20000, "random");
+  ParticleStore p = king_particles(20000);
   const auto [acc_ref, pot_ref] = direct_reference(p, 0.01);
 
   struct Case {
@@ -207,7 +198,7 @@ TEST(Gravity, TreeMatchesDirectSummation) {
 }
 
 TEST(Gravity, RelativeCriterionUsesOldAccelerations) {
-  ParticleStore p = king_particles(20000, "random");
+  ParticleStore p = king_particles(20000);
   const auto [acc_ref, pot_ref] = direct_reference(p, 0.01);
   GravityParams gp = params(0.5, 0.01);
   gp.opening = OpeningCriterion::relative;
@@ -223,7 +214,7 @@ TEST(Gravity, RelativeCriterionUsesOldAccelerations) {
 }
 
 TEST(Gravity, ActiveSubsetGetsTheSameForces) {
-  ParticleStore p = king_particles(3000, "random");
+  ParticleStore p = king_particles(3000);
   Gravity g(params(0.5, 0.01));
   Octree tree;
   g.build_tree(tree, p, g.params().static_frame());

@@ -1,5 +1,5 @@
 // The collectives of core/processes and the decomposition of core/domain, on however many
-// processes mpirun started (mpi_unit.sh runs 1 and 3; run alone, it is one process). Every
+// processes mpirun started (mpi_unit.sh: alone, then 2, 3 and 4 processes). Every
 // process draws the same global particle set and keeps its own slice, so each check can be
 // compared with what one process computes from the whole set.
 #include <gtest/gtest.h>
@@ -13,9 +13,9 @@
 
 using namespace protogal;
 
-namespace {
+const ProcessGroup* group = nullptr;  // the processes of this test run (set by main)
 
-const ProcessGroup* group = nullptr;
+namespace {
 
 /// The same N clustered points on every process (half in three tight clumps).
 std::vector<Vec3> global_points(size_t n, unsigned seed) {

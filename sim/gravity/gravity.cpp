@@ -171,6 +171,11 @@ inline float box_gap2(const float alo[3], const float ahi[3], const float blo[3]
   return s;
 }
 
+}  // namespace
+
+/// One walk group: its targets' box (double centre, single-precision extents rounded
+/// outward) and the softening and |a_old| bounds the opening test reads. Sent as is to
+/// the processes that sum their particles for it.
 struct GroupGeometry {
   double c[3];          // centre of the targets' bounding box
   float lo[3], hi[3], cf[3], ext[3];
@@ -179,12 +184,92 @@ struct GroupGeometry {
   float amin = 0;       // smallest |a_old| among targets (relative criterion)
 };
 
+/// This process's active groups, kept for the exchange with the other processes.
+struct GravityTargets {
+  std::vector<GroupGeometry> geometry;
+  std::vector<uint32_t> begin;    ///< group gg's targets are targets[begin[gg] .. begin[gg + 1])
+  std::vector<uint32_t> targets;  ///< tree positions
+};
+
+namespace {
+
 /// The periodic box of a TreePM walk: side (0: isolated) and the tree's cut-off radius.
 struct Periodic {
   float box = 0, cutoff2 = 0;
   /// d moved to its nearest image.
   float wrap(float d) const { return nearest_image(d, box); }
 };
+
+/// What a group's walk does at one node.
+struct Verdict {
+  bool beyond_cutoff;  ///< periodic boxes: beyond the short-range force's reach, skipped
+  bool accept;         ///< acts through its multipoles (Newtonian, or softened with one support)
+  bool newtonian;      ///< outside every softening support of the pairs
+};
+
+inline Verdict judge(const WalkNode& w, const GroupGeometry& g, float theta2, float GoverAlpha, bool relative,
+                     const Periodic& per) {
+  Verdict v{false, false, false};
+  // Smallest distance from the group's box to the node's centre of mass (nearest images
+  // in a periodic box).
+  float r2 = 0;
+  for (int d = 0; d < 3; ++d) {
+    const float t = std::max(0.0f, std::fabs(per.wrap(w.com[d] - g.cf[d])) - g.ext[d]);
+    r2 += t * t;
+  }
+  const float hs = std::max(w.max_softening, g.hmax);
+  float gap2 = 0;
+  if (per.box > 0) {
+    for (int d = 0; d < 3; ++d) {
+      const float centre = 0.5f * (w.lo[d] + w.hi[d]), half = 0.5f * (w.hi[d] - w.lo[d]);
+      const float t = std::max(0.0f, std::fabs(per.wrap(centre - g.cf[d])) - half - g.ext[d]);
+      gap2 += t * t;
+    }
+    if (gap2 > per.cutoff2) {
+      v.beyond_cutoff = true;
+      return v;
+    }
+  } else {
+    gap2 = box_gap2(g.lo, g.hi, w.lo, w.hi);
+  }
+  v.newtonian = gap2 > hs * hs;
+  bool accept = false;
+  if (w.count > 1) {
+    if (relative)
+      accept = w.side2 < r2 && GoverAlpha * w.mass * w.side2 <= g.amin * r2 * r2;
+    else
+      accept = w.side2 < theta2 * r2;
+  }
+  // A node inside the softening acts with one support for all its particles, max(h_target,
+  // node maximum); that is every pair's max(h_i, h_j) when the node's supports are all
+  // equal or none exceeds the smallest target's. Otherwise, or if the boxes touch, open it.
+  const bool one_support = w.min_softening == w.max_softening || g.hmin >= w.max_softening;
+  v.accept = accept && (v.newtonian || (one_support && gap2 > 0));
+  return v;
+}
+
+/// An accepted node into the group's lists.
+inline void push_node(const OctreeNode& nd, const WalkNode& w, bool newtonian, const GroupGeometry& g,
+                      const Periodic& per, Lists& L) {
+  // Both lists start with centre of mass, mass and quadrupole; softened ones add more.
+  auto push_multipoles = [&](auto& cols) {
+    const size_t k = cols.push();
+    for (int d = 0; d < 3; ++d) cols[d][k] = per.wrap(float(nd.com[d] - g.c[d]));
+    cols[3][k] = float(nd.mass);
+    for (int q = 0; q < 6; ++q) cols[4 + q][k] = float(nd.quad[q]);
+    return k;
+  };
+  if (newtonian && per.box > 0) {
+    const size_t k = push_multipoles(L.trunc);
+    L.trunc[10][k] = float(nd.second_moment);
+  } else if (newtonian) {
+    push_multipoles(L.nodes);
+  } else {
+    const size_t k = push_multipoles(L.soft);
+    L.soft[10][k] = float(nd.second_moment);
+    L.soft[11][k] = w.max_softening;
+  }
+}
 
 void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const GroupGeometry& g,
                  const GravityParams& prm, bool relative, const Periodic& per, Lists& L) {
@@ -199,60 +284,14 @@ void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const Gr
   const uint32_t nn = static_cast<uint32_t>(walk.size());
   for (uint32_t i = 0; i < nn;) {
     const WalkNode& w = walk[i];
-    // Smallest distance from the group's box to the node's centre of mass (nearest images
-    // in a periodic box).
-    float r2 = 0;
-    for (int d = 0; d < 3; ++d) {
-      const float t = std::max(0.0f, std::fabs(per.wrap(w.com[d] - g.cf[d])) - g.ext[d]);
-      r2 += t * t;
+    const Verdict v = judge(w, g, theta2, GoverAlpha, relative, per);
+    if (v.beyond_cutoff) {
+      i = w.skip;
+      continue;
     }
-    const float hs = std::max(w.max_softening, g.hmax);
-    float gap2 = 0;
-    if (per.box > 0) {
-      for (int d = 0; d < 3; ++d) {
-        const float centre = 0.5f * (w.lo[d] + w.hi[d]), half = 0.5f * (w.hi[d] - w.lo[d]);
-        const float t = std::max(0.0f, std::fabs(per.wrap(centre - g.cf[d])) - half - g.ext[d]);
-        gap2 += t * t;
-      }
-      if (gap2 > per.cutoff2) {  // beyond the short-range force's reach
-        i = w.skip;
-        continue;
-      }
-    } else {
-      gap2 = box_gap2(g.lo, g.hi, w.lo, w.hi);
-    }
-    const bool newtonian = gap2 > hs * hs;
-    bool accept = false;
-    if (w.count > 1) {
-      if (relative)
-        accept = w.side2 < r2 && GoverAlpha * w.mass * w.side2 <= g.amin * r2 * r2;
-      else
-        accept = w.side2 < theta2 * r2;
-    }
-    // A node inside the softening acts with one support for all its particles, max(h_target,
-    // node maximum); that is every pair's max(h_i, h_j) when the node's supports are all
-    // equal or none exceeds the smallest target's. Otherwise, or if the boxes touch, open it.
-    const bool one_support = w.min_softening == w.max_softening || g.hmin >= w.max_softening;
-    if (accept && (newtonian || (one_support && gap2 > 0))) {
-      const OctreeNode& nd = nodes[i];
-      // Both lists start with centre of mass, mass and quadrupole; softened ones add more.
-      auto push_multipoles = [&](auto& cols) {
-        const size_t k = cols.push();
-        for (int d = 0; d < 3; ++d) cols[d][k] = per.wrap(float(nd.com[d] - g.c[d]));
-        cols[3][k] = float(nd.mass);
-        for (int q = 0; q < 6; ++q) cols[4 + q][k] = float(nd.quad[q]);
-        return k;
-      };
-      if (newtonian && per.box > 0) {
-        const size_t k = push_multipoles(L.trunc);
-        L.trunc[10][k] = float(nd.second_moment);
-      } else if (newtonian) {
-        push_multipoles(L.nodes);
-      } else {
-        const size_t k = push_multipoles(L.soft);
-        L.soft[10][k] = float(nd.second_moment);
-        L.soft[11][k] = w.max_softening;
-      }
+    const bool newtonian = v.newtonian;
+    if (v.accept) {
+      push_node(nodes[i], w, newtonian, g, per, L);
       i = w.skip;
     } else if (w.leaf) {
       const OctreeNode& nd = nodes[i];
@@ -335,8 +374,11 @@ inline void long_range_correction(float r2, float alpha, float& phi, float& g1) 
 /// periodic box (kPeriodic) every pair has the short-range force of TreePM: accepted nodes
 /// the truncated kernel, softened pairs their spline kernel less the part the mesh supplies
 /// (exact in the monopole), and the mesh's self-potential is taken back out.
+// Inlined at every call, so that the one-process walk compiles as it always has although the
+// walk for other processes' targets calls it too (FMA contraction follows inlining:
+// docs/architecture.md, bit-identical refactoring).
 template <bool kPeriodic>
-void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t self, float m_self, float alpha,
+[[gnu::always_inline]] inline void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t self, float m_self, float alpha,
                double out[4]) {
   float ax = 0, ay = 0, az = 0, phi = 0;
   const float sixth = 1.0f / 6.0f;
@@ -458,6 +500,15 @@ void sum_lists(const Lists& L, float x, float y, float z, float h_self, uint32_t
 GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active,
                               bool use_old_acc) {
   const auto t0 = std::chrono::steady_clock::now();
+  GravityStats s = walk_own(p, tree, active, use_old_acc, nullptr);
+  add_long_range(p, active);
+  s.build_seconds = build_seconds_;
+  s.walk_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active,
+                               bool use_old_acc, GravityTargets* keep) {
   const size_t n = p.size();
   const auto& order = tree.order();
   if (tree.size() != n || tree.nodes().size() != walk_.size())
@@ -487,41 +538,52 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
     alpha = float(0.5 / pm_->split());
   }
 
+  // The groups' geometry and targets first (other processes need them too), then the walks.
+  std::vector<GroupGeometry> geometry(groups.size());
+  std::vector<uint32_t> target_begin(groups.size() + 1, 0), targets;
+  for (size_t gg = 0; gg < groups.size(); ++gg) {
+    const OctreeNode& nd = nodes[groups[gg]];
+    for (uint32_t k = nd.begin; k < nd.end; ++k)
+      if (is_active[k]) targets.push_back(k);
+    target_begin[gg + 1] = uint32_t(targets.size());
+  }
+#pragma omp parallel for schedule(static)
+  for (size_t gg = 0; gg < groups.size(); ++gg) {
+    GroupGeometry& g = geometry[gg];
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    double hmax = 0, hmin = HUGE_VAL, amin = HUGE_VAL;
+    for (uint32_t t = target_begin[gg]; t < target_begin[gg + 1]; ++t) {
+      const uint32_t k = targets[t];
+      const double q[3] = {tree.x()[k], tree.y()[k], tree.z()[k]};
+      for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], q[d]); hi[d] = std::max(hi[d], q[d]); }
+      hmax = std::max(hmax, tree.softening()[k]);
+      hmin = std::min(hmin, tree.softening()[k]);
+      amin = std::min(amin, p.acc[order[k]].norm());
+    }
+    for (int d = 0; d < 3; ++d) {
+      g.c[d] = 0.5 * (lo[d] + hi[d]);
+      g.cf[d] = float(g.c[d]);
+      // Round the box outward so that single precision never makes it smaller.
+      g.lo[d] = std::nextafter(float(lo[d]), -HUGE_VALF);
+      g.hi[d] = std::nextafter(float(hi[d]), HUGE_VALF);
+      g.ext[d] = std::nextafter(float(0.5 * (hi[d] - lo[d])), HUGE_VALF);
+    }
+    g.hmax = float(hmax);
+    g.hmin = float(hmin);
+    g.amin = float(amin);
+  }
+
   uint64_t node_int = 0, part_int = 0;
 #pragma omp parallel reduction(+ : node_int, part_int)
   {
     Lists L;
-    std::vector<uint32_t> targets;
 #pragma omp for schedule(dynamic, 4)
     for (size_t gg = 0; gg < groups.size(); ++gg) {
-      const OctreeNode& nd = nodes[groups[gg]];
-      targets.clear();
-      GroupGeometry g;
-      double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-      double hmax = 0, hmin = HUGE_VAL, amin = HUGE_VAL;
-      for (uint32_t k = nd.begin; k < nd.end; ++k) {
-        if (!is_active[k]) continue;
-        targets.push_back(k);
-        const double q[3] = {tree.x()[k], tree.y()[k], tree.z()[k]};
-        for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], q[d]); hi[d] = std::max(hi[d], q[d]); }
-        hmax = std::max(hmax, tree.softening()[k]);
-        hmin = std::min(hmin, tree.softening()[k]);
-        amin = std::min(amin, p.acc[order[k]].norm());
-      }
-      for (int d = 0; d < 3; ++d) {
-        g.c[d] = 0.5 * (lo[d] + hi[d]);
-        g.cf[d] = float(g.c[d]);
-        // Round the box outward so that single precision never makes it smaller.
-        g.lo[d] = std::nextafter(float(lo[d]), -HUGE_VALF);
-        g.hi[d] = std::nextafter(float(hi[d]), HUGE_VALF);
-        g.ext[d] = std::nextafter(float(0.5 * (hi[d] - lo[d])), HUGE_VALF);
-      }
-      g.hmax = float(hmax);
-      g.hmin = float(hmin);
-      g.amin = float(amin);
+      const GroupGeometry& g = geometry[gg];
       L.clear();
-      build_lists(tree, walk_, g, params_, relative && amin > 0, per, L);
-      for (uint32_t k : targets) {
+      build_lists(tree, walk_, g, params_, relative && g.amin > 0, per, L);
+      for (uint32_t t = target_begin[gg]; t < target_begin[gg + 1]; ++t) {
+        const uint32_t k = targets[t];
         double out[4];
         const float tx = float(tree.x()[k] - g.c[0]), ty = float(tree.y()[k] - g.c[1]),
                     tz = float(tree.z()[k] - g.c[2]);
@@ -533,37 +595,193 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
         p.acc[i] = Vec3(G * out[0], G * out[1], G * out[2]);
         p.pot[i] = G * out[3];
       }
-      node_int += (L.nodes.n + L.trunc.n + L.soft.n) * targets.size();
-      part_int += (L.far.n + L.near.n) * targets.size() - targets.size();
+      const size_t nt = target_begin[gg + 1] - target_begin[gg];
+      node_int += (L.nodes.n + L.trunc.n + L.soft.n) * nt;
+      part_int += (L.far.n + L.near.n) * nt - nt;
     }
   }
-  if (pm_) {
-    // The long-range part changes on the scale of the mesh: it is computed when every
-    // particle is active (a synchronisation point, as GADGET's PM step) and held for the
-    // steps in between, where the tree supplies the short-range part afresh.
-    long_change_.clear();
-    if (active.size() == n || long_acc_.size() != n) {
-      std::vector<Vec3> held;
-      if (long_acc_.size() == n) held.swap(long_acc_);
-      long_acc_.assign(n, Vec3::Zero());
-      long_pot_.assign(n, 0.0);
-      std::vector<uint32_t> all(n);
-      for (size_t i = 0; i < n; ++i) all[i] = static_cast<uint32_t>(i);
-      pm_->add_long_range(p, all, long_acc_, long_pot_);
-      if (!held.empty()) {
-        long_change_.resize(n);
-        for (size_t i = 0; i < n; ++i) long_change_[i] = long_acc_[i] - held[i];
-      }
-    }
-    for (uint32_t i : active) {
-      p.acc[i] += long_acc_[i];
-      p.pot[i] += long_pot_[i];
-    }
-  }
+  if (keep) *keep = GravityTargets{std::move(geometry), std::move(target_begin), std::move(targets)};
   GravityStats s;
   s.node_interactions = node_int;
   s.particle_interactions = part_int;
   s.active = active.size();
+  return s;
+}
+
+void Gravity::add_long_range(ParticleStore& p, const std::vector<uint32_t>& active) {
+  if (!pm_) return;
+  const size_t n = p.size();
+  // The long-range part changes on the scale of the mesh: it is computed when every
+  // particle is active (a synchronisation point, as GADGET's PM step) and held for the
+  // steps in between, where the tree supplies the short-range part afresh.
+  long_change_.clear();
+  if (active.size() == n || long_acc_.size() != n) {
+    std::vector<Vec3> held;
+    if (long_acc_.size() == n) held.swap(long_acc_);
+    long_acc_.assign(n, Vec3::Zero());
+    long_pot_.assign(n, 0.0);
+    std::vector<uint32_t> all(n);
+    for (size_t i = 0; i < n; ++i) all[i] = static_cast<uint32_t>(i);
+    pm_->add_long_range(p, all, long_acc_, long_pot_);
+    if (!held.empty()) {
+      long_change_.resize(n);
+      for (size_t i = 0; i < n; ++i) long_change_[i] = long_acc_[i] - held[i];
+    }
+  }
+  for (uint32_t i : active) {
+    p.acc[i] += long_acc_[i];
+    p.pot[i] += long_pot_[i];
+  }
+}
+
+namespace {
+
+/// What a process publishes of its tree: the root, which stands for all its particles in
+/// the groups of other processes that accept it whole.
+struct RootSummary {
+  OctreeNode node;
+  WalkNode walk;
+  uint32_t empty;
+};
+
+/// A target of another process: its position and softening support.
+struct ExportedTarget {
+  double x[3];
+  double h;
+};
+
+/// The sums one process returns for an exported target (acceleration and potential, G included).
+struct PartialForce {
+  double f[4];
+};
+
+}  // namespace
+
+GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active,
+                              bool use_old_acc, const ProcessGroup& processes) {
+  if (processes.size() == 1) return compute(p, tree, active, use_old_acc);
+  if (pm_) throw std::logic_error("Gravity::compute: TreePM on several processes is not implemented yet");
+  const auto t0 = std::chrono::steady_clock::now();
+  const int R = processes.size(), me = processes.rank();
+  GravityTargets own;
+  GravityStats s = walk_own(p, tree, active, use_old_acc, &own);
+  const size_t n_groups = own.geometry.size();
+  const bool relative = params_.opening == OpeningCriterion::relative && use_old_acc;
+  const float theta2 = float(params_.theta * params_.theta);
+  const float GoverAlpha = float(params_.G / params_.force_tolerance);
+  const Periodic isolated;
+
+  // 1. Every process's root; a group that accepts a process's root whole takes that
+  //    process's force from it here, the others are sent there.
+  RootSummary mine{};
+  mine.empty = tree.nodes().empty();
+  if (!mine.empty) {
+    mine.node = tree.nodes()[0];
+    mine.walk = walk_[0];
+  }
+  const std::vector<RootSummary> roots = processes.all_gather(std::vector<RootSummary>{mine});
+  std::vector<std::vector<GroupGeometry>> send_groups(static_cast<size_t>(R));
+  std::vector<std::vector<uint32_t>> send_counts(static_cast<size_t>(R));
+  std::vector<std::vector<ExportedTarget>> send_targets(static_cast<size_t>(R));
+  std::vector<std::vector<uint32_t>> sent(static_cast<size_t>(R));  // the groups sent to each process
+  // Contributions of each other process to each target, added in rank order at the end.
+  std::vector<std::vector<PartialForce>> from(static_cast<size_t>(R));
+  for (int r = 0; r < R; ++r) {
+    if (r == me || roots[size_t(r)].empty) continue;
+    from[size_t(r)].assign(own.targets.size(), PartialForce{{0, 0, 0, 0}});
+    std::vector<uint8_t> whole(n_groups);
+#pragma omp parallel
+    {
+      Lists L;
+#pragma omp for schedule(dynamic, 16)
+      for (size_t gg = 0; gg < n_groups; ++gg) {
+        const GroupGeometry& g = own.geometry[gg];
+        const RootSummary& root = roots[size_t(r)];
+        const Verdict v = judge(root.walk, g, theta2, GoverAlpha, relative && g.amin > 0, isolated);
+        if (!(v.accept && v.newtonian)) continue;
+        whole[gg] = 1;
+        L.clear();
+        push_node(root.node, root.walk, true, g, isolated, L);
+        for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
+          const uint32_t k = own.targets[t];
+          double out[4];
+          sum_lists<false>(L, float(tree.x()[k] - g.c[0]), float(tree.y()[k] - g.c[1]), float(tree.z()[k] - g.c[2]),
+                           float(tree.softening()[k]), UINT32_MAX, 0.0f, 0.0f, out);
+          for (int c = 0; c < 4; ++c) from[size_t(r)][t].f[c] = params_.G * out[c];
+        }
+      }
+    }
+    for (size_t gg = 0; gg < n_groups; ++gg) {
+      if (whole[gg]) continue;
+      sent[size_t(r)].push_back(uint32_t(gg));
+      send_groups[size_t(r)].push_back(own.geometry[gg]);
+      send_counts[size_t(r)].push_back(own.begin[gg + 1] - own.begin[gg]);
+      for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
+        const uint32_t k = own.targets[t];
+        send_targets[size_t(r)].push_back(ExportedTarget{{tree.x()[k], tree.y()[k], tree.z()[k]}, tree.softening()[k]});
+      }
+    }
+  }
+
+  // 2. The groups other processes sent: their targets summed against this tree.
+  std::vector<size_t> groups_from;
+  const std::vector<GroupGeometry> in_groups = processes.all_to_all(send_groups, &groups_from);
+  const std::vector<uint32_t> in_counts = processes.all_to_all(send_counts);
+  std::vector<size_t> targets_from;
+  const std::vector<ExportedTarget> in_targets = processes.all_to_all(send_targets, &targets_from);
+  std::vector<uint32_t> in_begin(in_groups.size() + 1, 0);
+  for (size_t q = 0; q < in_groups.size(); ++q) in_begin[q + 1] = in_begin[q] + in_counts[q];
+  std::vector<PartialForce> result(in_targets.size());
+  uint64_t node_int = 0, part_int = 0;
+  if (!tree.nodes().empty()) {
+#pragma omp parallel reduction(+ : node_int, part_int)
+    {
+      Lists L;
+#pragma omp for schedule(dynamic, 4)
+      for (size_t q = 0; q < in_groups.size(); ++q) {
+        const GroupGeometry& g = in_groups[q];
+        L.clear();
+        build_lists(tree, walk_, g, params_, relative && g.amin > 0, isolated, L);
+        for (uint32_t t = in_begin[q]; t < in_begin[q + 1]; ++t) {
+          const ExportedTarget& x = in_targets[t];
+          double out[4];
+          sum_lists<false>(L, float(x.x[0] - g.c[0]), float(x.x[1] - g.c[1]), float(x.x[2] - g.c[2]), float(x.h),
+                           UINT32_MAX, 0.0f, 0.0f, out);
+          for (int c = 0; c < 4; ++c) result[t].f[c] = params_.G * out[c];
+        }
+        const size_t nt = in_begin[q + 1] - in_begin[q];
+        node_int += (L.nodes.n + L.trunc.n + L.soft.n) * nt;
+        part_int += (L.far.n + L.near.n) * nt;
+      }
+    }
+  }
+  // 3. The sums back to the processes that sent the targets, in the order they were sent.
+  std::vector<std::vector<PartialForce>> back(static_cast<size_t>(R));
+  for (size_t r = 0, at = 0; r < size_t(R); ++r) {
+    back[r].assign(result.begin() + long(at), result.begin() + long(at + targets_from[r]));
+    at += targets_from[r];
+  }
+  std::vector<size_t> returned_from;
+  const std::vector<PartialForce> returned = processes.all_to_all(back, &returned_from);
+  for (size_t r = 0, at = 0; r < size_t(R); ++r)
+    for (uint32_t gg : sent[r])
+      for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) from[r][t] = returned[at++];
+  // 4. Own tree first, then the other processes in rank order.
+  for (size_t t = 0; t < own.targets.size(); ++t) {
+    const uint32_t i = tree.order()[own.targets[t]];
+    for (int r = 0; r < R; ++r) {
+      if (from[size_t(r)].empty()) continue;
+      const PartialForce& f = from[size_t(r)][t];
+      p.acc[i] += Vec3(f.f[0], f.f[1], f.f[2]);
+      p.pot[i] += f.f[3];
+    }
+  }
+  s.node_interactions += node_int;
+  s.particle_interactions += part_int;
+  s.exported_targets = 0;
+  for (int r = 0; r < R; ++r) s.exported_targets += send_targets[size_t(r)].size();
+  s.bytes_sent = s.exported_targets * (sizeof(ExportedTarget) + sizeof(PartialForce));
+  for (int r = 0; r < R; ++r) s.bytes_sent += send_groups[size_t(r)].size() * (sizeof(GroupGeometry) + 4);
   s.build_seconds = build_seconds_;
   s.walk_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;

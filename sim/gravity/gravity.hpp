@@ -21,6 +21,7 @@
 #include "params.hpp"
 #include "particles.hpp"
 #include "pm.hpp"
+#include "processes.hpp"
 
 namespace protogal {
 
@@ -58,7 +59,11 @@ struct GravityStats {
   uint64_t active = 0;
   double build_seconds = 0;
   double walk_seconds = 0;
+  uint64_t exported_targets = 0;  ///< several processes: targets sent to others for their trees' sums
+  uint64_t bytes_sent = 0;        ///< ... and the bytes that took, the sums coming back included
 };
+
+struct GravityTargets;
 
 /// What the tree walk reads at every node, in one cache line.
 struct WalkNode {
@@ -84,6 +89,14 @@ class Gravity {
   /// Sets acc and pot of the listed particles from `tree`, as last built by build_tree.
   /// `use_old_acc` enables the relative criterion (it needs the previous accelerations).
   GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc);
+  /// The same on R processes, each with its own particles and a tree over them (issue 15).
+  /// A target's force is its own tree's sum plus, for every other process, either that
+  /// process's root as one multipole (when the target's group accepts it whole) or the sum
+  /// that process makes on its tree for the group, which is sent there (GADGET's export).
+  /// The opening test and softening are those of one process; the parts are added in rank
+  /// order, so the bits depend on R but not on timing. Isolated runs only, for now.
+  GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc,
+                       const ProcessGroup& processes);
   const GravityParams& params() const { return params_; }
   /// A periodic box of side `box` (0: isolated, vacuum outside): from then on compute() is
   /// TreePM, the tree's pairs truncated at r_cut and found through the box's faces by the
@@ -105,6 +118,12 @@ class Gravity {
   const std::vector<Vec3>& long_range_change() const { return long_change_; }
 
  private:
+  /// The walks of this process's active groups on its own tree; `keep` gets the groups.
+  GravityStats walk_own(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc,
+                        GravityTargets* keep);
+  /// TreePM: the mesh's long-range part added to the active particles.
+  void add_long_range(ParticleStore& p, const std::vector<uint32_t>& active);
+
   GravityParams params_;
   double box_ = 0;
   std::optional<ParticleMesh> pm_;

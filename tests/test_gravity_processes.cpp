@@ -1,0 +1,142 @@
+// Tree gravity on several processes (Gravity::compute with a ProcessGroup) against one
+// process on the same particles: the bound, p99 of |a_R - a_1| / |a_1| <= 1e-3 at
+// theta = 0.5, on a King model (a dense core in a wide halo), with every particle active and
+// with 30%, Barnes-Hut and the relative criterion; and on one process the bits of the
+// one-process walk. Run by mpi_unit.sh alone and on 2, 3 and 4 processes.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <numeric>
+
+#include "domain.hpp"
+#include "gravity/gravity.hpp"
+#include "king.hpp"
+#include "processes.hpp"
+
+using namespace protogal;
+
+extern const ProcessGroup* group;
+
+namespace {
+
+GravityParams params(double theta, OpeningCriterion opening) {
+  GravityParams g;
+  g.theta = theta;
+  g.opening = opening;
+  g.softening.fill(0.01);
+  return g;
+}
+
+/// The particles this process owns under the decomposition of the whole set `all`, in
+/// store order, and their indices in it.
+ParticleStore my_particles(const ParticleStore& all, std::vector<size_t>& index, KeyCube& cube_out) {
+  std::vector<Vec3> mine;
+  std::vector<size_t> candidates;
+  for (size_t i = 0; i < all.size(); ++i)  // dealt out in turn, as if each process read a share
+    if (int(i % size_t(group->size())) == group->rank()) {
+      mine.push_back(all.pos[i]);
+      candidates.push_back(i);
+    }
+  const KeyCube cube = KeyCube::around(mine, 0, *group);
+  std::vector<uint64_t> keys;
+  for (const Vec3& x : mine) keys.push_back(cube.key(x));
+  const Domain d = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), *group);
+  cube_out = cube;
+  index.clear();
+  for (size_t i = 0; i < all.size(); ++i)
+    if (d.owner(cube.key(all.pos[i])) == group->rank()) index.push_back(i);
+  ParticleStore p;
+  p.resize(index.size(), 0);
+  for (size_t k = 0; k < index.size(); ++k) {
+    const size_t i = index[k];
+    p.type[k] = all.type[i];
+    p.id[k] = all.id[i];
+    p.mass[k] = all.mass[i];
+    p.pos[k] = all.pos[i];
+    p.vel[k] = all.vel[i];
+    p.acc[k] = all.acc[i];
+    p.softening_class[k] = all.softening_class[i];
+  }
+  return p;
+}
+
+struct Comparison {
+  double p99 = 0, max = 0;
+  double potential_energy_1 = 0, potential_energy_R = 0;
+  bool identical = true;
+};
+
+/// One process's forces on every particle of `all`, then the R processes' on theirs; the
+/// relative differences of every active particle, gathered.
+Comparison compare(ParticleStore all, const GravityParams& gp, double active_fraction) {
+  std::vector<uint32_t> active_all;
+  for (size_t i = 0; i < all.size(); ++i)
+    if (double((i * 2654435761u) % 1000) < 1000 * active_fraction) active_all.push_back(uint32_t(i));
+  Gravity one(gp);
+  Octree tree;
+  one.build_tree(tree, all, gp.static_frame());
+  // The relative criterion reads the previous accelerations: a first Barnes-Hut pass.
+  std::vector<uint32_t> every(all.size());
+  std::iota(every.begin(), every.end(), 0u);
+  one.compute(all, tree, every, false);
+  const ParticleStore before = all;
+  one.compute(all, tree, active_all, true);
+
+  std::vector<size_t> index;
+  KeyCube cube;
+  ParticleStore mine = my_particles(before, index, cube);
+  std::vector<uint32_t> active;
+  std::vector<size_t> active_index;
+  for (size_t k = 0; k < index.size(); ++k)
+    if (std::binary_search(active_all.begin(), active_all.end(), uint32_t(index[k]))) {
+      active.push_back(uint32_t(k));
+      active_index.push_back(index[k]);
+    }
+  Gravity several(gp);
+  Octree own_tree;
+  own_tree.set_root_cube(cube.centre, cube.side);  // the cells of the one-process tree
+  several.build_tree(own_tree, mine, gp.static_frame());
+  several.compute(mine, own_tree, active, true, *group);
+
+  Comparison c;
+  std::vector<double> err;
+  for (size_t a = 0; a < active.size(); ++a) {
+    const Vec3& ar = mine.acc[active[a]];
+    const Vec3& a1 = all.acc[active_index[a]];
+    err.push_back((ar - a1).norm() / a1.norm());
+    c.identical &= ar == a1 && mine.pot[active[a]] == all.pot[active_index[a]];
+  }
+  std::vector<double> every_err = group->all_gather(err);
+  std::sort(every_err.begin(), every_err.end());
+  c.p99 = every_err[size_t(0.99 * double(every_err.size()))];
+  c.max = every_err.back();
+  for (uint32_t i : active_all) c.potential_energy_1 += 0.5 * all.mass[i] * all.pot[i];
+  c.potential_energy_R = group->in_rank_order(0.0, [&](double s) {
+    for (uint32_t k : active) s += 0.5 * mine.mass[k] * mine.pot[k];
+    return s;
+  });
+  if (group->is_root())
+    std::printf("%d processes, %zu active: p99 |a_R - a_1| / |a_1| = %.2e, max %.2e\n", group->size(),
+                active_all.size(), c.p99, c.max);
+  return c;
+}
+
+}  // namespace
+
+TEST(GravityProcesses, KingModelForcesAsOneProcessWithinTheTreeError) {
+  for (double fraction : {1.0, 0.3}) {
+    const Comparison c = compare(king_particles(20000), params(0.5, OpeningCriterion::barnes_hut), fraction);
+    EXPECT_LE(c.p99, 1e-3) << "active fraction " << fraction << " (max " << c.max << ")";
+    EXPECT_NEAR(c.potential_energy_R, c.potential_energy_1, 1e-4 * std::fabs(c.potential_energy_1));
+    if (group->size() == 1) {
+      EXPECT_TRUE(c.identical) << "one process: the bits of the one-process walk";
+    }
+  }
+}
+
+TEST(GravityProcesses, RelativeCriterionAsOneProcessWithinTheTreeError) {
+  const Comparison c = compare(king_particles(20000), params(0.5, OpeningCriterion::relative), 1.0);
+  EXPECT_LE(c.p99, 1e-3) << "max " << c.max;
+  EXPECT_NEAR(c.potential_energy_R, c.potential_energy_1, 1e-4 * std::fabs(c.potential_energy_1));
+}
