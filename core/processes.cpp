@@ -91,6 +91,13 @@ uint64_t ProcessGroup::sum(uint64_t v) const {
 
 bool ProcessGroup::any(bool v) const { return sum(uint64_t(v)) > 0; }
 
+int64_t ProcessGroup::min(int64_t v) const {
+#ifdef PROTOGAL_HAVE_MPI
+  if (entered_ && size_ > 1) MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT64_T, MPI_MIN, MPI_COMM_WORLD);
+#endif
+  return v;
+}
+
 double ProcessGroup::broadcast(double v) const {
 #ifdef PROTOGAL_HAVE_MPI
   if (entered_ && size_ > 1) MPI_Bcast(&v, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
@@ -177,24 +184,16 @@ std::vector<char> ProcessGroup::exchange_bytes(const std::vector<char>& send, co
   return send;
 }
 
-int ProcessGroup::finish(int status) const {
+int ProcessGroup::finish(int status, bool agreed) const {
 #ifdef PROTOGAL_HAVE_MPI
-  if (status != 0 && entered_ && size_ > 1) {
+  if (status != 0 && !agreed && entered_ && size_ > 1) {
     std::fflush(stderr);
     MPI_Abort(MPI_COMM_WORLD, status);
   }
+#else
+  (void)agreed;
 #endif
   return status;
-}
-
-int refuse_several_processes(const ProcessGroup& processes, const std::string& program) {
-  if (processes.size() == 1) return 0;
-  if (processes.rank() == 0)
-    std::fprintf(stderr,
-                 "%s: error: started as %d processes, but it runs on one process for now (several processes are "
-                 "issue 15): start it once, and OMP_NUM_THREADS threads share its work\n",
-                 program.c_str(), processes.size());
-  return 2;
 }
 
 }  // namespace protogal

@@ -36,6 +36,7 @@ class ProcessGroup {
   void min(std::vector<double>& v) const;
   void max(std::vector<double>& v) const;
   bool any(bool v) const;
+  int64_t min(int64_t v) const;
   /// Every process's `mine`, concatenated in rank order (the same on every process).
   template <class T>
   std::vector<T> all_gather(const std::vector<T>& mine, std::vector<size_t>* counts = nullptr) const;
@@ -53,8 +54,9 @@ class ProcessGroup {
   /// Rank 0's value on every process.
   double broadcast(double v) const;
   /// A program's exit status: with several processes a failure on one stops them all (the
-  /// others may be waiting for it in a collective), after the message it printed.
-  int finish(int status) const;
+  /// others may be waiting for it in a collective), after the message it printed; unless
+  /// `agreed`, a status every process reached together.
+  int finish(int status, bool agreed = false) const;
 
  private:
   std::vector<char> exchange_bytes(const std::vector<char>& send, const std::vector<size_t>& send_counts,
@@ -69,10 +71,6 @@ class ProcessGroup {
   bool entered_ = false;
   int rank_ = 0, size_ = 1;
 };
-
-/// For a program that runs on one process: started as several, rank 0 says so in one line
-/// and every rank gets exit status 2; 0 when there is one process.
-int refuse_several_processes(const ProcessGroup& processes, const std::string& program);
 
 template <class T>
 std::vector<T> ProcessGroup::all_gather(const std::vector<T>& mine, std::vector<size_t>* counts) const {

@@ -73,7 +73,8 @@ std::vector<int32_t> widen(const std::vector<T>& v) {
 std::string Simulation::checkpoint_path() const { return out_dir_ + "/restart/restart.hdf5"; }
 
 void Simulation::write_checkpoint() {
-  write_named(checkpoint_path(), [&] { write_checkpoint_file(); });
+  // The whole state in the order of one process, so that any number of processes resumes it.
+  on_whole_state([&] { write_named(checkpoint_path(), [&] { write_checkpoint_file(); }); });
 }
 
 void Simulation::write_checkpoint_file() {
@@ -124,6 +125,10 @@ void Simulation::write_checkpoint_file() {
     h5::write_dataset(g.get(), "step_begin", b.data(), n);
     h5::write_dataset(g.get(), "step_end", e.data(), n);
     if (line_.comoving()) h5::write_dataset(g.get(), "hydro_acc", flatten(hydro_acc_).data(), ng, 3);
+    if (!whole_owner_.empty()) {  // several processes: who held each particle
+      h5::write_dataset(g.get(), "process", whole_owner_.data(), n);
+      h5::write_attr(g.get(), "processes", int32_t(processes_.size()));
+    }
     if (gravity_.periodic_box() > 0) {
       h5::write_dataset(g.get(), "pm_acc", flatten(gravity_.long_range_acc()).data(), n, 3);
       h5::write_dataset(g.get(), "pm_pot", gravity_.long_range_pot().data(), n, 1);
@@ -136,6 +141,11 @@ void Simulation::write_checkpoint_file() {
 }
 
 void Simulation::resume() {
+  resume_whole();
+  keep_own_domain();
+}
+
+void Simulation::resume_whole() {
   const std::string path = checkpoint_path(), backup = path + ".bak";
   try {
     resume_from(path);
@@ -216,6 +226,12 @@ void Simulation::resume_from(const std::string& path) {
   const auto b = h5::read_u64s(g.get(), "step_begin", n, w), e = h5::read_u64s(g.get(), "step_end", n, w);
   step_begin_.assign(b.begin(), b.end());
   step_end_.assign(e.begin(), e.end());
+  resumed_owner_.clear();
+  resumed_processes_ = 1;
+  if (h5::exists(g.get(), "process")) {
+    resumed_owner_ = h5::read_i32s(g.get(), "process", n, w);
+    resumed_processes_ = int(h5::read_attr_int(g.get(), "processes", w));
+  }
   p.check_consistent();
   snap_.header.units = units_;
   setup_hydro();

@@ -1,4 +1,5 @@
-// protogal-sim: evolves particles from GADGET-style HDF5 initial conditions.
+// protogal-sim: evolves particles from GADGET-style HDF5 initial conditions; under mpirun,
+// collisionless isolated runs on several processes (issue 15).
 #include <csignal>
 #include <cstdio>
 
@@ -17,7 +18,6 @@ void on_checkpoint_signal(int) { protogal::g_checkpoint_signal.store(1); }
 int main(int argc, char** argv) {
   using namespace protogal;
   const ProcessGroup processes(argc, argv);
-  if (const int refused = refuse_several_processes(processes, "protogal-sim")) return refused;
   CLI::App app{"protogal-sim: TreeSPH simulator (Barnes-Hut gravity, individual time steps).\n"
                "Reads PARAMS.yml; writes snapshots, energy.csv, timesteps.csv, timing.csv and\n"
                "used_parameters.yml into Output:directory. Exit status: 0 finished, 2 bad input,\n"
@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
                "progress on stderr even with -q: a line at the start, at most one every 10 s (rewritten in place "
                "on a terminal) and one at the end, labelled with Output:directory");
   cli_add_common_options(app, common);
-  return cli_run(app, argc, argv, [&]() -> int {
+  int run_status = -1;  // what every process's run ended with (3, 4 and 5 are agreed between them)
+  const int status = cli_run(app, argc, argv, [&]() -> int {
     cli_apply_log_level(common);
     Parameters params;
     Simulation::declare(params);
@@ -46,14 +47,16 @@ int main(int argc, char** argv) {
     if (param_file.empty()) throw InputError("no parameter file given (usage: protogal-sim PARAMS.yml)");
     cli_load_parameters(params, param_file, common);
     log::info(log::format("protogal %s (git %s)", build::version, build::git_commit));
-    Simulation sim(params);
-    if (progress) sim.show_progress(params.string("Output", "directory"));
+    Simulation sim(params, processes);
+    if (progress && processes.is_root()) sim.show_progress(params.string("Output", "directory"));
     if (restart) sim.resume();
     else sim.start();
-    params.write_used(params.string("Output", "directory") + "/used_parameters.yml");
+    if (processes.is_root()) params.write_used(params.string("Output", "directory") + "/used_parameters.yml");
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     std::signal(SIGUSR1, on_checkpoint_signal);
-    return sim.run();
+    run_status = sim.run();
+    return run_status;
   });
+  return processes.finish(status, status == run_status);
 }

@@ -7,6 +7,7 @@
 namespace protogal {
 
 void RunOutputs::open(const UnitSystem& units, const std::string& cooling, bool merging) {
+  if (!active_) return;
   energy_.open(dir_ + "/energy.csv", units, 0, false, cooling);
   const std::string head = csv_header({"one row per step; time in internal units, wall_s in seconds"},
                                       {"step", "time", "dt", "active", "interactions", "wall_s"});
@@ -23,6 +24,7 @@ void RunOutputs::open(const UnitSystem& units, const std::string& cooling, bool 
 }
 
 void RunOutputs::resume(const UnitSystem& units, bool merging, const Lengths& at) {
+  if (!active_) return;
   energy_.open(dir_ + "/energy.csv", units, at.energy, true);
   resume_appended_csv(timesteps_, dir_ + "/timesteps.csv", at.timesteps);
   timesteps_bytes_ = at.timesteps;
@@ -33,6 +35,7 @@ void RunOutputs::resume(const UnitSystem& units, bool merging, const Lengths& at
 RunOutputs::Lengths RunOutputs::lengths() const { return {energy_.bytes(), timesteps_bytes_, merges_bytes_}; }
 
 void RunOutputs::step(uint64_t step, double time, double dt, size_t active, uint64_t interactions, double wall) {
+  if (!active_) return;
   const std::string row = csv_row({double(step), time, dt, double(active), double(interactions), wall});
   timesteps_ << row;
   timesteps_.flush();  // whole rows only: a run killed at any instant leaves no partial line
@@ -40,6 +43,7 @@ void RunOutputs::step(uint64_t step, double time, double dt, size_t active, uint
 }
 
 void RunOutputs::merges(double time, const std::vector<MergeRecord>& records) {
+  if (!active_) return;
   // One write of whole rows (the stream's buffer would otherwise spill part of a line, and a
   // run killed then leaves it half-written).
   std::string rows;
@@ -52,14 +56,17 @@ void RunOutputs::merges(double time, const std::vector<MergeRecord>& records) {
 }
 
 void RunOutputs::timing(const Timers& tm, double wall, double cpu, const RunCounts& n) const {
+  if (!active_) return;
   CsvTable t;
   t.comments = {"where the wall-clock time of this run went (seconds); cpu_s is process CPU time (all threads); "
-                "kicks_cooling_s (velocity and internal-energy kicks, radiative cooling included) is part of integrate_s",
+                "kicks_cooling_s (velocity and internal-energy kicks, radiative cooling included) is part of integrate_s; "
+                "times are rank 0's; bytes_sent: what gravity sent between processes, all of them together",
                 log::format("interactions: %llu", static_cast<unsigned long long>(n.interactions))};
   t.columns = {"wall_s", "cpu_s", "tree_s", "gravity_walk_s", "sph_density_s", "sph_force_s", "integrate_s",
-               "statistics_s", "io_s", "steps", "woken", "merging_s", "merges", "kicks_cooling_s"};
+               "statistics_s", "io_s", "steps", "woken", "merging_s", "merges", "kicks_cooling_s", "processes",
+               "bytes_sent"};
   t.rows = {{wall, cpu, tm.tree, tm.walk, tm.density, tm.hydro, tm.integrate, tm.stats, tm.io, double(n.steps),
-             double(n.woken), tm.merging, double(n.merges), tm.kicks}};
+             double(n.woken), tm.merging, double(n.merges), tm.kicks, double(n.processes), double(n.bytes_sent)}};
   write_csv(dir_ + "/timing.csv", t);
   log::info(log::format("wall %.2f s, cpu %.2f s: tree %.1f%%, gravity walk %.1f%%, SPH density %.1f%%, "
                         "SPH forces %.1f%%, integration %.1f%% (kicks and cooling %.1f%%), merging %.1f%%, I/O %.1f%%",

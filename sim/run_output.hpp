@@ -24,6 +24,8 @@ struct Timers {
 /// Counts for timing.csv.
 struct RunCounts {
   uint64_t steps = 0, woken = 0, merges = 0, interactions = 0;
+  int processes = 1;
+  uint64_t bytes_sent = 0;  ///< several processes: gravity's exported targets and their sums, all processes
 };
 
 class RunOutputs {
@@ -40,15 +42,20 @@ class RunOutputs {
   void resume(const UnitSystem& units, bool merging, const Lengths& at_checkpoint);
   Lengths lengths() const;
 
-  void statistics(double time, const GlobalStats& s, double wall) { energy_.write(time, s, wall); }
+  void statistics(double time, const GlobalStats& s, double wall) {
+    if (active_) energy_.write(time, s, wall);
+  }
   void step(uint64_t step, double time, double dt, size_t active, uint64_t interactions, double wall);
   void merges(double time, const std::vector<MergeRecord>& records);
   /// timing.csv and its summary line.
   void timing(const Timers& t, double wall, double cpu, const RunCounts& counts) const;
 
   ProgressReporter& progress() { return progress_; }
+  /// Several processes: the tables are rank 0's; on the others every write is skipped.
+  void mute() { active_ = false; }
 
  private:
+  bool active_ = true;
   std::string dir_;
   StatisticsFile energy_;
   std::ofstream timesteps_, merges_;

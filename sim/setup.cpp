@@ -37,8 +37,15 @@ void Simulation::declare(Parameters& p) {
              .min = 0.0});
 }
 
-Simulation::Simulation(const Parameters& params)
+namespace {
+const ProcessGroup one_process;
+}  // namespace
+
+Simulation::Simulation(const Parameters& params) : Simulation(params, one_process) {}
+
+Simulation::Simulation(const Parameters& params, const ProcessGroup& processes)
     : params_(params),
+      processes_(processes),
       units_(units_from_params(params)),
       gravity_(GravityParams::from(params, units_.G)),
       ts_(TimestepParams::from(params)),
@@ -53,8 +60,10 @@ Simulation::Simulation(const Parameters& params)
   wall_start_ = now_seconds();
   cpu_start_ = process_cpu_seconds();
   last_checkpoint_wall_ = wall_start_;
+  if (!processes_.is_root()) outputs_.mute();
   std::filesystem::create_directories(out_dir_);
-  const int stale = remove_stale_temporaries(out_dir_) + remove_stale_temporaries(out_dir_ + "/restart");
+  // Only rank 0 writes files, so only it may take its own temporaries for an earlier run's.
+  const int stale = processes_.is_root() ? remove_stale_temporaries(out_dir_) + remove_stale_temporaries(out_dir_ + "/restart") : 0;
   if (stale > 0) log::info(log::format("removed %d unfinished file(s) left in %s by an earlier run", stale, out_dir_.c_str()));
 }
 
@@ -145,6 +154,7 @@ void Simulation::start() {
   ParticleStore& p = snap_.particles;
   gravity_.check_softening(p);
   setup_hydro();
+  keep_own_domain();
   const size_t ng = p.count(type_gas);
   for (size_t i = 0; i < ng; ++i)
     if (!(p.internal_energy[i] >= 0))
@@ -172,11 +182,13 @@ void Simulation::start() {
   assign_bins_and_open(all);
   const std::string cooling = has_gas_ ? cooling_.description() : "none";
   const size_t outputs = line_.sync_times().size() - 1;
-  log::info(log::format("protogal-sim: %zu particles, %s, %zu outputs, top step %g, cooling: %s, %d threads",
-                        p.size(), line_.span(line_.sync_times().front()).c_str(), outputs,
-                        line_.position().dt_top, cooling.c_str(), thread_count()));
+  log::info(log::format("protogal-sim: %zu particles, %s, %zu outputs, top step %g, cooling: %s, %d threads%s",
+                        total_particles(), line_.span(line_.sync_times().front()).c_str(), outputs,
+                        line_.position().dt_top, cooling.c_str(), thread_count(),
+                        processes_.size() > 1 ? log::format(" on each of %d processes", processes_.size()).c_str()
+                                              : ""));
   outputs_.progress().start(log::format("start: %zu particles (%zu gas), %s, %zu outputs, cooling: %s, %d threads",
-                                        p.size(), ng, line_.span(line_.sync_times().front()).c_str(), outputs,
+                                        total_particles(), ng, line_.span(line_.sync_times().front()).c_str(), outputs,
                                         cooling.c_str(), thread_count()));
 }
 

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "clock.hpp"
+#include "domain.hpp"
 #include "log.hpp"
 #include "periodic.hpp"
 
@@ -68,6 +69,11 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
   frame_ = line_.frame();
   {
     ScopedTimer t(timers_.tree);
+    if (processes_.size() > 1) {
+      // Each process's tree in the cube of all processes: the cells of the one tree.
+      const KeyCube cube = KeyCube::around(p.pos, 0, processes_);
+      tree_.set_root_cube(cube.centre, cube.side);
+    }
     gravity_.build_tree(tree_, p, frame_);
   }
   std::vector<uint32_t> gas;
@@ -85,8 +91,9 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
   {
     ScopedTimer t(timers_.walk);
     if (gravity_.params().enabled) {
-      const GravityStats s = gravity_.compute(p, tree_, which, use_old_acc);
+      const GravityStats s = gravity_.compute(p, tree_, which, use_old_acc, processes_);
       interactions_ += s.node_interactions + s.particle_interactions;
+      bytes_sent_ += s.bytes_sent;
       if (frame_.comoving && gravity_.periodic_box() == 0) {
         // Vacuum boundaries: the particles' comoving force plus (4 pi G / 3) rho_mean x, which
         // takes out the pull of the uniform background the isolated region stands in. x is
@@ -94,7 +101,7 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
         // the term sums to zero and momentum is conserved (docs/physics.md#comoving-runs).
         const Background& bg = line_.background();
         const double c = 0.5 * bg.cosmology().omega0 * bg.H0() * bg.H0();
-        const Vec3 centre = p.centre_of_mass();
+        const Vec3 centre = centre_of_mass();
         for (uint32_t i : which) p.acc[i] += c * (p.pos[i] - centre);
       }
     } else {
@@ -260,7 +267,8 @@ void Simulation::correct_long_range_kicks(int64_t sync_tick) {
 bool Simulation::do_step() {
   ParticleStore& p = snap_.particles;
   const size_t n = p.size();
-  const int64_t next = *std::min_element(step_end_.begin(), step_end_.end());  // the next step to end
+  // The next step to end, on any process.
+  const int64_t next = processes_.min(step_end_.empty() ? INT64_MAX : *std::min_element(step_end_.begin(), step_end_.end()));
   const double dt_step = double(next - line_.tick()) * line_.tick_length();
   const double dt_drift = line_.drift_factor(line_.tick(), next);
   std::vector<uint32_t> active;
@@ -287,7 +295,11 @@ bool Simulation::do_step() {
     ScopedTimer t(timers_.integrate);
     kick_all(active, [&](uint32_t i) { return std::pair{0.5 * double(step_begin_[i] + step_end_[i]), double(step_end_[i])}; });
   }
-  outputs_.step(st_.step, time(), dt_step, active.size(), interactions_ - before, wall_seconds());
+  if (processes_.size() == 1)
+    outputs_.step(st_.step, time(), dt_step, active.size(), interactions_ - before, wall_seconds());
+  else
+    outputs_.step(st_.step, time(), dt_step, size_t(processes_.sum(uint64_t(active.size()))),
+                  processes_.sum(interactions_ - before), wall_seconds());
   if (line_.tick() % bin_ticks(0) == 0) {  // a full synchronisation point
     const bool segment_end = line_.segment_done();
     write_statistics(segment_end);
@@ -298,6 +310,11 @@ bool Simulation::do_step() {
       std::fill(step_end_.begin(), step_end_.end(), 0);
     }
     if (merging_.enabled && has_gas_) merge_step(active);
+    if (processes_.size() > 1) {
+      redistribute();  // particles follow their places; every one is synchronised here
+      active.resize(snap_.particles.size());
+      std::iota(active.begin(), active.end(), 0u);
+    }
   }
   {
     ScopedTimer t(timers_.integrate);
@@ -314,20 +331,26 @@ void Simulation::write_statistics(bool force) {
   // Comoving runs integrate the Layzer-Irvine term at every full synchronisation point.
   if (!due && !line_.comoving()) return;
   ScopedTimer timer(timers_.stats);
-  const ParticleStore& p = snap_.particles;
-  GlobalStats s = compute_global_stats(p);
-  s.radiated = st_.radiated;
-  if (line_.comoving())
-    st_.layzer_irvine.update(s, p, t, scale_factor(), line_.background(), hydro_.gamma, gravity_.periodic_box() == 0);
+  on_whole_state([&] {
+    const ParticleStore& p = snap_.particles;
+    GlobalStats s = compute_global_stats(p);
+    s.radiated = st_.radiated;
+    if (line_.comoving())
+      st_.layzer_irvine.update(s, p, t, scale_factor(), line_.background(), hydro_.gamma, gravity_.periodic_box() == 0);
+    if (!due) return;
+    int lo = kMaxBin, hi = 0;
+    std::vector<char> used(kMaxBin + 1, 0);
+    for (auto b : p.time_bin) used[std::max<int>(0, b)] = 1;
+    for (int b = 0; b <= kMaxBin; ++b)
+      if (used[b]) { s.levels++; lo = std::min(lo, b); hi = std::max(hi, b); }
+    s.dt_min = std::ldexp(line_.position().dt_top, -hi);
+    outputs_.statistics(t, s, wall_seconds());
+    guard_stop_ = st_.guard.check(s, t, line_.comoving());
+  });
   if (!due) return;
-  int lo = kMaxBin, hi = 0;
-  std::vector<char> used(kMaxBin + 1, 0);
-  for (auto b : p.time_bin) used[std::max<int>(0, b)] = 1;
-  for (int b = 0; b <= kMaxBin; ++b)
-    if (used[b]) { s.levels++; lo = std::min(lo, b); hi = std::max(hi, b); }
-  s.dt_min = std::ldexp(line_.position().dt_top, -hi);
-  outputs_.statistics(t, s, wall_seconds());
-  guard_stop_ = st_.guard.check(s, t, line_.comoving());
+  // Several processes: rank 0 judged the sums; all stop together.
+  if (processes_.size() > 1 && processes_.any(!guard_stop_.empty()) && guard_stop_.empty())
+    guard_stop_ = "the conservation guard stopped the run (rank 0 says why)";
   if (stat_interval_ > 0)
     while (st_.next_stat_time <= t + tol) st_.next_stat_time += stat_interval_;
 }
@@ -353,16 +376,17 @@ void Simulation::write_state(const std::string& path) {
 void Simulation::write_output() {
   ScopedTimer t(timers_.io);
   const std::string path = log::format("%s/%s_%04d.hdf5", out_dir_.c_str(), basename_.c_str(), st_.next_snapshot);
-  write_state(path);
+  on_whole_state([&] { write_state(path); });
   log::info(line_.when(time()) + ": wrote " + path);
   ++st_.next_snapshot;
 }
 
 void Simulation::progress_line() {
   const double t = time();
+  const size_t active = size_t(processes_.sum(uint64_t(last_active_)));
   outputs_.progress().update(now_seconds(), wall_seconds(), line_.span(t), line_.fraction_done(t),
                              log::format("step %llu, active %zu / %zu", static_cast<unsigned long long>(st_.step),
-                                         last_active_, snap_.particles.size()),
+                                         active, total_particles()),
                              false);
 }
 
@@ -391,31 +415,35 @@ void Simulation::check_numerics(const std::vector<uint32_t>& which) {
 
 int Simulation::stop_on_fault() {
   const std::string path = out_dir_ + "/crash.hdf5";
-  write_state(path);
-  log::error(fault_ + "; the state is in " + path + " (Potential and Acceleration included)");
+  on_whole_state([&] { write_state(path); });
+  if (!fault_.empty()) log::error(fault_ + "; the state is in " + path + " (Potential and Acceleration included)");
   outputs_.timing(timers_, wall_seconds(), cpu_seconds(), counts());
   return 5;
 }
 
-RunCounts Simulation::counts() const { return {st_.step, woken_, st_.merges, interactions_}; }
+RunCounts Simulation::counts() const {
+  return {st_.step, woken_, st_.merges, interactions_, processes_.size(), processes_.sum(bytes_sent_)};
+}
 
 int Simulation::run() {
   while (true) {
     const bool more = do_step();
-    if (!fault_.empty()) return stop_on_fault();
+    if (processes_.any(!fault_.empty())) return stop_on_fault();
     if (!guard_stop_.empty()) {
       log::error(guard_stop_ + "; stopping");
       outputs_.timing(timers_, wall_seconds(), cpu_seconds(), counts());
       return 4;
     }
     if (!more) break;
-    const bool signalled = g_stop_signal.load() != 0;
+    // Several processes decide together: any one signalled, rank 0's file and clock.
+    const bool signalled = processes_.any(g_stop_signal.load() != 0);
     // GADGET's stop file: a file STOP in the output folder checkpoints and stops the run.
     std::error_code ec;
-    const bool stop_file = std::filesystem::remove(out_dir_ + "/STOP", ec);
+    const bool stop_file = processes_.any(processes_.is_root() && std::filesystem::remove(out_dir_ + "/STOP", ec));
     const bool stop_now = stop_file || (stop_after_steps_ > 0 && st_.step >= uint64_t(stop_after_steps_));
-    const bool periodic = checkpoint_interval_ > 0 && now_seconds() - last_checkpoint_wall_ > checkpoint_interval_;
-    const bool requested = g_checkpoint_signal.exchange(0) != 0;
+    const bool periodic = processes_.any(processes_.is_root() && checkpoint_interval_ > 0 &&
+                                         now_seconds() - last_checkpoint_wall_ > checkpoint_interval_);
+    const bool requested = processes_.any(g_checkpoint_signal.exchange(0) != 0);
     if (signalled || stop_now || periodic || requested) {
       write_checkpoint();
       last_checkpoint_wall_ = now_seconds();

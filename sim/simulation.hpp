@@ -12,6 +12,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,7 @@
 #include "merging/merging.hpp"
 #include "octree.hpp"
 #include "params.hpp"
+#include "processes.hpp"
 #include "run_output.hpp"
 #include "snapshot.hpp"
 #include "statistics.hpp"
@@ -55,6 +57,9 @@ class Simulation {
   static void declare(Parameters& p);
 
   explicit Simulation(const Parameters& params);
+  /// On the processes of `processes` (issue 15: collisionless isolated runs; each process
+  /// evolves the particles of its domain, rank 0 writes the files).
+  Simulation(const Parameters& params, const ProcessGroup& processes);
 
   /// Reads the initial conditions, computes the first forces, writes snapshot 0.
   void start();
@@ -111,11 +116,25 @@ class Simulation {
   void write_checkpoint();
   void write_checkpoint_file();
   std::string checkpoint_path() const;
+  void resume_whole();  ///< the latest good checkpoint, whole, on every process
   void resume_from(const std::string& checkpoint);
   double wall_seconds() const;
   double cpu_seconds() const;
   void progress_line();
   RunCounts counts() const;
+  // Several processes (domains.cpp). Each process holds the particles of its domain, in the
+  // order of the whole store (origin_: their indices there).
+  /// Every process holds the whole state (just read): each keeps its domain's particles.
+  void keep_own_domain();
+  /// Moves particles to the owners of their places now (at synchronisation points).
+  void redistribute();
+  /// Runs `f` on rank 0 with the whole state in the order of one process (the store and
+  /// the step ticks), for the statistics, snapshots and checkpoints; on one process, f().
+  void on_whole_state(const std::function<void()>& f);
+  /// The centre of mass of all processes' particles.
+  Vec3 centre_of_mass() const;
+  size_t total_particles() const;
+
   /// Checks the particles just given forces for NaN or infinite values, negative u or
   /// density and steps below TimeIntegration:min_step; sets fault_ naming the first.
   void check_numerics(const std::vector<uint32_t>& which);
@@ -123,6 +142,11 @@ class Simulation {
   int stop_on_fault();
 
   const Parameters& params_;
+  const ProcessGroup& processes_;
+  std::vector<uint64_t> origin_;  ///< several processes: each particle's index in the whole store
+  std::vector<int32_t> whole_owner_;    ///< in on_whole_state: the process of each particle (for checkpoints)
+  std::vector<int32_t> resumed_owner_;  ///< from a checkpoint: the process of each particle then
+  int resumed_processes_ = 1;           ///< ... and how many there were
   UnitSystem units_;
   Gravity gravity_;
   TimestepParams ts_;
@@ -144,6 +168,7 @@ class Simulation {
   int64_t stop_after_steps_ = 0;
   double wall_start_ = 0, cpu_start_ = 0, last_checkpoint_wall_ = 0;
   uint64_t interactions_ = 0;
+  uint64_t bytes_sent_ = 0;  ///< this process's gravity exchange so far (this run, not checkpointed)
   size_t last_active_ = 0;
   uint64_t woken_ = 0;  ///< particles whose step the limiter shortened
   std::string guard_stop_;  ///< why the conservation guard stops the run ("" while it goes on)

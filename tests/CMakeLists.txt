@@ -43,6 +43,9 @@ if(PROTOGAL_MPI)
   add_executable(protogal_mpi_tests test_processes.cpp test_gravity_processes.cpp)
   target_link_libraries(protogal_mpi_tests PRIVATE protogal_sim protogal_ics GTest::gtest)
   add_test(NAME mpi_unit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_unit.sh $<TARGET_FILE:protogal_mpi_tests>)
+  # protogal-sim on 1, 2 and 4 processes: a King model, restarts across process counts.
+  add_test(NAME mpi_sim COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_sim.sh ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(mpi_sim PROPERTIES TIMEOUT 300)
   # protogal-fof on 1, 2 and 4 processes: identical catalogues, the groups of brute force.
   add_test(NAME mpi_fof COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_fof.sh ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(mpi_fof PROPERTIES TIMEOUT 300)

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# The MPI build under mpirun (issue 15, its first step): one process gives the same bits as
-# a run started without mpirun; protogal-sim started as two processes says, once, that it
-# runs on one, exits with status 2 and writes nothing. (protogal-fof runs on several:
-# mpi_fof.sh.)
+# The MPI build under mpirun with gas (issue 15): one process gives the same bits as a run
+# started without mpirun; on two processes, which SPH does not run on yet, protogal-sim says
+# so, exits with status 2 and writes nothing. (Collisionless runs on several processes:
+# mpi_sim.sh; protogal-fof: mpi_fof.sh.)
 # Usage: mpi_processes.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
@@ -31,10 +31,10 @@ set +e
 run mpi -np 2 "$bin/protogal-sim" -P Output:directory=two > out.txt 2> err.txt
 rc=$?
 set -e
-said=$(grep -c "protogal-sim: error: started as 2 processes, but it runs on one process" err.txt || true)
-if [ "$rc" -ne 0 ] && [ "$said" -eq 1 ] && [ ! -e two ]; then
-  echo "ok   protogal-sim as 2 processes: status $rc, said once, nothing written"
+said=$(grep -c "protogal-sim: error: 'ics.hdf5' holds gas: SPH on several processes is not implemented yet" err.txt || true)
+if [ "$rc" -eq 2 ] && [ "$said" -ge 1 ] && [ -z "$(ls -A two 2>/dev/null)" ]; then
+  echo "ok   protogal-sim with gas as 2 processes: status $rc, the file and the reason named, nothing written"
 else
-  echo "FAIL protogal-sim as 2 processes: status $rc, said $said times; $(cat err.txt)"; fail=1
+  echo "FAIL protogal-sim with gas as 2 processes: status $rc, said $said times; $(cat err.txt)"; fail=1
 fi
 exit $fail

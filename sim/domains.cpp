@@ -1,0 +1,189 @@
+// The integrator on several processes (issue 15): each process evolves the particles of its
+// domain (core/domain), gravity sums across the processes (Gravity::compute with the
+// group), and what needs every particle at once (statistics, snapshots, checkpoints) runs
+// on rank 0 with the whole state gathered in the order of one process. Collisionless
+// isolated runs for now: gas (its neighbours across domains) and TreePM (the mesh across
+// processes) are refused on more than one process.
+#include <algorithm>
+#include <numeric>
+
+#include "domain.hpp"
+#include "error.hpp"
+#include "log.hpp"
+#include "simulation.hpp"
+
+namespace protogal {
+
+namespace {
+
+/// Everything the integrator keeps of a collisionless particle, for moving and gathering it.
+struct ParticleRecord {
+  uint64_t origin, id;
+  double mass, pos[3], vel[3], acc[3], pot;
+  int64_t step_begin, step_end;
+  int32_t process;  ///< the process that holds it
+  uint8_t type, softening_class;
+  int8_t time_bin;
+};
+
+ParticleRecord record_of(const ParticleStore& p, size_t i, uint64_t origin, int64_t begin, int64_t end,
+                         int process) {
+  ParticleRecord r{};
+  r.origin = origin;
+  r.process = process;
+  r.id = p.id[i];
+  r.mass = p.mass[i];
+  for (int d = 0; d < 3; ++d) {
+    r.pos[d] = p.pos[i][d];
+    r.vel[d] = p.vel[i][d];
+    r.acc[d] = p.acc[i][d];
+  }
+  r.pot = p.pot[i];
+  r.step_begin = begin;
+  r.step_end = end;
+  r.type = p.type[i];
+  r.softening_class = p.softening_class[i];
+  r.time_bin = p.time_bin[i];
+  return r;
+}
+
+/// A store (no gas) and the step ticks from records sorted by origin.
+void store_from(const std::vector<ParticleRecord>& recs, ParticleStore& p, std::vector<int64_t>& begin,
+                std::vector<int64_t>& end, std::vector<uint64_t>* origin, std::vector<int32_t>* process = nullptr) {
+  p = ParticleStore{};
+  p.resize(recs.size(), 0);
+  begin.resize(recs.size());
+  end.resize(recs.size());
+  if (origin) origin->resize(recs.size());
+  if (process) process->resize(recs.size());
+  for (size_t i = 0; i < recs.size(); ++i) {
+    const ParticleRecord& r = recs[i];
+    p.id[i] = r.id;
+    p.mass[i] = r.mass;
+    p.pos[i] = Vec3(r.pos[0], r.pos[1], r.pos[2]);
+    p.vel[i] = Vec3(r.vel[0], r.vel[1], r.vel[2]);
+    p.acc[i] = Vec3(r.acc[0], r.acc[1], r.acc[2]);
+    p.pot[i] = r.pot;
+    p.type[i] = r.type;
+    p.softening_class[i] = r.softening_class;
+    p.time_bin[i] = r.time_bin;
+    begin[i] = r.step_begin;
+    end[i] = r.step_end;
+    if (origin) (*origin)[i] = r.origin;
+    if (process) (*process)[i] = r.process;
+  }
+}
+
+bool by_origin(const ParticleRecord& a, const ParticleRecord& b) { return a.origin < b.origin; }
+
+}  // namespace
+
+void Simulation::keep_own_domain() {
+  if (processes_.size() == 1) return;
+  ParticleStore& p = snap_.particles;
+  if (has_gas_)
+    throw InputError("'" + params_.string("InitialConditions", "file") +
+                     "' holds gas: SPH on several processes is not implemented yet (issue 15); run it as one process, "
+                     "with OMP_NUM_THREADS threads");
+  if (gravity_.periodic_box() > 0)
+    throw InputError("'" + params_.string("InitialConditions", "file") +
+                     "' is a periodic box: TreePM on several processes is not implemented yet (issue 15); run it as "
+                     "one process, with OMP_NUM_THREADS threads");
+  if (p.size() < size_t(processes_.size()))
+    throw InputError(log::format("%zu particles cannot be shared by %d processes", p.size(), processes_.size()));
+  // Every process holds the whole state. A checkpoint of as many processes says who held
+  // what (so a resumed run takes the steps of an uninterrupted one); otherwise the cuts are
+  // found from a slice each, as if each had read a share, and every process keeps what it owns.
+  std::vector<int32_t> owner(p.size());
+  const bool recorded = resumed_owner_.size() == p.size() && resumed_processes_ == processes_.size() &&
+                        std::all_of(resumed_owner_.begin(), resumed_owner_.end(),
+                                    [&](int32_t r) { return r >= 0 && r < processes_.size(); });
+  if (recorded) {
+    owner = resumed_owner_;
+  } else {
+    std::vector<Vec3> slice;
+    for (size_t i = size_t(processes_.rank()); i < p.size(); i += size_t(processes_.size())) slice.push_back(p.pos[i]);
+    const KeyCube cube = KeyCube::around(slice, 0, processes_);
+    std::vector<uint64_t> keys(slice.size());
+    for (size_t k = 0; k < slice.size(); ++k) keys[k] = cube.key(slice[k]);
+    const Domain domain = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), processes_);
+    for (size_t i = 0; i < p.size(); ++i) owner[i] = domain.owner(cube.key(p.pos[i]));
+  }
+  resumed_owner_.clear();
+  std::vector<ParticleRecord> mine;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (owner[i] == processes_.rank())
+      mine.push_back(record_of(p, i, i, step_begin_.empty() ? 0 : step_begin_[i], step_end_.empty() ? 0 : step_end_[i],
+                               owner[i]));
+  const bool had_ticks = !step_begin_.empty();
+  store_from(mine, p, step_begin_, step_end_, &origin_);
+  if (!had_ticks) {
+    step_begin_.clear();
+    step_end_.clear();
+  }
+  if (processes_.any(p.size() == 0))
+    throw InputError(log::format("%zu particles leave a process of %d without any", total_particles(),
+                                 processes_.size()));
+}
+
+void Simulation::redistribute() {
+  if (processes_.size() == 1) return;
+  const ParticleStore& p = snap_.particles;
+  const KeyCube cube = KeyCube::around(p.pos, 0, processes_);
+  std::vector<uint64_t> keys(p.size());
+  for (size_t i = 0; i < p.size(); ++i) keys[i] = cube.key(p.pos[i]);
+  const Domain domain = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), processes_);
+  std::vector<ParticleRecord> out(p.size());
+  std::vector<int> dest(p.size());
+  for (size_t i = 0; i < p.size(); ++i) {
+    out[i] = record_of(p, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank());
+    dest[i] = domain.owner(keys[i]);
+  }
+  std::vector<size_t> from;
+  std::vector<ParticleRecord> mine = send_to_owners(std::move(out), dest, processes_, &from);
+  merge_runs(mine, from, by_origin);
+  store_from(mine, snap_.particles, step_begin_, step_end_, &origin_);
+}
+
+void Simulation::on_whole_state(const std::function<void()>& f) {
+  if (processes_.size() == 1) {
+    f();
+    return;
+  }
+  const ParticleStore& p = snap_.particles;
+  std::vector<ParticleRecord> mine(p.size());
+  for (size_t i = 0; i < p.size(); ++i)
+    mine[i] = record_of(p, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank());
+  std::vector<size_t> counts;
+  std::vector<ParticleRecord> all = processes_.gather(mine, &counts);
+  if (!processes_.is_root()) return;
+  merge_runs(all, counts, by_origin);
+  ParticleStore whole;
+  std::vector<int64_t> begin, end;
+  store_from(all, whole, begin, end, nullptr, &whole_owner_);
+  std::swap(whole, snap_.particles);
+  std::swap(begin, step_begin_);
+  std::swap(end, step_end_);
+  f();
+  std::swap(whole, snap_.particles);
+  std::swap(begin, step_begin_);
+  std::swap(end, step_end_);
+  whole_owner_.clear();
+}
+
+Vec3 Simulation::centre_of_mass() const {
+  const ParticleStore& p = snap_.particles;
+  if (processes_.size() == 1) return p.centre_of_mass();
+  double sums[4];
+  for (int c = 0; c < 4; ++c)
+    sums[c] = processes_.in_rank_order(0.0, [&](double s) {
+      for (size_t i = 0; i < p.size(); ++i) s += c < 3 ? p.mass[i] * p.pos[i][c] : p.mass[i];
+      return s;
+    });
+  if (!(sums[3] > 0)) return Vec3::Zero();
+  return Vec3(sums[0], sums[1], sums[2]) / sums[3];
+}
+
+size_t Simulation::total_particles() const { return size_t(processes_.sum(uint64_t(snap_.particles.size()))); }
+
+}  // namespace protogal

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# protogal-sim on several processes (issue 15): a King model (N = 2000, theta = 0.5,
+# individual steps) alone and on 1, 2 and 4 processes, and restarts across process counts.
+#  - one process under mpirun: the bits of the run without it;
+#  - 2 and 4 processes: every row of energy.csv within 1e-4 of |E_tot| of one process;
+#  - a run stopped and resumed on as many processes: the bits of the uninterrupted run;
+#  - 4 -> 2 and 2 -> 4 processes across a checkpoint: energies within 1e-4 of one process;
+#  - yt opens the snapshots rank 0 wrote.
+# Usage: mpi_sim.sh BIN_DIR
+source "$(dirname "$0")/script_setup.sh" "$1"
+cd "$work"
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
+mpi() { mpirun --oversubscribe -np "$@"; }
+"$bin/protogal-ics" king -q -o ics.hdf5 -P King:N=2000
+sim=(-q "$here/../pipelines/king/sim.yml" -P InitialConditions:file=ics.hdf5 -P TimeIntegration:time_end=0.5
+     -P Gravity:theta=0.5 -P Output:delta_time=0.25)
+stop() {  # NP DIR: stopped after 25 steps with a checkpoint (status 3)
+  local rc=0
+  mpi "$1" "$bin/protogal-sim" "${sim[@]}" -P Output:directory="$2" -P Restart:stop_after_steps=25 2> /dev/null || rc=$?
+  [ "$rc" -eq 3 ] || { echo "FAIL the stopped run on $1 processes ended with status $rc, not 3"; exit 1; }
+}
+"$bin/protogal-sim" "${sim[@]}" -P Output:directory=alone
+for np in 1 2 4; do mpi $np "$bin/protogal-sim" "${sim[@]}" -P Output:directory=np$np; done
+stop 4 resume44 && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume44 --restart
+stop 4 resume42 && mpi 2 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume42 --restart
+stop 2 resume24 && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume24 --restart
+"$py" - "$here" <<'PY'
+import os, sys
+import h5py, numpy as np
+sys.path.insert(0, sys.argv[1])
+from checks import check, finish
+
+def energies(d):
+    rows = [l for l in open(f"{d}/energy.csv") if not l.startswith("#")]
+    cols = rows[0].strip().split(",")
+    data = np.array([[float(x) for x in r.split(",")] for r in rows[1:]])
+    return data[:, cols.index("time")], data[:, cols.index("E_tot")], data[:, cols.index("E_kin")]
+
+def same_bits(a, b):
+    for n in sorted(os.listdir(a)):
+        if not n.endswith(".hdf5"):
+            continue
+        fa, fb = h5py.File(f"{a}/{n}", "r"), h5py.File(f"{b}/{n}", "r")
+        for k in ("Coordinates", "Velocities", "Acceleration", "Potential"):
+            if not np.array_equal(fa[f"PartType1/{k}"][()], fb[f"PartType1/{k}"][()]):
+                return False
+    return True
+
+t1, e1, k1 = energies("alone")
+scale = abs(e1[0])
+check("one process under mpirun: the bits of the run without it", same_bits("alone", "np1"))
+print(f"     (one process alone: E_tot changes by {abs(e1[-1] - e1[0]) / scale:.1e} of |E_tot| from t = 0 to 0.5)")
+for d in ("np2", "np4", "resume42", "resume24"):
+    t, e, k = energies(d)
+    ok = len(t) == len(t1) and np.allclose(t, t1)
+    de = np.max(np.abs(e - e1)) / scale if ok else np.inf
+    dk = np.max(np.abs(k - k1)) / scale if ok else np.inf
+    check(f"{d}: every row of energy.csv within 1e-4 of one process (E_tot {de:.1e}, E_kin {dk:.1e} of |E_tot|)",
+          ok and de <= 1e-4 and dk <= 1e-4)
+check("4 processes stopped and resumed on 4: the bits of the uninterrupted run", same_bits("np4", "resume44"))
+import yt
+yt.set_log_level(50)
+ds = yt.load("np4/snap_0002.hdf5")
+ad = ds.all_data()
+check("yt opens the snapshot 4 processes wrote: all 2000 particles", int(ad["all", "particle_mass"].size) == 2000)
+finish()
+PY
