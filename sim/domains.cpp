@@ -81,7 +81,7 @@ bool by_origin(const ParticleRecord& a, const ParticleRecord& b) { return a.orig
 void Simulation::keep_own_domain() {
   if (processes_.size() == 1) return;
   ParticleStore& p = snap_.particles;
-  if (has_gas_)
+  if (processes_.any(has_gas_))
     throw InputError("'" + params_.string("InitialConditions", "file") +
                      "' holds gas: SPH on several processes is not implemented yet (issue 15); run it as one process, "
                      "with OMP_NUM_THREADS threads");
@@ -89,11 +89,21 @@ void Simulation::keep_own_domain() {
     throw InputError("'" + params_.string("InitialConditions", "file") +
                      "' is a periodic box: TreePM on several processes is not implemented yet (issue 15); run it as "
                      "one process, with OMP_NUM_THREADS threads");
-  if (p.size() < size_t(processes_.size()))
-    throw InputError(log::format("%zu particles cannot be shared by %d processes", p.size(), processes_.size()));
-  // Every process holds the whole state. A checkpoint of as many processes says who held
-  // what (so a resumed run takes the steps of an uninterrupted one); otherwise the cuts are
-  // found from a slice each, as if each had read a share, and every process keeps what it owns.
+  const size_t total = origin_.empty() ? p.size() : total_particles();
+  if (total < size_t(processes_.size()))
+    throw InputError(log::format("%zu particles cannot be shared by %d processes", total, processes_.size()));
+  if (!origin_.empty()) {  // a share of the initial conditions on each process
+    step_begin_.assign(p.size(), 0);
+    step_end_.assign(p.size(), 0);
+    redistribute();
+    if (processes_.any(p.size() == 0))
+      throw InputError(log::format("%zu particles leave a process of %d without any", total_particles(),
+                                   processes_.size()));
+    return;
+  }
+  // Otherwise every process holds the whole state of a checkpoint. One of as many processes
+  // says who held what (so a resumed run takes the steps of an uninterrupted one); else the
+  // cuts are found from a slice each, as if each had read a share, and each keeps its own.
   std::vector<int32_t> owner(p.size());
   const bool recorded = resumed_owner_.size() == p.size() && resumed_processes_ == processes_.size() &&
                         std::all_of(resumed_owner_.begin(), resumed_owner_.end(),

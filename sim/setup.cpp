@@ -98,7 +98,14 @@ double Simulation::read_initial_conditions() {
   const std::string ic = params_.string("InitialConditions", "file");
   {
     ScopedTimer t(timers_.io);
-    snap_ = read_snapshot(ic);
+    if (processes_.size() == 1) {
+      snap_ = read_snapshot(ic);
+    } else {  // each process reads its share; keep_own_domain sends the particles to their owners
+      SnapshotShare share = read_snapshot_share(ic, processes_.rank(), processes_.size());
+      origin_.resize(share.snap.particles.size());
+      for (size_t i = 0; i < origin_.size(); ++i) origin_[i] = share.whole_index(i);
+      snap_ = std::move(share.snap);
+    }
   }
   const SnapshotHeader& hd = snap_.header;
   const auto& fu = hd.units;

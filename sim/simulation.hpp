@@ -124,7 +124,8 @@ class Simulation {
   RunCounts counts() const;
   // Several processes (domains.cpp). Each process holds the particles of its domain, in the
   // order of the whole store (origin_: their indices there).
-  /// Every process holds the whole state (just read): each keeps its domain's particles.
+  /// After reading: from a share of the initial conditions on each process (origin_ set),
+  /// or the whole state of a checkpoint on every one, each keeps its domain's particles.
   void keep_own_domain();
   /// Moves particles to the owners of their places now (at synchronisation points).
   void redistribute();
