@@ -636,13 +636,21 @@ void Gravity::add_long_range(ParticleStore& p, const std::vector<uint32_t>& acti
 
 namespace {
 
-/// What a process publishes of its tree: the root, which stands for all its particles in
-/// the groups of other processes that accept it whole.
-struct RootSummary {
+/// What a process publishes of its tree: its top nodes (a cut of at most 1/64 of its
+/// particles each, together all of them), which stand for that process in the groups of
+/// other processes that accept every one of them.
+struct TopNode {
   OctreeNode node;
   WalkNode walk;
-  uint32_t empty;
 };
+
+/// The top nodes of a tree: its nodes of at most n/64 particles whose parents hold more.
+std::vector<TopNode> top_nodes(const Octree& tree, const std::vector<WalkNode>& walk) {
+  std::vector<TopNode> out;
+  if (tree.nodes().empty()) return out;
+  for (uint32_t i : tree.groups(int(std::max<size_t>(1, tree.size() / 64)))) out.push_back({tree.nodes()[i], walk[i]});
+  return out;
+}
 
 /// A target of another process: its position and softening support.
 struct ExportedTarget {
@@ -671,15 +679,12 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   const float GoverAlpha = float(params_.G / params_.force_tolerance);
   const Periodic isolated;
 
-  // 1. Every process's root; a group that accepts a process's root whole takes that
-  //    process's force from it here, the others are sent there.
-  RootSummary mine{};
-  mine.empty = tree.nodes().empty();
-  if (!mine.empty) {
-    mine.node = tree.nodes()[0];
-    mine.walk = walk_[0];
-  }
-  const std::vector<RootSummary> roots = processes.all_gather(std::vector<RootSummary>{mine});
+  // 1. Every process's top nodes; a group that accepts all of a process's top nodes takes
+  //    that process's force from their multipoles here, the others are sent there.
+  std::vector<size_t> top_counts;
+  const std::vector<TopNode> tops = processes.all_gather(top_nodes(tree, walk_), &top_counts);
+  std::vector<size_t> top_first(static_cast<size_t>(R) + 1, 0);
+  for (int r = 0; r < R; ++r) top_first[size_t(r) + 1] = top_first[size_t(r)] + top_counts[size_t(r)];
   std::vector<std::vector<GroupGeometry>> send_groups(static_cast<size_t>(R));
   std::vector<std::vector<uint32_t>> send_counts(static_cast<size_t>(R));
   std::vector<std::vector<ExportedTarget>> send_targets(static_cast<size_t>(R));
@@ -687,7 +692,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   // Contributions of each other process to each target, added in rank order at the end.
   std::vector<std::vector<PartialForce>> from(static_cast<size_t>(R));
   for (int r = 0; r < R; ++r) {
-    if (r == me || roots[size_t(r)].empty) continue;
+    if (r == me || top_counts[size_t(r)] == 0) continue;
     from[size_t(r)].assign(own.targets.size(), PartialForce{{0, 0, 0, 0}});
     std::vector<uint8_t> whole(n_groups);
 #pragma omp parallel
@@ -696,12 +701,23 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
 #pragma omp for schedule(dynamic, 16)
       for (size_t gg = 0; gg < n_groups; ++gg) {
         const GroupGeometry& g = own.geometry[gg];
-        const RootSummary& root = roots[size_t(r)];
-        const Verdict v = judge(root.walk, g, theta2, GoverAlpha, relative && g.amin > 0, isolated);
-        if (!(v.accept && v.newtonian)) continue;
-        whole[gg] = 1;
         L.clear();
-        push_node(root.node, root.walk, true, g, isolated, L);
+        bool all = true;
+        for (size_t c = top_first[size_t(r)]; c < top_first[size_t(r) + 1] && all; ++c) {
+          const TopNode& top = tops[c];
+          const Verdict v = judge(top.walk, g, theta2, GoverAlpha, relative && g.amin > 0, isolated);
+          if (v.accept && v.newtonian) {
+            push_node(top.node, top.walk, true, g, isolated, L);
+          } else if (top.walk.count == 1 && v.newtonian) {  // a lone particle, outside every softening
+            const size_t k = L.far.push();
+            for (int d = 0; d < 3; ++d) L.far[d][k] = float(top.node.com[d] - g.c[d]);
+            L.far[3][k] = float(top.node.mass);
+          } else {
+            all = false;
+          }
+        }
+        if (!all) continue;
+        whole[gg] = 1;
         for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
           const uint32_t k = own.targets[t];
           double out[4];

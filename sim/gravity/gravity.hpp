@@ -91,8 +91,8 @@ class Gravity {
   GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc);
   /// The same on R processes, each with its own particles and a tree over them (issue 15).
   /// A target's force is its own tree's sum plus, for every other process, either that
-  /// process's root as one multipole (when the target's group accepts it whole) or the sum
-  /// that process makes on its tree for the group, which is sent there (GADGET's export).
+  /// process's top nodes as multipoles (when the target's group accepts all of them) or the
+  /// sum that process makes on its tree for the group, which is sent there (GADGET's export).
   /// The opening test and softening are those of one process; the parts are added in rank
   /// order, so the bits depend on R but not on timing. Isolated runs only, for now.
   GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc,
