@@ -92,45 +92,26 @@ void Simulation::keep_own_domain() {
   const size_t total = origin_.empty() ? p.size() : total_particles();
   if (total < size_t(processes_.size()))
     throw InputError(log::format("%zu particles cannot be shared by %d processes", total, processes_.size()));
+  bool recorded = false;
   if (!origin_.empty()) {  // a share of the initial conditions on each process
     step_begin_.assign(p.size(), 0);
     step_end_.assign(p.size(), 0);
-    redistribute();
-    if (processes_.any(p.size() == 0))
-      throw InputError(log::format("%zu particles leave a process of %d without any", total_particles(),
-                                   processes_.size()));
-    return;
-  }
-  // Otherwise every process holds the whole state of a checkpoint. One of as many processes
-  // says who held what (so a resumed run takes the steps of an uninterrupted one); else the
-  // cuts are found from a slice each, as if each had read a share, and each keeps its own.
-  std::vector<int32_t> owner(p.size());
-  const bool recorded = resumed_owner_.size() == p.size() && resumed_processes_ == processes_.size() &&
-                        std::all_of(resumed_owner_.begin(), resumed_owner_.end(),
-                                    [&](int32_t r) { return r >= 0 && r < processes_.size(); });
-  if (recorded) {
-    owner = resumed_owner_;
   } else {
-    std::vector<Vec3> slice;
-    for (size_t i = size_t(processes_.rank()); i < p.size(); i += size_t(processes_.size())) slice.push_back(p.pos[i]);
-    const KeyCube cube = KeyCube::around(slice, 0, processes_);
-    std::vector<uint64_t> keys(slice.size());
-    for (size_t k = 0; k < slice.size(); ++k) keys[k] = cube.key(slice[k]);
-    const Domain domain = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), processes_);
-    for (size_t i = 0; i < p.size(); ++i) owner[i] = domain.owner(cube.key(p.pos[i]));
+    // The whole state of a checkpoint on every process. One of as many processes says who
+    // held what, so that a resumed run takes the steps of an uninterrupted one; otherwise
+    // each keeps every R-th particle, as if it had read a share, and they move below.
+    recorded = resumed_owner_.size() == p.size() && resumed_processes_ == processes_.size() &&
+               std::all_of(resumed_owner_.begin(), resumed_owner_.end(),
+                           [&](int32_t r) { return r >= 0 && r < processes_.size(); });
+    std::vector<ParticleRecord> mine;
+    for (size_t i = 0; i < p.size(); ++i) {
+      const int owner = recorded ? resumed_owner_[i] : int(i % size_t(processes_.size()));
+      if (owner == processes_.rank()) mine.push_back(record_of(p, i, i, step_begin_[i], step_end_[i], owner));
+    }
+    store_from(mine, p, step_begin_, step_end_, &origin_);
+    resumed_owner_.clear();
   }
-  resumed_owner_.clear();
-  std::vector<ParticleRecord> mine;
-  for (size_t i = 0; i < p.size(); ++i)
-    if (owner[i] == processes_.rank())
-      mine.push_back(record_of(p, i, i, step_begin_.empty() ? 0 : step_begin_[i], step_end_.empty() ? 0 : step_end_[i],
-                               owner[i]));
-  const bool had_ticks = !step_begin_.empty();
-  store_from(mine, p, step_begin_, step_end_, &origin_);
-  if (!had_ticks) {
-    step_begin_.clear();
-    step_end_.clear();
-  }
+  if (!recorded) redistribute();
   if (processes_.any(p.size() == 0))
     throw InputError(log::format("%zu particles leave a process of %d without any", total_particles(),
                                  processes_.size()));
