@@ -127,6 +127,7 @@ void Simulation::write_checkpoint_file() {
     if (line_.comoving()) h5::write_dataset(g.get(), "hydro_acc", flatten(hydro_acc_).data(), ng, 3);
     if (!whole_owner_.empty()) {  // several processes: who held each particle
       h5::write_dataset(g.get(), "process", whole_owner_.data(), n);
+      h5::write_dataset(g.get(), "work", whole_work_.data(), n);
       h5::write_attr(g.get(), "processes", int32_t(processes_.size()));
     }
     if (gravity_.periodic_box() > 0) {
@@ -227,9 +228,11 @@ void Simulation::resume_from(const std::string& path) {
   step_begin_.assign(b.begin(), b.end());
   step_end_.assign(e.begin(), e.end());
   resumed_owner_.clear();
+  resumed_work_.clear();
   resumed_processes_ = 1;
   if (h5::exists(g.get(), "process")) {
     resumed_owner_ = h5::read_i32s(g.get(), "process", n, w);
+    resumed_work_ = h5::read_u64s(g.get(), "work", n, w);
     resumed_processes_ = int(h5::read_attr_int(g.get(), "processes", w));
   }
   p.check_consistent();

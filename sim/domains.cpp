@@ -21,14 +21,16 @@ struct ParticleRecord {
   uint64_t origin, id;
   double mass, pos[3], vel[3], acc[3], pot;
   int64_t step_begin, step_end;
+  uint64_t work;    ///< gravity interactions since the domains were last cut
   int32_t process;  ///< the process that holds it
   uint8_t type, softening_class;
   int8_t time_bin;
 };
 
 ParticleRecord record_of(const ParticleStore& p, size_t i, uint64_t origin, int64_t begin, int64_t end,
-                         int process) {
+                         int process, uint64_t work = 0) {
   ParticleRecord r{};
+  r.work = work;
   r.origin = origin;
   r.process = process;
   r.id = p.id[i];
@@ -49,13 +51,15 @@ ParticleRecord record_of(const ParticleStore& p, size_t i, uint64_t origin, int6
 
 /// A store (no gas) and the step ticks from records sorted by origin.
 void store_from(const std::vector<ParticleRecord>& recs, ParticleStore& p, std::vector<int64_t>& begin,
-                std::vector<int64_t>& end, std::vector<uint64_t>* origin, std::vector<int32_t>* process = nullptr) {
+                std::vector<int64_t>& end, std::vector<uint64_t>* origin, std::vector<int32_t>* process = nullptr,
+                std::vector<uint64_t>* work = nullptr) {
   p = ParticleStore{};
   p.resize(recs.size(), 0);
   begin.resize(recs.size());
   end.resize(recs.size());
   if (origin) origin->resize(recs.size());
   if (process) process->resize(recs.size());
+  if (work) work->resize(recs.size());
   for (size_t i = 0; i < recs.size(); ++i) {
     const ParticleRecord& r = recs[i];
     p.id[i] = r.id;
@@ -71,6 +75,7 @@ void store_from(const std::vector<ParticleRecord>& recs, ParticleStore& p, std::
     end[i] = r.step_end;
     if (origin) (*origin)[i] = r.origin;
     if (process) (*process)[i] = r.process;
+    if (work) (*work)[i] = r.work;
   }
 }
 
@@ -106,10 +111,13 @@ void Simulation::keep_own_domain() {
     std::vector<ParticleRecord> mine;
     for (size_t i = 0; i < p.size(); ++i) {
       const int owner = recorded ? resumed_owner_[i] : int(i % size_t(processes_.size()));
-      if (owner == processes_.rank()) mine.push_back(record_of(p, i, i, step_begin_[i], step_end_[i], owner));
+      if (owner == processes_.rank())
+        mine.push_back(record_of(p, i, i, step_begin_[i], step_end_[i], owner,
+                                 recorded && resumed_work_.size() == p.size() ? resumed_work_[i] : 0));
     }
-    store_from(mine, p, step_begin_, step_end_, &origin_);
+    store_from(mine, p, step_begin_, step_end_, &origin_, nullptr, &work_);
     resumed_owner_.clear();
+    resumed_work_.clear();
   }
   if (!recorded) redistribute();
   if (processes_.any(p.size() == 0))
@@ -120,10 +128,14 @@ void Simulation::keep_own_domain() {
 void Simulation::redistribute() {
   if (processes_.size() == 1) return;
   const ParticleStore& p = snap_.particles;
+  work_.resize(p.size(), 0);
   const KeyCube cube = KeyCube::around(p.pos, 0, processes_);
-  std::vector<uint64_t> keys(p.size());
-  for (size_t i = 0; i < p.size(); ++i) keys[i] = cube.key(p.pos[i]);
-  const Domain domain = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), processes_);
+  std::vector<uint64_t> keys(p.size()), weight(p.size());
+  for (size_t i = 0; i < p.size(); ++i) {
+    keys[i] = cube.key(p.pos[i]);
+    weight[i] = 1 + work_[i];
+  }
+  const Domain domain = Domain::balanced(cube, keys, weight, processes_);
   std::vector<ParticleRecord> out(p.size());
   std::vector<int> dest(p.size());
   for (size_t i = 0; i < p.size(); ++i) {
@@ -134,6 +146,22 @@ void Simulation::redistribute() {
   std::vector<ParticleRecord> mine = send_to_owners(std::move(out), dest, processes_, &from);
   merge_runs(mine, from, by_origin);
   store_from(mine, snap_.particles, step_begin_, step_end_, &origin_);
+  work_.assign(snap_.particles.size(), 0);  // the next cut weighs the work done from now on
+  ++rebalances_;
+}
+
+void Simulation::rebalance_if_needed() {
+  work_.resize(snap_.particles.size(), 0);
+  uint64_t mine = 0;
+  for (uint64_t w : work_) mine += w;
+  const std::vector<uint64_t> all = processes_.all_gather(std::vector<uint64_t>{mine});
+  const double mean = double(std::accumulate(all.begin(), all.end(), uint64_t(0))) / double(all.size());
+  const double busiest = double(*std::max_element(all.begin(), all.end()));
+  if (mean > 0 && busiest <= (1 + imbalance_limit_) * mean) {
+    std::fill(work_.begin(), work_.end(), 0);  // balanced: measure the next top step afresh
+    return;
+  }
+  redistribute();
 }
 
 void Simulation::on_whole_state(const std::function<void()>& f) {
@@ -142,16 +170,17 @@ void Simulation::on_whole_state(const std::function<void()>& f) {
     return;
   }
   const ParticleStore& p = snap_.particles;
+  work_.resize(p.size(), 0);
   std::vector<ParticleRecord> mine(p.size());
   for (size_t i = 0; i < p.size(); ++i)
-    mine[i] = record_of(p, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank());
+    mine[i] = record_of(p, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank(), work_[i]);
   std::vector<size_t> counts;
   std::vector<ParticleRecord> all = processes_.gather(mine, &counts);
   if (!processes_.is_root()) return;
   merge_runs(all, counts, by_origin);
   ParticleStore whole;
   std::vector<int64_t> begin, end;
-  store_from(all, whole, begin, end, nullptr, &whole_owner_);
+  store_from(all, whole, begin, end, nullptr, &whole_owner_, &whole_work_);
   std::swap(whole, snap_.particles);
   std::swap(begin, step_begin_);
   std::swap(end, step_end_);
@@ -160,6 +189,7 @@ void Simulation::on_whole_state(const std::function<void()>& f) {
   std::swap(begin, step_begin_);
   std::swap(end, step_end_);
   whole_owner_.clear();
+  whole_work_.clear();
 }
 
 Vec3 Simulation::centre_of_mass() const {

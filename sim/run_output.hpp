@@ -26,6 +26,7 @@ struct RunCounts {
   uint64_t steps = 0, woken = 0, merges = 0, interactions = 0;
   int processes = 1;
   uint64_t bytes_sent = 0;  ///< several processes: gravity's exported targets and their sums, all processes
+  uint64_t rebalances = 0;  ///< ... and how often the domains were cut afresh
 };
 
 class RunOutputs {

@@ -32,6 +32,11 @@ void Simulation::declare(Parameters& p) {
              .unit = "internal time", .doc = "interval between rows of energy.csv (0: every top step)", .min = 0.0});
   p.declare({.section = "Restart", .key = "wall_interval_s", .type = ParamType::real, .default_value = "3600",
              .unit = "s", .doc = "wall-clock interval between checkpoints (0: only on a signal or stop)", .min = 0.0});
+  p.declare({.section = "Processes", .key = "imbalance", .type = ParamType::real, .default_value = "0.1",
+             .doc = "several processes: the domains are cut afresh, by each particle's measured work, at a "
+                    "synchronisation point where the busiest process did more than (1 + this) times the mean work "
+                    "of the last top step (0: at every one)",
+             .min = 0.0});
   p.declare({.section = "Restart", .key = "stop_after_steps", .type = ParamType::integer, .default_value = "0",
              .doc = "write a checkpoint and stop after this many steps (0: never); for tests and job limits",
              .min = 0.0});
@@ -57,6 +62,7 @@ Simulation::Simulation(const Parameters& params, const ProcessGroup& processes)
   stat_interval_ = params.real("Statistics", "delta_time");
   checkpoint_interval_ = params.real("Restart", "wall_interval_s");
   stop_after_steps_ = params.integer("Restart", "stop_after_steps");
+  imbalance_limit_ = params.real("Processes", "imbalance");
   wall_start_ = now_seconds();
   cpu_start_ = process_cpu_seconds();
   last_checkpoint_wall_ = wall_start_;

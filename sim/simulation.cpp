@@ -94,6 +94,10 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
       const GravityStats s = gravity_.compute(p, tree_, which, use_old_acc, processes_);
       interactions_ += s.node_interactions + s.particle_interactions;
       bytes_sent_ += s.bytes_sent;
+      if (processes_.size() > 1) {
+        work_.resize(p.size(), 0);
+        for (uint32_t i : which) work_[i] += gravity_.cost()[i];
+      }
       if (frame_.comoving && gravity_.periodic_box() == 0) {
         // Vacuum boundaries: the particles' comoving force plus (4 pi G / 3) rho_mean x, which
         // takes out the pull of the uniform background the isolated region stands in. x is
@@ -311,7 +315,7 @@ bool Simulation::do_step() {
     }
     if (merging_.enabled && has_gas_) merge_step(active);
     if (processes_.size() > 1) {
-      redistribute();  // particles follow their places; every one is synchronised here
+      rebalance_if_needed();  // every particle is synchronised here
       active.resize(snap_.particles.size());
       std::iota(active.begin(), active.end(), 0u);
     }
@@ -422,7 +426,7 @@ int Simulation::stop_on_fault() {
 }
 
 RunCounts Simulation::counts() const {
-  return {st_.step, woken_, st_.merges, interactions_, processes_.size(), processes_.sum(bytes_sent_)};
+  return {st_.step, woken_, st_.merges, interactions_, processes_.size(), processes_.sum(bytes_sent_), rebalances_};
 }
 
 int Simulation::run() {

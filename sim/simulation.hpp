@@ -127,8 +127,12 @@ class Simulation {
   /// After reading: from a share of the initial conditions on each process (origin_ set),
   /// or the whole state of a checkpoint on every one, each keeps its domain's particles.
   void keep_own_domain();
-  /// Moves particles to the owners of their places now (at synchronisation points).
+  /// Moves particles to the owners of their places now, the domains cut by each particle's
+  /// work since the last cut (+1, so that none weighs nothing).
   void redistribute();
+  /// At a synchronisation point: redistributes when the work of the last top step was out
+  /// of balance by more than Processes:imbalance.
+  void rebalance_if_needed();
   /// Runs `f` on rank 0 with the whole state in the order of one process (the store and
   /// the step ticks), for the statistics, snapshots and checkpoints; on one process, f().
   void on_whole_state(const std::function<void()>& f);
@@ -145,8 +149,13 @@ class Simulation {
   const Parameters& params_;
   const ProcessGroup& processes_;
   std::vector<uint64_t> origin_;  ///< several processes: each particle's index in the whole store
+  std::vector<uint64_t> work_;    ///< ... each particle's gravity interactions since the last cut
+  double imbalance_limit_ = 0.1;
+  uint64_t rebalances_ = 0;
   std::vector<int32_t> whole_owner_;    ///< in on_whole_state: the process of each particle (for checkpoints)
+  std::vector<uint64_t> whole_work_;    ///< ... and its work since the last cut
   std::vector<int32_t> resumed_owner_;  ///< from a checkpoint: the process of each particle then
+  std::vector<uint64_t> resumed_work_;  ///< ... and its work since the last cut
   int resumed_processes_ = 1;           ///< ... and how many there were
   UnitSystem units_;
   Gravity gravity_;

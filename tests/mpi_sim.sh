@@ -2,7 +2,8 @@
 # protogal-sim on several processes (issue 15): a King model (N = 2000, theta = 0.5,
 # individual steps) alone and on 1, 2 and 4 processes, and restarts across process counts.
 #  - one process under mpirun: the bits of the run without it;
-#  - 2 and 4 processes: every row of energy.csv within 1e-4 of |E_tot| of one process;
+#  - 2 and 4 processes: every row of energy.csv within 1e-4 of |E_tot| of one process, also
+#    with the domains cut afresh by measured work at every synchronisation point;
 #  - a run stopped and resumed on as many processes: the bits of the uninterrupted run;
 #  - 4 -> 2 and 2 -> 4 processes across a checkpoint: energies within 1e-4 of one process;
 #  - yt opens the snapshots rank 0 wrote.
@@ -21,6 +22,7 @@ stop() {  # NP DIR: stopped after 25 steps with a checkpoint (status 3)
 }
 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=alone
 for np in 1 2 4; do mpi $np "$bin/protogal-sim" "${sim[@]}" -P Output:directory=np$np; done
+mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=recut4 -P Processes:imbalance=0
 stop 4 resume44 && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume44 --restart
 stop 4 resume42 && mpi 2 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume42 --restart
 stop 2 resume24 && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume24 --restart
@@ -50,7 +52,7 @@ t1, e1, k1 = energies("alone")
 scale = abs(e1[0])
 check("one process under mpirun: the bits of the run without it", same_bits("alone", "np1"))
 print(f"     (one process alone: E_tot changes by {abs(e1[-1] - e1[0]) / scale:.1e} of |E_tot| from t = 0 to 0.5)")
-for d in ("np2", "np4", "resume42", "resume24"):
+for d in ("np2", "np4", "recut4", "resume42", "resume24"):
     t, e, k = energies(d)
     ok = len(t) == len(t1) and np.allclose(t, t1)
     de = np.max(np.abs(e - e1)) / scale if ok else np.inf
@@ -58,6 +60,15 @@ for d in ("np2", "np4", "resume42", "resume24"):
     check(f"{d}: every row of energy.csv within 1e-4 of one process (E_tot {de:.1e}, E_kin {dk:.1e} of |E_tot|)",
           ok and de <= 1e-4 and dk <= 1e-4)
 check("4 processes stopped and resumed on 4: the bits of the uninterrupted run", same_bits("np4", "resume44"))
+
+def timing(d, name):
+    rows = [l for l in open(f"{d}/timing.csv") if not l.startswith("#")]
+    return float(rows[1].split(",")[rows[0].strip().split(",").index(name)])
+
+top_steps = len(t1) - 1
+# At the start and at every synchronisation point but the last, where the run ends.
+check(f"Processes:imbalance=0 cuts the domains at every synchronisation point ({timing('recut4', 'rebalances'):.0f} "
+      f"times: the start and {top_steps - 1} of {top_steps} top steps)", timing("recut4", "rebalances") == top_steps)
 import yt
 yt.set_log_level(50)
 ds = yt.load("np4/snap_0002.hdf5")

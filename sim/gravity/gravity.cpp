@@ -187,8 +187,9 @@ struct GroupGeometry {
 /// This process's active groups, kept for the exchange with the other processes.
 struct GravityTargets {
   std::vector<GroupGeometry> geometry;
-  std::vector<uint32_t> begin;    ///< group gg's targets are targets[begin[gg] .. begin[gg + 1])
-  std::vector<uint32_t> targets;  ///< tree positions
+  std::vector<uint32_t> begin;        ///< group gg's targets are targets[begin[gg] .. begin[gg + 1])
+  std::vector<uint32_t> targets;      ///< tree positions
+  std::vector<uint32_t> list_length;  ///< interactions of each of group gg's targets on this tree
 };
 
 namespace {
@@ -574,6 +575,7 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
   }
 
   uint64_t node_int = 0, part_int = 0;
+  std::vector<uint32_t> list_length(groups.size());
 #pragma omp parallel reduction(+ : node_int, part_int)
   {
     Lists L;
@@ -598,9 +600,11 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
       const size_t nt = target_begin[gg + 1] - target_begin[gg];
       node_int += (L.nodes.n + L.trunc.n + L.soft.n) * nt;
       part_int += (L.far.n + L.near.n) * nt - nt;
+      list_length[gg] = uint32_t(L.nodes.n + L.trunc.n + L.soft.n + L.far.n + L.near.n);
     }
   }
-  if (keep) *keep = GravityTargets{std::move(geometry), std::move(target_begin), std::move(targets)};
+  if (keep)
+    *keep = GravityTargets{std::move(geometry), std::move(target_begin), std::move(targets), std::move(list_length)};
   GravityStats s;
   s.node_interactions = node_int;
   s.particle_interactions = part_int;
@@ -661,6 +665,7 @@ struct ExportedTarget {
 /// The sums one process returns for an exported target (acceleration and potential, G included).
 struct PartialForce {
   double f[4];
+  double interactions;  ///< the length of the target's interaction list there
 };
 
 }  // namespace
@@ -693,7 +698,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   std::vector<std::vector<PartialForce>> from(static_cast<size_t>(R));
   for (int r = 0; r < R; ++r) {
     if (r == me || top_counts[size_t(r)] == 0) continue;
-    from[size_t(r)].assign(own.targets.size(), PartialForce{{0, 0, 0, 0}});
+    from[size_t(r)].assign(own.targets.size(), PartialForce{{0, 0, 0, 0}, 0});
     std::vector<uint8_t> whole(n_groups);
 #pragma omp parallel
     {
@@ -724,6 +729,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
           sum_lists<false>(L, float(tree.x()[k] - g.c[0]), float(tree.y()[k] - g.c[1]), float(tree.z()[k] - g.c[2]),
                            float(tree.softening()[k]), UINT32_MAX, 0.0f, 0.0f, out);
           for (int c = 0; c < 4; ++c) from[size_t(r)][t].f[c] = params_.G * out[c];
+          from[size_t(r)][t].interactions = double(L.nodes.n + L.far.n);
         }
       }
     }
@@ -764,6 +770,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
           sum_lists<false>(L, float(x.x[0] - g.c[0]), float(x.x[1] - g.c[1]), float(x.x[2] - g.c[2]), float(x.h),
                            UINT32_MAX, 0.0f, 0.0f, out);
           for (int c = 0; c < 4; ++c) result[t].f[c] = params_.G * out[c];
+          result[t].interactions = double(L.nodes.n + L.soft.n + L.far.n + L.near.n);
         }
         const size_t nt = in_begin[q + 1] - in_begin[q];
         node_int += (L.nodes.n + L.trunc.n + L.soft.n) * nt;
@@ -782,7 +789,11 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   for (size_t r = 0, at = 0; r < size_t(R); ++r)
     for (uint32_t gg : sent[r])
       for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) from[r][t] = returned[at++];
-  // 4. Own tree first, then the other processes in rank order.
+  // 4. Own tree first, then the other processes in rank order; each target's interactions
+  //    on all trees are its cost, which the domains are balanced by.
+  cost_.assign(p.size(), 0);
+  for (size_t gg = 0; gg < n_groups; ++gg)
+    for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) cost_[tree.order()[own.targets[t]]] = own.list_length[gg];
   for (size_t t = 0; t < own.targets.size(); ++t) {
     const uint32_t i = tree.order()[own.targets[t]];
     for (int r = 0; r < R; ++r) {
@@ -790,6 +801,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
       const PartialForce& f = from[size_t(r)][t];
       p.acc[i] += Vec3(f.f[0], f.f[1], f.f[2]);
       p.pot[i] += f.f[3];
+      cost_[i] += uint32_t(f.interactions);
     }
   }
   s.node_interactions += node_int;

@@ -116,6 +116,9 @@ class Gravity {
   /// long-range acceleration, for the integrator's correction of the steps that used the
   /// held one; empty after other computations, or when the particles changed in between.
   const std::vector<Vec3>& long_range_change() const { return long_change_; }
+  /// After a compute() on several processes: each active particle's interactions on all
+  /// processes' trees (0 for the others), the work the domains are balanced by.
+  const std::vector<uint32_t>& cost() const { return cost_; }
 
  private:
   /// The walks of this process's active groups on its own tree; `keep` gets the groups.
@@ -130,6 +133,7 @@ class Gravity {
   std::vector<Vec3> long_acc_;  ///< the mesh's part, from the last synchronisation point
   std::vector<double> long_pot_;
   std::vector<Vec3> long_change_;
+  std::vector<uint32_t> cost_;
   std::vector<WalkNode> walk_;
   double build_seconds_ = 0;
 };
