@@ -41,14 +41,6 @@ struct ItemType {
 
 }  // namespace
 
-bool ProcessGroup::built_with_mpi() {
-#ifdef PROTOGAL_HAVE_MPI
-  return true;
-#else
-  return false;
-#endif
-}
-
 ProcessGroup::ProcessGroup(int& argc, char**& argv) {
 #ifdef PROTOGAL_HAVE_MPI
   if (!started_by_launcher()) return;
@@ -94,13 +86,6 @@ bool ProcessGroup::any(bool v) const { return sum(uint64_t(v)) > 0; }
 int64_t ProcessGroup::min(int64_t v) const {
 #ifdef PROTOGAL_HAVE_MPI
   if (entered_ && size_ > 1) MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT64_T, MPI_MIN, MPI_COMM_WORLD);
-#endif
-  return v;
-}
-
-double ProcessGroup::broadcast(double v) const {
-#ifdef PROTOGAL_HAVE_MPI
-  if (entered_ && size_ > 1) MPI_Bcast(&v, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
 #endif
   return v;
 }

@@ -27,8 +27,6 @@ class ProcessGroup {
   int rank() const { return rank_; }
   int size() const { return size_; }
   bool is_root() const { return rank_ == 0; }
-  /// Whether this build can run on several processes at all.
-  static bool built_with_mpi();
 
   /// Element-wise sums, minima and maxima over all processes (exact for integers).
   void sum(std::vector<uint64_t>& v) const;
@@ -51,8 +49,6 @@ class ProcessGroup {
   /// (so a sum is formed in the order of a one-process loop); every process gets the end value.
   template <class F>
   double in_rank_order(double start, F&& mine) const;
-  /// Rank 0's value on every process.
-  double broadcast(double v) const;
   /// A program's exit status: with several processes a failure on one stops them all (the
   /// others may be waiting for it in a collective), after the message it printed; unless
   /// `agreed`, a status every process reached together.
