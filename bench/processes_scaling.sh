@@ -3,7 +3,8 @@
 # against 1 process x 2 threads on the same work (so the ratio is what communication and
 # the split cost), for
 #  - protogal-sim on a King model (default N = 1e5, theta = 0.5, individual steps, to
-#    t = 0.1), with the bytes gravity sent between the processes per step;
+#    t = 0.1), with the bytes sent between the processes per step;
+#  - protogal-sim on the Evrard collapse (default N = 1e5, to t = 0.1: gravity and SPH);
 #  - protogal-fof on a GADGET-style 4-piece set of 1.84e6 particles (clumps, gas attached).
 # Prints wall times and ratios (medians of REPS runs, default 3); never asserts.
 # Usage: bench/processes_scaling.sh [N] [REPS]
@@ -16,27 +17,35 @@ timed() {  # prints the wall seconds of "$@"
   /usr/bin/time -f "%e" -o t.txt "$@" > /dev/null 2>&1
   tail -1 t.txt
 }
+# compare LABEL OUTPUT PROGRAM ARGS...: the program as 1 x 2 and 2 x 1, OUTPUT (the option
+# naming its output folder, with %s for the name) giving folders t2 and p2.
+compare() {
+  local label=$1 out=$2 program=$3 threads=() procs=()
+  shift 3
+  for r in $(seq "$reps"); do
+    # shellcheck disable=SC2046  # OUTPUT is an option and its value
+    threads+=("$(OMP_NUM_THREADS=2 timed "$bin/$program" "$@" $(printf "$out" t2))")
+    # shellcheck disable=SC2046
+    procs+=("$(timed mpirun --oversubscribe -np 2 -x OMP_NUM_THREADS=1 "$bin/$program" "$@" $(printf "$out" p2))")
+  done
+  local a b
+  a=$(printf "%s\n" "${threads[@]}" | median); b=$(printf "%s\n" "${procs[@]}" | median)
+  printf "%s: 1 process x 2 threads %.2f s, 2 processes x 1 thread %.2f s, ratio %.2f\n" \
+    "$label" "$a" "$b" "$(awk -v a="$a" -v b="$b" 'BEGIN {print b / a}')"
+}
+sent() {  # what the last 2-process run of protogal-sim sent per process and step
+  local steps bytes
+  steps=$(col p2/timing.csv steps); bytes=$(col p2/timing.csv bytes_sent)
+  printf "  %d steps; sent %.3g bytes per process per step (%.1f per particle)\n" "$steps" \
+    "$(awk -v x="$bytes" -v s="$steps" 'BEGIN {print x / 2 / s}')" "$(awk -v x="$bytes" -v s="$steps" -v n="$n" 'BEGIN {print x / s / n}')"
+}
 "$bin/protogal-ics" king -q -o king.hdf5 -P King:N="$n"
-sim=(-q "$root/pipelines/king/sim.yml" -P InitialConditions:file=king.hdf5 -P TimeIntegration:time_end=0.1
-     -P Gravity:theta=0.5 -P Output:delta_time=0.1)
-threads=(); procs=()
-for r in $(seq "$reps"); do
-  threads+=("$(OMP_NUM_THREADS=2 timed "$bin/protogal-sim" "${sim[@]}" -P Output:directory=t2)")
-  procs+=("$(timed mpirun --oversubscribe -np 2 -x OMP_NUM_THREADS=1 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=p2)")
-done
-a=$(printf "%s\n" "${threads[@]}" | median); b=$(printf "%s\n" "${procs[@]}" | median)
-steps=$(col p2/timing.csv steps)
-bytes=$(col p2/timing.csv bytes_sent)
-printf "protogal-sim King N = %d to t = 0.1 (%d steps): 1 process x 2 threads %.2f s, 2 processes x 1 thread %.2f s, ratio %.2f\n" \
-  "$n" "$steps" "$a" "$b" "$(awk -v a="$a" -v b="$b" 'BEGIN {print b / a}')"
-printf "  gravity sent %.3g bytes per process per step (%.1f per particle)\n" \
-  "$(awk -v x="$bytes" -v s="$steps" 'BEGIN {print x / 2 / s}')" "$(awk -v x="$bytes" -v s="$steps" -v n="$n" 'BEGIN {print x / s / n}')"
+compare "protogal-sim King N = $n to t = 0.1" "-P Output:directory=%s" protogal-sim -q "$root/pipelines/king/sim.yml" \
+  -P InitialConditions:file=king.hdf5 -P TimeIntegration:time_end=0.1 -P Gravity:theta=0.5 -P Output:delta_time=0.1
+sent
+"$bin/protogal-ics" evrard -q -o evrard.hdf5 -P Evrard:N="$n"
+compare "protogal-sim Evrard N = $n to t = 0.1" "-P Output:directory=%s" protogal-sim -q "$root/pipelines/evrard/sim.yml" \
+  -P InitialConditions:file=evrard.hdf5 -P TimeIntegration:time_end=0.1 -P Output:delta_time=0.1
+sent
 /usr/bin/python3 "$root/tests/make_gadget_fixture.py" big --pieces 4 --gas --scale 80
-threads=(); procs=()
-for r in $(seq "$reps"); do
-  threads+=("$(OMP_NUM_THREADS=2 timed "$bin/protogal-fof" -q big.0.hdf5 -o f2 -P FoF:secondary_types=0)")
-  procs+=("$(timed mpirun --oversubscribe -np 2 -x OMP_NUM_THREADS=1 "$bin/protogal-fof" -q big.0.hdf5 -o fp2 -P FoF:secondary_types=0)")
-done
-a=$(printf "%s\n" "${threads[@]}" | median); b=$(printf "%s\n" "${procs[@]}" | median)
-printf "protogal-fof 1.84e6 particles: 1 process x 2 threads %.2f s, 2 processes x 1 thread %.2f s, ratio %.2f\n" \
-  "$a" "$b" "$(awk -v a="$a" -v b="$b" 'BEGIN {print b / a}')"
+compare "protogal-fof 1.84e6 particles" "-o %s" protogal-fof -q big.0.hdf5 -P FoF:secondary_types=0

@@ -209,7 +209,8 @@ VelocityDerivatives velocity_derivatives(const NeighbourColumns& nb, double h, d
   return {div * norm, std::sqrt(curl_x * curl_x + curl_y * curl_y + curl_z * curl_z) * norm};
 }
 
-/// A starting h for particles that have none: from the mean density of the gas' bounding box.
+}  // namespace
+
 double starting_smoothing_length(const ParticleStore& p, size_t n_gas, double neighbours) {
   Vec3 lo = p.pos[0], hi = p.pos[0];
   double m = 0;
@@ -222,8 +223,6 @@ double starting_smoothing_length(const ParticleStore& p, size_t n_gas, double ne
   return std::cbrt(3.0 * neighbours * (m / double(std::max<size_t>(n_gas, 1))) / (4 * M_PI * m / vol)) /
          Kernel::support;
 }
-
-}  // namespace
 
 void SphState::resize(size_t n) {
   v.resize(n);

@@ -47,6 +47,10 @@ std::vector<std::vector<uint32_t>> sph_target_groups(const Octree& tree, const s
 /// The bounding box of a group of particles.
 void bounding_box(const ParticleStore& p, const std::vector<uint32_t>& members, double lo[3], double hi[3]);
 
+/// A starting h for gas that has none: from the mean density of the bounding box of the
+/// first n_gas particles.
+double starting_smoothing_length(const ParticleStore& p, size_t n_gas, double neighbours);
+
 /// Solves h and rho for the listed gas particles (store indices < n_gas) with the tree's
 /// current positions; sets density, smoothing_length, grad-h Omega, div v and |curl v|
 /// in the store and in `now`. `now.h` of other particles is used for their supports.

@@ -74,6 +74,7 @@ std::string Simulation::checkpoint_path() const { return out_dir_ + "/restart/re
 
 void Simulation::write_checkpoint() {
   // The whole state in the order of one process, so that any number of processes resumes it.
+  sum_radiated();
   on_whole_state([&] { write_named(checkpoint_path(), [&] { write_checkpoint_file(); }); });
 }
 

@@ -1,13 +1,15 @@
 // The integrator on several processes (issue 15): each process evolves the particles of its
 // domain (core/domain), gravity sums across the processes (Gravity::compute with the
-// group), and what needs every particle at once (statistics, snapshots, checkpoints) runs
-// on rank 0 with the whole state gathered in the order of one process. Collisionless
-// isolated runs for now: gas (its neighbours across domains) and TreePM (the mesh across
-// processes) are refused on more than one process.
+// group), SPH computes on each process's gas and copies of the others' gas near it
+// (gas_halo), and what needs every particle at once (statistics, snapshots, checkpoints)
+// runs on rank 0 with the whole state gathered in the order of one process; so does the
+// pairing of gas for merging, over the gas that may merge. TreePM (the mesh across
+// processes) is refused on more than one process for now.
 #include <algorithm>
 #include <numeric>
 
 #include "domain.hpp"
+#include "kernel.hpp"
 #include "error.hpp"
 #include "log.hpp"
 #include "simulation.hpp"
@@ -16,10 +18,12 @@ namespace protogal {
 
 namespace {
 
-/// Everything the integrator keeps of a collisionless particle, for moving and gathering it.
+/// Everything the integrator keeps of a particle, for moving and gathering it.
 struct ParticleRecord {
   uint64_t origin, id;
   double mass, pos[3], vel[3], acc[3], pot;
+  double gas[8];        ///< gas: ParticleStore::gas_arrays() in order
+  double hydro_acc[3];  ///< gas in comoving runs: the hydrodynamic part of acc
   int64_t step_begin, step_end;
   uint64_t work;    ///< gravity interactions since the domains were last cut
   int32_t process;  ///< the process that holds it
@@ -27,9 +31,15 @@ struct ParticleRecord {
   int8_t time_bin;
 };
 
-ParticleRecord record_of(const ParticleStore& p, size_t i, uint64_t origin, int64_t begin, int64_t end,
-                         int process, uint64_t work = 0) {
+ParticleRecord record_of(const ParticleStore& p, const std::vector<Vec3>& hydro_acc, size_t i, uint64_t origin,
+                         int64_t begin, int64_t end, int process, uint64_t work = 0) {
   ParticleRecord r{};
+  if (p.type[i] == type_gas) {
+    const auto gas = const_cast<ParticleStore&>(p).gas_arrays();
+    for (size_t k = 0; k < gas.size(); ++k) r.gas[k] = (*gas[k])[i];
+    if (i < hydro_acc.size())
+      for (int d = 0; d < 3; ++d) r.hydro_acc[d] = hydro_acc[i][d];
+  }
   r.work = work;
   r.origin = origin;
   r.process = process;
@@ -49,12 +59,35 @@ ParticleRecord record_of(const ParticleStore& p, size_t i, uint64_t origin, int6
   return r;
 }
 
-/// A store (no gas) and the step ticks from records sorted by origin.
-void store_from(const std::vector<ParticleRecord>& recs, ParticleStore& p, std::vector<int64_t>& begin,
-                std::vector<int64_t>& end, std::vector<uint64_t>* origin, std::vector<int32_t>* process = nullptr,
-                std::vector<uint64_t>* work = nullptr) {
+/// Writes a record's particle (not its ticks nor where it lives) into particle i of `p`;
+/// gas fields where i is gas.
+void put_record(const ParticleRecord& r, ParticleStore& p, size_t i) {
+  p.id[i] = r.id;
+  p.mass[i] = r.mass;
+  p.pos[i] = Vec3(r.pos[0], r.pos[1], r.pos[2]);
+  p.vel[i] = Vec3(r.vel[0], r.vel[1], r.vel[2]);
+  p.acc[i] = Vec3(r.acc[0], r.acc[1], r.acc[2]);
+  p.pot[i] = r.pot;
+  p.type[i] = r.type;
+  p.softening_class[i] = r.softening_class;
+  p.time_bin[i] = r.time_bin;
+  if (r.type != type_gas) return;
+  const auto gas = p.gas_arrays();
+  for (size_t k = 0; k < gas.size(); ++k) (*gas[k])[i] = r.gas[k];
+}
+
+/// A store and the step ticks from records sorted by origin (so gas first); `hydro_acc` is
+/// filled for comoving runs (`comoving`), emptied otherwise.
+void store_from(const std::vector<ParticleRecord>& recs, ParticleStore& p, std::vector<Vec3>& hydro_acc,
+                bool comoving, std::vector<int64_t>& begin, std::vector<int64_t>& end, std::vector<uint64_t>* origin,
+                std::vector<int32_t>* process = nullptr, std::vector<uint64_t>* work = nullptr) {
+  size_t ng = 0;
+  while (ng < recs.size() && recs[ng].type == type_gas) ++ng;
   p = ParticleStore{};
-  p.resize(recs.size(), 0);
+  p.resize(recs.size(), ng);
+  hydro_acc.assign(comoving ? ng : 0, Vec3::Zero());
+  for (size_t i = 0; i < ng && comoving; ++i)
+    hydro_acc[i] = Vec3(recs[i].hydro_acc[0], recs[i].hydro_acc[1], recs[i].hydro_acc[2]);
   begin.resize(recs.size());
   end.resize(recs.size());
   if (origin) origin->resize(recs.size());
@@ -62,15 +95,7 @@ void store_from(const std::vector<ParticleRecord>& recs, ParticleStore& p, std::
   if (work) work->resize(recs.size());
   for (size_t i = 0; i < recs.size(); ++i) {
     const ParticleRecord& r = recs[i];
-    p.id[i] = r.id;
-    p.mass[i] = r.mass;
-    p.pos[i] = Vec3(r.pos[0], r.pos[1], r.pos[2]);
-    p.vel[i] = Vec3(r.vel[0], r.vel[1], r.vel[2]);
-    p.acc[i] = Vec3(r.acc[0], r.acc[1], r.acc[2]);
-    p.pot[i] = r.pot;
-    p.type[i] = r.type;
-    p.softening_class[i] = r.softening_class;
-    p.time_bin[i] = r.time_bin;
+    put_record(r, p, i);
     begin[i] = r.step_begin;
     end[i] = r.step_end;
     if (origin) (*origin)[i] = r.origin;
@@ -86,10 +111,6 @@ bool by_origin(const ParticleRecord& a, const ParticleRecord& b) { return a.orig
 void Simulation::keep_own_domain() {
   if (processes_.size() == 1) return;
   ParticleStore& p = snap_.particles;
-  if (processes_.any(has_gas_))
-    throw InputError("'" + params_.string("InitialConditions", "file") +
-                     "' holds gas: SPH on several processes is not implemented yet (issue 15); run it as one process, "
-                     "with OMP_NUM_THREADS threads");
   if (gravity_.periodic_box() > 0)
     throw InputError("'" + params_.string("InitialConditions", "file") +
                      "' is a periodic box: TreePM on several processes is not implemented yet (issue 15); run it as "
@@ -112,10 +133,10 @@ void Simulation::keep_own_domain() {
     for (size_t i = 0; i < p.size(); ++i) {
       const int owner = recorded ? resumed_owner_[i] : int(i % size_t(processes_.size()));
       if (owner == processes_.rank())
-        mine.push_back(record_of(p, i, i, step_begin_[i], step_end_[i], owner,
+        mine.push_back(record_of(p, hydro_acc_, i, i, step_begin_[i], step_end_[i], owner,
                                  recorded && resumed_work_.size() == p.size() ? resumed_work_[i] : 0));
     }
-    store_from(mine, p, step_begin_, step_end_, &origin_, nullptr, &work_);
+    store_from(mine, p, hydro_acc_, line_.comoving(), step_begin_, step_end_, &origin_, nullptr, &work_);
     resumed_owner_.clear();
     resumed_work_.clear();
   }
@@ -123,6 +144,8 @@ void Simulation::keep_own_domain() {
   if (processes_.any(p.size() == 0))
     throw InputError(log::format("%zu particles leave a process of %d without any", total_particles(),
                                  processes_.size()));
+  has_gas_ = processes_.any(has_gas_);  // every process takes part in the SPH exchanges, gas or none
+  now_.resize(p.count(type_gas));
 }
 
 void Simulation::redistribute() {
@@ -139,13 +162,14 @@ void Simulation::redistribute() {
   std::vector<ParticleRecord> out(p.size());
   std::vector<int> dest(p.size());
   for (size_t i = 0; i < p.size(); ++i) {
-    out[i] = record_of(p, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank());
+    out[i] = record_of(p, hydro_acc_, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank());
     dest[i] = domain.owner(keys[i]);
   }
   std::vector<size_t> from;
   std::vector<ParticleRecord> mine = send_to_owners(std::move(out), dest, processes_, &from);
   merge_runs(mine, from, by_origin);
-  store_from(mine, snap_.particles, step_begin_, step_end_, &origin_);
+  store_from(mine, snap_.particles, hydro_acc_, line_.comoving(), step_begin_, step_end_, &origin_);
+  now_.resize(snap_.particles.count(type_gas));
   work_.assign(snap_.particles.size(), 0);  // the next cut weighs the work done from now on
   ++rebalances_;
 }
@@ -164,6 +188,105 @@ void Simulation::rebalance_if_needed() {
   redistribute();
 }
 
+namespace {
+/// The halo's boxes: tree nodes of at most this many particles (and at least a group's).
+int halo_box_particles(size_t n) { return std::max(32, int(n / 256)); }
+}  // namespace
+
+HydroStats Simulation::density_on_processes(const std::vector<uint32_t>& gas) {
+  ParticleStore& p = snap_.particles;
+  const size_t ng = now_.h.size();
+  const int box_particles = halo_box_particles(p.size());
+  // Gas without h yet (foreign initial conditions) starts from its process's mean density.
+  const double h_start = ng > 0 ? starting_smoothing_length(p, ng, hydro_.neighbours) : 0;
+  auto h_in = [h_start](const std::vector<double>& h) {
+    return [&h, h_start](uint32_t i) { return h[i] > 0 ? h[i] : h_start; };
+  };
+  // The halo reaches a quarter beyond each box's largest kernel, so that h may grow that
+  // much in its iteration; where a kernel ends beyond its box's reach the pass is repeated
+  // with every reach grown, as the solution there lacked neighbours.
+  double scale = 1.25;
+  HydroStats hs;
+  for (int attempt = 0;; ++attempt) {
+    const std::vector<GasTargetBox> boxes = gas_target_boxes(p, tree_, gas, box_particles, scale, h_in(now_.h));
+    halo_.exchange(p, now_, tree_, boxes, false, processes_);
+    if (!gas.empty()) hs = sph_density(halo_.store, halo_.tree, gas, hydro_, frame_, halo_.now);
+    const std::vector<GasTargetBox> needed = gas_target_boxes(p, tree_, gas, box_particles, 1.0, h_in(halo_.now.h));
+    std::vector<double> short_by{1.0};
+    for (size_t b = 0; b < boxes.size(); ++b) short_by[0] = std::max(short_by[0], needed[b].radius / boxes[b].radius);
+    processes_.max(short_by);
+    if (short_by[0] <= 1) break;
+    if (attempt == 10)
+      throw std::runtime_error(log::format("t = %g: the SPH halo of the other processes' gas still falls short of "
+                                           "the smoothing lengths (by %.3g) after %d attempts", time(), short_by[0],
+                                           attempt + 1));
+    scale *= 1.1 * short_by[0];
+  }
+  for (uint32_t i : gas) {
+    p.density[i] = halo_.store.density[i];
+    p.smoothing_length[i] = halo_.store.smoothing_length[i];
+    p.grad_h_omega[i] = halo_.store.grad_h_omega[i];
+    p.velocity_divergence[i] = halo_.store.velocity_divergence[i];
+    p.velocity_curl[i] = halo_.store.velocity_curl[i];
+    now_.rho[i] = halo_.now.rho[i];
+    now_.h[i] = halo_.now.h[i];
+    now_.omega[i] = halo_.now.omega[i];
+  }
+  hs.not_converged = processes_.sum(hs.not_converged);
+  return hs;
+}
+
+void Simulation::forces_on_processes(const std::vector<uint32_t>& gas) {
+  ParticleStore& p = snap_.particles;
+  const uint64_t before = halo_.bytes_sent();
+  const std::vector<GasTargetBox> boxes =
+      gas_target_boxes(p, tree_, gas, halo_box_particles(p.size()), 1.0, [&](uint32_t i) { return now_.h[i]; });
+  halo_.exchange(p, now_, tree_, boxes, true, processes_);
+  bytes_sent_ += halo_.bytes_sent() - before;
+  update_equation_of_state(halo_.now, halo_.store, hydro_);
+  std::vector<Vec3> hydro_acc(frame_.comoving ? halo_.store.size() : 0);
+  if (!gas.empty())
+    sph_forces(halo_.store, halo_.tree, gas, hydro_, frame_, halo_.now, &neighbours_,
+               frame_.comoving ? &hydro_acc : nullptr);
+  work_.resize(p.size(), 0);
+  for (size_t a = 0; a < gas.size(); ++a) {
+    const uint32_t i = gas[a];
+    p.acc[i] += halo_.store.acc[i];
+    p.internal_energy_rate[i] = halo_.store.internal_energy_rate[i];
+    p.signal_velocity[i] = halo_.store.signal_velocity[i];
+    if (frame_.comoving) hydro_acc_[i] = hydro_acc[i];
+    work_[i] += neighbours_[a].size();  // SPH's share of the work the domains are cut by
+  }
+}
+
+std::vector<Wakeup> Simulation::limit_timesteps_on_processes() {
+  ParticleStore& p = snap_.particles;
+  const int64_t tick = line_.tick();
+  std::vector<int8_t> bins;
+  std::vector<int64_t> ends;
+  halo_.bins_of_ghosts(p.time_bin, step_end_, bins, ends, processes_);
+  const std::vector<Wakeup> halo_woken =
+      limit_neighbour_steps(bins, active_gas_, neighbours_, ends, tick, hydro_.max_level_difference, bins.size());
+  for (uint32_t i : active_gas_) p.time_bin[i] = bins[i];
+  // Sleeping particles of other processes go to their owners; each takes the shortest step
+  // any process asks of it.
+  std::vector<std::pair<uint32_t, int8_t>> wanted, theirs;
+  for (const Wakeup& w : halo_woken)
+    (w.particle < halo_.own() ? wanted : theirs).emplace_back(w.particle, w.bin);
+  for (const auto& w : halo_.to_owners(theirs, processes_)) wanted.push_back(w);
+  std::sort(wanted.begin(), wanted.end(), [](const auto& a, const auto& b) {
+    return a.first < b.first || (a.first == b.first && a.second > b.second);
+  });
+  std::vector<Wakeup> woken;
+  for (size_t k = 0; k < wanted.size(); ++k) {
+    if (k > 0 && wanted[k].first == wanted[k - 1].first) continue;
+    const auto [j, bin] = wanted[k];
+    const int64_t new_end = next_boundary(bin, tick);
+    if (new_end < step_end_[j]) woken.push_back({j, bin, new_end});
+  }
+  return woken;
+}
+
 void Simulation::on_whole_state(const std::function<void()>& f) {
   if (processes_.size() == 1) {
     f();
@@ -173,21 +296,24 @@ void Simulation::on_whole_state(const std::function<void()>& f) {
   work_.resize(p.size(), 0);
   std::vector<ParticleRecord> mine(p.size());
   for (size_t i = 0; i < p.size(); ++i)
-    mine[i] = record_of(p, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank(), work_[i]);
+    mine[i] = record_of(p, hydro_acc_, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank(), work_[i]);
   std::vector<size_t> counts;
   std::vector<ParticleRecord> all = processes_.gather(mine, &counts);
   if (!processes_.is_root()) return;
   merge_runs(all, counts, by_origin);
   ParticleStore whole;
   std::vector<int64_t> begin, end;
-  store_from(all, whole, begin, end, nullptr, &whole_owner_, &whole_work_);
-  std::swap(whole, snap_.particles);
-  std::swap(begin, step_begin_);
-  std::swap(end, step_end_);
+  std::vector<Vec3> hydro_acc;
+  store_from(all, whole, hydro_acc, line_.comoving(), begin, end, nullptr, &whole_owner_, &whole_work_);
+  auto swap_all = [&] {
+    std::swap(whole, snap_.particles);
+    std::swap(hydro_acc, hydro_acc_);
+    std::swap(begin, step_begin_);
+    std::swap(end, step_end_);
+  };
+  swap_all();
   f();
-  std::swap(whole, snap_.particles);
-  std::swap(begin, step_begin_);
-  std::swap(end, step_end_);
+  swap_all();
   whole_owner_.clear();
   whole_work_.clear();
 }
@@ -206,5 +332,55 @@ Vec3 Simulation::centre_of_mass() const {
 }
 
 size_t Simulation::total_particles() const { return size_t(processes_.sum(uint64_t(snap_.particles.size()))); }
+
+
+std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& drop) {
+  ParticleStore& p = snap_.particles;
+  const size_t ng = p.count(type_gas);
+  drop.assign(p.size(), 0);
+  // Merging pairs only gas below this h, so rank 0 needs no other to pair as one process.
+  const double h_max = merging_.h_over_softening * frame_.softening[type_gas];
+  std::vector<ParticleRecord> mine;
+  for (size_t i = 0; i < ng; ++i)
+    if (p.smoothing_length[i] < h_max)
+      mine.push_back(record_of(p, hydro_acc_, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank()));
+  std::vector<size_t> counts;
+  std::vector<ParticleRecord> all = processes_.gather(mine, &counts);
+  std::vector<MergeRecord> records;
+  std::vector<std::vector<ParticleRecord>> survivors(size_t(processes_.size()));
+  std::vector<std::vector<uint64_t>> absorbed(size_t(processes_.size()));  // their origins
+  if (processes_.is_root() && !all.empty()) {
+    // In the order of the whole store, so that the pairing's order and ties are one process's.
+    merge_runs(all, counts, by_origin);
+    ParticleStore c;
+    std::vector<Vec3> hydro_acc;
+    std::vector<int64_t> begin, end;
+    store_from(all, c, hydro_acc, false, begin, end, nullptr);
+    const size_t n = c.size();
+    std::vector<double> support(n);
+    for (size_t k = 0; k < n; ++k) support[k] = CubicSplineKernel::support * c.smoothing_length[k];
+    Octree tree;
+    tree.build(c.pos, c.mass, std::vector<double>(n, 0.0));
+    tree.set_sph_support(support, n);
+    std::vector<uint8_t> gone;
+    records = merge_gas(c, tree, merging_, frame_, st_.gas_reference_mass,
+                        [&](double u) { return cooling_.temperature(u); }, gone);
+    for (size_t k = 0; k < n; ++k) {
+      const ParticleRecord& r = all[k];
+      if (gone[k])
+        absorbed[size_t(r.process)].push_back(r.origin);
+      else if (c.mass[k] != r.mass)  // a survivor, with its partner's mass
+        survivors[size_t(r.process)].push_back(
+            record_of(c, hydro_acc, k, r.origin, r.step_begin, r.step_end, r.process));
+    }
+  }
+  // The owners find their particles by origin (the store is in origin order).
+  auto local = [&](uint64_t origin) {
+    return size_t(std::lower_bound(origin_.begin(), origin_.end(), origin) - origin_.begin());
+  };
+  for (uint64_t origin : processes_.all_to_all(absorbed)) drop[local(origin)] = 1;
+  for (const ParticleRecord& r : processes_.all_to_all(survivors)) put_record(r, p, local(r.origin));
+  return records;
+}
 
 }  // namespace protogal

@@ -60,7 +60,7 @@ void RunOutputs::timing(const Timers& tm, double wall, double cpu, const RunCoun
   CsvTable t;
   t.comments = {"where the wall-clock time of this run went (seconds); cpu_s is process CPU time (all threads); "
                 "kicks_cooling_s (velocity and internal-energy kicks, radiative cooling included) is part of integrate_s; "
-                "times are rank 0's; bytes_sent: what gravity sent between processes, all of them together; rebalances: "
+                "times are rank 0's; bytes_sent: what gravity and SPH sent between processes, all of them together; rebalances: "
                 "how often the domains were cut afresh",
                 log::format("interactions: %llu", static_cast<unsigned long long>(n.interactions))};
   t.columns = {"wall_s", "cpu_s", "tree_s", "gravity_walk_s", "sph_density_s", "sph_force_s", "integrate_s",

@@ -188,11 +188,20 @@ void Simulation::start() {
   compute_forces(all, false);
   for (auto& b : p.time_bin) b = 0;
   outputs_.open(units_, has_gas_ ? cooling_.description() : "none", merging_.enabled);
-  for (size_t i = 0; i < ng; ++i) st_.gas_reference_mass += p.mass[i] / double(ng);
+  if (processes_.size() == 1) {
+    for (size_t i = 0; i < ng; ++i) st_.gas_reference_mass += p.mass[i] / double(ng);
+  } else if (has_gas_) {  // the mean over all processes' gas, summed in the order of one process
+    const double n_all = double(processes_.sum(uint64_t(ng)));
+    st_.gas_reference_mass = processes_.in_rank_order(0.0, [&](double s) {
+      for (size_t i = 0; i < ng; ++i) s += p.mass[i] / n_all;
+      return s;
+    });
+  }
   write_statistics(true);
   if (params_.boolean("Output", "initial_snapshot")) write_output();
   else st_.next_snapshot = 1;
-  assign_bins_and_open(all);
+  choose_bins(all);
+  open_steps(all);
   const std::string cooling = has_gas_ ? cooling_.description() : "none";
   const size_t outputs = line_.sync_times().size() - 1;
   log::info(log::format("protogal-sim: %zu particles, %s, %zu outputs, top step %g, cooling: %s, %d threads%s",

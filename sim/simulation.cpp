@@ -82,7 +82,8 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
       if (p.type[i] == type_gas) gas.push_back(i);
     ScopedTimer t(timers_.density);
     predict_gas();
-    const HydroStats hs = sph_density(p, tree_, gas, hydro_, frame_, now_);
+    const HydroStats hs =
+        processes_.size() > 1 ? density_on_processes(gas) : sph_density(p, tree_, gas, hydro_, frame_, now_);
     if (hs.not_converged > 0)
       log::warn(log::format("t = %g: smoothing-length iteration did not converge for %llu particles", time(),
                             static_cast<unsigned long long>(hs.not_converged)));
@@ -117,7 +118,10 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
   }
   if (has_gas_) {
     ScopedTimer t(timers_.hydro);
-    sph_forces(p, tree_, gas, hydro_, frame_, now_, &neighbours_, frame_.comoving ? &hydro_acc_ : nullptr);
+    if (processes_.size() > 1)
+      forces_on_processes(gas);
+    else
+      sph_forces(p, tree_, gas, hydro_, frame_, now_, &neighbours_, frame_.comoving ? &hydro_acc_ : nullptr);
     active_gas_ = gas;
   }
 }
@@ -143,11 +147,15 @@ int Simulation::wanted_bin(uint32_t i) const {
   return bin_for_step(frame_.comoving ? dt * frame_.hubble : dt, line_.position().dt_top);
 }
 
-void Simulation::assign_bins_and_open(const std::vector<uint32_t>& which) {
+void Simulation::choose_bins(const std::vector<uint32_t>& which) {
   ParticleStore& p = snap_.particles;
-  const int64_t tick = line_.tick();
   for (uint32_t i : which) p.time_bin[i] = static_cast<int8_t>(wanted_bin(i));
   if (has_gas_ && ts_.individual_steps) limit_timesteps();
+}
+
+void Simulation::open_steps(const std::vector<uint32_t>& which) {
+  ParticleStore& p = snap_.particles;
+  const int64_t tick = line_.tick();
   for (uint32_t i : which) {
     const int bin = aligned_bin(p.time_bin[i], tick);
     p.time_bin[i] = static_cast<int8_t>(bin);
@@ -167,7 +175,7 @@ double Simulation::apply_kick(uint32_t i, const KickFactors& f) {
 }
 
 void Simulation::kick(uint32_t i, double tick0, double tick1) {
-  st_.radiated += apply_kick(i, line_.kick_factors(tick0, tick1));
+  note_radiated(apply_kick(i, line_.kick_factors(tick0, tick1)));
 }
 
 template <class Ticks>
@@ -185,7 +193,7 @@ void Simulation::kick_all(const std::vector<uint32_t>& which, Ticks&& ticks) {
 #pragma omp parallel for schedule(static)
     for (size_t k = 0; k < which.size(); ++k) radiated[k] = apply_kick(which[k], factors[k]);
   }
-  for (double r : radiated) st_.radiated += r;
+  for (double r : radiated) note_radiated(r);
 }
 
 double Simulation::kick_internal_energy(uint32_t i, double dt) {
@@ -209,24 +217,37 @@ bool Simulation::merge_step(std::vector<uint32_t>& active) {
   std::vector<uint8_t> drop;
   {
     ScopedTimer t(timers_.merging);
-    const std::vector<MergeRecord> records = merge_gas(p, tree_, merging_, frame_, st_.gas_reference_mass,
-                                                       [&](double u) { return cooling_.temperature(u); }, drop);
-    if (records.empty()) return false;
+    const std::vector<MergeRecord> records =
+        processes_.size() > 1 ? merge_on_processes(drop)
+                              : merge_gas(p, tree_, merging_, frame_, st_.gas_reference_mass,
+                                          [&](double u) { return cooling_.temperature(u); }, drop);
+    const uint64_t merged = processes_.size() > 1 ? processes_.sum(uint64_t(records.size())) : records.size();
+    if (merged == 0) return false;
     outputs_.merges(time(), records);
-    st_.merges += records.size();
-    // Compaction, in this one place: the store and the per-particle step ticks.
+    st_.merges += merged;
+    // Compaction, in this one place: the store and the per-particle step ticks (and on
+    // several processes each particle's place in the whole store and its work).
+    const bool several = processes_.size() > 1;
     size_t w = 0;
     for (size_t i = 0; i < drop.size(); ++i)
       if (!drop[i]) {
         step_begin_[w] = step_begin_[i];
         step_end_[w] = step_end_[i];
+        if (several) {
+          origin_[w] = origin_[i];
+          work_[w] = work_[i];
+        }
         ++w;
       }
     step_begin_.resize(w);
     step_end_.resize(w);
+    if (several) {
+      origin_.resize(w);
+      work_.resize(w);
+    }
     p.remove_marked(drop);
     now_.resize(p.count(type_gas));
-    has_gas_ = p.count(type_gas) > 0;
+    has_gas_ = several ? processes_.any(p.count(type_gas) > 0) : p.count(type_gas) > 0;
   }
   // Every particle is synchronised here: recompute densities (the neighbours of merged
   // particles change) and forces for the new configuration before the opening kicks.
@@ -240,14 +261,17 @@ void Simulation::limit_timesteps() {
   // Sleeping neighbours woken by the limiter: their opening kick is corrected to the shorter
   // step (a negative kick takes back the part beyond the new mid-step).
   ParticleStore& p = snap_.particles;
-  for (const Wakeup& w : limit_neighbour_steps(p.time_bin, active_gas_, neighbours_, step_end_, line_.tick(),
-                                               hydro_.max_level_difference, p.count(type_gas))) {
+  const std::vector<Wakeup> woken =
+      processes_.size() > 1 ? limit_timesteps_on_processes()
+                            : limit_neighbour_steps(p.time_bin, active_gas_, neighbours_, step_end_, line_.tick(),
+                                                    hydro_.max_level_difference, p.count(type_gas));
+  for (const Wakeup& w : woken) {
     kick(w.particle, 0.5 * double(step_begin_[w.particle] + step_end_[w.particle]),
          0.5 * double(step_begin_[w.particle] + w.step_end));
     step_end_[w.particle] = w.step_end;
     p.time_bin[w.particle] = w.bin;
-    ++woken_;
   }
+  woken_ += processes_.size() > 1 ? processes_.sum(uint64_t(woken.size())) : woken.size();  // of all processes
 }
 
 void Simulation::correct_long_range_kicks(int64_t sync_tick) {
@@ -310,25 +334,47 @@ bool Simulation::do_step() {
     if (segment_end) {
       write_output();
       if (!line_.next_segment(ts_.max_step)) return false;
-      std::fill(step_begin_.begin(), step_begin_.end(), 0);
-      std::fill(step_end_.begin(), step_end_.end(), 0);
     }
+    // Every particle's state is now that of this tick, as of a step that begins here: so
+    // predict_gas takes it as it is when merging recomputes the forces.
+    std::fill(step_begin_.begin(), step_begin_.end(), line_.tick());
+    std::fill(step_end_.begin(), step_end_.end(), line_.tick());
     if (merging_.enabled && has_gas_) merge_step(active);
-    if (processes_.size() > 1) {
-      rebalance_if_needed();  // every particle is synchronised here
-      active.resize(snap_.particles.size());
-      std::iota(active.begin(), active.end(), 0u);
-    }
   }
   {
     ScopedTimer t(timers_.integrate);
-    assign_bins_and_open(active);
+    choose_bins(active);
+  }
+  if (processes_.size() > 1 && line_.tick() % bin_ticks(0) == 0) {
+    // Every particle is synchronised here and has its next bin (the limiter read the force
+    // loop's neighbour lists, which name particles where they are now); they move with it.
+    rebalance_if_needed();
+    active.resize(snap_.particles.size());
+    std::iota(active.begin(), active.end(), 0u);
+  }
+  {
+    ScopedTimer t(timers_.integrate);
+    open_steps(active);
   }
   progress_line();
   return true;
 }
 
+void Simulation::note_radiated(double e) {
+  if (processes_.size() > 1)
+    radiated_here_ += e;
+  else
+    st_.radiated += e;
+}
+
+void Simulation::sum_radiated() {
+  if (processes_.size() == 1) return;
+  st_.radiated = processes_.in_rank_order(st_.radiated, [&](double sum) { return sum + radiated_here_; });
+  radiated_here_ = 0;
+}
+
 void Simulation::write_statistics(bool force) {
+  sum_radiated();
   const double t = time();
   const double tol = 1e-12 * std::max(1.0, std::fabs(t));
   const bool due = force || stat_interval_ <= 0 || t >= st_.next_stat_time - tol;

@@ -18,6 +18,7 @@
 
 #include "cooling/cooling.hpp"
 #include "frame.hpp"
+#include "gas_halo.hpp"
 #include "gravity/gravity.hpp"
 #include "hydro/sph.hpp"
 #include "merging/merging.hpp"
@@ -89,7 +90,10 @@ class Simulation {
   void setup_hydro();
   void predict_gas();
   int wanted_bin(uint32_t i) const;
-  void assign_bins_and_open(const std::vector<uint32_t>& which);
+  /// The next bins of the listed particles (their criteria, then the limiter).
+  void choose_bins(const std::vector<uint32_t>& which);
+  /// Their next steps from the chosen bins, aligned to their boundaries, and the opening half-kicks.
+  void open_steps(const std::vector<uint32_t>& which);
   /// The time-step limiter over this step's active gas particles (after the force loop).
   void limit_timesteps();
   /// Kicks u of gas particle i over a hydrodynamic factor dt (cooling included); returns the
@@ -100,6 +104,10 @@ class Simulation {
   /// Kicks every listed particle i over ticks `ticks(i)` = [tick0, tick1], in parallel.
   template <class Ticks>
   void kick_all(const std::vector<uint32_t>& which, Ticks&& ticks);
+  /// Adds energy radiated by this process's gas to the run's sum (with several processes at
+  /// the next sum_radiated, which every process calls at once).
+  void note_radiated(double e);
+  void sum_radiated();
   /// Kicks particle i (velocity, and u for gas) over ticks [tick0, tick1] of the segment.
   void kick(uint32_t i, double tick0, double tick1);
   /// Merges gas at a synchronisation point; returns true (and refreshes `active`) if any merged.
@@ -131,8 +139,20 @@ class Simulation {
   /// work since the last cut (+1, so that none weighs nothing).
   void redistribute();
   /// At a synchronisation point: redistributes when the work of the last top step was out
-  /// of balance by more than Processes:imbalance.
+  /// of balance by more than Processes:imbalance (the particles' next bins chosen).
   void rebalance_if_needed();
+  /// SPH density and h of the listed gas with the halo of the other processes' gas, which
+  /// grows until it holds every target's kernel.
+  HydroStats density_on_processes(const std::vector<uint32_t>& gas);
+  /// SPH forces of the listed gas with the halo of every gas particle in a pair with one.
+  void forces_on_processes(const std::vector<uint32_t>& gas);
+  /// Merging on several processes: rank 0 pairs every process's gas that may merge, as one
+  /// process would pair it, and each owner takes the merged state or drops the particle
+  /// (marked in `drop`); the records of the merges on rank 0.
+  std::vector<MergeRecord> merge_on_processes(std::vector<uint8_t>& drop);
+  /// The limiter with the neighbours' bins from their processes; the sleeping particles of
+  /// this process that any process's limiter wakes.
+  std::vector<Wakeup> limit_timesteps_on_processes();
   /// Runs `f` on rank 0 with the whole state in the order of one process (the store and
   /// the step ticks), for the statistics, snapshots and checkpoints; on one process, f().
   void on_whole_state(const std::function<void()>& f);
@@ -181,11 +201,13 @@ class Simulation {
   uint64_t bytes_sent_ = 0;  ///< this process's gravity exchange so far (this run, not checkpointed)
   size_t last_active_ = 0;
   uint64_t woken_ = 0;  ///< particles whose step the limiter shortened
+  double radiated_here_ = 0;  ///< several processes: radiated here since the last sum_radiated
   std::string guard_stop_;  ///< why the conservation guard stops the run ("" while it goes on)
   std::string fault_;       ///< a numerical fault of the last force computation ("" if none)
   std::vector<uint32_t> active_gas_;                  ///< this step's active gas particles
   std::vector<std::vector<uint32_t>> neighbours_;     ///< their SPH neighbours (from the force loop)
   std::vector<Vec3> hydro_acc_;  ///< comoving runs: the hydrodynamic part of each gas particle's acc
+  GasHalo halo_;  ///< several processes: the gas of the last SPH pass, own and the others' near it
   Timers timers_;
 };
 

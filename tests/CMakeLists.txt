@@ -46,6 +46,9 @@ if(PROTOGAL_MPI)
   # protogal-sim on 1, 2 and 4 processes: a King model, restarts across process counts.
   add_test(NAME mpi_sim COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_sim.sh ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(mpi_sim PROPERTIES TIMEOUT 300)
+  # SPH on 1, 2 and 4 processes: a blast to rounding, the Evrard collapse, restarts.
+  add_test(NAME mpi_gas COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_gas.sh ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(mpi_gas PROPERTIES TIMEOUT 300)
   # protogal-fof on 1, 2 and 4 processes: identical catalogues, the groups of brute force.
   add_test(NAME mpi_fof COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_fof.sh ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(mpi_fof PROPERTIES TIMEOUT 300)

@@ -15,17 +15,12 @@ mpi() { mpirun --oversubscribe -np "$@"; }
 "$bin/protogal-ics" king -q -o ics.hdf5 -P King:N=2000
 sim=(-q "$here/../pipelines/king/sim.yml" -P InitialConditions:file=ics.hdf5 -P TimeIntegration:time_end=0.5
      -P Gravity:theta=0.5 -P Output:delta_time=0.25)
-stop() {  # NP DIR: stopped after 25 steps with a checkpoint (status 3)
-  local rc=0
-  mpi "$1" "$bin/protogal-sim" "${sim[@]}" -P Output:directory="$2" -P Restart:stop_after_steps=25 2> /dev/null || rc=$?
-  [ "$rc" -eq 3 ] || { echo "FAIL the stopped run on $1 processes ended with status $rc, not 3"; exit 1; }
-}
 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=alone
 for np in 1 2 4; do mpi $np "$bin/protogal-sim" "${sim[@]}" -P Output:directory=np$np; done
 mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=recut4 -P Processes:imbalance=0
-stop 4 resume44 && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume44 --restart
-stop 4 resume42 && mpi 2 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume42 --restart
-stop 2 resume24 && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume24 --restart
+mpi_stopped 4 25 resume44 "${sim[@]}" && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume44 --restart
+mpi_stopped 4 25 resume42 "${sim[@]}" && mpi 2 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume42 --restart
+mpi_stopped 2 25 resume24 "${sim[@]}" && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume24 --restart
 "$py" - "$here" <<'PY'
 import os, sys
 import h5py, numpy as np

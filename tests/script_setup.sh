@@ -16,3 +16,13 @@ stop_and_resume() {
   [ "$rc" -eq 3 ] || { echo "FAIL the stopped run ended with status $rc, not 3"; exit 1; }
   "$bin/protogal-sim" -q "$1" -P Output:directory="$2" --restart
 }
+
+# mpi_stopped NP STEPS DIR ARGS...: protogal-sim ARGS on NP processes into DIR, stopped with
+# its checkpoint after STEPS steps (status 3 expected).
+mpi_stopped() {
+  local np=$1 steps=$2 dir=$3 rc=0
+  shift 3
+  mpirun --oversubscribe -np "$np" "$bin/protogal-sim" "$@" -P Output:directory="$dir" \
+    -P Restart:stop_after_steps="$steps" 2> /dev/null || rc=$?
+  [ "$rc" -eq 3 ] || { echo "FAIL the run stopped on $np processes ended with status $rc, not 3"; exit 1; }
+}

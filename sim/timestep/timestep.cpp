@@ -85,8 +85,7 @@ std::vector<Wakeup> limit_neighbour_steps(std::vector<int8_t>& time_bin, const s
   std::vector<Wakeup> wake;
   for (size_t j = 0; j < required.size(); ++j) {
     if (required[j] < 0) continue;
-    const int64_t len = bin_ticks(required[j]);
-    const int64_t new_end = (tick / len + 1) * len;
+    const int64_t new_end = next_boundary(required[j], tick);
     if (new_end < step_end[j]) wake.push_back({uint32_t(j), required[j], new_end});
   }
   return wake;

@@ -39,6 +39,9 @@ int aligned_bin(int wanted, int64_t tick);
 /// The acceleration criterion dt = eta * sqrt(eps / |a|) (infinite for a = 0).
 double acceleration_timestep(double eta, double softening, double acc_norm);
 
+/// The end of the step of `bin` a woken particle takes at `tick`: the next boundary of that length.
+inline int64_t next_boundary(int bin, int64_t tick) { return (tick / bin_ticks(bin) + 1) * bin_ticks(bin); }
+
 /// A sleeping particle whose step the limiter cuts: to end at `step_end`, in `bin`.
 struct Wakeup {
   uint32_t particle = 0;
