@@ -252,7 +252,8 @@ void BM_ParticleMesh(benchmark::State& state) {
   std::iota(all.begin(), all.end(), 0u);
   std::vector<Vec3> acc(all.size(), Vec3::Zero());
   std::vector<double> pot(all.size(), 0.0);
-  for (auto _ : state) pm.add_long_range(box.particles, all, acc, pot);
+  const ProcessGroup one_process;
+  for (auto _ : state) pm.add_long_range(box.particles, all, acc, pot, one_process);
   state.counters["updates_per_s"] = benchmark::Counter(double(all.size()) * double(state.iterations()),
                                                        benchmark::Counter::kIsRate);
 }

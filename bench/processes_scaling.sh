@@ -24,9 +24,9 @@ compare() {
   shift 3
   for r in $(seq "$reps"); do
     # shellcheck disable=SC2046  # OUTPUT is an option and its value
-    threads+=("$(OMP_NUM_THREADS=2 timed "$bin/$program" "$@" $(printf "$out" t2))")
+    threads+=("$(OMP_NUM_THREADS=2 timed "$bin/$program" "$@" $(printf -- "$out" t2))")
     # shellcheck disable=SC2046
-    procs+=("$(timed mpirun --oversubscribe -np 2 -x OMP_NUM_THREADS=1 "$bin/$program" "$@" $(printf "$out" p2))")
+    procs+=("$(timed mpirun --oversubscribe -np 2 -x OMP_NUM_THREADS=1 "$bin/$program" "$@" $(printf -- "$out" p2))")
   done
   local a b
   a=$(printf "%s\n" "${threads[@]}" | median); b=$(printf "%s\n" "${procs[@]}" | median)

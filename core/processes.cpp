@@ -90,6 +90,22 @@ int64_t ProcessGroup::min(int64_t v) const {
   return v;
 }
 
+void ProcessGroup::sum_in_rank_order(std::vector<double>& v) const {
+#ifdef PROTOGAL_HAVE_MPI
+  if (!entered_ || size_ == 1) return;
+  const int n = checked_count(v.size());
+  if (rank_ > 0) {
+    std::vector<double> before(v.size());
+    MPI_Recv(before.data(), n, MPI_DOUBLE, rank_ - 1, 8, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    for (size_t k = 0; k < v.size(); ++k) v[k] = before[k] + v[k];
+  }
+  if (rank_ + 1 < size_) MPI_Send(v.data(), n, MPI_DOUBLE, rank_ + 1, 8, MPI_COMM_WORLD);
+  MPI_Bcast(v.data(), n, MPI_DOUBLE, size_ - 1, MPI_COMM_WORLD);
+#else
+  (void)v;
+#endif
+}
+
 double ProcessGroup::receive_running(double start) const {
 #ifdef PROTOGAL_HAVE_MPI
   if (entered_ && rank_ > 0) MPI_Recv(&start, 1, MPI_DOUBLE, rank_ - 1, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);

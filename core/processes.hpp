@@ -45,6 +45,10 @@ class ProcessGroup {
   /// the number from each source in `counts`.
   template <class T>
   std::vector<T> all_to_all(const std::vector<std::vector<T>>& send, std::vector<size_t>* counts = nullptr) const;
+  /// Element-wise sums formed in rank order, ((v_0 + v_1) + v_2) + ..., so their bits depend
+  /// on R only; every process gets them. The vectors pass through the processes in turn
+  /// (R - 1 messages one after another): for meshes of a few million cells.
+  void sum_in_rank_order(std::vector<double>& v) const;
   /// A running value passed from rank 0 to R-1, each process applying `mine` to it in turn
   /// (so a sum is formed in the order of a one-process loop); every process gets the end value.
   template <class F>

@@ -82,6 +82,17 @@ std::vector<double> density_contrast(const ParticleStore& p, const std::vector<u
 
 void assign_density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
                              MeshAssignment scheme, double offset, std::vector<double>& rho) {
+  to_density_contrast(rho, assign_mass(p, which, box, n, scheme, offset, rho));
+}
+
+void to_density_contrast(std::vector<double>& rho, double total) {
+  if (!(total > 0)) throw InputError("no particle mass to put on the mesh");
+  const double mean = total / double(rho.size());
+  for (double& r : rho) r = r / mean - 1;
+}
+
+double assign_mass(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
+                   MeshAssignment scheme, double offset, std::vector<double>& rho) {
   if (n < 2) throw InputError("the mesh needs at least 2 cells a side");
   if (!(box > 0)) throw InputError("the mesh needs a box side > 0");
   rho.assign(size_t(n) * n * n, 0.0);
@@ -105,9 +116,7 @@ void assign_density_contrast(const ParticleStore& p, const std::vector<uint32_t>
           rho[(cell[0][a] * n + cell[1][b]) * n + cell[2][c]] += p.mass[i] * w[0][a] * w[1][b] * w[2][c];
     total += p.mass[i];
   }
-  if (!(total > 0)) throw InputError("no particle mass to put on the mesh");
-  const double mean = total / double(rho.size());
-  for (double& r : rho) r = r / mean - 1;
+  return total;
 }
 
 void mesh_interpolate(const std::vector<std::vector<double>>& fields, int n, double box, const Vec3& x,

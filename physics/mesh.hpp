@@ -26,6 +26,12 @@ std::vector<double> density_contrast(const ParticleStore& p, const std::vector<u
 /// The same into `rho` (sized n^3), for a caller that keeps its mesh between calls.
 void assign_density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
                              MeshAssignment scheme, double offset, std::vector<double>& rho);
+/// The mass of the particles on the cells, unnormalised, into `rho`; returns the total (for
+/// meshes summed over several processes before the contrast is taken).
+double assign_mass(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
+                   MeshAssignment scheme, double offset, std::vector<double>& rho);
+/// rho / mean - 1 in place, mean = total / cells.
+void to_density_contrast(std::vector<double>& rho, double total);
 /// The assignment's Fourier window along one axis for the integer wavenumber m of an n-cell
 /// mesh: [sin(pi m / n) / (pi m / n)]^p, p = 2 (CIC) or 3 (TSC).
 double assignment_window(int m, int n, MeshAssignment scheme);

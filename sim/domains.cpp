@@ -3,8 +3,8 @@
 // group), SPH computes on each process's gas and copies of the others' gas near it
 // (gas_halo), and what needs every particle at once (statistics, snapshots, checkpoints)
 // runs on rank 0 with the whole state gathered in the order of one process; so does the
-// pairing of gas for merging, over the gas that may merge. TreePM (the mesh across
-// processes) is refused on more than one process for now.
+// pairing of gas for merging, over the gas that may merge. In periodic boxes the mesh of
+// TreePM takes every process's particles (Gravity::compute).
 #include <algorithm>
 #include <numeric>
 
@@ -24,6 +24,7 @@ struct ParticleRecord {
   double mass, pos[3], vel[3], acc[3], pot;
   double gas[8];        ///< gas: ParticleStore::gas_arrays() in order
   double hydro_acc[3];  ///< gas in comoving runs: the hydrodynamic part of acc
+  double long_acc[3], long_pot;  ///< TreePM: the held long-range part
   int64_t step_begin, step_end;
   uint64_t work;    ///< gravity interactions since the domains were last cut
   int32_t process;  ///< the process that holds it
@@ -31,14 +32,26 @@ struct ParticleRecord {
   int8_t time_bin;
 };
 
-ParticleRecord record_of(const ParticleStore& p, const std::vector<Vec3>& hydro_acc, size_t i, uint64_t origin,
-                         int64_t begin, int64_t end, int process, uint64_t work = 0) {
+/// The integrator's arrays beside the store that move with the particles (empty where the
+/// run has none): read from a process's, or filled for the store records make.
+struct Beside {
+  std::vector<Vec3> hydro_acc;  ///< gas in comoving runs
+  std::vector<Vec3> long_acc;   ///< TreePM, once the mesh has acted
+  std::vector<double> long_pot;
+};
+
+ParticleRecord record_of(const ParticleStore& p, const Beside& side, size_t i, uint64_t origin, int64_t begin,
+                         int64_t end, int process, uint64_t work = 0) {
   ParticleRecord r{};
   if (p.type[i] == type_gas) {
     const auto gas = const_cast<ParticleStore&>(p).gas_arrays();
     for (size_t k = 0; k < gas.size(); ++k) r.gas[k] = (*gas[k])[i];
-    if (i < hydro_acc.size())
-      for (int d = 0; d < 3; ++d) r.hydro_acc[d] = hydro_acc[i][d];
+    if (i < side.hydro_acc.size())
+      for (int d = 0; d < 3; ++d) r.hydro_acc[d] = side.hydro_acc[i][d];
+  }
+  if (i < side.long_acc.size()) {
+    for (int d = 0; d < 3; ++d) r.long_acc[d] = side.long_acc[i][d];
+    r.long_pot = side.long_pot[i];
   }
   r.work = work;
   r.origin = origin;
@@ -76,18 +89,33 @@ void put_record(const ParticleRecord& r, ParticleStore& p, size_t i) {
   for (size_t k = 0; k < gas.size(); ++k) (*gas[k])[i] = r.gas[k];
 }
 
-/// A store and the step ticks from records sorted by origin (so gas first); `hydro_acc` is
-/// filled for comoving runs (`comoving`), emptied otherwise.
-void store_from(const std::vector<ParticleRecord>& recs, ParticleStore& p, std::vector<Vec3>& hydro_acc,
-                bool comoving, std::vector<int64_t>& begin, std::vector<int64_t>& end, std::vector<uint64_t>* origin,
+Beside beside_of(const std::vector<Vec3>& hydro_acc, const Gravity& gravity) {
+  return {hydro_acc, gravity.long_range_acc(), gravity.long_range_pot()};
+}
+
+void adopt(Beside&& side, std::vector<Vec3>& hydro_acc, Gravity& gravity) {
+  hydro_acc = std::move(side.hydro_acc);
+  gravity.restore_long_range(std::move(side.long_acc), std::move(side.long_pot));
+}
+
+/// A store and the step ticks from records sorted by origin (so gas first), and the arrays
+/// beside it: hydro_acc in comoving runs, the long-range part where the mesh has acted (`held`).
+void store_from(const std::vector<ParticleRecord>& recs, bool comoving, bool held, ParticleStore& p, Beside& side,
+                std::vector<int64_t>& begin, std::vector<int64_t>& end, std::vector<uint64_t>* origin,
                 std::vector<int32_t>* process = nullptr, std::vector<uint64_t>* work = nullptr) {
   size_t ng = 0;
   while (ng < recs.size() && recs[ng].type == type_gas) ++ng;
   p = ParticleStore{};
   p.resize(recs.size(), ng);
-  hydro_acc.assign(comoving ? ng : 0, Vec3::Zero());
+  side.hydro_acc.assign(comoving ? ng : 0, Vec3::Zero());
   for (size_t i = 0; i < ng && comoving; ++i)
-    hydro_acc[i] = Vec3(recs[i].hydro_acc[0], recs[i].hydro_acc[1], recs[i].hydro_acc[2]);
+    side.hydro_acc[i] = Vec3(recs[i].hydro_acc[0], recs[i].hydro_acc[1], recs[i].hydro_acc[2]);
+  side.long_acc.assign(held ? recs.size() : 0, Vec3::Zero());
+  side.long_pot.assign(held ? recs.size() : 0, 0.0);
+  for (size_t i = 0; i < recs.size() && held; ++i) {
+    side.long_acc[i] = Vec3(recs[i].long_acc[0], recs[i].long_acc[1], recs[i].long_acc[2]);
+    side.long_pot[i] = recs[i].long_pot;
+  }
   begin.resize(recs.size());
   end.resize(recs.size());
   if (origin) origin->resize(recs.size());
@@ -111,15 +139,14 @@ bool by_origin(const ParticleRecord& a, const ParticleRecord& b) { return a.orig
 void Simulation::keep_own_domain() {
   if (processes_.size() == 1) return;
   ParticleStore& p = snap_.particles;
-  if (gravity_.periodic_box() > 0)
-    throw InputError("'" + params_.string("InitialConditions", "file") +
-                     "' is a periodic box: TreePM on several processes is not implemented yet (issue 15); run it as "
-                     "one process, with OMP_NUM_THREADS threads");
-  const size_t total = origin_.empty() ? p.size() : total_particles();
+  // A share of the initial conditions on each process (some perhaps empty), or the whole
+  // state of a checkpoint on every one.
+  const bool shares = processes_.any(!origin_.empty());
+  const size_t total = shares ? total_particles() : p.size();
   if (total < size_t(processes_.size()))
     throw InputError(log::format("%zu particles cannot be shared by %d processes", total, processes_.size()));
   bool recorded = false;
-  if (!origin_.empty()) {  // a share of the initial conditions on each process
+  if (shares) {
     step_begin_.assign(p.size(), 0);
     step_end_.assign(p.size(), 0);
   } else {
@@ -130,13 +157,17 @@ void Simulation::keep_own_domain() {
                std::all_of(resumed_owner_.begin(), resumed_owner_.end(),
                            [&](int32_t r) { return r >= 0 && r < processes_.size(); });
     std::vector<ParticleRecord> mine;
+    const Beside whole = beside_of(hydro_acc_, gravity_);
     for (size_t i = 0; i < p.size(); ++i) {
       const int owner = recorded ? resumed_owner_[i] : int(i % size_t(processes_.size()));
       if (owner == processes_.rank())
-        mine.push_back(record_of(p, hydro_acc_, i, i, step_begin_[i], step_end_[i], owner,
+        mine.push_back(record_of(p, whole, i, i, step_begin_[i], step_end_[i], owner,
                                  recorded && resumed_work_.size() == p.size() ? resumed_work_[i] : 0));
     }
-    store_from(mine, p, hydro_acc_, line_.comoving(), step_begin_, step_end_, &origin_, nullptr, &work_);
+    Beside side;
+    store_from(mine, line_.comoving(), !whole.long_acc.empty(), p, side, step_begin_, step_end_, &origin_, nullptr,
+               &work_);
+    adopt(std::move(side), hydro_acc_, gravity_);
     resumed_owner_.clear();
     resumed_work_.clear();
   }
@@ -161,14 +192,18 @@ void Simulation::redistribute() {
   const Domain domain = Domain::balanced(cube, keys, weight, processes_);
   std::vector<ParticleRecord> out(p.size());
   std::vector<int> dest(p.size());
+  const Beside here = beside_of(hydro_acc_, gravity_);
+  const bool held = processes_.any(!here.long_acc.empty());
   for (size_t i = 0; i < p.size(); ++i) {
-    out[i] = record_of(p, hydro_acc_, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank());
+    out[i] = record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank());
     dest[i] = domain.owner(keys[i]);
   }
   std::vector<size_t> from;
   std::vector<ParticleRecord> mine = send_to_owners(std::move(out), dest, processes_, &from);
   merge_runs(mine, from, by_origin);
-  store_from(mine, snap_.particles, hydro_acc_, line_.comoving(), step_begin_, step_end_, &origin_);
+  Beside side;
+  store_from(mine, line_.comoving(), held, snap_.particles, side, step_begin_, step_end_, &origin_);
+  adopt(std::move(side), hydro_acc_, gravity_);
   now_.resize(snap_.particles.count(type_gas));
   work_.assign(snap_.particles.size(), 0);  // the next cut weighs the work done from now on
   ++rebalances_;
@@ -294,26 +329,29 @@ void Simulation::on_whole_state(const std::function<void()>& f) {
   }
   const ParticleStore& p = snap_.particles;
   work_.resize(p.size(), 0);
+  Beside here = beside_of(hydro_acc_, gravity_);
+  const bool held = processes_.any(!here.long_acc.empty());
   std::vector<ParticleRecord> mine(p.size());
   for (size_t i = 0; i < p.size(); ++i)
-    mine[i] = record_of(p, hydro_acc_, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank(), work_[i]);
+    mine[i] = record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank(), work_[i]);
   std::vector<size_t> counts;
   std::vector<ParticleRecord> all = processes_.gather(mine, &counts);
   if (!processes_.is_root()) return;
   merge_runs(all, counts, by_origin);
   ParticleStore whole;
   std::vector<int64_t> begin, end;
-  std::vector<Vec3> hydro_acc;
-  store_from(all, whole, hydro_acc, line_.comoving(), begin, end, nullptr, &whole_owner_, &whole_work_);
-  auto swap_all = [&] {
+  Beside side;
+  store_from(all, line_.comoving(), held, whole, side, begin, end, nullptr, &whole_owner_, &whole_work_);
+  auto swap_store = [&] {
     std::swap(whole, snap_.particles);
-    std::swap(hydro_acc, hydro_acc_);
     std::swap(begin, step_begin_);
     std::swap(end, step_end_);
   };
-  swap_all();
+  swap_store();
+  adopt(std::move(side), hydro_acc_, gravity_);
   f();
-  swap_all();
+  swap_store();
+  adopt(std::move(here), hydro_acc_, gravity_);
   whole_owner_.clear();
   whole_work_.clear();
 }
@@ -341,9 +379,10 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
   // Merging pairs only gas below this h, so rank 0 needs no other to pair as one process.
   const double h_max = merging_.h_over_softening * frame_.softening[type_gas];
   std::vector<ParticleRecord> mine;
+  const Beside here = beside_of(hydro_acc_, gravity_);
   for (size_t i = 0; i < ng; ++i)
     if (p.smoothing_length[i] < h_max)
-      mine.push_back(record_of(p, hydro_acc_, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank()));
+      mine.push_back(record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank()));
   std::vector<size_t> counts;
   std::vector<ParticleRecord> all = processes_.gather(mine, &counts);
   std::vector<MergeRecord> records;
@@ -353,9 +392,9 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
     // In the order of the whole store, so that the pairing's order and ties are one process's.
     merge_runs(all, counts, by_origin);
     ParticleStore c;
-    std::vector<Vec3> hydro_acc;
+    Beside none;
     std::vector<int64_t> begin, end;
-    store_from(all, c, hydro_acc, false, begin, end, nullptr);
+    store_from(all, false, false, c, none, begin, end, nullptr);
     const size_t n = c.size();
     std::vector<double> support(n);
     for (size_t k = 0; k < n; ++k) support[k] = CubicSplineKernel::support * c.smoothing_length[k];
@@ -371,7 +410,7 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
         absorbed[size_t(r.process)].push_back(r.origin);
       else if (c.mass[k] != r.mass)  // a survivor, with its partner's mass
         survivors[size_t(r.process)].push_back(
-            record_of(c, hydro_acc, k, r.origin, r.step_begin, r.step_end, r.process));
+            record_of(c, none, k, r.origin, r.step_begin, r.step_end, r.process));
     }
   }
   // The owners find their particles by origin (the store is in origin order).

@@ -118,6 +118,7 @@ void GasHalo::exchange(const ParticleStore& p, const SphState& state, Octree& ow
       ghost_owner_[k] = r;
     }
   tree = Octree{};
+  tree.set_period(own_tree.period());  // ghosts are found at their images near the targets, as own gas is
   if (n == 0) return;  // no gas here, nor any near this process's (absent) targets
   tree.build(store.pos, store.mass, std::vector<double>(n, 0.0));
   std::vector<double> halo_support(n);

@@ -48,7 +48,10 @@ if(PROTOGAL_MPI)
   set_tests_properties(mpi_sim PROPERTIES TIMEOUT 300)
   # SPH on 1, 2 and 4 processes: a blast to rounding, the Evrard collapse, restarts.
   add_test(NAME mpi_gas COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_gas.sh ${CMAKE_BINARY_DIR}/bin)
-  set_tests_properties(mpi_gas PROPERTIES TIMEOUT 300)
+  set_tests_properties(mpi_gas PROPERTIES TIMEOUT 600)
+  # A CDM sphere with cooling and merging and a periodic gas box (TreePM) on 1, 2 and 4 processes.
+  add_test(NAME mpi_cosmo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cosmo.sh ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(mpi_cosmo PROPERTIES TIMEOUT 600)
   # protogal-fof on 1, 2 and 4 processes: identical catalogues, the groups of brute force.
   add_test(NAME mpi_fof COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_fof.sh ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(mpi_fof PROPERTIES TIMEOUT 300)

@@ -10,14 +10,8 @@
 #  - the blast with merging of all cold gas below 10 gas softenings (nearly 1000 merges at
 #    t = 0.05): on 2 and 4 processes the same pairs merge, the state as one process's to 1e-12;
 #  - restarts: 4 -> 4 the bits of the uninterrupted run, 4 -> 2 within 1e-4;
-#  - a comoving CDM sphere (1000 gas + 1000 dark matter, z = 30 to 4) with cooling and
-#    merging, on 1, 2 and 4 processes and restarted 4 -> 2: the galaxy (the largest FoF group
-#    of gas, as pipelines/galaxy finds it) within 1% of one process's mass, the merges within
-#    10% in number and E_tot + E_rad + E_LI kept as well as one process keeps it (its drift
-#    within 10% of one process's). Energies themselves differ there as much as they do on
-#    one process between theta = 0.7 and 0.65 (docs/scaling.md): the cooling collapse
-#    amplifies the tree's error.
 #  - yt opens the snapshot with the gas fields.
+# (Comoving runs and periodic boxes on several processes: mpi_cosmo.sh.)
 # Usage: mpi_gas.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
@@ -48,41 +42,16 @@ for np in 2 4; do mpi $np "$bin/protogal-sim" "${evrard[@]}" -P Output:directory
 mpi 4 "$bin/protogal-sim" "${evrard[@]}" -P Output:directory=recut4 -P Processes:imbalance=0
 mpi_stopped 4 30 resume44 "${evrard[@]}" && mpi 4 "$bin/protogal-sim" "${evrard[@]}" -P Output:directory=resume44 --restart
 mpi_stopped 4 30 resume42 "${evrard[@]}" && mpi 2 "$bin/protogal-sim" "${evrard[@]}" -P Output:directory=resume42 --restart
-"$bin/protogal-ics" cdm-sphere -q -o cdm.hdf5 -P CDM:N_gas=1000 -P CDM:N_dm=1000 -P CDM:grid=32
-printf '20\n10\n' > outputs.txt
-cdm=(-q "$here/../pipelines/galaxy/sim.yml" -P InitialConditions:file=cdm.hdf5 -P TimeIntegration:time_end=0.2
-     -P Merging:enabled=true -P Output:output_list=outputs.txt)
-for np in 1 2 4; do mpi $np "$bin/protogal-sim" "${cdm[@]}" -P Output:directory=cdm$np; done
-mpi_stopped 4 500 cdm42 "${cdm[@]}"
-mpi 2 "$bin/protogal-sim" "${cdm[@]}" -P Output:directory=cdm42 --restart
-for d in cdm1 cdm2 cdm4 cdm42; do
-  "$bin/protogal-fof" -q $d/snap_0003.hdf5 -o $d/fof -P FoF:primary_types=0 -P FoF:overdensity=1000 -P FoF:b=0.1 \
-    -P FoF:min_length=16
-done
 "$py" - "$here" <<'PY'
-import os, sys
-import h5py, numpy as np
+import sys
+import numpy as np
 sys.path.insert(0, sys.argv[1])
 from checks import check, finish
-
-def table(d, name):
-    rows = [l for l in open(f"{d}/{name}") if not l.startswith("#")]
-    cols = rows[0].strip().split(",")
-    return {c: np.array([float(r.split(",")[k]) for r in rows[1:]]) for k, c in enumerate(cols)}
-
-def gas(path):
-    with h5py.File(path, "r") as f:
-        g = f["PartType0"]
-        order = np.argsort(g["ParticleIDs"][()])
-        return {k: g[k][()][order] for k in ("Coordinates", "Velocities", "Density", "SmoothingLength",
-                                             "InternalEnergy")}
+from sim_outputs import by_id, table, worst_relative
 
 woken1 = table("blast1", "timing.csv")["woken"][0]
 for d in ("blast2", "blast4"):
-    worst = 0.0
-    for n in ("snap_0001.hdf5", "snap_0002.hdf5"):
-        a, b = gas(f"blast1/{n}"), gas(f"{d}/{n}")
-        worst = max(worst, max(np.max(np.abs(a[k] - b[k])) / np.max(np.abs(a[k])) for k in a))
+    worst = max(worst_relative(by_id(f"blast1/{n}"), by_id(f"{d}/{n}")) for n in ("snap_0001.hdf5", "snap_0002.hdf5"))
     woken = table(d, "timing.csv")["woken"][0]
     check(f"{d}: the blast's gas state (x, v, rho, h, u) at t = 0.05 and 0.1 within 1e-12 of one process "
           f"({worst:.1e}), {woken:.0f} particles woken by the limiter as on one process", worst <= 1e-12 and
@@ -91,9 +60,7 @@ for d in ("blast2", "blast4"):
 pairs1 = sorted(zip(table("merge1", "merges.csv")["survivor_id"], table("merge1", "merges.csv")["absorbed_id"]))
 for d in ("merge2", "merge4"):
     m = table(d, "merges.csv")
-    a, b = gas("merge1/snap_0002.hdf5"), gas(f"{d}/snap_0002.hdf5")
-    worst = max(np.max(np.abs(a[k] - b[k])) / np.max(np.abs(a[k])) for k in a) if len(a["Density"]) == len(
-        b["Density"]) else np.inf
+    worst = worst_relative(by_id("merge1/snap_0002.hdf5"), by_id(f"{d}/snap_0002.hdf5"))
     check(f"{d}: the same {len(pairs1)} pairs merge as on one process, the gas state at t = 0.1 within 1e-12 "
           f"({worst:.1e})", sorted(zip(m["survivor_id"], m["absorbed_id"])) == pairs1 and len(pairs1) > 500 and
           worst <= 1e-12)
@@ -111,30 +78,13 @@ for d in ("np2", "np4", "recut4", "resume42"):
 
 same = True
 for n in ("snap_0001.hdf5", "snap_0002.hdf5"):
-    a, b = gas(f"np4/{n}"), gas(f"resume44/{n}")
+    a, b = by_id(f"np4/{n}"), by_id(f"resume44/{n}")
     same &= all(np.array_equal(a[k], b[k]) for k in a)
 check("4 processes stopped and resumed on 4: the bits of the uninterrupted run", same)
 top_steps = round(0.8 / 0.02)  # max_step 0.02
 rebalances = table("recut4", "timing.csv")["rebalances"][0]
 check(f"Processes:imbalance=0 cuts the domains at the start and every synchronisation point but the last "
       f"({rebalances:.0f} times in {top_steps} top steps)", rebalances == top_steps)
-def galaxy(d):
-    return table(f"{d}/fof", "largest.csv")["mass"][-1]
-
-def conservation_drift(d):
-    e = table(d, "energy.csv")
-    c = e["E_tot"] + e["E_rad"] + e["E_LI"]
-    return np.max(np.abs(c - c[0])) / np.max(np.abs(e["E_pot"]))
-
-m1, n1, drift1 = galaxy("cdm1"), len(table("cdm1", "merges.csv")["time"]), conservation_drift("cdm1")
-print(f"     (CDM sphere on one process: galaxy {m1:.4g} x 1e10 Msun/h, {n1} merges, E_tot + E_rad + E_LI "
-      f"drifts by {drift1:.2e} of max |E_pot|)")
-for d in ("cdm2", "cdm4", "cdm42"):
-    m, n, drift = galaxy(d), len(table(d, "merges.csv")["time"]), conservation_drift(d)
-    check(f"{d}: the galaxy's mass at z = 4 within 1% of one process ({m / m1 - 1:+.2%}), merges within 10% "
-          f"({n}), E_tot + E_rad + E_LI drifting within 10% of one process's drift ({drift / drift1 - 1:+.1%})",
-          abs(m / m1 - 1) <= 0.01 and abs(n / n1 - 1) <= 0.1 and abs(drift / drift1 - 1) <= 0.1)
-
 import yt
 yt.set_log_level(50)
 ds = yt.load("np4/snap_0002.hdf5")

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The MPI build under mpirun with gas (issue 15): one process gives the same bits as a run
-# started without mpirun; a periodic box on two processes, which TreePM does not run on yet,
-# protogal-sim refuses with the reason, status 2 and nothing written. (Several processes:
-# mpi_sim.sh collisionless, mpi_gas.sh with SPH; protogal-fof: mpi_fof.sh.)
+# started without mpirun; fewer particles than processes, protogal-sim refuses with the
+# reason, status 2 and nothing written. (Several processes: mpi_sim.sh collisionless,
+# mpi_gas.sh with SPH and periodic boxes; protogal-fof: mpi_fof.sh.)
 # Usage: mpi_processes.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
@@ -27,16 +27,16 @@ for n in ("snap_0001", "snap_0002"):
 sys.exit(0 if ok else 1)
 PY
 fail=0
-"$bin/protogal-ics" cdm-box -q -o box.hdf5 -P Box:N=8 -P Box:size=50
+"$bin/protogal-ics" evrard -q -o three.hdf5 -P Evrard:N=3
 set +e
-printf 'InitialConditions: {file: box.hdf5}\nGravity: {softening_type1: 300.0, pm_mesh: 16}\nTimeIntegration: {time_end: 1.0, max_step: 0.05}\n' > box.yml
-mpi -np 2 "$bin/protogal-sim" -q box.yml -P Output:directory=two > out.txt 2> err.txt
+mpi -np 4 "$bin/protogal-sim" -q "$here/../pipelines/evrard/sim.yml" -P InitialConditions:file=three.hdf5 \
+  -P Output:directory=four > out.txt 2> err.txt
 rc=$?
 set -e
-said=$(grep -c "protogal-sim: error: 'box.hdf5' is a periodic box: TreePM on several processes is not implemented yet" err.txt || true)
-if [ "$rc" -eq 2 ] && [ "$said" -ge 1 ] && [ -z "$(ls -A two 2>/dev/null)" ]; then
-  echo "ok   protogal-sim on a periodic box as 2 processes: status $rc, the file and the reason named, nothing written"
+said=$(grep -c "protogal-sim: error: 3 particles cannot be shared by 4 processes" err.txt || true)
+if [ "$rc" -eq 2 ] && [ "$said" -ge 1 ] && [ -z "$(ls -A four 2>/dev/null)" ]; then
+  echo "ok   protogal-sim with 3 particles on 4 processes: status $rc, the reason named, nothing written"
 else
-  echo "FAIL protogal-sim on a periodic box as 2 processes: status $rc, said $said times; $(cat err.txt)"; fail=1
+  echo "FAIL protogal-sim with 3 particles on 4 processes: status $rc, said $said times; $(cat err.txt)"; fail=1
 fi
 exit $fail

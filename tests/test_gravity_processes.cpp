@@ -1,8 +1,9 @@
 // Tree gravity on several processes (Gravity::compute with a ProcessGroup) against one
 // process on the same particles: the bound, p99 of |a_R - a_1| / |a_1| <= 1e-3 at
 // theta = 0.5, on a King model (a dense core in a wide halo), with every particle active and
-// with 30%, Barnes-Hut and the relative criterion; and on one process the bits of the
-// one-process walk. Run by mpi_unit.sh alone and on 2, 3 and 4 processes.
+// with 30%, Barnes-Hut and the relative criterion, and in a periodic box with TreePM (the
+// King model in a uniform background); and on one process the bits of the one-process
+// walk. Run by mpi_unit.sh alone and on 2, 3 and 4 processes.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include "domain.hpp"
 #include "gravity/gravity.hpp"
 #include "king.hpp"
+#include "periodic.hpp"
 #include "processes.hpp"
 
 using namespace protogal;
@@ -69,11 +71,12 @@ struct Comparison {
 
 /// One process's forces on every particle of `all`, then the R processes' on theirs; the
 /// relative differences of every active particle, gathered.
-Comparison compare(ParticleStore all, const GravityParams& gp, double active_fraction) {
+Comparison compare(ParticleStore all, const GravityParams& gp, double active_fraction, double box = 0) {
   std::vector<uint32_t> active_all;
   for (size_t i = 0; i < all.size(); ++i)
     if (double((i * 2654435761u) % 1000) < 1000 * active_fraction) active_all.push_back(uint32_t(i));
   Gravity one(gp);
+  one.set_periodic(box);
   Octree tree;
   one.build_tree(tree, all, gp.static_frame());
   // The relative criterion reads the previous accelerations: a first Barnes-Hut pass.
@@ -94,6 +97,7 @@ Comparison compare(ParticleStore all, const GravityParams& gp, double active_fra
       active_index.push_back(index[k]);
     }
   Gravity several(gp);
+  several.set_periodic(box);
   Octree own_tree;
   own_tree.set_root_cube(cube.centre, cube.side);  // the cells of the one-process tree
   several.build_tree(own_tree, mine, gp.static_frame());
@@ -139,4 +143,34 @@ TEST(GravityProcesses, RelativeCriterionAsOneProcessWithinTheTreeError) {
   const Comparison c = compare(king_particles(20000), params(0.5, OpeningCriterion::relative), 1.0);
   EXPECT_LE(c.p99, 1e-3) << "max " << c.max;
   EXPECT_NEAR(c.potential_energy_R, c.potential_energy_1, 1e-4 * std::fabs(c.potential_energy_1));
+}
+
+TEST(GravityProcesses, TreePmInAPeriodicBoxAsOneProcessWithinTheTreeError) {
+  // The King model's core in a box 20 times its King radius, in a uniform background of as
+  // many particles: the short-range walk through the faces and the mesh of all processes.
+  const double box = 20;
+  ParticleStore king = king_particles(10000);
+  ParticleStore all;
+  all.resize(2 * king.size(), 0);
+  uint64_t state = 12345;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / 9007199254740992.0;
+  };
+  for (size_t i = 0; i < all.size(); ++i) {
+    const size_t k = i % king.size();
+    all.type[i] = type_dm;
+    all.id[i] = i + 1;
+    all.mass[i] = king.mass[k];
+    for (int d = 0; d < 3; ++d)
+      all.pos[i][d] = i < king.size() ? into_box(king.pos[k][d] + 0.5 * box, box) : box * uniform();
+  }
+  for (double fraction : {1.0, 0.3}) {
+    const Comparison c = compare(all, params(0.5, OpeningCriterion::barnes_hut), fraction, box);
+    EXPECT_LE(c.p99, 1e-3) << "active fraction " << fraction << " (max " << c.max << ")";
+    EXPECT_NEAR(c.potential_energy_R, c.potential_energy_1, 1e-4 * std::fabs(c.potential_energy_1));
+    if (group->size() == 1) {
+      EXPECT_TRUE(c.identical) << "one process: the bits of the one-process walk";
+    }
+  }
 }

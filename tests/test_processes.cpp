@@ -56,6 +56,22 @@ TEST(Processes, InRankOrderHasTheBitsOfOneLoop) {
   EXPECT_EQ(parallel, serial);
 }
 
+TEST(Processes, SumInRankOrderAddsEachProcessInTurn) {
+  // Each process's vector of numbers of widely different sizes: the sums must be those of
+  // ((v_0 + v_1) + v_2) + ..., formed here from every process's vector, bit for bit.
+  std::mt19937_64 gen(11 + uint64_t(group->rank()));
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> mine(777);
+  for (double& v : mine) v = std::exp(10 * u(gen));
+  const std::vector<double> every = group->all_gather(mine);
+  std::vector<double> serial(mine.size(), 0.0);
+  for (size_t r = 0; r < size_t(group->size()); ++r)
+    for (size_t k = 0; k < mine.size(); ++k) serial[k] = r == 0 ? every[k] : serial[k] + every[r * mine.size() + k];
+  std::vector<double> summed = mine;
+  group->sum_in_rank_order(summed);
+  EXPECT_EQ(summed, serial);
+}
+
 TEST(Processes, AllToAllDeliversEveryItemToItsDestination) {
   const int R = group->size(), me = group->rank();
   std::vector<std::vector<uint64_t>> send(static_cast<size_t>(R));

@@ -201,6 +201,19 @@ struct Periodic {
   float wrap(float d) const { return nearest_image(d, box); }
 };
 
+/// TreePM's short-range walk (an isolated one without a mesh) and the split's alpha = 1 / (2 r_s).
+Periodic short_range(const std::optional<ParticleMesh>& pm, double box, double cutoff_in_split, float& alpha) {
+  Periodic per;
+  alpha = 0;
+  if (pm) {
+    per.box = float(box);
+    const float cutoff = float(cutoff_in_split * pm->split());
+    per.cutoff2 = cutoff * cutoff;
+    alpha = float(0.5 / pm->split());
+  }
+  return per;
+}
+
 /// What a group's walk does at one node.
 struct Verdict {
   bool beyond_cutoff;  ///< periodic boxes: beyond the short-range force's reach, skipped
@@ -502,7 +515,8 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
                               bool use_old_acc) {
   const auto t0 = std::chrono::steady_clock::now();
   GravityStats s = walk_own(p, tree, active, use_old_acc, nullptr);
-  add_long_range(p, active);
+  static const ProcessGroup alone;
+  add_long_range(p, active, alone);
   s.build_seconds = build_seconds_;
   s.walk_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
@@ -530,14 +544,8 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
   }
   const bool relative = params_.opening == OpeningCriterion::relative && use_old_acc;
   const double G = params_.G;
-  Periodic per;
   float alpha = 0;
-  if (pm_) {
-    per.box = float(box_);
-    const float cutoff = float(params_.pm_cutoff * pm_->split());
-    per.cutoff2 = cutoff * cutoff;
-    alpha = float(0.5 / pm_->split());
-  }
+  const Periodic per = short_range(pm_, box_, params_.pm_cutoff, alpha);
 
   // The groups' geometry and targets first (other processes need them too), then the walks.
   std::vector<GroupGeometry> geometry(groups.size());
@@ -612,21 +620,25 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
   return s;
 }
 
-void Gravity::add_long_range(ParticleStore& p, const std::vector<uint32_t>& active) {
+void Gravity::add_long_range(ParticleStore& p, const std::vector<uint32_t>& active, const ProcessGroup& processes) {
   if (!pm_) return;
   const size_t n = p.size();
   // The long-range part changes on the scale of the mesh: it is computed when every
   // particle is active (a synchronisation point, as GADGET's PM step) and held for the
-  // steps in between, where the tree supplies the short-range part afresh.
+  // steps in between, where the tree supplies the short-range part afresh. On several
+  // processes, when every process's are.
   long_change_.clear();
-  if (active.size() == n || long_acc_.size() != n) {
+  bool renew = active.size() == n || long_acc_.size() != n;
+  if (processes.size() > 1)
+    renew = processes.sum(uint64_t(active.size())) == processes.sum(uint64_t(n)) || processes.any(long_acc_.size() != n);
+  if (renew) {
     std::vector<Vec3> held;
     if (long_acc_.size() == n) held.swap(long_acc_);
     long_acc_.assign(n, Vec3::Zero());
     long_pot_.assign(n, 0.0);
     std::vector<uint32_t> all(n);
     for (size_t i = 0; i < n; ++i) all[i] = static_cast<uint32_t>(i);
-    pm_->add_long_range(p, all, long_acc_, long_pot_);
+    pm_->add_long_range(p, all, long_acc_, long_pot_, processes);
     if (!held.empty()) {
       long_change_.resize(n);
       for (size_t i = 0; i < n; ++i) long_change_[i] = long_acc_[i] - held[i];
@@ -673,7 +685,6 @@ struct PartialForce {
 GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active,
                               bool use_old_acc, const ProcessGroup& processes) {
   if (processes.size() == 1) return compute(p, tree, active, use_old_acc);
-  if (pm_) throw std::logic_error("Gravity::compute: TreePM on several processes is not implemented yet");
   const auto t0 = std::chrono::steady_clock::now();
   const int R = processes.size(), me = processes.rank();
   GravityTargets own;
@@ -682,7 +693,16 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   const bool relative = params_.opening == OpeningCriterion::relative && use_old_acc;
   const float theta2 = float(params_.theta * params_.theta);
   const float GoverAlpha = float(params_.G / params_.force_tolerance);
-  const Periodic isolated;
+  float alpha = 0;
+  const Periodic per = short_range(pm_, box_, params_.pm_cutoff, alpha);
+  // The sums of one tree for targets not on it: no self term; in a periodic box TreePM's
+  // short-range kernel.
+  auto sum_for = [&](const Lists& L, float x, float y, float z, float h, double out[4]) {
+    if (pm_)
+      sum_lists<true>(L, x, y, z, h, UINT32_MAX, 0.0f, alpha, out);
+    else
+      sum_lists<false>(L, x, y, z, h, UINT32_MAX, 0.0f, 0.0f, out);
+  };
 
   // 1. Every process's top nodes; a group that accepts all of a process's top nodes takes
   //    that process's force from their multipoles here, the others are sent there.
@@ -710,12 +730,13 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
         bool all = true;
         for (size_t c = top_first[size_t(r)]; c < top_first[size_t(r) + 1] && all; ++c) {
           const TopNode& top = tops[c];
-          const Verdict v = judge(top.walk, g, theta2, GoverAlpha, relative && g.amin > 0, isolated);
+          const Verdict v = judge(top.walk, g, theta2, GoverAlpha, relative && g.amin > 0, per);
+          if (v.beyond_cutoff) continue;  // TreePM: the mesh's alone
           if (v.accept && v.newtonian) {
-            push_node(top.node, top.walk, true, g, isolated, L);
+            push_node(top.node, top.walk, true, g, per, L);
           } else if (top.walk.count == 1 && v.newtonian) {  // a lone particle, outside every softening
             const size_t k = L.far.push();
-            for (int d = 0; d < 3; ++d) L.far[d][k] = float(top.node.com[d] - g.c[d]);
+            for (int d = 0; d < 3; ++d) L.far[d][k] = per.wrap(float(top.node.com[d] - g.c[d]));
             L.far[3][k] = float(top.node.mass);
           } else {
             all = false;
@@ -726,10 +747,10 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
         for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
           const uint32_t k = own.targets[t];
           double out[4];
-          sum_lists<false>(L, float(tree.x()[k] - g.c[0]), float(tree.y()[k] - g.c[1]), float(tree.z()[k] - g.c[2]),
-                           float(tree.softening()[k]), UINT32_MAX, 0.0f, 0.0f, out);
+          sum_for(L, float(tree.x()[k] - g.c[0]), float(tree.y()[k] - g.c[1]), float(tree.z()[k] - g.c[2]),
+                  float(tree.softening()[k]), out);
           for (int c = 0; c < 4; ++c) from[size_t(r)][t].f[c] = params_.G * out[c];
-          from[size_t(r)][t].interactions = double(L.nodes.n + L.far.n);
+          from[size_t(r)][t].interactions = double(L.nodes.n + L.trunc.n + L.far.n);
         }
       }
     }
@@ -763,14 +784,13 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
       for (size_t q = 0; q < in_groups.size(); ++q) {
         const GroupGeometry& g = in_groups[q];
         L.clear();
-        build_lists(tree, walk_, g, params_, relative && g.amin > 0, isolated, L);
+        build_lists(tree, walk_, g, params_, relative && g.amin > 0, per, L);
         for (uint32_t t = in_begin[q]; t < in_begin[q + 1]; ++t) {
           const ExportedTarget& x = in_targets[t];
           double out[4];
-          sum_lists<false>(L, float(x.x[0] - g.c[0]), float(x.x[1] - g.c[1]), float(x.x[2] - g.c[2]), float(x.h),
-                           UINT32_MAX, 0.0f, 0.0f, out);
+          sum_for(L, float(x.x[0] - g.c[0]), float(x.x[1] - g.c[1]), float(x.x[2] - g.c[2]), float(x.h), out);
           for (int c = 0; c < 4; ++c) result[t].f[c] = params_.G * out[c];
-          result[t].interactions = double(L.nodes.n + L.soft.n + L.far.n + L.near.n);
+          result[t].interactions = double(L.nodes.n + L.trunc.n + L.soft.n + L.far.n + L.near.n);
         }
         const size_t nt = in_begin[q + 1] - in_begin[q];
         node_int += (L.nodes.n + L.trunc.n + L.soft.n) * nt;
@@ -804,6 +824,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
       cost_[i] += uint32_t(f.interactions);
     }
   }
+  add_long_range(p, active, processes);
   s.node_interactions += node_int;
   s.particle_interactions += part_int;
   s.exported_targets = 0;

@@ -94,7 +94,8 @@ class Gravity {
   /// process's top nodes as multipoles (when the target's group accepts all of them) or the
   /// sum that process makes on its tree for the group, which is sent there (GADGET's export).
   /// The opening test and softening are those of one process; the parts are added in rank
-  /// order, so the bits depend on R but not on timing. Isolated runs only, for now.
+  /// order, so the bits depend on R but not on timing. In a periodic box the remote sums are
+  /// TreePM's short-range part, and the mesh takes every process's particles.
   GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc,
                        const ProcessGroup& processes);
   const GravityParams& params() const { return params_; }
@@ -124,8 +125,8 @@ class Gravity {
   /// The walks of this process's active groups on its own tree; `keep` gets the groups.
   GravityStats walk_own(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc,
                         GravityTargets* keep);
-  /// TreePM: the mesh's long-range part added to the active particles.
-  void add_long_range(ParticleStore& p, const std::vector<uint32_t>& active);
+  /// TreePM: the mesh's long-range part added to the active particles (of all processes).
+  void add_long_range(ParticleStore& p, const std::vector<uint32_t>& active, const ProcessGroup& processes);
 
   GravityParams params_;
   double box_ = 0;

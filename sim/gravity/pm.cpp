@@ -47,13 +47,21 @@ ParticleMesh::ParticleMesh(int n, double box, double G, double split, MeshAssign
 }
 
 void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint32_t>& which, std::vector<Vec3>& acc,
-                                  std::vector<double>& pot) const {
+                                  std::vector<double>& pot, const ProcessGroup& processes) const {
   Workspace& w = *ws_;
   const int n = n_;
   const size_t cells = size_t(n) * n * n;
-  const double mean_density = p.total_mass() / (box_ * box_ * box_);
+  double mass = p.total_mass();
   // rho - rho_mean = rho_mean delta: the uniform background has no force.
-  assign_density_contrast(p, {}, box_, n, scheme_, 0, w.rho);
+  if (processes.size() == 1) {
+    assign_density_contrast(p, {}, box_, n, scheme_, 0, w.rho);
+  } else {
+    assign_mass(p, {}, box_, n, scheme_, 0, w.rho);
+    processes.sum_in_rank_order(w.rho);
+    mass = processes.in_rank_order(0.0, [&](double s) { return s + mass; });
+    to_density_contrast(w.rho, mass);
+  }
+  const double mean_density = mass / (box_ * box_ * box_);
   fftw_execute(w.r2c);
   auto window = [&](int m) { return w.window[m < 0 ? m + n : m]; };
   const double kf = 2 * M_PI / box_, norm = 1.0 / double(cells);

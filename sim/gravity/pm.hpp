@@ -12,6 +12,7 @@
 
 #include "mesh.hpp"
 #include "particles.hpp"
+#include "processes.hpp"
 
 namespace protogal {
 
@@ -19,9 +20,11 @@ class ParticleMesh {
  public:
   /// n^3 cells on a periodic box of side `box`; split scale r_s (internal length).
   ParticleMesh(int n, double box, double G, double split, MeshAssignment scheme = MeshAssignment::tsc);
-  /// Adds the long-range acceleration and potential of all particles to those of `which`.
+  /// Adds the long-range acceleration and potential of all particles (of every process) to
+  /// those of `which`. On several processes each assigns its own, the meshes are summed in
+  /// rank order and every process transforms the whole mesh.
   void add_long_range(const ParticleStore& p, const std::vector<uint32_t>& which, std::vector<Vec3>& acc,
-                      std::vector<double>& pot) const;
+                      std::vector<double>& pot, const ProcessGroup& processes) const;
   double split() const { return split_; }
 
  private:

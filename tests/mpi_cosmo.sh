@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# Comoving runs and periodic boxes on several processes (issue 15, item 8):
+#  - a comoving CDM sphere (1000 gas + 1000 dark matter, z = 30 to 4) with cooling and
+#    merging, on 1, 2 and 4 processes and restarted 4 -> 2: the galaxy (the largest FoF group
+#    of gas, as pipelines/galaxy finds it) within 1% of one process's mass, the merges within
+#    10% in number and E_tot + E_rad + E_LI kept as well as one process keeps it (its drift
+#    within 10% of one process's). Energies themselves differ there as much as they do on
+#    one process between theta = 0.7 and 0.65 (docs/physics.md#sph): the cooling collapse
+#    amplifies the tree's error;
+#  - a periodic box of gas and dark matter (TreePM; 2 x 16^3 in 50 Mpc/h, z = 49 to 15):
+#    without gravity 2 and 4 processes give one process's gas state to rounding; with it,
+#    and restarted 4 -> 2, the velocities and densities differ from one process's by less
+#    (rms) than one process's differ between theta = 0.5 and 0.45; resumed on as many
+#    processes, the bits of the uninterrupted run (the held mesh force moves with the
+#    particles); yt opens the box as periodic, with its gas.
+# Usage: mpi_cosmo.sh BIN_DIR
+source "$(dirname "$0")/script_setup.sh" "$1"
+cd "$work"
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
+mpi() { mpirun --oversubscribe -np "$@"; }
+"$bin/protogal-ics" cdm-sphere -q -o cdm.hdf5 -P CDM:N_gas=1000 -P CDM:N_dm=1000 -P CDM:grid=32
+printf '20\n10\n' > outputs.txt
+cdm=(-q "$here/../pipelines/galaxy/sim.yml" -P InitialConditions:file=cdm.hdf5 -P TimeIntegration:time_end=0.2
+     -P Merging:enabled=true -P Output:output_list=outputs.txt)
+for np in 1 2 4; do mpi $np "$bin/protogal-sim" "${cdm[@]}" -P Output:directory=cdm$np; done
+mpi_stopped 4 500 cdm42 "${cdm[@]}"
+mpi 2 "$bin/protogal-sim" "${cdm[@]}" -P Output:directory=cdm42 --restart
+for d in cdm1 cdm2 cdm4 cdm42; do
+  "$bin/protogal-fof" -q $d/snap_0003.hdf5 -o $d/fof -P FoF:primary_types=0 -P FoF:overdensity=1000 -P FoF:b=0.1 \
+    -P FoF:min_length=16
+done
+"$bin/protogal-ics" cdm-box -q -o box.hdf5 -P Box:N=16 -P Box:size=50 -P Box:gas=true
+printf '30\n15\n' > box_outputs.txt
+printf 'InitialConditions: {file: box.hdf5}\nGravity: {softening_type0: 120.0, softening_type1: 120.0, pm_mesh: 32}\nTimeIntegration: {time_end: 0.0625, max_step: 0.025}\nOutput: {output_list: box_outputs.txt}\n' > box.yml
+"$bin/protogal-sim" -q box.yml -P Output:directory=box1
+"$bin/protogal-sim" -q box.yml -P Output:directory=box_theta -P Gravity:theta=0.45
+"$bin/protogal-sim" -q box.yml -P Output:directory=nograv1 -P Gravity:enabled=false
+for np in 2 4; do
+  mpi $np "$bin/protogal-sim" -q box.yml -P Output:directory=box$np
+  mpi $np "$bin/protogal-sim" -q box.yml -P Output:directory=nograv$np -P Gravity:enabled=false
+done
+mpi_stopped 4 20 box44 -q box.yml && mpi 4 "$bin/protogal-sim" -q box.yml -P Output:directory=box44 --restart
+mpi_stopped 4 20 box42 -q box.yml && mpi 2 "$bin/protogal-sim" -q box.yml -P Output:directory=box42 --restart
+"$py" - "$here" <<'PY'
+import sys
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+from checks import check, finish
+from sim_outputs import by_id, table, worst_relative
+
+def galaxy(d):
+    return table(f"{d}/fof", "largest.csv")["mass"][-1]
+
+def conservation_drift(d):
+    e = table(d, "energy.csv")
+    c = e["E_tot"] + e["E_rad"] + e["E_LI"]
+    return np.max(np.abs(c - c[0])) / np.max(np.abs(e["E_pot"]))
+
+m1, n1, drift1 = galaxy("cdm1"), len(table("cdm1", "merges.csv")["time"]), conservation_drift("cdm1")
+print(f"     (CDM sphere on one process: galaxy {m1:.4g} x 1e10 Msun/h, {n1} merges, E_tot + E_rad + E_LI "
+      f"drifts by {drift1:.2e} of max |E_pot|)")
+for d in ("cdm2", "cdm4", "cdm42"):
+    m, n, drift = galaxy(d), len(table(d, "merges.csv")["time"]), conservation_drift(d)
+    check(f"{d}: the galaxy's mass at z = 4 within 1% of one process ({m / m1 - 1:+.2%}), merges within 10% "
+          f"({n}), E_tot + E_rad + E_LI drifting within 10% of one process's drift ({drift / drift1 - 1:+.1%})",
+          abs(m / m1 - 1) <= 0.01 and abs(n / n1 - 1) <= 0.1 and abs(drift / drift1 - 1) <= 0.1)
+
+def field(d, kind, name):
+    return by_id(f"{d}/snap_0002.hdf5", kind, (name,))[name]
+
+def rms_difference(a, b):  # of velocities (gas and dark matter) and gas densities, relative
+    out = []
+    for kind, name in (("PartType0", "Velocities"), ("PartType1", "Velocities"), ("PartType0", "Density")):
+        x, y = field(a, kind, name), field(b, kind, name)
+        out.append(np.sqrt(np.sum((x - y) ** 2) / np.sum(x ** 2)))
+    return np.array(out)
+
+for d in ("nograv2", "nograv4"):
+    # Positions wrap through the faces: compared through the velocities that moved them.
+    worst = worst_relative(by_id("nograv1/snap_0002.hdf5"), by_id(f"{d}/snap_0002.hdf5"), skip=("Coordinates",))
+    check(f"{d}: the periodic box without gravity, the gas state at z = 15 within 1e-12 of one process "
+          f"({worst:.1e})", worst <= 1e-12)
+theta = rms_difference("box1", "box_theta")
+print(f"     (periodic box, one process, theta 0.5 -> 0.45: rms differences of v_gas, v_dm, rho_gas "
+      f"{theta[0]:.1e}, {theta[1]:.1e}, {theta[2]:.1e})")
+for d in ("box2", "box4", "box42"):
+    r = rms_difference("box1", d)
+    check(f"{d}: TreePM with SPH, the rms differences from one process ({r[0]:.1e}, {r[1]:.1e}, {r[2]:.1e}) below "
+          f"those of theta 0.5 -> 0.45", bool(np.all(r < theta)))
+same = all(np.array_equal(field("box4", k, f), field("box44", k, f))
+           for k in ("PartType0", "PartType1") for f in ("Coordinates", "Velocities"))
+check("the box on 4 processes stopped and resumed on 4: the bits of the uninterrupted run", same)
+
+import yt
+yt.set_log_level(50)
+ds = yt.load("box4/snap_0002.hdf5")
+check(f"yt opens the box 4 processes wrote as periodic, with {int(ds.all_data()['PartType0', 'density'].size)} "
+      f"gas densities", bool(all(ds.periodicity)) and int(ds.all_data()["PartType0", "density"].size) == 4096)
+finish()
+PY
