@@ -697,12 +697,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   const Periodic per = short_range(pm_, box_, params_.pm_cutoff, alpha);
   // The sums of one tree for targets not on it: no self term; in a periodic box TreePM's
   // short-range kernel.
-  auto sum_for = [&](const Lists& L, float x, float y, float z, float h, double out[4]) {
-    if (pm_)
-      sum_lists<true>(L, x, y, z, h, UINT32_MAX, 0.0f, alpha, out);
-    else
-      sum_lists<false>(L, x, y, z, h, UINT32_MAX, 0.0f, 0.0f, out);
-  };
+  const bool periodic = bool(pm_);
 
   // 1. Every process's top nodes; a group that accepts all of a process's top nodes takes
   //    that process's force from their multipoles here, the others are sent there.
@@ -747,8 +742,12 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
         for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
           const uint32_t k = own.targets[t];
           double out[4];
-          sum_for(L, float(tree.x()[k] - g.c[0]), float(tree.y()[k] - g.c[1]), float(tree.z()[k] - g.c[2]),
-                  float(tree.softening()[k]), out);
+          const float tx = float(tree.x()[k] - g.c[0]), ty = float(tree.y()[k] - g.c[1]),
+                      tz = float(tree.z()[k] - g.c[2]), th = float(tree.softening()[k]);
+          if (periodic)
+            sum_lists<true>(L, tx, ty, tz, th, UINT32_MAX, 0.0f, alpha, out);
+          else
+            sum_lists<false>(L, tx, ty, tz, th, UINT32_MAX, 0.0f, 0.0f, out);
           for (int c = 0; c < 4; ++c) from[size_t(r)][t].f[c] = params_.G * out[c];
           from[size_t(r)][t].interactions = double(L.nodes.n + L.trunc.n + L.far.n);
         }
@@ -788,7 +787,11 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
         for (uint32_t t = in_begin[q]; t < in_begin[q + 1]; ++t) {
           const ExportedTarget& x = in_targets[t];
           double out[4];
-          sum_for(L, float(x.x[0] - g.c[0]), float(x.x[1] - g.c[1]), float(x.x[2] - g.c[2]), float(x.h), out);
+          const float tx = float(x.x[0] - g.c[0]), ty = float(x.x[1] - g.c[1]), tz = float(x.x[2] - g.c[2]);
+          if (periodic)
+            sum_lists<true>(L, tx, ty, tz, float(x.h), UINT32_MAX, 0.0f, alpha, out);
+          else
+            sum_lists<false>(L, tx, ty, tz, float(x.h), UINT32_MAX, 0.0f, 0.0f, out);
           for (int c = 0; c < 4; ++c) result[t].f[c] = params_.G * out[c];
           result[t].interactions = double(L.nodes.n + L.trunc.n + L.soft.n + L.far.n + L.near.n);
         }
