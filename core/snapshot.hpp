@@ -46,10 +46,18 @@ PhysicalScale physical_scale(const SnapshotHeader& h);
 /// One line for a tool's log: the file's format and where its units came from.
 std::string describe_snapshot(const std::string& path, const Snapshot& snap);
 
+/// A file that is one of a multi-file snapshot (GADGET's NumFilesPerSnapshot): `files` in
+/// the set, `total` particles of each type in all of them.
+struct SnapshotSet {
+  int files = 1;
+  std::array<uint64_t, num_types> total{};
+};
+
 /// Writes `snap` to `path` (atomically). `params`, when given, fills /Parameters;
-/// `extra_fields` adds Potential and Acceleration.
+/// `extra_fields` adds Potential and Acceleration; `set`, when given, makes the file a piece
+/// of a multi-file snapshot (GADGET names them BASE.N.hdf5).
 void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params,
-                    bool extra_fields = true);
+                    bool extra_fields = true, const SnapshotSet* set = nullptr);
 
 /// The /Parameters group of our files (cosmology and units under GADGET's names, then
 /// every parameter as Section:key); also used by the group catalogues. `file` is an hid_t.

@@ -96,10 +96,11 @@ void write_parameters_group(hid_t file, const Snapshot& snap, const Parameters* 
 namespace {
 
 void write_snapshot_file(const std::string& path, const Snapshot& snap, const Parameters* params,
-                         bool extra_fields) {
+                         bool extra_fields, const SnapshotSet* set) {
   const auto& p = snap.particles;
   p.check_consistent();
   const auto counts = p.counts();
+  const auto totals = set ? set->total : counts;
   AtomicPath out(path);
   {
     h5::Handle file = h5::create_file(out.temp());
@@ -108,8 +109,8 @@ void write_snapshot_file(const std::string& path, const Snapshot& snap, const Pa
       const auto& h = snap.header;
       std::vector<uint32_t> low(num_types), high(num_types);
       for (int t = 0; t < num_types; ++t) {
-        low[t] = static_cast<uint32_t>(counts[t] & 0xffffffffu);
-        high[t] = static_cast<uint32_t>(counts[t] >> 32);
+        low[t] = static_cast<uint32_t>(totals[t] & 0xffffffffu);
+        high[t] = static_cast<uint32_t>(totals[t] >> 32);
       }
       h5::write_attr(hdr.get(), "NumPart_ThisFile", std::vector<uint64_t>(counts.begin(), counts.end()));
       h5::write_attr(hdr.get(), "NumPart_Total", low);
@@ -118,7 +119,7 @@ void write_snapshot_file(const std::string& path, const Snapshot& snap, const Pa
       h5::write_attr(hdr.get(), "Time", h.time);
       h5::write_attr(hdr.get(), "Redshift", h.redshift);
       h5::write_attr(hdr.get(), "BoxSize", h.box_size);
-      h5::write_attr(hdr.get(), "NumFilesPerSnapshot", int32_t(1));
+      h5::write_attr(hdr.get(), "NumFilesPerSnapshot", int32_t(set ? set->files : 1));
       h5::write_attr(hdr.get(), "Omega0", h.cosmology.omega0);
       h5::write_attr(hdr.get(), "OmegaLambda", h.cosmology.omega_lambda);
       h5::write_attr(hdr.get(), "OmegaBaryon", h.cosmology.omega_baryon);
@@ -161,8 +162,9 @@ void write_snapshot_file(const std::string& path, const Snapshot& snap, const Pa
 
 }  // namespace
 
-void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params, bool extra_fields) {
-  write_named(path, [&] { write_snapshot_file(path, snap, params, extra_fields); });
+void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params, bool extra_fields,
+                    const SnapshotSet* set) {
+  write_named(path, [&] { write_snapshot_file(path, snap, params, extra_fields, set); });
 }
 
 }  // namespace protogal

@@ -26,6 +26,10 @@ void Simulation::declare(Parameters& p) {
              .doc = "folder for snapshots, statistics, timing and checkpoints"});
   p.declare({.section = "Output", .key = "basename", .type = ParamType::string, .default_value = "snap",
              .doc = "snapshot files are BASENAME_NNNN.hdf5"});
+  p.declare({.section = "Output", .key = "file_per_process", .type = ParamType::boolean, .default_value = "false",
+             .doc = "several processes: each writes its own particles as one file of a multi-file snapshot "
+                    "(BASENAME_NNNN.R.hdf5, GADGET's NumFilesPerSnapshot = the number of processes), instead of rank 0 "
+                    "writing them all to one file"});
   p.declare({.section = "Output", .key = "initial_snapshot", .type = ParamType::boolean, .default_value = "true",
              .doc = "write snapshot 0 at time_begin, with the initial forces and potentials"});
   p.declare({.section = "Statistics", .key = "delta_time", .type = ParamType::real, .default_value = "0",
@@ -63,6 +67,7 @@ Simulation::Simulation(const Parameters& params, const ProcessGroup& processes)
   checkpoint_interval_ = params.real("Restart", "wall_interval_s");
   stop_after_steps_ = params.integer("Restart", "stop_after_steps");
   imbalance_limit_ = params.real("Processes", "imbalance");
+  file_per_process_ = params.boolean("Output", "file_per_process");
   wall_start_ = now_seconds();
   cpu_start_ = process_cpu_seconds();
   last_checkpoint_wall_ = wall_start_;

@@ -405,7 +405,7 @@ void Simulation::write_statistics(bool force) {
     while (st_.next_stat_time <= t + tol) st_.next_stat_time += stat_interval_;
 }
 
-void Simulation::write_state(const std::string& path) {
+void Simulation::write_state(const std::string& path, const SnapshotSet* set) {
   ParticleStore& p = snap_.particles;
   std::vector<Vec3> w;
   if (line_.comoving()) {
@@ -419,15 +419,29 @@ void Simulation::write_state(const std::string& path) {
   } else {
     snap_.header.time = time();
   }
-  write_snapshot(path, snap_, &params_);
+  write_snapshot(path, snap_, &params_, true, set);
   if (line_.comoving()) p.vel = std::move(w);
 }
 
 void Simulation::write_output() {
   ScopedTimer t(timers_.io);
-  const std::string path = log::format("%s/%s_%04d.hdf5", out_dir_.c_str(), basename_.c_str(), st_.next_snapshot);
-  on_whole_state([&] { write_state(path); });
-  log::info(line_.when(time()) + ": wrote " + path);
+  const std::string base = log::format("%s/%s_%04d", out_dir_.c_str(), basename_.c_str(), st_.next_snapshot);
+  if (processes_.size() > 1 && file_per_process_) {
+    // Each process its own particles, in the order of the whole store: one piece of a
+    // GADGET multi-file set, which our readers and yt take whole.
+    SnapshotSet set;
+    set.files = processes_.size();
+    const auto mine = snap_.particles.counts();
+    std::vector<uint64_t> total(mine.begin(), mine.end());
+    processes_.sum(total);
+    std::copy(total.begin(), total.end(), set.total.begin());
+    write_state(log::format("%s.%d.hdf5", base.c_str(), processes_.rank()), &set);
+    log::info(line_.when(time()) + log::format(": wrote %s.0.hdf5 to %s.%d.hdf5", base.c_str(), base.c_str(),
+                                               processes_.size() - 1));
+  } else {
+    on_whole_state([&] { write_state(base + ".hdf5"); });
+    log::info(line_.when(time()) + ": wrote " + base + ".hdf5");
+  }
   ++st_.next_snapshot;
 }
 

@@ -118,8 +118,8 @@ class Simulation {
   void correct_long_range_kicks(int64_t sync_tick);
   void write_statistics(bool force);
   /// Writes the state as a snapshot at `path` in the files' conventions (time or a,
-  /// GADGET's velocity variable).
-  void write_state(const std::string& path);
+  /// GADGET's velocity variable); `set`: as a piece of a multi-file snapshot.
+  void write_state(const std::string& path, const SnapshotSet* set = nullptr);
   void write_output();
   void write_checkpoint();
   void write_checkpoint_file();
@@ -171,6 +171,7 @@ class Simulation {
   std::vector<uint64_t> origin_;  ///< several processes: each particle's index in the whole store
   std::vector<uint64_t> work_;    ///< ... each particle's gravity interactions since the last cut
   double imbalance_limit_ = 0.1;
+  bool file_per_process_ = false;  ///< Output:file_per_process
   uint64_t rebalances_ = 0;
   std::vector<int32_t> whole_owner_;    ///< in on_whole_state: the process of each particle (for checkpoints)
   std::vector<uint64_t> whole_work_;    ///< ... and its work since the last cut

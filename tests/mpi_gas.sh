@@ -10,6 +10,9 @@
 #  - the blast with merging of all cold gas below 10 gas softenings (nearly 1000 merges at
 #    t = 0.05): on 2 and 4 processes the same pairs merge, the state as one process's to 1e-12;
 #  - restarts: 4 -> 4 the bits of the uninterrupted run, 4 -> 2 within 1e-4;
+#  - with Output:file_per_process each of 4 processes writes its particles as a piece of a
+#    multi-file snapshot: together the particles of the one-file snapshot, bit for bit;
+#    protogal-profile reads the set as the one file, and yt opens it;
 #  - yt opens the snapshot with the gas fields.
 # (Comoving runs and periodic boxes on several processes: mpi_cosmo.sh.)
 # Usage: mpi_gas.sh BIN_DIR
@@ -40,6 +43,9 @@ for np in 2 4; do mpi $np "$bin/protogal-sim" "${blast[@]}" "${merge[@]}" -P Out
 "$bin/protogal-sim" "${evrard[@]}" -P Output:directory=alone
 for np in 2 4; do mpi $np "$bin/protogal-sim" "${evrard[@]}" -P Output:directory=np$np; done
 mpi 4 "$bin/protogal-sim" "${evrard[@]}" -P Output:directory=recut4 -P Processes:imbalance=0
+mpi 4 "$bin/protogal-sim" "${evrard[@]}" -P Output:directory=pieces4 -P Output:file_per_process=true
+"$bin/protogal-profile" -q np4/snap_0002.hdf5 -o np4/profile.csv
+"$bin/protogal-profile" -q pieces4/snap_0002.0.hdf5 -o pieces4/profile.csv
 mpi_stopped 4 30 resume44 "${evrard[@]}" && mpi 4 "$bin/protogal-sim" "${evrard[@]}" -P Output:directory=resume44 --restart
 mpi_stopped 4 30 resume42 "${evrard[@]}" && mpi 2 "$bin/protogal-sim" "${evrard[@]}" -P Output:directory=resume42 --restart
 "$py" - "$here" <<'PY'
@@ -85,8 +91,30 @@ top_steps = round(0.8 / 0.02)  # max_step 0.02
 rebalances = table("recut4", "timing.csv")["rebalances"][0]
 check(f"Processes:imbalance=0 cuts the domains at the start and every synchronisation point but the last "
       f"({rebalances:.0f} times in {top_steps} top steps)", rebalances == top_steps)
+import glob
+import h5py
+pieces = sorted(glob.glob("pieces4/snap_0002.*.hdf5"))
+headers = [dict(h5py.File(f, "r")["Header"].attrs) for f in pieces]
+whole = by_id("np4/snap_0002.hdf5")
+with h5py.File("np4/snap_0002.hdf5", "r") as f:
+    ids = np.sort(f["PartType0/ParticleIDs"][()])
+joined = {}
+with_ids = np.concatenate([h5py.File(f, "r")["PartType0/ParticleIDs"][()] for f in pieces])
+for k in whole:
+    joined[k] = np.concatenate([h5py.File(f, "r")[f"PartType0/{k}"][()] for f in pieces])[np.argsort(with_ids)]
+check(f"file_per_process on 4 processes: {len(pieces)} pieces, each with NumFilesPerSnapshot 4 and NumPart_Total "
+      f"2000, together the particles of the one-file snapshot bit for bit",
+      len(pieces) == 4 and all(int(h["NumFilesPerSnapshot"]) == 4 and int(h["NumPart_Total"][0]) == 2000
+                               for h in headers) and np.array_equal(np.sort(with_ids), ids)
+      and all(np.array_equal(joined[k], whole[k]) for k in whole))
+pa, pb = table("np4", "profile.csv"), table("pieces4", "profile.csv")
+check("protogal-profile reads the multi-file set as the one file (every column within 1e-12)",
+      all(np.allclose(pa[k], pb[k], rtol=1e-12, atol=0) for k in pa))
+
 import yt
 yt.set_log_level(50)
+ad = yt.load("pieces4/snap_0002.0.hdf5").all_data()
+check("yt opens the multi-file set: all 2000 gas particles", int(ad["PartType0", "density"].size) == 2000)
 ds = yt.load("np4/snap_0002.hdf5")
 ad = ds.all_data()
 rho = ad["PartType0", "density"]
