@@ -356,6 +356,61 @@ void Simulation::on_whole_state(const std::function<void()>& f) {
   whole_work_.clear();
 }
 
+namespace {
+
+/// What the statistics read of a particle (a fifth of a ParticleRecord).
+struct StatisticsRecord {
+  uint64_t origin;
+  double mass, pos[3], vel[3], pot, u;
+  uint8_t type;
+  int8_t time_bin;
+};
+
+}  // namespace
+
+void Simulation::on_whole_particles(const std::function<void()>& f) {
+  if (processes_.size() == 1) {
+    f();
+    return;
+  }
+  const ParticleStore& p = snap_.particles;
+  std::vector<StatisticsRecord> mine(p.size());
+  for (size_t i = 0; i < p.size(); ++i) {
+    StatisticsRecord& r = mine[i];
+    r.origin = origin_[i];
+    r.mass = p.mass[i];
+    for (int d = 0; d < 3; ++d) {
+      r.pos[d] = p.pos[i][d];
+      r.vel[d] = p.vel[i][d];
+    }
+    r.pot = p.pot[i];
+    r.u = p.type[i] == type_gas ? p.internal_energy[i] : 0;
+    r.type = p.type[i];
+    r.time_bin = p.time_bin[i];
+  }
+  std::vector<size_t> counts;
+  std::vector<StatisticsRecord> all = processes_.gather(mine, &counts);
+  if (!processes_.is_root()) return;
+  merge_runs(all, counts, [](const StatisticsRecord& a, const StatisticsRecord& b) { return a.origin < b.origin; });
+  size_t ng = 0;
+  while (ng < all.size() && all[ng].type == type_gas) ++ng;
+  ParticleStore whole;
+  whole.resize(all.size(), ng);
+  for (size_t i = 0; i < all.size(); ++i) {
+    const StatisticsRecord& r = all[i];
+    whole.mass[i] = r.mass;
+    whole.pos[i] = Vec3(r.pos[0], r.pos[1], r.pos[2]);
+    whole.vel[i] = Vec3(r.vel[0], r.vel[1], r.vel[2]);
+    whole.pot[i] = r.pot;
+    whole.type[i] = r.type;
+    whole.time_bin[i] = r.time_bin;
+    if (i < ng) whole.internal_energy[i] = r.u;
+  }
+  std::swap(whole, snap_.particles);
+  f();
+  std::swap(whole, snap_.particles);
+}
+
 Vec3 Simulation::centre_of_mass() const {
   const ParticleStore& p = snap_.particles;
   if (processes_.size() == 1) return p.centre_of_mass();

@@ -381,7 +381,7 @@ void Simulation::write_statistics(bool force) {
   // Comoving runs integrate the Layzer-Irvine term at every full synchronisation point.
   if (!due && !line_.comoving()) return;
   ScopedTimer timer(timers_.stats);
-  on_whole_state([&] {
+  on_whole_particles([&] {
     const ParticleStore& p = snap_.particles;
     GlobalStats s = compute_global_stats(p);
     s.radiated = st_.radiated;

@@ -156,6 +156,9 @@ class Simulation {
   /// Runs `f` on rank 0 with the whole state in the order of one process (the store and
   /// the step ticks), for the statistics, snapshots and checkpoints; on one process, f().
   void on_whole_state(const std::function<void()>& f);
+  /// The same with what the statistics read of every particle (mass, position, velocity,
+  /// potential, u, type and bin; the other fields empty), a fifth of the bytes.
+  void on_whole_particles(const std::function<void()>& f);
   /// The centre of mass of all processes' particles.
   Vec3 centre_of_mass() const;
   size_t total_particles() const;
