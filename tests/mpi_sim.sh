@@ -26,12 +26,11 @@ import os, sys
 import h5py, numpy as np
 sys.path.insert(0, sys.argv[1])
 from checks import check, finish
+from sim_outputs import table
 
 def energies(d):
-    rows = [l for l in open(f"{d}/energy.csv") if not l.startswith("#")]
-    cols = rows[0].strip().split(",")
-    data = np.array([[float(x) for x in r.split(",")] for r in rows[1:]])
-    return data[:, cols.index("time")], data[:, cols.index("E_tot")], data[:, cols.index("E_kin")]
+    e = table(d, "energy.csv")
+    return e["time"], e["E_tot"], e["E_kin"]
 
 def same_bits(a, b):
     for n in sorted(os.listdir(a)):
@@ -57,8 +56,7 @@ for d in ("np2", "np4", "recut4", "resume42", "resume24"):
 check("4 processes stopped and resumed on 4: the bits of the uninterrupted run", same_bits("np4", "resume44"))
 
 def timing(d, name):
-    rows = [l for l in open(f"{d}/timing.csv") if not l.startswith("#")]
-    return float(rows[1].split(",")[rows[0].strip().split(",").index(name)])
+    return table(d, "timing.csv")[name][0]
 
 top_steps = len(t1) - 1
 # At the start and at every synchronisation point but the last, where the run ends.
