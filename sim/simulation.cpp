@@ -221,7 +221,7 @@ bool Simulation::merge_step(std::vector<uint32_t>& active) {
         processes_.size() > 1 ? merge_on_processes(drop)
                               : merge_gas(p, tree_, merging_, frame_, st_.gas_reference_mass,
                                           [&](double u) { return cooling_.temperature(u); }, drop);
-    const uint64_t merged = processes_.size() > 1 ? processes_.sum(uint64_t(records.size())) : records.size();
+    const uint64_t merged = processes_.sum(uint64_t(records.size()));  // rank 0 pairs for several processes
     if (merged == 0) return false;
     outputs_.merges(time(), records);
     st_.merges += merged;
@@ -247,7 +247,7 @@ bool Simulation::merge_step(std::vector<uint32_t>& active) {
     }
     p.remove_marked(drop);
     now_.resize(p.count(type_gas));
-    has_gas_ = several ? processes_.any(p.count(type_gas) > 0) : p.count(type_gas) > 0;
+    has_gas_ = processes_.any(p.count(type_gas) > 0);
   }
   // Every particle is synchronised here: recompute densities (the neighbours of merged
   // particles change) and forces for the new configuration before the opening kicks.
@@ -271,7 +271,7 @@ void Simulation::limit_timesteps() {
     step_end_[w.particle] = w.step_end;
     p.time_bin[w.particle] = w.bin;
   }
-  woken_ += processes_.size() > 1 ? processes_.sum(uint64_t(woken.size())) : woken.size();  // of all processes
+  woken_ += processes_.sum(uint64_t(woken.size()));  // of all processes
 }
 
 void Simulation::correct_long_range_kicks(int64_t sync_tick) {
