@@ -50,7 +50,6 @@ class GasHalo {
   SphState now;
   Octree tree;
   size_t own() const { return own_; }
-  size_t ghosts() const { return store.size() - own_; }
   uint64_t bytes_sent() const { return bytes_sent_; }
 
   /// The bins of the ghosts from their owners (`time_bin`, `step_end` of this process's gas
