@@ -16,7 +16,7 @@
 #include <numeric>
 
 #include "box.hpp"
-#include "gravity/gravity.hpp"
+#include "gravity.hpp"
 #include "gravity_direct.hpp"
 #include "hydro/sph.hpp"
 #include "king.hpp"

@@ -5,9 +5,12 @@
 #  - protogal-sim on a King model (default N = 1e5, theta = 0.5, individual steps, to
 #    t = 0.1), with the bytes sent between the processes per step;
 #  - protogal-sim on the Evrard collapse (default N = 1e5, to t = 0.1: gravity and SPH);
-#  - protogal-fof on a GADGET-style 4-piece set of 1.84e6 particles (clumps, gas attached).
+#  - protogal-fof on a GADGET-style 4-piece set of 1.84e6 particles (clumps, gas attached);
+#  - protogal-sim on the CDM sphere of the galaxy run (CDM_N particles, default 1e6, half gas
+#    and half dark matter, z = 30 with cooling, 5 top steps to a = 0.035), with the peak
+#    memory of each process in bytes per particle of the run.
 # Prints wall times and ratios (medians of REPS runs, default 3); never asserts.
-# Usage: bench/processes_scaling.sh [N] [REPS]
+# Usage: [CDM_N=...] bench/processes_scaling.sh [N] [REPS]
 source "$(dirname "$0")/lib.sh"
 n=${1:-100000}
 reps=${2:-3}
@@ -49,3 +52,15 @@ compare "protogal-sim Evrard N = $n to t = 0.1" "-P Output:directory=%s" protoga
 sent
 /usr/bin/python3 "$root/tests/make_gadget_fixture.py" big --pieces 4 --gas --scale 80
 compare "protogal-fof 1.84e6 particles" "-o %s" protogal-fof -q big.0.hdf5 -P FoF:secondary_types=0
+cdm_n=${CDM_N:-1000000}
+"$bin/protogal-ics" cdm-sphere -q -o cdm.hdf5 -P CDM:N_gas=$((cdm_n / 2)) -P CDM:N_dm=$((cdm_n / 2))
+cdm_run=(protogal-sim -q "$root/pipelines/galaxy/sim.yml" -P InitialConditions:file=cdm.hdf5 -P Cooling:model=primordial
+  -P Output:output_list="$root/pipelines/galaxy/outputs.txt" -P TimeIntegration:time_end=0.035)
+compare "protogal-sim CDM sphere N = $cdm_n, z = 30 to 27.6" "-P Output:directory=%s" "${cdm_run[@]}"
+n=$cdm_n sent
+# Peak resident memory of each process over the particles of the run.
+OMP_NUM_THREADS=2 /usr/bin/time -f "%M" -o mem1.txt "$bin/${cdm_run[0]}" "${cdm_run[@]:1}" -P Output:directory=m1 >/dev/null 2>&1
+mpirun --oversubscribe -np 2 -x OMP_NUM_THREADS=1 /usr/bin/time -a -f "%M" -o mem2.txt "$bin/${cdm_run[0]}" \
+  "${cdm_run[@]:1}" -P Output:directory=m2 >/dev/null 2>&1
+printf "  peak memory per particle: 1 process %.0f bytes; 2 processes %s bytes (rank by rank, sorted)\n" \
+  "$(awk -v n="$cdm_n" '{print $1 * 1024 / n}' mem1.txt)" "$(sort -g mem2.txt | awk -v n="$cdm_n" '{printf "%s%.0f", NR > 1 ? " + " : "", $1 * 1024 / n}')"

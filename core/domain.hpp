@@ -60,10 +60,15 @@ std::vector<T> send_to_owners(std::vector<T> items, const std::vector<int>& dest
     if (from) *from = {items.size()};
     return items;
   }
-  std::vector<std::vector<T>> out(size_t(processes.size()));
-  for (size_t i = 0; i < items.size(); ++i) out[size_t(dest[i])].push_back(items[i]);
+  // Ordered by destination (a counting sort, keeping the order within each), so that the
+  // items are held twice at most: a record of every particle is the largest array then.
+  std::vector<size_t> counts(size_t(processes.size()), 0), at(size_t(processes.size()), 0);
+  for (int d : dest) ++counts[size_t(d)];
+  for (size_t r = 1; r < counts.size(); ++r) at[r] = at[r - 1] + counts[r - 1];
+  std::vector<T> by_destination(items.size());
+  for (size_t i = 0; i < items.size(); ++i) by_destination[at[size_t(dest[i])]++] = items[i];
   items = {};
-  return processes.all_to_all(out, from);
+  return processes.all_to_all(by_destination, counts, from);
 }
 
 /// One sorted list from runs that arrived sorted (`counts` long each, in order).

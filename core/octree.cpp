@@ -107,8 +107,18 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
 
   hs_.assign(n, 0.0);
   sph_.assign(n, 0);
+  // The nodes counted first: a vector left to grow would hold the old and the new copy at
+  // once, in the largest array of the tree.
+  size_t n_nodes = class_at(0) == class_at(n - 1) ? 0 : 1;
+  for (uint32_t start = 0; start < n;) {
+    uint32_t stop = start;
+    while (stop < n && class_at(stop) == class_at(start)) ++stop;
+    n_nodes += count_nodes(start, stop, 0);
+    start = stop;
+  }
   nodes_.clear();
-  nodes_.reserve(2 * n / leaf_size_ + 16);
+  if (nodes_.capacity() > n_nodes + n_nodes / 4) std::vector<OctreeNode>().swap(nodes_);
+  nodes_.reserve(n_nodes);
   const double center[3] = {c[0], c[1], c[2]};
   if (class_at(0) == class_at(n - 1)) {
     build_node(0, static_cast<uint32_t>(n), 0, center, 0.5 * side);
@@ -129,7 +139,36 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
     }
     nodes_[0].skip = static_cast<uint32_t>(nodes_.size());
   }
+  std::vector<uint64_t>().swap(keys_);  // only the build reads them; 8 bytes a particle
   compute_moments();
+}
+
+bool Octree::is_leaf(uint32_t begin, uint32_t end, int level) const {
+  return end - begin <= static_cast<uint32_t>(leaf_size_) || level >= kMortonBits;
+}
+
+template <class F>
+void Octree::for_each_octant(uint32_t begin, uint32_t end, int level, F&& f) const {
+  const int shift = 3 * (kMortonBits - 1 - level);
+  uint32_t start = begin;
+  for (uint32_t octant = 0; octant < 8 && start < end; ++octant) {
+    // Keys are sorted, so the particles of each octant are one contiguous run.
+    const uint32_t stop = static_cast<uint32_t>(
+        std::partition_point(keys_.begin() + start, keys_.begin() + end,
+                             [&](uint64_t k) { return ((k >> shift) & 7u) <= octant; }) -
+        keys_.begin());
+    if (stop > start) f(octant, start, stop);
+    start = stop;
+  }
+}
+
+size_t Octree::count_nodes(uint32_t begin, uint32_t end, int level) const {
+  size_t count = 1;
+  if (!is_leaf(begin, end, level))
+    for_each_octant(begin, end, level, [&](uint32_t, uint32_t start, uint32_t stop) {
+      count += count_nodes(start, stop, level + 1);
+    });
+  return count;
 }
 
 uint32_t Octree::build_node(uint32_t begin, uint32_t end, int level, const double center[3], double half) {
@@ -141,28 +180,17 @@ uint32_t Octree::build_node(uint32_t begin, uint32_t end, int level, const doubl
     nd.half_side = half;
     nd.begin = begin;
     nd.end = end;
-    nd.leaf = (end - begin <= static_cast<uint32_t>(leaf_size_) || level >= kMortonBits) ? 1 : 0;
+    nd.leaf = is_leaf(begin, end, level) ? 1 : 0;
   }
-  if (!nodes_[idx].leaf) {
-    const int shift = 3 * (kMortonBits - 1 - level);
-    uint32_t start = begin;
-    for (uint32_t octant = 0; octant < 8 && start < end; ++octant) {
-      // Keys are sorted, so the particles of each octant are one contiguous run.
-      const uint32_t stop = static_cast<uint32_t>(
-          std::partition_point(keys_.begin() + start, keys_.begin() + end,
-                               [&](uint64_t k) { return ((k >> shift) & 7u) <= octant; }) -
-          keys_.begin());
-      if (stop > start) {
-        double cc[3];
-        for (int d = 0; d < 3; ++d) {
-          const int bit = (octant >> (2 - d)) & 1;
-          cc[d] = center[d] + (bit ? 0.5 : -0.5) * half;
-        }
-        build_node(start, stop, level + 1, cc, 0.5 * half);
+  if (!nodes_[idx].leaf)
+    for_each_octant(begin, end, level, [&](uint32_t octant, uint32_t start, uint32_t stop) {
+      double cc[3];
+      for (int d = 0; d < 3; ++d) {
+        const int bit = (octant >> (2 - d)) & 1;
+        cc[d] = center[d] + (bit ? 0.5 : -0.5) * half;
       }
-      start = stop;
-    }
-  }
+      build_node(start, stop, level + 1, cc, 0.5 * half);
+    });
   nodes_[idx].skip = static_cast<uint32_t>(nodes_.size());
   return idx;
 }

@@ -99,6 +99,12 @@ class Octree {
 
  private:
   uint32_t build_node(uint32_t begin, uint32_t end, int level, const double center[3], double half);
+  /// Whether the cell of [begin, end) at `level` is a leaf, and the nodes below it and itself.
+  bool is_leaf(uint32_t begin, uint32_t end, int level) const;
+  size_t count_nodes(uint32_t begin, uint32_t end, int level) const;
+  /// f(octant, start, stop) for each non-empty child cell of [begin, end) at `level`.
+  template <class F>
+  void for_each_octant(uint32_t begin, uint32_t end, int level, F&& f) const;
   void compute_moments();
   template <bool kPeriodic, class F>
   void sph_walk(const double lo[3], const double hi[3], double radius, bool symmetric, F& f) const;

@@ -76,13 +76,18 @@ double ParticleStore::total_mass() const {
   return m;
 }
 
-Vec3 ParticleStore::centre_of_mass() const {
+std::pair<Vec3, double> ParticleStore::mass_moment() const {
   Vec3 mx = Vec3::Zero();
   double m = 0;
   for (size_t i = 0; i < size(); ++i) {
     mx += mass[i] * pos[i];
     m += mass[i];
   }
+  return {mx, m};
+}
+
+Vec3 ParticleStore::centre_of_mass() const {
+  const auto [mx, m] = mass_moment();
   return m > 0 ? Vec3(mx / m) : Vec3::Zero();
 }
 

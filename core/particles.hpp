@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace protogal {
@@ -57,6 +58,9 @@ struct ParticleStore {
   double total_mass() const;
   /// Summed in store order (the same bits for any thread count); zero for an empty store.
   Vec3 centre_of_mass() const;
+  /// What centre_of_mass divides: sum m x and sum m, in store order (sums over processes
+  /// add these).
+  std::pair<Vec3, double> mass_moment() const;
   /// Removes the particles with drop[i] != 0, keeping the order of the others (and so the
   /// type order). The one place where the store shrinks (merging), between steps.
   void remove_marked(const std::vector<uint8_t>& drop);

@@ -123,13 +123,13 @@ double ProcessGroup::pass_running(double v) const {
   return v;
 }
 
-std::vector<char> ProcessGroup::gather_bytes(const std::vector<char>& mine, size_t item_bytes,
-                                             std::vector<size_t>& counts, bool to_all) const {
-  counts.assign(size_t(size_), mine.size() / item_bytes);
+void ProcessGroup::gather_bytes(const void* mine, size_t n_items, size_t item_bytes, std::vector<size_t>& counts,
+                                bool to_all, const Receive& receive) const {
+  counts.assign(size_t(size_), n_items);
 #ifdef PROTOGAL_HAVE_MPI
   if (entered_ && size_ > 1) {
     const ItemType item(item_bytes);
-    const int n = checked_count(mine.size() / item_bytes);
+    const int n = checked_count(n_items);
     std::vector<int> all(static_cast<size_t>(size_)), displ(static_cast<size_t>(size_));
     MPI_Allgather(&n, 1, MPI_INT, all.data(), 1, MPI_INT, MPI_COMM_WORLD);
     size_t total = 0;
@@ -139,23 +139,23 @@ std::vector<char> ProcessGroup::gather_bytes(const std::vector<char>& mine, size
       counts[r] = size_t(all[r]);
     }
     if (to_all) {
-      std::vector<char> out(total * item_bytes);
-      MPI_Allgatherv(mine.data(), n, item.type, out.data(), all.data(), displ.data(), item.type, MPI_COMM_WORLD);
-      return out;
+      MPI_Allgatherv(mine, n, item.type, receive(total), all.data(), displ.data(), item.type, MPI_COMM_WORLD);
+      return;
     }
-    std::vector<char> out(rank_ == 0 ? total * item_bytes : 0);
-    MPI_Gatherv(mine.data(), n, item.type, out.data(), all.data(), displ.data(), item.type, 0, MPI_COMM_WORLD);
+    void* out = receive(rank_ == 0 ? total : 0);
+    MPI_Gatherv(mine, n, item.type, out, all.data(), displ.data(), item.type, 0, MPI_COMM_WORLD);
     if (rank_ != 0) counts.assign(size_t(size_), 0);
-    return out;
+    return;
   }
 #else
   (void)to_all;
 #endif
-  return mine;
+  void* out = receive(n_items);
+  if (n_items > 0) std::memcpy(out, mine, n_items * item_bytes);
 }
 
-std::vector<char> ProcessGroup::exchange_bytes(const std::vector<char>& send, const std::vector<size_t>& send_counts,
-                                               std::vector<size_t>& recv_counts, size_t item_bytes) const {
+void ProcessGroup::exchange_bytes(const void* send, const std::vector<size_t>& send_counts,
+                                  std::vector<size_t>& recv_counts, size_t item_bytes, const Receive& receive) const {
 #ifdef PROTOGAL_HAVE_MPI
   if (entered_ && size_ > 1) {
     const ItemType item(item_bytes);
@@ -174,15 +174,15 @@ std::vector<char> ProcessGroup::exchange_bytes(const std::vector<char>& send, co
       total += size_t(rc[r]);
       recv_counts[r] = size_t(rc[r]);
     }
-    std::vector<char> out(total * item_bytes);
-    MPI_Alltoallv(send.data(), sc.data(), sd.data(), item.type, out.data(), rc.data(), rd.data(), item.type,
+    MPI_Alltoallv(send, sc.data(), sd.data(), item.type, receive(total), rc.data(), rd.data(), item.type,
                   MPI_COMM_WORLD);
-    return out;
+    return;
   }
 #endif
   recv_counts.assign(size_t(size_), 0);
   recv_counts[0] = send_counts.empty() ? 0 : send_counts[0];
-  return send;
+  void* out = receive(recv_counts[0]);
+  if (recv_counts[0] > 0) std::memcpy(out, send, recv_counts[0] * item_bytes);
 }
 
 int ProcessGroup::finish(int status, bool agreed) const {

@@ -9,6 +9,7 @@
 #pragma once
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -45,6 +46,11 @@ class ProcessGroup {
   /// the number from each source in `counts`.
   template <class T>
   std::vector<T> all_to_all(const std::vector<std::vector<T>>& send, std::vector<size_t>* counts = nullptr) const;
+  /// The same from one list ordered by destination, send_counts[r] items for process r (no
+  /// packed copy of it is made).
+  template <class T>
+  std::vector<T> all_to_all(const std::vector<T>& by_destination, const std::vector<size_t>& send_counts,
+                            std::vector<size_t>* counts = nullptr) const;
   /// Element-wise sums formed in rank order, ((v_0 + v_1) + v_2) + ..., so their bits depend
   /// on R only; every process gets them. The vectors pass through the processes in turn
   /// (R - 1 messages one after another): for meshes of a few million cells.
@@ -59,10 +65,13 @@ class ProcessGroup {
   int finish(int status, bool agreed = false) const;
 
  private:
-  std::vector<char> exchange_bytes(const std::vector<char>& send, const std::vector<size_t>& send_counts,
-                                   std::vector<size_t>& recv_counts, size_t item_bytes) const;
-  std::vector<char> gather_bytes(const std::vector<char>& mine, size_t item_bytes, std::vector<size_t>& counts,
-                                 bool to_all) const;
+  /// Where arriving items go: called once with their number, returns storage for them (so
+  /// they land in the caller's vector, not in a copy first).
+  using Receive = std::function<void*(size_t items)>;
+  void exchange_bytes(const void* send, const std::vector<size_t>& send_counts, std::vector<size_t>& recv_counts,
+                      size_t item_bytes, const Receive& receive) const;
+  void gather_bytes(const void* mine, size_t n_items, size_t item_bytes, std::vector<size_t>& counts, bool to_all,
+                    const Receive& receive) const;
   template <class T>
   std::vector<T> gather_items(const std::vector<T>& mine, std::vector<size_t>* counts, bool to_all) const;
   double receive_running(double start) const;
@@ -85,31 +94,40 @@ std::vector<T> ProcessGroup::gather(const std::vector<T>& mine, std::vector<size
 template <class T>
 std::vector<T> ProcessGroup::gather_items(const std::vector<T>& mine, std::vector<size_t>* counts, bool to_all) const {
   static_assert(std::is_trivially_copyable_v<T>, "sent as bytes");
-  std::vector<char> bytes(mine.size() * sizeof(T));
-  if (!bytes.empty()) std::memcpy(bytes.data(), mine.data(), bytes.size());
   std::vector<size_t> n;
-  const std::vector<char> got = gather_bytes(bytes, sizeof(T), n, to_all);
-  std::vector<T> out(got.size() / sizeof(T));
-  if (!out.empty()) std::memcpy(out.data(), got.data(), got.size());
+  std::vector<T> out;
+  gather_bytes(mine.data(), mine.size(), sizeof(T), n, to_all, [&](size_t items) -> void* {
+    out.resize(items);
+    return out.data();
+  });
   if (counts) *counts = std::move(n);
   return out;
 }
 
 template <class T>
 std::vector<T> ProcessGroup::all_to_all(const std::vector<std::vector<T>>& send, std::vector<size_t>* counts) const {
-  static_assert(std::is_trivially_copyable_v<T>, "sent as bytes");
-  std::vector<size_t> send_counts(size_t(size_), 0), recv_counts;
+  std::vector<size_t> send_counts(size_t(size_), 0);
+  std::vector<T> packed;
   size_t total = 0;
-  for (int r = 0; r < size_ && r < int(send.size()); ++r) total += (send_counts[r] = send[r].size());
-  std::vector<char> bytes(total * sizeof(T));
-  size_t at = 0;
+  for (const auto& items : send) total += items.size();
+  packed.reserve(total);
   for (int r = 0; r < size_ && r < int(send.size()); ++r) {
-    if (!send[r].empty()) std::memcpy(bytes.data() + at, send[r].data(), send[r].size() * sizeof(T));
-    at += send[r].size() * sizeof(T);
+    send_counts[r] = send[r].size();
+    packed.insert(packed.end(), send[r].begin(), send[r].end());
   }
-  const std::vector<char> got = exchange_bytes(bytes, send_counts, recv_counts, sizeof(T));
-  std::vector<T> out(got.size() / sizeof(T));
-  if (!out.empty()) std::memcpy(out.data(), got.data(), got.size());
+  return all_to_all(packed, send_counts, counts);
+}
+
+template <class T>
+std::vector<T> ProcessGroup::all_to_all(const std::vector<T>& by_destination, const std::vector<size_t>& send_counts,
+                                        std::vector<size_t>* counts) const {
+  static_assert(std::is_trivially_copyable_v<T>, "sent as bytes");
+  std::vector<size_t> recv_counts;
+  std::vector<T> out;
+  exchange_bytes(by_destination.data(), send_counts, recv_counts, sizeof(T), [&](size_t items) -> void* {
+    out.resize(items);
+    return out.data();
+  });
   if (counts) *counts = std::move(recv_counts);
   return out;
 }

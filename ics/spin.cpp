@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "error.hpp"
+#include "gravity.hpp"
 #include "gravity_direct.hpp"
 #include "log.hpp"
 #include "softening.hpp"
@@ -24,15 +25,48 @@ struct SpinSums {
   double energy(double omega) const { return E0 + omega * A + 0.5 * omega * omega * B; }
 };
 
-SpinSums spin_sums(const ParticleStore& p, double G, double eps_gas, double eps_dm) {
+// Direct sums are exact and take about a second at this size; beyond it they grow as N^2
+// (hours at 10^6 particles), and the simulator's tree takes over.
+constexpr size_t kDirectSumLimit = 30000;
+
+/// Every particle's potential: by direct summation, or for large sets by the simulator's
+/// tree at theta = 0.3 with quadrupoles (the potential energy then to about 10^-4, far below
+/// what lambda is asked to).
+std::vector<double> potentials(const ParticleStore& p, double G, double eps_gas, double eps_dm) {
   const size_t n = p.size();
-  std::vector<double> support(n);
-  for (size_t i = 0; i < n; ++i) support[i] = kSplineSupportPerPlummer * (p.type[i] == type_gas ? eps_gas : eps_dm);
   std::vector<uint32_t> all(n);
   std::iota(all.begin(), all.end(), 0u);
-  std::vector<Vec3> acc;
-  std::vector<double> pot;
-  gravity_direct(p.pos, p.mass, support, G, all, acc, pot);
+  if (n <= kDirectSumLimit) {
+    std::vector<double> support(n);
+    for (size_t i = 0; i < n; ++i) support[i] = kSplineSupportPerPlummer * (p.type[i] == type_gas ? eps_gas : eps_dm);
+    std::vector<Vec3> acc;
+    std::vector<double> pot;
+    gravity_direct(p.pos, p.mass, support, G, all, acc, pot);
+    return pot;
+  }
+  ParticleStore points;  // positions and masses, in two softening classes
+  points.resize(n, 0);
+  points.pos = p.pos;
+  points.mass = p.mass;
+  for (size_t i = 0; i < n; ++i) {
+    points.type[i] = type_dm;
+    points.softening_class[i] = p.type[i] == type_gas ? 0 : 1;
+  }
+  GravityParams gp;
+  gp.G = G;
+  gp.theta = 0.3;
+  gp.softening[0] = eps_gas;
+  gp.softening[1] = eps_dm;
+  Gravity gravity(gp);
+  Octree tree;
+  gravity.build_tree(tree, points, gp.static_frame());
+  gravity.compute(points, tree, all, false);
+  return std::move(points.pot);
+}
+
+SpinSums spin_sums(const ParticleStore& p, double G, double eps_gas, double eps_dm) {
+  const size_t n = p.size();
+  const std::vector<double> pot = potentials(p, G, eps_gas, eps_dm);
   SpinSums s;
   Vec3 com = Vec3::Zero(), vcom = Vec3::Zero();
   for (size_t i = 0; i < n; ++i) {

@@ -2,8 +2,8 @@
 // rotation that sets it (docs/physics.md#rotating-collapse). Positions and velocities are physical
 // (a Hubble flow included for cosmological spheres); J is taken about the centre of mass,
 // E = kinetic (relative to the centre-of-mass motion) + thermal + potential, the potential
-// by direct summation with spline softening (Plummer-equivalent eps_gas for gas, eps_dm
-// for the other types).
+// with spline softening (Plummer-equivalent eps_gas for gas, eps_dm for the other types), by
+// direct summation up to 30000 particles and by the simulator's tree (theta = 0.3) beyond.
 #pragma once
 #include "particles.hpp"
 

@@ -10,6 +10,7 @@
 // pairs use the physical relative velocity (w_i - w_j)/a + a H (x_i - x_j).
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "frame.hpp"
@@ -56,5 +57,18 @@ double starting_smoothing_length(const ParticleStore& p, size_t n_gas, double ne
 /// in the store and in `now`. `now.h` of other particles is used for their supports.
 HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_t>& active_gas,
                        const SphDensityParams& prm, const Frame& frame, SphState& now);
+
+/// Visits SPH pair-neighbour lists (sim/hydro finds them, the time-step limiter reads
+/// them), possibly from several threads at once.
+struct PairListVisitor {
+  /// visit(i, list, n) for each listed particle i, with `list` the store indices of its n neighbours.
+  std::function<void(uint32_t i, const uint32_t* list, size_t n)> visit;
+  /// Optional: whether a group of listed particles (store indices) may go unvisited, given
+  /// the store indices of every particle that can be a neighbour of one of them (a
+  /// superset of their lists); the lists themselves then need not be found.
+  std::function<bool(const std::vector<uint32_t>& members, const std::vector<uint32_t>& candidates)> skip_group;
+};
+/// Calls a visitor with the pair-neighbour lists of every active gas particle.
+using PairLists = std::function<void(const PairListVisitor& visit)>;
 
 }  // namespace protogal

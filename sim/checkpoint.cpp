@@ -50,13 +50,6 @@ void checkpoint_fields(TimeLine::Position& pos, RunState& st, RunOutputs::Length
   f("guard_warned_momentum", st.guard.warned_momentum);
 }
 
-std::vector<double> flatten(const std::vector<Vec3>& v) {
-  std::vector<double> out(3 * v.size());
-  for (size_t i = 0; i < v.size(); ++i)
-    for (int k = 0; k < 3; ++k) out[3 * i + k] = v[i][k];
-  return out;
-}
-
 std::vector<Vec3> unflatten(const std::vector<double>& d) {
   std::vector<Vec3> v(d.size() / 3);
   for (size_t i = 0; i < v.size(); ++i) v[i] = Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
@@ -113,9 +106,9 @@ void Simulation::write_checkpoint_file() {
     h5::write_dataset(g.get(), "type", widen(p.type).data(), n);
     h5::write_dataset(g.get(), "id", p.id.data(), n);
     h5::write_dataset(g.get(), "mass", p.mass.data(), n, 1);
-    h5::write_dataset(g.get(), "pos", flatten(p.pos).data(), n, 3);
-    h5::write_dataset(g.get(), "vel", flatten(p.vel).data(), n, 3);
-    h5::write_dataset(g.get(), "acc", flatten(p.acc).data(), n, 3);
+    h5::write_dataset(g.get(), "pos", packed_doubles(p.pos), n, 3);
+    h5::write_dataset(g.get(), "vel", packed_doubles(p.vel), n, 3);
+    h5::write_dataset(g.get(), "acc", packed_doubles(p.acc), n, 3);
     h5::write_dataset(g.get(), "pot", p.pot.data(), n, 1);
     h5::write_dataset(g.get(), "softening_class", widen(p.softening_class).data(), n);
     h5::write_dataset(g.get(), "time_bin", widen(p.time_bin).data(), n);
@@ -125,14 +118,14 @@ void Simulation::write_checkpoint_file() {
     std::vector<uint64_t> b(step_begin_.begin(), step_begin_.end()), e(step_end_.begin(), step_end_.end());
     h5::write_dataset(g.get(), "step_begin", b.data(), n);
     h5::write_dataset(g.get(), "step_end", e.data(), n);
-    if (line_.comoving()) h5::write_dataset(g.get(), "hydro_acc", flatten(hydro_acc_).data(), ng, 3);
+    if (line_.comoving()) h5::write_dataset(g.get(), "hydro_acc", packed_doubles(hydro_acc_), ng, 3);
     if (!whole_owner_.empty()) {  // several processes: who held each particle
       h5::write_dataset(g.get(), "process", whole_owner_.data(), n);
       h5::write_dataset(g.get(), "work", whole_work_.data(), n);
       h5::write_attr(g.get(), "processes", int32_t(processes_.size()));
     }
     if (gravity_.periodic_box() > 0) {
-      h5::write_dataset(g.get(), "pm_acc", flatten(gravity_.long_range_acc()).data(), n, 3);
+      h5::write_dataset(g.get(), "pm_acc", packed_doubles(gravity_.long_range_acc()), n, 3);
       h5::write_dataset(g.get(), "pm_pot", gravity_.long_range_pot().data(), n, 1);
     }
     h5::finish_file(f);
@@ -173,7 +166,7 @@ void Simulation::resume_from(const std::string& path) {
     throw InputError(w + ": checkpoint written by an incompatible protogal version");
   TimeLine::Position pos;
   RunOutputs::Lengths lengths;
-  st_.guard = ConservationGuard::from(params_, !merging_.enabled);
+  st_.guard = ConservationGuard::from(params_, !merging_.enabled, processes_.is_root());
   checkpoint_fields(pos, st_, lengths, woken_, [&](const char* name, auto& v) {
     using T = std::decay_t<decltype(v)>;
     if constexpr (std::is_floating_point_v<T>) v = h5::read_attr_double(s.get(), name, w);

@@ -198,6 +198,7 @@ void Simulation::redistribute() {
     out[i] = record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank());
     dest[i] = domain.owner(keys[i]);
   }
+  snap_.particles = ParticleStore{};  // the records hold it now, and the store is rebuilt from them
   std::vector<size_t> from;
   std::vector<ParticleRecord> mine = send_to_owners(std::move(out), dest, processes_, &from);
   merge_runs(mine, from, by_origin);
@@ -280,8 +281,9 @@ void Simulation::forces_on_processes(const std::vector<uint32_t>& gas) {
   bytes_sent_ += halo_.bytes_sent() - before;
   update_equation_of_state(halo_.now, halo_.store, hydro_);
   std::vector<Vec3> hydro_acc(frame_.comoving ? halo_.store.size() : 0);
+  std::vector<uint32_t> pairs;
   if (!gas.empty())
-    sph_forces(halo_.store, halo_.tree, gas, hydro_, frame_, halo_.now, &neighbours_,
+    sph_forces(halo_.store, halo_.tree, gas, hydro_, frame_, halo_.now, &pairs,
                frame_.comoving ? &hydro_acc : nullptr);
   work_.resize(p.size(), 0);
   for (size_t a = 0; a < gas.size(); ++a) {
@@ -290,7 +292,7 @@ void Simulation::forces_on_processes(const std::vector<uint32_t>& gas) {
     p.internal_energy_rate[i] = halo_.store.internal_energy_rate[i];
     p.signal_velocity[i] = halo_.store.signal_velocity[i];
     if (frame_.comoving) hydro_acc_[i] = hydro_acc[i];
-    work_[i] += neighbours_[a].size();  // SPH's share of the work the domains are cut by
+    work_[i] += pairs[a];  // SPH's share of the work the domains are cut by
   }
 }
 
@@ -301,7 +303,11 @@ std::vector<Wakeup> Simulation::limit_timesteps_on_processes() {
   std::vector<int64_t> ends;
   halo_.bins_of_ghosts(p.time_bin, step_end_, bins, ends, processes_);
   const std::vector<Wakeup> halo_woken =
-      limit_neighbour_steps(bins, active_gas_, neighbours_, ends, tick, hydro_.max_level_difference, bins.size());
+      limit_neighbour_steps(bins,
+                            [&](const PairListVisitor& visit) {
+                              for_each_pair_list(halo_.store, halo_.tree, active_gas_, halo_.now.h, visit);
+                            },
+                            ends, tick, hydro_.max_level_difference, bins.size());
   for (uint32_t i : active_gas_) p.time_bin[i] = bins[i];
   // Sleeping particles of other processes go to their owners; each takes the shortest step
   // any process asks of it.
@@ -356,70 +362,10 @@ void Simulation::on_whole_state(const std::function<void()>& f) {
   whole_work_.clear();
 }
 
-namespace {
-
-/// What the statistics read of a particle (a fifth of a ParticleRecord).
-struct StatisticsRecord {
-  uint64_t origin;
-  double mass, pos[3], vel[3], pot, u;
-  uint8_t type;
-  int8_t time_bin;
-};
-
-}  // namespace
-
-void Simulation::on_whole_particles(const std::function<void()>& f) {
-  if (processes_.size() == 1) {
-    f();
-    return;
-  }
-  const ParticleStore& p = snap_.particles;
-  std::vector<StatisticsRecord> mine(p.size());
-  for (size_t i = 0; i < p.size(); ++i) {
-    StatisticsRecord& r = mine[i];
-    r.origin = origin_[i];
-    r.mass = p.mass[i];
-    for (int d = 0; d < 3; ++d) {
-      r.pos[d] = p.pos[i][d];
-      r.vel[d] = p.vel[i][d];
-    }
-    r.pot = p.pot[i];
-    r.u = p.type[i] == type_gas ? p.internal_energy[i] : 0;
-    r.type = p.type[i];
-    r.time_bin = p.time_bin[i];
-  }
-  std::vector<size_t> counts;
-  std::vector<StatisticsRecord> all = processes_.gather(mine, &counts);
-  if (!processes_.is_root()) return;
-  merge_runs(all, counts, [](const StatisticsRecord& a, const StatisticsRecord& b) { return a.origin < b.origin; });
-  size_t ng = 0;
-  while (ng < all.size() && all[ng].type == type_gas) ++ng;
-  ParticleStore whole;
-  whole.resize(all.size(), ng);
-  for (size_t i = 0; i < all.size(); ++i) {
-    const StatisticsRecord& r = all[i];
-    whole.mass[i] = r.mass;
-    whole.pos[i] = Vec3(r.pos[0], r.pos[1], r.pos[2]);
-    whole.vel[i] = Vec3(r.vel[0], r.vel[1], r.vel[2]);
-    whole.pot[i] = r.pot;
-    whole.type[i] = r.type;
-    whole.time_bin[i] = r.time_bin;
-    if (i < ng) whole.internal_energy[i] = r.u;
-  }
-  std::swap(whole, snap_.particles);
-  f();
-  std::swap(whole, snap_.particles);
-}
-
 Vec3 Simulation::centre_of_mass() const {
-  const ParticleStore& p = snap_.particles;
-  if (processes_.size() == 1) return p.centre_of_mass();
-  double sums[4];
-  for (int c = 0; c < 4; ++c)
-    sums[c] = processes_.in_rank_order(0.0, [&](double s) {
-      for (size_t i = 0; i < p.size(); ++i) s += c < 3 ? p.mass[i] * p.pos[i][c] : p.mass[i];
-      return s;
-    });
+  const auto [mx, m] = snap_.particles.mass_moment();
+  std::vector<double> sums = {mx[0], mx[1], mx[2], m};
+  processes_.sum_in_rank_order(sums);
   if (!(sums[3] > 0)) return Vec3::Zero();
   return Vec3(sums[0], sums[1], sums[2]) / sums[3];
 }

@@ -182,7 +182,7 @@ void Simulation::start() {
   snap_.header.units = units_;
   line_.plan(params_, t_begin);
   st_ = RunState{};
-  st_.guard = ConservationGuard::from(params_, !merging_.enabled);
+  st_.guard = ConservationGuard::from(params_, !merging_.enabled, processes_.is_root());
   st_.next_stat_time = line_.sync_times()[0];
   line_.begin_segment(ts_.max_step);
 

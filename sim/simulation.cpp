@@ -122,7 +122,7 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
     if (processes_.size() > 1)
       forces_on_processes(gas);
     else
-      sph_forces(p, tree_, gas, hydro_, frame_, now_, &neighbours_, frame_.comoving ? &hydro_acc_ : nullptr);
+      sph_forces(p, tree_, gas, hydro_, frame_, now_, nullptr, frame_.comoving ? &hydro_acc_ : nullptr);
     active_gas_ = gas;
   }
 }
@@ -264,8 +264,12 @@ void Simulation::limit_timesteps() {
   ParticleStore& p = snap_.particles;
   const std::vector<Wakeup> woken =
       processes_.size() > 1 ? limit_timesteps_on_processes()
-                            : limit_neighbour_steps(p.time_bin, active_gas_, neighbours_, step_end_, line_.tick(),
-                                                    hydro_.max_level_difference, p.count(type_gas));
+                            : limit_neighbour_steps(
+                                  p.time_bin,
+                                  [&](const PairListVisitor& visit) {
+                                    for_each_pair_list(p, tree_, active_gas_, now_.h, visit);
+                                  },
+                                  step_end_, line_.tick(), hydro_.max_level_difference, p.count(type_gas));
   for (const Wakeup& w : woken) {
     kick(w.particle, 0.5 * double(step_begin_[w.particle] + step_end_[w.particle]),
          0.5 * double(step_begin_[w.particle] + w.step_end));
@@ -382,26 +386,26 @@ void Simulation::write_statistics(bool force) {
   // Comoving runs integrate the Layzer-Irvine term at every full synchronisation point.
   if (!due && !line_.comoving()) return;
   ScopedTimer timer(timers_.stats);
-  on_whole_particles([&] {
-    const ParticleStore& p = snap_.particles;
-    GlobalStats s = compute_global_stats(p);
-    s.radiated = st_.radiated;
-    if (line_.comoving())
-      st_.layzer_irvine.update(s, p, t, scale_factor(), line_.background(), hydro_.gamma, gravity_.periodic_box() == 0);
-    if (!due) return;
-    int lo = kMaxBin, hi = 0;
-    std::vector<char> used(kMaxBin + 1, 0);
-    for (auto b : p.time_bin) used[std::max<int>(0, b)] = 1;
-    for (int b = 0; b <= kMaxBin; ++b)
-      if (used[b]) { s.levels++; lo = std::min(lo, b); hi = std::max(hi, b); }
-    s.dt_min = std::ldexp(line_.position().dt_top, -hi);
-    outputs_.statistics(t, s, wall_seconds());
-    guard_stop_ = st_.guard.check(s, t, line_.comoving());
-  });
+  const ParticleStore& p = snap_.particles;
+  GlobalStats s = compute_global_stats(p, processes_);
+  s.radiated = st_.radiated;
+  if (line_.comoving())
+    st_.layzer_irvine.update(s, p, processes_, t, scale_factor(), line_.background(), hydro_.gamma,
+                             gravity_.periodic_box() == 0);
   if (!due) return;
-  // Several processes: rank 0 judged the sums; all stop together.
-  if (processes_.size() > 1 && processes_.any(!guard_stop_.empty()) && guard_stop_.empty())
-    guard_stop_ = "the conservation guard stopped the run (rank 0 says why)";
+  std::vector<double> used(kMaxBin + 1, 0);
+  for (auto b : p.time_bin) used[std::max<int>(0, b)] = 1;
+  processes_.max(used);
+  int hi = 0;
+  for (int b = 0; b <= kMaxBin; ++b)
+    if (used[b] > 0) {
+      s.levels++;
+      hi = b;
+    }
+  s.dt_min = std::ldexp(line_.position().dt_top, -hi);
+  outputs_.statistics(t, s, wall_seconds());
+  // Every process has the same sums, so every one stops or goes on alike.
+  guard_stop_ = st_.guard.check(s, t, line_.comoving());
   if (stat_interval_ > 0)
     while (st_.next_stat_time <= t + tol) st_.next_stat_time += stat_interval_;
 }
@@ -495,7 +499,7 @@ int Simulation::run() {
     const bool more = do_step();
     if (processes_.any(!fault_.empty())) return stop_on_fault();
     if (!guard_stop_.empty()) {
-      log::error(guard_stop_ + "; stopping");
+      if (processes_.is_root()) log::error(guard_stop_ + "; stopping");  // every process judged alike
       outputs_.timing(timers_, wall_seconds(), cpu_seconds(), counts());
       return 4;
     }

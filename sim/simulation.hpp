@@ -19,7 +19,7 @@
 #include "cooling/cooling.hpp"
 #include "frame.hpp"
 #include "gas_halo.hpp"
-#include "gravity/gravity.hpp"
+#include "gravity.hpp"
 #include "hydro/sph.hpp"
 #include "merging/merging.hpp"
 #include "octree.hpp"
@@ -154,11 +154,8 @@ class Simulation {
   /// this process that any process's limiter wakes.
   std::vector<Wakeup> limit_timesteps_on_processes();
   /// Runs `f` on rank 0 with the whole state in the order of one process (the store and
-  /// the step ticks), for the statistics, snapshots and checkpoints; on one process, f().
+  /// the step ticks), for snapshots and checkpoints; on one process, f().
   void on_whole_state(const std::function<void()>& f);
-  /// The same with what the statistics read of every particle (mass, position, velocity,
-  /// potential, u, type and bin; the other fields empty), a fifth of the bytes.
-  void on_whole_particles(const std::function<void()>& f);
   /// The centre of mass of all processes' particles.
   Vec3 centre_of_mass() const;
   size_t total_particles() const;
@@ -209,7 +206,6 @@ class Simulation {
   std::string guard_stop_;  ///< why the conservation guard stops the run ("" while it goes on)
   std::string fault_;       ///< a numerical fault of the last force computation ("" if none)
   std::vector<uint32_t> active_gas_;                  ///< this step's active gas particles
-  std::vector<std::vector<uint32_t>> neighbours_;     ///< their SPH neighbours (from the force loop)
   std::vector<Vec3> hydro_acc_;  ///< comoving runs: the hydrodynamic part of each gas particle's acc
   GasHalo halo_;  ///< several processes: the gas of the last SPH pass, own and the others' near it
   Timers timers_;

@@ -6,7 +6,7 @@
 
 namespace protogal {
 
-GlobalStats compute_global_stats(const ParticleStore& p) {
+GlobalStats compute_global_stats(const ParticleStore& p, const ProcessGroup& processes) {
   GlobalStats s;
   s.n = p.size();
   s.n_gas = p.count(type_gas);
@@ -20,7 +20,24 @@ GlobalStats compute_global_stats(const ParticleStore& p) {
     s.angular_momentum += m * p.pos[i].cross(p.vel[i]);
   }
   for (size_t i = 0; i < s.n_gas; ++i) s.thermal += p.mass[i] * p.internal_energy[i];
-  s.centre_of_mass = p.centre_of_mass();
+  auto [mx, m] = p.mass_moment();
+  std::vector<double> sums = {s.mass,          s.kinetic, s.potential,   s.thermal,     s.momentum_scale,
+                              s.momentum[0],   s.momentum[1], s.momentum[2], s.angular_momentum[0],
+                              s.angular_momentum[1], s.angular_momentum[2], mx[0], mx[1], mx[2], m,
+                              double(s.n),     double(s.n_gas)};
+  processes.sum_in_rank_order(sums);
+  s.mass = sums[0];
+  s.kinetic = sums[1];
+  s.potential = sums[2];
+  s.thermal = sums[3];
+  s.momentum_scale = sums[4];
+  s.momentum = Vec3(sums[5], sums[6], sums[7]);
+  s.angular_momentum = Vec3(sums[8], sums[9], sums[10]);
+  mx = Vec3(sums[11], sums[12], sums[13]);
+  m = sums[14];
+  s.centre_of_mass = m > 0 ? Vec3(mx / m) : Vec3::Zero();
+  s.n = uint64_t(sums[15]);
+  s.n_gas = uint64_t(sums[16]);
   return s;
 }
 
@@ -38,9 +55,10 @@ void ConservationGuard::declare(Parameters& p) {
              .min = 0.0});
 }
 
-ConservationGuard ConservationGuard::from(const Parameters& p, bool check_energy) {
+ConservationGuard ConservationGuard::from(const Parameters& p, bool check_energy, bool warns) {
   ConservationGuard g;
   g.check_energy_ = check_energy;
+  g.warns_ = warns;
   g.energy_warning_ = p.real("Statistics", "energy_warning");
   g.energy_limit_ = p.real("Statistics", "energy_limit");
   g.momentum_warning_ = p.real("Statistics", "momentum_warning");
@@ -64,8 +82,9 @@ std::string ConservationGuard::check(const GlobalStats& s, double time, bool com
       return log::format("at time %.6g the %s error %.3g exceeds Statistics:%s_limit %g", time, what, err, what, limit);
     if (warning > 0 && err > warning && !warned) {
       warned = true;
-      log::warn(log::format("at time %.6g the %s error %.3g exceeds Statistics:%s_warning %g (warned once)", time,
-                            what, err, what, warning));
+      if (warns_)
+        log::warn(log::format("at time %.6g the %s error %.3g exceeds Statistics:%s_warning %g (warned once)", time,
+                              what, err, what, warning));
     }
     return "";
   };
@@ -74,14 +93,15 @@ std::string ConservationGuard::check(const GlobalStats& s, double time, bool com
   return stop;
 }
 
-void LayzerIrvine::update(GlobalStats& s, const ParticleStore& p, double t, double a, const Background& bg,
-                          double gamma, bool vacuum) {
+void LayzerIrvine::update(GlobalStats& s, const ParticleStore& p, const ProcessGroup& processes, double t, double a,
+                          const Background& bg, double gamma, bool vacuum) {
   const double H0 = bg.H0();
-  double mx2 = 0;
+  std::vector<double> mx2{0.0};
   if (vacuum)
-    for (size_t i = 0; i < p.size(); ++i) mx2 += p.mass[i] * (p.pos[i] - s.centre_of_mass).squaredNorm();
+    for (size_t i = 0; i < p.size(); ++i) mx2[0] += p.mass[i] * (p.pos[i] - s.centre_of_mass).squaredNorm();
+  processes.sum_in_rank_order(mx2);
   s.kinetic /= a * a;
-  s.potential = (s.potential - 0.25 * bg.cosmology().omega0 * H0 * H0 * mx2) / a;
+  s.potential = (s.potential - 0.25 * bg.cosmology().omega0 * H0 * H0 * mx2[0]) / a;
   s.scale_factor = a;
   const double integrand = 2 * s.kinetic + s.potential + 3 * (gamma - 1) * s.thermal;
   if (started) integral += 0.5 * (integrand + last_integrand) * (t - last_time);

@@ -8,6 +8,7 @@
 #include "cosmology.hpp"
 #include "params.hpp"
 #include "particles.hpp"
+#include "processes.hpp"
 #include "units.hpp"
 
 namespace protogal {
@@ -27,8 +28,10 @@ struct GlobalStats {
   double total() const { return kinetic + potential + thermal; }
 };
 
-/// Sums in store order, so the result does not depend on the thread count.
-GlobalStats compute_global_stats(const ParticleStore& p);
+/// Sums over each process's store in its order, then over the processes in rank order: the
+/// bits depend on the number of processes (and their domains) only, never on threads or
+/// timing; every process gets the same sums. The time-bin figures are left to the caller.
+GlobalStats compute_global_stats(const ParticleStore& p, const ProcessGroup& processes);
 
 /// Comoving runs: the energies as physical peculiar ones, K = sum m (w/a)^2 / 2 and
 /// W = (1/2 sum m phi_c - Omega0 H0^2/4 sum m |x - x_cm|^2) / a (the second term is the
@@ -42,8 +45,8 @@ struct LayzerIrvine {
   /// sets s.layzer_irvine.
   /// `vacuum`: an isolated region, whose potential energy takes the uniform background's
   /// potential out; a periodic box's is already that of the density contrast.
-  void update(GlobalStats& s, const ParticleStore& p, double t, double a, const Background& bg, double gamma,
-              bool vacuum = true);
+  void update(GlobalStats& s, const ParticleStore& p, const ProcessGroup& processes, double t, double a,
+              const Background& bg, double gamma, bool vacuum = true);
 };
 
 /// A run-time guard on what a run should conserve: E_tot + E_rad (+ E_LI when comoving)
@@ -54,7 +57,8 @@ struct LayzerIrvine {
 class ConservationGuard {
  public:
   static void declare(Parameters& p);
-  static ConservationGuard from(const Parameters& p, bool check_energy);
+  /// `warns`: whether this process says so (every process judges the same sums).
+  static ConservationGuard from(const Parameters& p, bool check_energy, bool warns = true);
   /// The first call takes the reference. Returns the reason to stop ("" to go on).
   std::string check(const GlobalStats& s, double time, bool comoving);
 
@@ -64,7 +68,7 @@ class ConservationGuard {
   bool started = false, warned_energy = false, warned_momentum = false;
 
  private:
-  bool check_energy_ = true;
+  bool check_energy_ = true, warns_ = true;
   double energy_warning_ = 0, energy_limit_ = 0, momentum_warning_ = 0, momentum_limit_ = 0;
 };
 

@@ -1,6 +1,6 @@
 """The layering of the code, checked on its includes: core <- physics <- {ics, sim, analysis};
 core includes nothing above it, physics nothing of the stages, ics and analysis nothing of
-sim, and no sim/ module (gravity, hydro, cooling, merging, timestep) another one.
+sim, and no sim/ module (hydro, cooling, merging, timestep) another one.
 Usage: check_layering.py SOURCE_DIR"""
 import os
 import re
@@ -8,7 +8,7 @@ import sys
 
 root = sys.argv[1]
 LAYERS = ["core", "physics", "ics", "sim", "analysis"]
-MODULES = ["gravity", "hydro", "cooling", "merging", "timestep"]
+MODULES = ["hydro", "cooling", "merging", "timestep"]
 ALLOWED = {"core": {"core"}, "physics": {"core", "physics"}, "ics": {"core", "physics", "ics"},
            "sim": {"core", "physics", "sim"}, "analysis": {"core", "physics", "analysis"}}
 

@@ -7,14 +7,17 @@
 
 #include <cmath>
 #include <fstream>
+#include <numeric>
 
 #include "cdm.hpp"
 #include "error.hpp"
+#include "gravity_direct.hpp"
 #include "cosmology.hpp"
 #include "linear_field.hpp"
 #include "placement.hpp"
 #include "power_spectrum.hpp"
 #include "sim_fixture.hpp"
+#include "softening.hpp"
 #include "spin.hpp"
 #include "test_util.hpp"
 
@@ -246,4 +249,45 @@ TEST(CdmSphere, RealisedSpinMatchesTheRequest) {
     scale += s.particles.mass[i] * s.particles.vel[i].norm();
   }
   EXPECT_LT(momentum.norm() / scale, 1e-14);
+}
+
+TEST(CdmSphere, LargeSpheresSpinThroughTheTree) {
+  // Above 30000 particles the spin is measured with the tree (direct sums grow as N^2);
+  // the realised lambda, summed here directly, must still be the one asked for.
+  const Parameters prm =
+      protogal_test::cdm_params({{"N_gas", "16000"}, {"N_dm", "16000"}, {"grid", "48"}, {"lambda", "0.06"}});
+  CdmReport rep;
+  const Snapshot s = cdm_make(prm, rep);
+  const ParticleStore& q = s.particles;
+  const size_t n = q.size();
+  ASSERT_GT(n, 30000u);
+  const double a = s.header.time, G = s.header.units.G, h = 0.5;
+  std::vector<Vec3> r(n), v(n);
+  std::vector<double> support(n);
+  double M = 0;
+  Vec3 com = Vec3::Zero(), vcom = Vec3::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    r[i] = a * q.pos[i];
+    v[i] = rep.hubble * r[i] + std::sqrt(a) * q.vel[i];
+    support[i] = kSplineSupportPerPlummer * (q.type[i] == type_gas ? 2 * h : 5 * h);
+    M += q.mass[i];
+    com += q.mass[i] * r[i];
+    vcom += q.mass[i] * v[i];
+  }
+  com /= M;
+  vcom /= M;
+  std::vector<uint32_t> all(n);
+  std::iota(all.begin(), all.end(), 0u);
+  std::vector<Vec3> acc;
+  std::vector<double> pot;
+  gravity_direct(r, q.mass, support, G, all, acc, pot);
+  double E = 0;
+  Vec3 J = Vec3::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3 dv = v[i] - vcom;
+    J += q.mass[i] * (r[i] - com).cross(dv);
+    E += q.mass[i] * (0.5 * dv.squaredNorm() + 0.5 * pot[i] + (q.type[i] == type_gas ? q.internal_energy[i] : 0.0));
+  }
+  const double lambda = J.norm() * std::sqrt(std::fabs(E)) / (G * std::pow(M, 2.5));
+  EXPECT_REL_NEAR(lambda, 0.06, 1e-3);
 }

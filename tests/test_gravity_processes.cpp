@@ -11,7 +11,7 @@
 #include <numeric>
 
 #include "domain.hpp"
-#include "gravity/gravity.hpp"
+#include "gravity.hpp"
 #include "king.hpp"
 #include "periodic.hpp"
 #include "processes.hpp"

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include "gravity/gravity.hpp"
+#include "gravity.hpp"
 #include "gravity_direct.hpp"
 #include "king.hpp"
 #include "softening.hpp"

@@ -74,6 +74,21 @@ std::vector<Vec3> lattice(int n, double spacing) {
   return pos;
 }
 
+/// The force pass's pair neighbours of every particle, from for_each_pair_list, after the
+/// force pass has run: its own pair counts must be the lists' lengths.
+std::vector<std::vector<uint32_t>> pair_lists_checked(GasSetup& g) {
+  std::vector<uint32_t> counts;
+  sph_forces(g.p, g.tree, g.all, g.prm, Frame{}, g.now, &counts);
+  std::vector<std::vector<uint32_t>> lists(g.p.size());
+  PairListVisitor keep;
+  keep.visit = [&](uint32_t i, const uint32_t* list, size_t n) { lists[i].assign(list, list + n); };
+  for_each_pair_list(g.p, g.tree, g.all, g.now.h, keep);
+  size_t differ = 0;
+  for (size_t a = 0; a < g.all.size(); ++a) differ += counts[a] != lists[g.all[a]].size();
+  EXPECT_EQ(differ, 0u) << "the force pass summed other pairs than the lists hold";
+  return lists;
+}
+
 }  // namespace
 
 TEST(Kernel, NormalisedWithConsistentDerivatives) {
@@ -243,9 +258,8 @@ TEST(Sph, GroupedNeighbourWalksAgreeWithBruteForce) {
   gsl_rng_free(rng);
   GasSetup g(pos, 1.0 / double(pos.size()));
   g.density();
-  std::vector<std::vector<uint32_t>> pairs;
   for (auto& a : g.p.acc) a = Vec3::Zero();
-  sph_forces(g.p, g.tree, g.all, g.prm, Frame{}, g.now, &pairs);
+  const std::vector<std::vector<uint32_t>> pairs = pair_lists_checked(g);
   const size_t n = g.p.size();
   double worst_rho = 0;
   size_t missing = 0, extra = 0;
@@ -283,9 +297,8 @@ struct PeriodicCheck {
 };
 
 PeriodicCheck check_periodic_against_images(GasSetup& g, int images) {
-  std::vector<std::vector<uint32_t>> pairs;
   for (auto& a : g.p.acc) a = Vec3::Zero();
-  sph_forces(g.p, g.tree, g.all, g.prm, Frame{}, g.now, &pairs);
+  const std::vector<std::vector<uint32_t>> pairs = pair_lists_checked(g);
   PeriodicCheck c;
   const size_t n = g.p.size();
   for (size_t i = 0; i < n; ++i) {

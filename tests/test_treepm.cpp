@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <numeric>
 
-#include "gravity/gravity.hpp"
+#include "gravity.hpp"
 #include "placement.hpp"
 #include "test_util.hpp"
 

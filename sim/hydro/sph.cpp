@@ -1,6 +1,8 @@
 #include "sph.hpp"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <type_traits>
 
@@ -78,63 +80,56 @@ void update_equation_of_state(SphState& now, const ParticleStore& p, const Hydro
   }
 }
 
-HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
-                      const HydroParams& prm, const Frame& frame, const SphState& now,
-                      std::vector<std::vector<uint32_t>>* neighbours, std::vector<Vec3>* hydro_acc) {
-  const auto& order = tree.order();
-  const double vfac = frame.velocity_factor(), hubble_flow = frame.hubble_flow();
-  if (neighbours && neighbours->size() < active_gas.size()) neighbours->resize(active_gas.size());
-  std::vector<int32_t> slot;  // position of each target in active_gas, for `neighbours`
-  if (neighbours) {
-    slot.assign(p.count(type_gas), -1);
-    for (size_t a = 0; a < active_gas.size(); ++a) slot[active_gas[a]] = static_cast<int32_t>(a);
-  }
+namespace {
+
+/// The walk the force pass and the pair lists share: for each group of targets one tree
+/// walk gathers candidates (in a periodic box near the faces, with the image positions near
+/// the group), then body(i, kPeriodic, candidates, images, partners, n) is called for each
+/// target i with partners[0, n) its pair neighbours, r < max(2 h_i, 2 h_j): store indices,
+/// or periodic, candidate slots; unless skip(members, candidates) says the group may be left
+/// out. Targets are visited from several threads at once.
+template <class Skip, class Body>
+void walk_pair_neighbours(const ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+                          const std::vector<double>& h, Skip&& skip, Body&& body) {
   const auto groups = sph_target_groups(tree, active_gas);
-  // Raw columns: the compiler cannot tell that the pair list does not alias them, and the
-  // pair loop vectorises over them.
+  // Raw columns: the compiler cannot tell that the pair list does not alias them.
   const double *X = tree.x().data(), *Y = tree.y().data(), *Z = tree.z().data(), *HS = tree.sph_support().data();
-  const uint32_t* order_of = order.data();
-  const double *pos = packed_doubles(p.pos), *vel = packed_doubles(now.v);
-  const double *hinv = now.hinv.data(), *hsm = now.h.data(), *rho = now.rho.data(), *sound = now.sound_speed.data(),
-               *balsara = now.balsara.data(), *p_over_rho2 = now.p_over_rho2.data(), *mass = p.mass.data();
-  uint64_t pairs = 0;
-#pragma omp parallel reduction(+ : pairs)
+  const uint32_t* order_of = tree.order().data();
+#pragma omp parallel
   {
     std::vector<uint32_t> candidates, partners;
-    std::vector<double> image_x, image_y, image_z;  // periodic: the candidates' image positions
+    std::array<std::vector<double>, 3> images;  // periodic: the candidates' image positions
 #pragma omp for schedule(dynamic, 2)
     for (size_t gi = 0; gi < groups.size(); ++gi) {
       const auto& members = groups[gi];
       double lo[3], hi[3], hmax = 0;
       bounding_box(p, members, lo, hi);
-      for (uint32_t i : members) hmax = std::max(hmax, now.h[i]);
+      for (uint32_t i : members) hmax = std::max(hmax, h[i]);
       // A group away from the faces of a periodic box meets no image: candidates are tree
       // positions and pairs read the store's. Near the faces (kPeriodic) each candidate
       // comes with the position of its image near the group, so every pair is a
       // nearest-image pair (and a kernel wider than half the box meets all it covers).
       const double radius = Kernel::support * hmax;
-      auto group_forces = [&](auto periodic) {
+      auto group_pairs = [&](auto periodic) {
         constexpr bool kPeriodic = decltype(periodic)::value;
         candidates.clear();
-        image_x.clear();
-        image_y.clear();
-        image_z.clear();
+        for (auto& v : images) v.clear();
         tree.for_each_sph_near_box(lo, hi, radius, true, [&](uint32_t k, double x, double y, double z) {
           candidates.push_back(k);
           if constexpr (kPeriodic) {
-            image_x.push_back(x);
-            image_y.push_back(y);
-            image_z.push_back(z);
+            images[0].push_back(x);
+            images[1].push_back(y);
+            images[2].push_back(z);
           }
         });
+        if (skip(members, candidates)) return;
         partners.resize(candidates.size());
-        const double *IX = image_x.data(), *IY = image_y.data(), *IZ = image_z.data();
+        const double *IX = images[0].data(), *IY = images[1].data(), *IZ = images[2].data();
         for (uint32_t i : members) {
           const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
-          const double hi_ = now.h[i], hinv_i = now.hinv[i], rhoi = now.rho[i];
-          const double Hi2 = (Kernel::support * hi_) * (Kernel::support * hi_);
-          // The pairs first, without branches (whether a candidate is inside either kernel
-          // is unpredictable), then the pair terms on that compact list.
+          const double Hi2 = (Kernel::support * h[i]) * (Kernel::support * h[i]);
+          // The pairs without branches: whether a candidate is inside either kernel is
+          // unpredictable.
           size_t n_pairs = 0;
           uint32_t* out = partners.data();
           for (size_t q = 0; q < candidates.size(); ++q) {
@@ -143,71 +138,118 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
                          dz = c[2] - (kPeriodic ? IZ[q] : Z[k]);
             const double r2 = dx * dx + dy * dy + dz * dz;
             const uint32_t j = order_of[k];
-            out[n_pairs] = kPeriodic ? uint32_t(q) : j;  // periodic: the candidate slot, for its image
+            out[n_pairs] = kPeriodic ? uint32_t(q) : j;
             n_pairs += (r2 < std::max(Hi2, HS[k] * HS[k])) & (j != i);
           }
-          const double Pi_rho2 = now.p_over_rho2[i];
-          const double ci = now.sound_speed[i], bi = now.balsara[i];
-          const double vix = now.v[i][0], viy = now.v[i][1], viz = now.v[i][2];
-          const bool gather_vsig = prm.gather_signal_velocity;
-          const double alpha = prm.alpha, beta = prm.beta, eta2 = prm.eta2;
-          double ax = 0, ay = 0, az = 0, dudt = 0, vsig_max = 2 * ci;
-          const uint32_t* J = partners.data();
-          const uint32_t* C = candidates.data();
-          // Offsets are recomputed here: cheaper than storing them for every candidate above.
-#pragma omp simd reduction(+ : ax, ay, az, dudt) reduction(max : vsig_max)
-          for (size_t q = 0; q < n_pairs; ++q) {
-            const uint32_t j = kPeriodic ? order_of[C[J[q]]] : J[q];
-            const double dx = c[0] - (kPeriodic ? IX[J[q]] : pos[3 * j]),
-                         dy = c[1] - (kPeriodic ? IY[J[q]] : pos[3 * j + 1]),
-                         dz = c[2] - (kPeriodic ? IZ[J[q]] : pos[3 * j + 2]);
-            const double r2 = dx * dx + dy * dy + dz * dz;
-            const double r = std::sqrt(r2), rinv = 1.0 / r;
-            const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, hinv[j]);
-            const double vx = vfac * (vix - vel[3 * j]) + hubble_flow * dx;
-            const double vy = vfac * (viy - vel[3 * j + 1]) + hubble_flow * dy;
-            const double vz = vfac * (viz - vel[3 * j + 2]) + hubble_flow * dz;
-            const double vdotr = vx * dx + vy * dy + vz * dz;
-            const double cj = sound[j];
-            // Viscosity only between approaching particles (mu = 0 otherwise).
-            const double hbar = 0.5 * (hi_ + hsm[j]);
-            const double mu = hbar * std::min(vdotr, 0.0) / (r2 + eta2 * hbar * hbar);
-            const double visc =
-                (-alpha * 0.5 * (ci + cj) * mu + beta * mu * mu) / (0.5 * (rhoi + rho[j])) * 0.5 * (bi + balsara[j]);
-            // Approaching pairs give v_sig = c_i + c_j - 3 v.r/r; with gather, only inside i's own kernel.
-            const bool counts = !(vdotr < 0 && gather_vsig && r2 >= Hi2);
-            vsig_max = std::max(vsig_max, counts ? ci + cj - 3 * std::min(vdotr, 0.0) * rinv : 0.0);
-            const double mj = mass[j];
-            const double dwbar = 0.5 * (dwi + dwj);
-            // grad_i W = dW/dr (x_i - x_j) / r
-            const double f = mj * (Pi_rho2 * dwi + p_over_rho2[j] * dwj + visc * dwbar) * rinv;
-            ax -= f * dx;
-            ay -= f * dy;
-            az -= f * dz;
-            dudt += mj * (Pi_rho2 * dwi + 0.5 * visc * dwbar) * vdotr * rinv;
-          }
-          pairs += n_pairs;
-          if (neighbours) {
-            auto& list = (*neighbours)[slot[i]];
-            list.assign(partners.begin(), partners.begin() + n_pairs);
-            if constexpr (kPeriodic)
-              for (auto& q : list) q = order_of[C[q]];
-          }
-          p.acc[i] += Vec3(ax, ay, az);
-          if (hydro_acc) (*hydro_acc)[i] = Vec3(ax, ay, az);
-          p.internal_energy_rate[i] = dudt * vfac;
-          p.signal_velocity[i] = vsig_max;
+          body(i, periodic, candidates, images, partners, n_pairs);
         }
       };
       if (tree.needs_images(lo, hi, tree.sph_reach(radius, true)))
-        group_forces(std::true_type{});
+        group_pairs(std::true_type{});
       else
-        group_forces(std::false_type{});
+        group_pairs(std::false_type{});
     }
   }
+}
+
+}  // namespace
+
+HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+                      const HydroParams& prm, const Frame& frame, const SphState& now,
+                      std::vector<uint32_t>* pair_counts, std::vector<Vec3>* hydro_acc) {
+  const double vfac = frame.velocity_factor(), hubble_flow = frame.hubble_flow();
+  std::vector<int32_t> slot;  // position of each target in active_gas, for `pair_counts`
+  if (pair_counts) {
+    pair_counts->assign(active_gas.size(), 0);
+    slot.assign(p.count(type_gas), -1);
+    for (size_t a = 0; a < active_gas.size(); ++a) slot[active_gas[a]] = static_cast<int32_t>(a);
+  }
+  const uint32_t* order_of = tree.order().data();
+  const double *pos = packed_doubles(p.pos), *vel = packed_doubles(now.v);
+  const double *hinv = now.hinv.data(), *hsm = now.h.data(), *rho = now.rho.data(), *sound = now.sound_speed.data(),
+               *balsara = now.balsara.data(), *p_over_rho2 = now.p_over_rho2.data(), *mass = p.mass.data();
+  std::atomic<uint64_t> pairs{0};
+  auto every_group = [](const std::vector<uint32_t>&, const std::vector<uint32_t>&) { return false; };
+  walk_pair_neighbours(p, tree, active_gas, now.h, every_group, [&](uint32_t i, auto periodic,
+                                                                    const std::vector<uint32_t>& candidates,
+                                                                    const std::array<std::vector<double>, 3>& images,
+                                                                    const std::vector<uint32_t>& partners,
+                                                                    size_t n_pairs) {
+    constexpr bool kPeriodic = decltype(periodic)::value;
+    const double *IX = images[0].data(), *IY = images[1].data(), *IZ = images[2].data();
+    const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
+    const double hi_ = now.h[i], hinv_i = now.hinv[i], rhoi = now.rho[i];
+    const double Hi2 = (Kernel::support * hi_) * (Kernel::support * hi_);
+    const double Pi_rho2 = now.p_over_rho2[i];
+    const double ci = now.sound_speed[i], bi = now.balsara[i];
+    const double vix = now.v[i][0], viy = now.v[i][1], viz = now.v[i][2];
+    const bool gather_vsig = prm.gather_signal_velocity;
+    const double alpha = prm.alpha, beta = prm.beta, eta2 = prm.eta2;
+    double ax = 0, ay = 0, az = 0, dudt = 0, vsig_max = 2 * ci;
+    const uint32_t* J = partners.data();
+    const uint32_t* C = candidates.data();
+    // Offsets are recomputed here: cheaper than storing them for every candidate.
+#pragma omp simd reduction(+ : ax, ay, az, dudt) reduction(max : vsig_max)
+    for (size_t q = 0; q < n_pairs; ++q) {
+      const uint32_t j = kPeriodic ? order_of[C[J[q]]] : J[q];
+      const double dx = c[0] - (kPeriodic ? IX[J[q]] : pos[3 * j]),
+                   dy = c[1] - (kPeriodic ? IY[J[q]] : pos[3 * j + 1]),
+                   dz = c[2] - (kPeriodic ? IZ[J[q]] : pos[3 * j + 2]);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const double r = std::sqrt(r2), rinv = 1.0 / r;
+      const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, hinv[j]);
+      const double vx = vfac * (vix - vel[3 * j]) + hubble_flow * dx;
+      const double vy = vfac * (viy - vel[3 * j + 1]) + hubble_flow * dy;
+      const double vz = vfac * (viz - vel[3 * j + 2]) + hubble_flow * dz;
+      const double vdotr = vx * dx + vy * dy + vz * dz;
+      const double cj = sound[j];
+      // Viscosity only between approaching particles (mu = 0 otherwise).
+      const double hbar = 0.5 * (hi_ + hsm[j]);
+      const double mu = hbar * std::min(vdotr, 0.0) / (r2 + eta2 * hbar * hbar);
+      const double visc =
+          (-alpha * 0.5 * (ci + cj) * mu + beta * mu * mu) / (0.5 * (rhoi + rho[j])) * 0.5 * (bi + balsara[j]);
+      // Approaching pairs give v_sig = c_i + c_j - 3 v.r/r; with gather, only inside i's own kernel.
+      const bool counts = !(vdotr < 0 && gather_vsig && r2 >= Hi2);
+      vsig_max = std::max(vsig_max, counts ? ci + cj - 3 * std::min(vdotr, 0.0) * rinv : 0.0);
+      const double mj = mass[j];
+      const double dwbar = 0.5 * (dwi + dwj);
+      // grad_i W = dW/dr (x_i - x_j) / r
+      const double f = mj * (Pi_rho2 * dwi + p_over_rho2[j] * dwj + visc * dwbar) * rinv;
+      ax -= f * dx;
+      ay -= f * dy;
+      az -= f * dz;
+      dudt += mj * (Pi_rho2 * dwi + 0.5 * visc * dwbar) * vdotr * rinv;
+    }
+    pairs.fetch_add(n_pairs, std::memory_order_relaxed);
+    if (pair_counts) (*pair_counts)[slot[i]] = uint32_t(n_pairs);
+    p.acc[i] += Vec3(ax, ay, az);
+    if (hydro_acc) (*hydro_acc)[i] = Vec3(ax, ay, az);
+    p.internal_energy_rate[i] = dudt * vfac;
+    p.signal_velocity[i] = vsig_max;
+  });
   HydroStats st;
-  st.neighbour_pairs = pairs;
+  st.neighbour_pairs = pairs.load();
   return st;
+}
+
+void for_each_pair_list(const ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+                        const std::vector<double>& h, const PairListVisitor& visitor) {
+  const uint32_t* order_of = tree.order().data();
+  auto skip = [&](const std::vector<uint32_t>& members, const std::vector<uint32_t>& candidates) {
+    if (!visitor.skip_group) return false;
+    thread_local std::vector<uint32_t> in_store;
+    in_store.resize(candidates.size());
+    for (size_t q = 0; q < candidates.size(); ++q) in_store[q] = order_of[candidates[q]];
+    return visitor.skip_group(members, in_store);
+  };
+  walk_pair_neighbours(p, tree, active_gas, h, skip, [&](uint32_t i, auto periodic,
+                                                         const std::vector<uint32_t>& candidates,
+                                                         const std::array<std::vector<double>, 3>&,
+                                                         std::vector<uint32_t>& partners, size_t n_pairs) {
+    if constexpr (decltype(periodic)::value)
+      for (size_t q = 0; q < n_pairs; ++q) partners[q] = order_of[candidates[partners[q]]];
+    visitor.visit(i, partners.data(), n_pairs);
+  });
 }
 
 double sph_courant_timestep(const ParticleStore& p, size_t i, const HydroParams& prm) {

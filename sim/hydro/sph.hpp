@@ -45,15 +45,21 @@ struct HydroParams : SphDensityParams {
 void update_equation_of_state(SphState& now, const ParticleStore& p, const HydroParams& prm);
 
 /// Adds the hydrodynamic acceleration to p.acc and sets du/dt and the signal velocity for
-/// the listed gas particles, from the state `now` of all gas particles. When `neighbours`
-/// is given, (*neighbours)[a] receives the store indices of active_gas[a]'s pair neighbours
-/// (for the time-step limiter, which then needs no walk of its own). When `hydro_acc` is
-/// given, (*hydro_acc)[i] receives the hydrodynamic part of the acceleration of each target
-/// (comoving runs kick it with a factor of its own).
+/// the listed gas particles, from the state `now` of all gas particles. When `pair_counts`
+/// is given, (*pair_counts)[a] receives the number of active_gas[a]'s pair neighbours (its
+/// cost). When `hydro_acc` is given, (*hydro_acc)[i] receives the hydrodynamic part of the
+/// acceleration of each target (comoving runs kick it with a factor of its own).
 HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
                       const HydroParams& prm, const Frame& frame, const SphState& now,
-                      std::vector<std::vector<uint32_t>>* neighbours = nullptr,
-                      std::vector<Vec3>* hydro_acc = nullptr);
+                      std::vector<uint32_t>* pair_counts = nullptr, std::vector<Vec3>* hydro_acc = nullptr);
+
+/// Calls visitor.visit(i, list, n) with the store indices of the pair neighbours of each
+/// listed gas particle i (every j != i with r_ij < max(2 h_i, 2 h_j), the pairs sph_forces
+/// sums with the same tree and h), from several threads at once, except in the groups that
+/// visitor.skip_group leaves out. Found afresh rather than kept from the force pass: lists
+/// of every active particle would be the largest array of a run.
+void for_each_pair_list(const ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+                        const std::vector<double>& h, const PairListVisitor& visitor);
 
 /// The Courant step 2 h_i courant / v_sig,i (v_sig from the last force computation); in
 /// comoving runs multiply by a for the physical step.

@@ -57,31 +57,46 @@ double acceleration_timestep(double eta, double softening, double acc_norm) {
   return eta * std::sqrt(softening / acc_norm);
 }
 
-std::vector<Wakeup> limit_neighbour_steps(std::vector<int8_t>& time_bin, const std::vector<uint32_t>& active_gas,
-                                          const std::vector<std::vector<uint32_t>>& neighbours,
+std::vector<Wakeup> limit_neighbour_steps(std::vector<int8_t>& time_bin, const PairLists& pair_lists,
                                           const std::vector<int64_t>& step_end, int64_t tick,
                                           int max_level_difference, size_t n_gas) {
   const int d = max_level_difference;
   const std::vector<int8_t> wanted(time_bin.begin(), time_bin.begin() + n_gas);
-  const auto n_active = static_cast<int64_t>(active_gas.size());
-#pragma omp parallel for schedule(dynamic, 64)
-  for (int64_t a = 0; a < n_active; ++a) {
-    const uint32_t i = active_gas[a];
-    int bin = wanted[i];
-    for (uint32_t j : neighbours[a]) bin = std::max(bin, int(wanted[j]) - d);
-    time_bin[i] = static_cast<int8_t>(std::min(bin, kMaxBin));
-  }
+  // One visit per active particle: its bin from its neighbours' wanted bins, then the
+  // shortest step it allows its sleeping neighbours. Those sleep, so their bins are not the
+  // ones raised here, and the order of the visits cannot matter.
   std::vector<int8_t> required(n_gas, -1);
-#pragma omp parallel for schedule(dynamic, 64)
-  for (int64_t a = 0; a < n_active; ++a) {
-    const int allowed = std::max(0, int(time_bin[active_gas[a]]) - d);
-    for (uint32_t j : neighbours[a]) {
-      if (step_end[j] == tick || time_bin[j] >= allowed) continue;  // active, or short enough
+  PairListVisitor visitor;
+  // A group changes nothing when no candidate wants a step more than d levels shorter than
+  // any member's, and none asleep has one more than d levels longer than the longest a
+  // member can take: most groups, whose lists are then not found.
+  visitor.skip_group = [&](const std::vector<uint32_t>& members, const std::vector<uint32_t>& candidates) {
+    int longest_member = kMaxBin, shortest_member = 0, shortest = 0, longest_asleep = kMaxBin;
+    for (uint32_t i : members) {
+      longest_member = std::min(longest_member, int(wanted[i]));
+      shortest_member = std::max(shortest_member, int(wanted[i]));
+    }
+    for (uint32_t j : candidates) {
+      shortest = std::max(shortest, int(wanted[j]));
+      if (step_end[j] != tick) longest_asleep = std::min(longest_asleep, int(wanted[j]));
+    }
+    return shortest - d <= longest_member && longest_asleep >= std::max(shortest_member, shortest - d) - d;
+  };
+  visitor.visit = [&](uint32_t i, const uint32_t* list, size_t n) {
+    int bin = wanted[i];
+    for (size_t q = 0; q < n; ++q) bin = std::max(bin, int(wanted[list[q]]) - d);
+    bin = std::min(bin, kMaxBin);
+    time_bin[i] = static_cast<int8_t>(bin);
+    const int allowed = std::max(0, bin - d);
+    for (size_t q = 0; q < n; ++q) {
+      const uint32_t j = list[q];
+      if (step_end[j] == tick || wanted[j] >= allowed) continue;  // active, or short enough
       std::atomic_ref<int8_t> r(required[j]);
       int8_t seen = r.load(std::memory_order_relaxed);
       while (seen < allowed && !r.compare_exchange_weak(seen, int8_t(allowed), std::memory_order_relaxed)) {}
     }
-  }
+  };
+  pair_lists(visitor);
   std::vector<Wakeup> wake;
   for (size_t j = 0; j < required.size(); ++j) {
     if (required[j] < 0) continue;

@@ -6,11 +6,13 @@
 // 2^(kMaxBin - b) ticks, i.e. dt_top / 2^b; a step may only start at a multiple of
 // its own length.
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "params.hpp"
 #include "particles.hpp"
+#include "sph_density.hpp"
 
 namespace protogal {
 
@@ -53,11 +55,10 @@ struct Wakeup {
 /// neighbours may take steps at most 2^max_level_difference longer. Active particles (their
 /// wanted bins in `time_bin`) adopt that limit from their neighbours' wanted bins; sleeping
 /// neighbours with longer steps are returned, in index order, with their step cut to end at
-/// the next boundary of the allowed length. `neighbours[a]` are the pair neighbours of
-/// active_gas[a]; every bin is read before any is raised and the rest are maxima, so the
-/// result does not depend on the order or the number of threads.
-std::vector<Wakeup> limit_neighbour_steps(std::vector<int8_t>& time_bin, const std::vector<uint32_t>& active_gas,
-                                          const std::vector<std::vector<uint32_t>>& neighbours,
+/// the next boundary of the allowed length. `pair_lists` visits the pair neighbours of every
+/// active gas particle; every bin is read before any is raised and the rest are maxima, so
+/// the result does not depend on the order or the number of threads.
+std::vector<Wakeup> limit_neighbour_steps(std::vector<int8_t>& time_bin, const PairLists& pair_lists,
                                           const std::vector<int64_t>& step_end, int64_t tick,
                                           int max_level_difference, size_t n_gas);
 
