@@ -63,4 +63,4 @@ OMP_NUM_THREADS=2 /usr/bin/time -f "%M" -o mem1.txt "$bin/${cdm_run[0]}" "${cdm_
 mpirun --oversubscribe -np 2 -x OMP_NUM_THREADS=1 /usr/bin/time -a -f "%M" -o mem2.txt "$bin/${cdm_run[0]}" \
   "${cdm_run[@]:1}" -P Output:directory=m2 >/dev/null 2>&1
 printf "  peak memory per particle: 1 process %.0f bytes; 2 processes %s bytes (rank by rank, sorted)\n" \
-  "$(awk -v n="$cdm_n" '{print $1 * 1024 / n}' mem1.txt)" "$(sort -g mem2.txt | awk -v n="$cdm_n" '{printf "%s%.0f", NR > 1 ? " + " : "", $1 * 1024 / n}')"
+  "$(awk -v n="$cdm_n" '{print $1 * 1024 / n}' mem1.txt)" "$(sort -g mem2.txt | awk -v n="$cdm_n" '{printf "%s%.0f", (NR > 1 ? " + " : ""), $1 * 1024 / n}')"
