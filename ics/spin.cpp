@@ -30,7 +30,7 @@ struct SpinSums {
 constexpr size_t kDirectSumLimit = 30000;
 
 /// Every particle's potential: by direct summation, or for large sets by the simulator's
-/// tree at theta = 0.3 with quadrupoles (the potential energy then to about 10^-4, far below
+/// tree at theta = 0.5 with quadrupoles (the potential energy then to about 10^-4, far below
 /// what lambda is asked to).
 std::vector<double> potentials(const ParticleStore& p, double G, double eps_gas, double eps_dm) {
   const size_t n = p.size();
@@ -54,7 +54,7 @@ std::vector<double> potentials(const ParticleStore& p, double G, double eps_gas,
   }
   GravityParams gp;
   gp.G = G;
-  gp.theta = 0.3;
+  gp.theta = 0.5;
   gp.softening[0] = eps_gas;
   gp.softening[1] = eps_dm;
   Gravity gravity(gp);

@@ -3,7 +3,7 @@
 // (a Hubble flow included for cosmological spheres); J is taken about the centre of mass,
 // E = kinetic (relative to the centre-of-mass motion) + thermal + potential, the potential
 // with spline softening (Plummer-equivalent eps_gas for gas, eps_dm for the other types), by
-// direct summation up to 30000 particles and by the simulator's tree (theta = 0.3) beyond.
+// direct summation up to 30000 particles and by the tree gravity of physics/ (theta = 0.5) beyond.
 #pragma once
 #include "particles.hpp"
 

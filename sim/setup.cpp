@@ -215,7 +215,7 @@ void Simulation::start() {
                         processes_.size() > 1 ? log::format(" on each of %d processes", processes_.size()).c_str()
                                               : ""));
   outputs_.progress().start(log::format("start: %zu particles (%zu gas), %s, %zu outputs, cooling: %s, %d threads",
-                                        total_particles(), ng, line_.span(line_.sync_times().front()).c_str(), outputs,
+                                        total_particles(), size_t(processes_.sum(uint64_t(ng))), line_.span(line_.sync_times().front()).c_str(), outputs,
                                         cooling.c_str(), thread_count()));
 }
 
