@@ -26,12 +26,12 @@ struct SpinSums {
 };
 
 // Direct sums are exact and take about a second at this size; beyond it they grow as N^2
-// (hours at 10^6 particles), and the simulator's tree takes over.
+// (hours at 10^6 particles), and the tree takes over.
 constexpr size_t kDirectSumLimit = 30000;
 
-/// Every particle's potential: by direct summation, or for large sets by the simulator's
-/// tree at theta = 0.5 with quadrupoles (the potential energy then to about 10^-4, far below
-/// what lambda is asked to).
+/// Every particle's potential: by direct summation, or for large sets by the tree gravity
+/// at theta = 0.5 with quadrupoles (lambda then within 10^-3 of the direct sums' value,
+/// CdmSphere.LargeSpheresSpinThroughTheTree).
 std::vector<double> potentials(const ParticleStore& p, double G, double eps_gas, double eps_dm) {
   const size_t n = p.size();
   std::vector<uint32_t> all(n);
