@@ -8,7 +8,8 @@
 #  - protogal-fof on a GADGET-style 4-piece set of 1.84e6 particles (clumps, gas attached);
 #  - protogal-sim on the CDM sphere of the galaxy run (CDM_N particles, default 1e6, half gas
 #    and half dark matter, z = 30 with cooling, 5 top steps to a = 0.035), with the peak
-#    memory of each process in bytes per particle of the run.
+#    memory of each process in bytes per particle of the run (on two, to a checkpoint and
+#    resumed from it).
 # Prints wall times and ratios (medians of REPS runs, default 3); never asserts.
 # Usage: [CDM_N=...] bench/processes_scaling.sh [N] [REPS]
 source "$(dirname "$0")/lib.sh"
@@ -58,9 +59,14 @@ cdm_run=(protogal-sim -q "$root/pipelines/galaxy/sim.yml" -P InitialConditions:f
   -P Output:output_list="$root/pipelines/galaxy/outputs.txt" -P TimeIntegration:time_end=0.035)
 compare "protogal-sim CDM sphere N = $cdm_n, z = 30 to 27.6" "-P Output:directory=%s" "${cdm_run[@]}"
 n=$cdm_n sent
-# Peak resident memory of each process over the particles of the run.
+# Peak resident memory of each process over the particles of the run: one process, and two
+# stopped with a checkpoint after 4 of the 5 steps, then resumed from it (each process reads
+# its rows of the checkpoint).
+per_particle() { grep -E '^[0-9]+$' "$1" | sort -g | awk -v n="$cdm_n" '{printf "%s%.0f", (NR > 1 ? " + " : ""), $1 * 1024 / n}'; }
 OMP_NUM_THREADS=2 /usr/bin/time -f "%M" -o mem1.txt "$bin/${cdm_run[0]}" "${cdm_run[@]:1}" -P Output:directory=m1 >/dev/null 2>&1
 mpirun --oversubscribe -np 2 -x OMP_NUM_THREADS=1 /usr/bin/time -a -f "%M" -o mem2.txt "$bin/${cdm_run[0]}" \
-  "${cdm_run[@]:1}" -P Output:directory=m2 >/dev/null 2>&1
-printf "  peak memory per particle: 1 process %.0f bytes; 2 processes %s bytes (rank by rank, sorted)\n" \
-  "$(awk -v n="$cdm_n" '{print $1 * 1024 / n}' mem1.txt)" "$(sort -g mem2.txt | awk -v n="$cdm_n" '{printf "%s%.0f", (NR > 1 ? " + " : ""), $1 * 1024 / n}')"
+  "${cdm_run[@]:1}" -P Output:directory=m2 -P Restart:stop_after_steps=4 >/dev/null 2>&1 || true
+mpirun --oversubscribe -np 2 -x OMP_NUM_THREADS=1 /usr/bin/time -a -f "%M" -o mem2r.txt "$bin/${cdm_run[0]}" \
+  "${cdm_run[@]:1}" -P Output:directory=m2 --restart >/dev/null 2>&1
+printf "  peak memory per particle: 1 process %.0f bytes; 2 processes %s bytes to the checkpoint, %s resumed (rank by rank, sorted)\n" \
+  "$(awk -v n="$cdm_n" '{print $1 * 1024 / n}' mem1.txt)" "$(per_particle mem2.txt)" "$(per_particle mem2r.txt)"

@@ -202,30 +202,70 @@ std::string read_attr_string(hid_t loc, const std::string& name, const std::stri
   return s;
 }
 
+namespace {
+template <class T>
+struct Element;
+template <>
+struct Element<double> {
+  static hid_t file() { return H5T_IEEE_F64LE; }
+  static hid_t memory() { return H5T_NATIVE_DOUBLE; }
+};
+template <>
+struct Element<uint64_t> {
+  static hid_t file() { return H5T_STD_U64LE; }
+  static hid_t memory() { return H5T_NATIVE_UINT64; }
+};
+template <>
+struct Element<int32_t> {
+  static hid_t file() { return H5T_STD_I32LE; }
+  static hid_t memory() { return H5T_NATIVE_INT32; }
+};
+}  // namespace
+
+template <class T>
+Handle create_dataset(hid_t loc, const std::string& name, size_t rows, size_t ncol) {
+  Handle space = dataspace_2d(rows, ncol);
+  return checked(H5Dcreate2(loc, name.c_str(), Element<T>::file(), space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                            H5P_DEFAULT),
+                 "cannot create dataset " + name);
+}
+template Handle create_dataset<double>(hid_t, const std::string&, size_t, size_t);
+template Handle create_dataset<uint64_t>(hid_t, const std::string&, size_t, size_t);
+template Handle create_dataset<int32_t>(hid_t, const std::string&, size_t, size_t);
+
+template <class T>
+void write_rows(hid_t dataset, const T* data, size_t first, size_t n, size_t ncol) {
+  if (n == 0) return;
+  Handle file_space(H5Dget_space(dataset));
+  const hsize_t start[2] = {hsize_t(first), 0}, count[2] = {hsize_t(n), hsize_t(ncol)};
+  const hsize_t mem_dims[1] = {hsize_t(n * ncol)};
+  Handle mem_space(H5Screate_simple(1, mem_dims, nullptr));
+  if (H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr) < 0 ||
+      H5Dwrite(dataset, Element<T>::memory(), mem_space.get(), file_space.get(), H5P_DEFAULT, data) < 0) {
+    char name[256] = "";
+    H5Iget_name(dataset, name, sizeof name);
+    fail("cannot write rows " + std::to_string(first) + "-" + std::to_string(first + n) + " of dataset " + name);
+  }
+}
+template void write_rows<double>(hid_t, const double*, size_t, size_t, size_t);
+template void write_rows<uint64_t>(hid_t, const uint64_t*, size_t, size_t, size_t);
+template void write_rows<int32_t>(hid_t, const int32_t*, size_t, size_t, size_t);
+
 Handle write_dataset(hid_t loc, const std::string& name, const double* data, size_t n, size_t ncol) {
-  Handle space = dataspace_2d(n, ncol);
-  Handle ds = checked(H5Dcreate2(loc, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
-                                 H5P_DEFAULT, H5P_DEFAULT), "cannot create dataset " + name);
-  if (n > 0 && H5Dwrite(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-    fail("cannot write dataset " + name);
+  Handle ds = create_dataset<double>(loc, name, n, ncol);
+  write_rows(ds.get(), data, 0, n, ncol);
   return ds;
 }
 
 Handle write_dataset(hid_t loc, const std::string& name, const uint64_t* data, size_t n, size_t ncol) {
-  Handle space = dataspace_2d(n, ncol);
-  Handle ds = checked(H5Dcreate2(loc, name.c_str(), H5T_STD_U64LE, space.get(), H5P_DEFAULT,
-                                 H5P_DEFAULT, H5P_DEFAULT), "cannot create dataset " + name);
-  if (n > 0 && H5Dwrite(ds.get(), H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-    fail("cannot write dataset " + name);
+  Handle ds = create_dataset<uint64_t>(loc, name, n, ncol);
+  write_rows(ds.get(), data, 0, n, ncol);
   return ds;
 }
 
 Handle write_dataset(hid_t loc, const std::string& name, const int32_t* data, size_t n) {
-  Handle space = dataspace_2d(n, 1);
-  Handle ds = checked(H5Dcreate2(loc, name.c_str(), H5T_STD_I32LE, space.get(), H5P_DEFAULT,
-                                 H5P_DEFAULT, H5P_DEFAULT), "cannot create dataset " + name);
-  if (n > 0 && H5Dwrite(ds.get(), H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-    fail("cannot write dataset " + name);
+  Handle ds = create_dataset<int32_t>(loc, name, n, 1);
+  write_rows(ds.get(), data, 0, n, 1);
   return ds;
 }
 
@@ -306,10 +346,15 @@ std::vector<uint64_t> read_u64s(hid_t loc, const std::string& name, size_t rows,
 
 std::vector<int32_t> read_i32s(hid_t loc, const std::string& name, size_t rows,
                                const std::string& where) {
+  return read_i32s(loc, name, rows, 0, rows, where);
+}
+
+std::vector<int32_t> read_i32s(hid_t loc, const std::string& name, size_t rows, size_t first, size_t n,
+                               const std::string& where) {
   const Shape s = dataset_shape(loc, name, where);
   check_shape(s, rows, 1, name, where);
   if (!s.is_integer) fail(where + ": dataset " + name + " should hold integers, found floating point");
-  return read_rows<int32_t>(loc, name, rows, 1, 0, rows, H5T_NATIVE_INT32, where);
+  return read_rows<int32_t>(loc, name, rows, 1, first, n, H5T_NATIVE_INT32, where);
 }
 
 }  // namespace protogal::h5

@@ -73,6 +73,13 @@ std::string read_attr_string(hid_t loc, const std::string& name, const std::stri
 Handle write_dataset(hid_t loc, const std::string& name, const double* data, size_t n, size_t ncol);
 Handle write_dataset(hid_t loc, const std::string& name, const uint64_t* data, size_t n, size_t ncol = 1);
 Handle write_dataset(hid_t loc, const std::string& name, const int32_t* data, size_t n);
+/// An (rows, ncol) dataset (1-D when ncol == 1) of double, uint64_t or int32_t, created
+/// without data, to be written in pieces by write_rows.
+template <class T>
+Handle create_dataset(hid_t loc, const std::string& name, size_t rows, size_t ncol = 1);
+/// Writes rows [first, first + n) of such a dataset from n * ncol values.
+template <class T>
+void write_rows(hid_t dataset, const T* data, size_t first, size_t n, size_t ncol);
 
 /// Shape of a dataset: {rows, cols} (cols = 1 for 1-D); checks it is numeric.
 struct Shape {
@@ -93,6 +100,8 @@ std::vector<uint64_t> read_u64s(hid_t loc, const std::string& name, size_t rows,
 std::vector<uint64_t> read_u64s(hid_t loc, const std::string& name, size_t rows, size_t first, size_t n,
                                 const std::string& where);
 std::vector<int32_t> read_i32s(hid_t loc, const std::string& name, size_t rows,
+                               const std::string& where);
+std::vector<int32_t> read_i32s(hid_t loc, const std::string& name, size_t rows, size_t first, size_t n,
                                const std::string& where);
 
 }  // namespace protogal::h5

@@ -154,6 +154,29 @@ void ProcessGroup::gather_bytes(const void* mine, size_t n_items, size_t item_by
   if (n_items > 0) std::memcpy(out, mine, n_items * item_bytes);
 }
 
+void ProcessGroup::to_root_bytes(const void* mine, size_t n_items, size_t item_bytes, std::vector<char>& buffer,
+                                 const std::function<void(int rank, size_t items)>& receive) const {
+#ifdef PROTOGAL_HAVE_MPI
+  if (!entered_ || size_ == 1) return;
+  const ItemType item(item_bytes);
+  if (rank_ != 0) {
+    const uint64_t n = n_items;
+    MPI_Send(&n, 1, MPI_UINT64_T, 0, 9, MPI_COMM_WORLD);
+    MPI_Send(mine, checked_count(n_items), item.type, 0, 10, MPI_COMM_WORLD);
+    return;
+  }
+  for (int r = 1; r < size_; ++r) {
+    uint64_t n = 0;
+    MPI_Recv(&n, 1, MPI_UINT64_T, r, 9, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    buffer.resize(size_t(n) * item_bytes);
+    MPI_Recv(buffer.data(), checked_count(size_t(n)), item.type, r, 10, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    receive(r, size_t(n));
+  }
+#else
+  (void)mine, (void)n_items, (void)item_bytes, (void)buffer, (void)receive;
+#endif
+}
+
 void ProcessGroup::exchange_bytes(const void* send, const std::vector<size_t>& send_counts,
                                   std::vector<size_t>& recv_counts, size_t item_bytes, const Receive& receive) const {
 #ifdef PROTOGAL_HAVE_MPI

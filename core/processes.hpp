@@ -51,6 +51,11 @@ class ProcessGroup {
   template <class T>
   std::vector<T> all_to_all(const std::vector<T>& by_destination, const std::vector<size_t>& send_counts,
                             std::vector<size_t>* counts = nullptr) const;
+  /// Every process's `mine` brought to rank 0 one process at a time, in rank order: rank 0
+  /// calls `take(rank, items, n)` for each process, its own first, while the later ones wait
+  /// to send; so it holds one other process's items at a time (checkpoints in pieces).
+  template <class T, class Take>
+  void to_root_in_turn(const T* mine, size_t n, Take&& take) const;
   /// Element-wise sums formed in rank order, ((v_0 + v_1) + v_2) + ..., so their bits depend
   /// on R only; every process gets them. The vectors pass through the processes in turn
   /// (R - 1 messages one after another): for meshes of a few million cells.
@@ -68,6 +73,10 @@ class ProcessGroup {
   /// Where arriving items go: called once with their number, returns storage for them (so
   /// they land in the caller's vector, not in a copy first).
   using Receive = std::function<void*(size_t items)>;
+  /// Rank 0: `receive` is called for each other process in rank order, with what it sent
+  /// stored in `buffer`; the others send `mine`.
+  void to_root_bytes(const void* mine, size_t n_items, size_t item_bytes, std::vector<char>& buffer,
+                     const std::function<void(int rank, size_t items)>& receive) const;
   void exchange_bytes(const void* send, const std::vector<size_t>& send_counts, std::vector<size_t>& recv_counts,
                       size_t item_bytes, const Receive& receive) const;
   void gather_bytes(const void* mine, size_t n_items, size_t item_bytes, std::vector<size_t>& counts, bool to_all,
@@ -130,6 +139,16 @@ std::vector<T> ProcessGroup::all_to_all(const std::vector<T>& by_destination, co
   });
   if (counts) *counts = std::move(recv_counts);
   return out;
+}
+
+template <class T, class Take>
+void ProcessGroup::to_root_in_turn(const T* mine, size_t n, Take&& take) const {
+  static_assert(std::is_trivially_copyable_v<T>, "sent as bytes");
+  if (is_root()) take(0, mine, n);
+  std::vector<char> buffer;
+  to_root_bytes(mine, n, sizeof(T), buffer, [&](int rank, size_t items) {
+    take(rank, reinterpret_cast<const T*>(buffer.data()), items);
+  });
 }
 
 template <class F>

@@ -13,6 +13,8 @@
 
 namespace protogal {
 
+class ProcessGroup;
+
 struct SnapshotHeader {
   double time = 0;          ///< scale factor in comoving runs, otherwise time (internal units)
   double redshift = 0;
@@ -55,9 +57,12 @@ struct SnapshotSet {
 
 /// Writes `snap` to `path` (atomically). `params`, when given, fills /Parameters;
 /// `extra_fields` adds Potential and Acceleration; `set`, when given, makes the file a piece
-/// of a multi-file snapshot (GADGET names them BASE.N.hdf5).
+/// of a multi-file snapshot (GADGET names them BASE.N.hdf5). With `processes` (several), every
+/// process calls it with its own particles and rank 0 writes the one file: each type's
+/// particles of rank 0, then of rank 1, and so on (core/hdf5_pieces), the header rank 0's.
 void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params,
-                    bool extra_fields = true, const SnapshotSet* set = nullptr);
+                    bool extra_fields = true, const SnapshotSet* set = nullptr,
+                    const ProcessGroup* processes = nullptr);
 
 /// The /Parameters group of our files (cosmology and units under GADGET's names, then
 /// every parameter as Section:key); also used by the group catalogues. `file` is an hid_t.

@@ -5,7 +5,7 @@
 
 #include "atomic_file.hpp"
 #include "error.hpp"
-#include "hdf5_util.hpp"
+#include "hdf5_pieces.hpp"
 #include "log.hpp"
 #include "protogal_version.hpp"
 #include "snapshot.hpp"
@@ -43,14 +43,6 @@ const FieldUnits kAcceleration{-1, 0, 2, 0, 0, "gravitational and hydrodynamic a
 const FieldUnits kInternalEnergy{0, 0, 2, 0, 0, "specific internal energy"};
 const FieldUnits kDensity{-3, 1, 0, -3, 2, "SPH density (comoving in cosmological runs)"};
 const FieldUnits kSmoothingLength{1, 0, 0, 1, -1, "SPH smoothing length (kernel support 2h)"};
-
-template <class V>
-std::vector<double> flatten3(const V& v, size_t begin, size_t n) {
-  std::vector<double> out(3 * n);
-  for (size_t i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k) out[3 * i + k] = v[begin + i][k];
-  return out;
-}
 
 void write_config_group(hid_t file) {
   h5::Handle g = h5::create_group(file, "Config");
@@ -95,64 +87,90 @@ void write_parameters_group(hid_t file, const Snapshot& snap, const Parameters* 
 
 namespace {
 
+void write_header(hid_t file, const Snapshot& snap, const std::array<uint64_t, num_types>& counts,
+                  const std::array<uint64_t, num_types>& totals, int files) {
+  h5::Handle hdr = h5::create_group(file, "Header");
+  const auto& h = snap.header;
+  std::vector<uint32_t> low(num_types), high(num_types);
+  for (int t = 0; t < num_types; ++t) {
+    low[t] = static_cast<uint32_t>(totals[t] & 0xffffffffu);
+    high[t] = static_cast<uint32_t>(totals[t] >> 32);
+  }
+  h5::write_attr(hdr.get(), "NumPart_ThisFile", std::vector<uint64_t>(counts.begin(), counts.end()));
+  h5::write_attr(hdr.get(), "NumPart_Total", low);
+  h5::write_attr(hdr.get(), "NumPart_Total_HighWord", high);
+  h5::write_attr(hdr.get(), "MassTable", std::vector<double>(num_types, 0.0));
+  h5::write_attr(hdr.get(), "Time", h.time);
+  h5::write_attr(hdr.get(), "Redshift", h.redshift);
+  h5::write_attr(hdr.get(), "BoxSize", h.box_size);
+  h5::write_attr(hdr.get(), "NumFilesPerSnapshot", int32_t(files));
+  h5::write_attr(hdr.get(), "Omega0", h.cosmology.omega0);
+  h5::write_attr(hdr.get(), "OmegaLambda", h.cosmology.omega_lambda);
+  h5::write_attr(hdr.get(), "OmegaBaryon", h.cosmology.omega_baryon);
+  h5::write_attr(hdr.get(), "HubbleParam", h.cosmology.hubble_param);
+  for (const char* flag : {"Flag_Sfr", "Flag_Cooling", "Flag_Feedback", "Flag_StellarAge",
+                           "Flag_Metals", "Flag_Entropy_ICs", "Flag_IC_Info"})
+    h5::write_attr(hdr.get(), flag, int32_t(0));
+  h5::write_attr(hdr.get(), "Flag_DoublePrecision", int32_t(1));
+  h5::write_attr(hdr.get(), "Code", std::string("protogal"));
+  h5::write_attr(hdr.get(), "Git_commit", std::string(build::git_commit));
+  h5::write_attr(hdr.get(), "Git_date", std::string(build::git_date));
+}
+
+/// The particle groups into `file` (rank 0's; -1 on the others, which only send theirs).
+void write_particle_groups(hid_t file, const Snapshot& snap, const std::array<uint64_t, num_types>& counts,
+                           const std::array<uint64_t, num_types>& in_file, bool extra_fields,
+                           const ProcessGroup& processes) {
+  const auto& p = snap.particles;
+  const auto& u = snap.header.units;
+  size_t begin = 0;
+  for (int t = 0; t < num_types; ++t) {
+    const size_t n = counts[t];
+    if (in_file[t] == 0) continue;
+    h5::Handle g;
+    if (processes.is_root()) g = h5::create_group(file, "PartType" + std::to_string(t));
+    auto put = [&](const char* name, const auto* mine, size_t ncol, const FieldUnits& f) {
+      h5::Handle ds = h5::write_dataset_in_pieces(g.get(), name, mine, n, ncol, processes);
+      if (processes.is_root()) write_units(ds.get(), f, u);
+    };
+    put("Coordinates", packed_doubles(p.pos) + 3 * begin, 3, kCoordinates);
+    put("Velocities", packed_doubles(p.vel) + 3 * begin, 3, kVelocities);
+    put("ParticleIDs", p.id.data() + begin, 1, kIDs);
+    put("Masses", p.mass.data() + begin, 1, kMasses);
+    if (extra_fields) {
+      put("Potential", p.pot.data() + begin, 1, kPotential);
+      put("Acceleration", packed_doubles(p.acc) + 3 * begin, 3, kAcceleration);
+    }
+    if (t == type_gas) {
+      put("InternalEnergy", p.internal_energy.data(), 1, kInternalEnergy);
+      put("Density", p.density.data(), 1, kDensity);
+      put("SmoothingLength", p.smoothing_length.data(), 1, kSmoothingLength);
+    }
+    begin += n;
+  }
+}
+
 void write_snapshot_file(const std::string& path, const Snapshot& snap, const Parameters* params,
-                         bool extra_fields, const SnapshotSet* set) {
+                         bool extra_fields, const SnapshotSet* set, const ProcessGroup& processes) {
   const auto& p = snap.particles;
   p.check_consistent();
   const auto counts = p.counts();
-  const auto totals = set ? set->total : counts;
+  // One file of every process's particles, or this process's own file.
+  std::array<uint64_t, num_types> in_file = counts;
+  if (processes.size() > 1) {
+    std::vector<uint64_t> sum(counts.begin(), counts.end());
+    processes.sum(sum);
+    std::copy(sum.begin(), sum.end(), in_file.begin());
+  }
+  if (!processes.is_root()) {
+    write_particle_groups(-1, snap, counts, in_file, extra_fields, processes);
+    return;
+  }
   AtomicPath out(path);
   {
     h5::Handle file = h5::create_file(out.temp());
-    {
-      h5::Handle hdr = h5::create_group(file.get(), "Header");
-      const auto& h = snap.header;
-      std::vector<uint32_t> low(num_types), high(num_types);
-      for (int t = 0; t < num_types; ++t) {
-        low[t] = static_cast<uint32_t>(totals[t] & 0xffffffffu);
-        high[t] = static_cast<uint32_t>(totals[t] >> 32);
-      }
-      h5::write_attr(hdr.get(), "NumPart_ThisFile", std::vector<uint64_t>(counts.begin(), counts.end()));
-      h5::write_attr(hdr.get(), "NumPart_Total", low);
-      h5::write_attr(hdr.get(), "NumPart_Total_HighWord", high);
-      h5::write_attr(hdr.get(), "MassTable", std::vector<double>(num_types, 0.0));
-      h5::write_attr(hdr.get(), "Time", h.time);
-      h5::write_attr(hdr.get(), "Redshift", h.redshift);
-      h5::write_attr(hdr.get(), "BoxSize", h.box_size);
-      h5::write_attr(hdr.get(), "NumFilesPerSnapshot", int32_t(set ? set->files : 1));
-      h5::write_attr(hdr.get(), "Omega0", h.cosmology.omega0);
-      h5::write_attr(hdr.get(), "OmegaLambda", h.cosmology.omega_lambda);
-      h5::write_attr(hdr.get(), "OmegaBaryon", h.cosmology.omega_baryon);
-      h5::write_attr(hdr.get(), "HubbleParam", h.cosmology.hubble_param);
-      for (const char* flag : {"Flag_Sfr", "Flag_Cooling", "Flag_Feedback", "Flag_StellarAge",
-                               "Flag_Metals", "Flag_Entropy_ICs", "Flag_IC_Info"})
-        h5::write_attr(hdr.get(), flag, int32_t(0));
-      h5::write_attr(hdr.get(), "Flag_DoublePrecision", int32_t(1));
-      h5::write_attr(hdr.get(), "Code", std::string("protogal"));
-      h5::write_attr(hdr.get(), "Git_commit", std::string(build::git_commit));
-      h5::write_attr(hdr.get(), "Git_date", std::string(build::git_date));
-    }
-    size_t begin = 0;
-    for (int t = 0; t < num_types; ++t) {
-      const size_t n = counts[t];
-      if (n == 0) continue;
-      h5::Handle g = h5::create_group(file.get(), "PartType" + std::to_string(t));
-      const auto& u = snap.header.units;
-      write_units(h5::write_dataset(g.get(), "Coordinates", flatten3(p.pos, begin, n).data(), n, 3).get(), kCoordinates, u);
-      write_units(h5::write_dataset(g.get(), "Velocities", flatten3(p.vel, begin, n).data(), n, 3).get(), kVelocities, u);
-      write_units(h5::write_dataset(g.get(), "ParticleIDs", p.id.data() + begin, n).get(), kIDs, u);
-      write_units(h5::write_dataset(g.get(), "Masses", p.mass.data() + begin, n, 1).get(), kMasses, u);
-      if (extra_fields) {
-        write_units(h5::write_dataset(g.get(), "Potential", p.pot.data() + begin, n, 1).get(), kPotential, u);
-        write_units(h5::write_dataset(g.get(), "Acceleration", flatten3(p.acc, begin, n).data(), n, 3).get(), kAcceleration, u);
-      }
-      if (t == type_gas) {
-        write_units(h5::write_dataset(g.get(), "InternalEnergy", p.internal_energy.data(), n, 1).get(), kInternalEnergy, u);
-        write_units(h5::write_dataset(g.get(), "Density", p.density.data(), n, 1).get(), kDensity, u);
-        write_units(h5::write_dataset(g.get(), "SmoothingLength", p.smoothing_length.data(), n, 1).get(), kSmoothingLength, u);
-      }
-      begin += n;
-    }
+    write_header(file.get(), snap, in_file, set ? set->total : in_file, set ? set->files : 1);
+    write_particle_groups(file.get(), snap, counts, in_file, extra_fields, processes);
     write_parameters_group(file.get(), snap, params);
     write_config_group(file.get());
     h5::finish_file(file);
@@ -163,8 +181,9 @@ void write_snapshot_file(const std::string& path, const Snapshot& snap, const Pa
 }  // namespace
 
 void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params, bool extra_fields,
-                    const SnapshotSet* set) {
-  write_named(path, [&] { write_snapshot_file(path, snap, params, extra_fields, set); });
+                    const SnapshotSet* set, const ProcessGroup* processes) {
+  const ProcessGroup alone;
+  write_named(path, [&] { write_snapshot_file(path, snap, params, extra_fields, set, processes ? *processes : alone); });
 }
 
 }  // namespace protogal

@@ -178,14 +178,14 @@ void spin_up(const Parameters& prm, const CdmSettings& c, std::vector<Vec3>& u_p
   }
   const double eg = prm.real("CDM", "softening_gas") * h, ed = prm.real("CDM", "softening_dm") * h;
   const double lambda = prm.real("CDM", "lambda");
-  rep.omega = lambda > 0 ? solid_body_omega(phys, lambda, c.units.G, eg, ed) : 0.0;
+  const SolidBodySpin spin = solid_body_spin(phys, lambda, c.units.G, eg, ed);
+  rep.omega = spin.omega;
+  rep.lambda = spin.lambda;
   for (size_t i = 0; i < p.size(); ++i) {
     const Vec3 rot = rep.omega * Vec3(0, 0, 1).cross(phys.pos[i]);
-    phys.vel[i] += rot;
     u_pec[i] += rot;
     p.vel[i] = u_pec[i] / std::sqrt(a);  // GADGET's velocity variable
   }
-  rep.lambda = spin_parameter(phys, c.units.G, eg, ed);
 }
 
 }  // namespace

@@ -94,14 +94,14 @@ Snapshot rotating_make(const Parameters& prm) {
   const double ed = prm.real("Rotating", "softening_dm") * constants::kpc_cm / units.length_cm;
   for (auto& v : p.vel) v = Vec3::Zero();
   const double omega_unit = std::sqrt(units.G * M / (R * R * R));
-  const double omega = solid_body_omega(p, lambda, units.G, eg, ed);
+  const SolidBodySpin spin = solid_body_spin(p, lambda, units.G, eg, ed);
+  const double omega = spin.omega;
   for (size_t i = 0; i < p.size(); ++i) p.vel[i] = omega * Vec3(0, 0, 1).cross(p.pos[i]);
-  const double achieved = spin_parameter(p, units.G, eg, ed);
   snap.header.units = units;
   log::info(log::format("rotating 1/r sphere: %zu gas + %zu DM, M = %g (%.3e Msun), R = %g kpc, T0 = %g K, "
                         "omega = %.4f sqrt(GM/R^3), lambda = %.5f",
                         ng, nd, M, prm.real("Rotating", "mass"), R, prm.real("Rotating", "T0"), omega / omega_unit,
-                        achieved));
+                        spin.lambda));
   return snap;
 }
 

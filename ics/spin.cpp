@@ -96,10 +96,11 @@ double spin_parameter(const ParticleStore& p, double G, double eps_gas, double e
   return spin_sums(p, G, eps_gas, eps_dm).lambda(0, G);
 }
 
-double solid_body_omega(const ParticleStore& p, double lambda, double G, double eps_gas, double eps_dm) {
+SolidBodySpin solid_body_spin(const ParticleStore& p, double lambda, double G, double eps_gas, double eps_dm) {
   const SpinSums s = spin_sums(p, G, eps_gas, eps_dm);
+  if (lambda <= 0) return {0, s.lambda(0, G)};
   if (!(s.E0 < 0)) throw InputError(log::format("the particle set is unbound (E = %g): no spin parameter", s.E0));
-  if (lambda <= s.lambda(0, G)) return 0;
+  if (lambda <= s.lambda(0, G)) return {0, s.lambda(0, G)};
   // Scan up to the rotation that unbinds the set (E(omega) = 0), then bisect the first crossing.
   const double omega_unbind = (-s.A + std::sqrt(s.A * s.A - 2 * s.B * s.E0)) / s.B;
   const int steps = 2000;
@@ -111,7 +112,8 @@ double solid_body_omega(const ParticleStore& p, double lambda, double G, double 
         const double mid = 0.5 * (lo + hi);
         (s.lambda(mid, G) < lambda ? lo : hi) = mid;
       }
-      return 0.5 * (lo + hi);
+      const double omega = 0.5 * (lo + hi);
+      return {omega, s.lambda(omega, G)};
     }
     lo = omega_unbind * k / steps;
   }

@@ -11,11 +11,17 @@ namespace protogal {
 
 double spin_parameter(const ParticleStore& p, double G, double eps_gas, double eps_dm);
 
-/// The angular velocity omega of a rotation about the z axis, v -> v + omega z x r, that
-/// gives spin `lambda` (the axis may pass anywhere: J and E are taken relative to the
-/// centre of mass, so a uniform velocity added with the rotation drops out): the smallest omega >= 0 that
-/// reaches it. The potential is summed once; lambda(omega) is then closed-form. Throws
-/// InputError when no rotation reaches `lambda` (or the set is unbound).
-double solid_body_omega(const ParticleStore& p, double lambda, double G, double eps_gas, double eps_dm);
+/// A rotation about the z axis, v -> v + omega z x r, and the spin lambda it gives the set.
+struct SolidBodySpin {
+  double omega = 0;
+  double lambda = 0;
+};
+
+/// The rotation that gives spin `lambda` (the axis may pass anywhere: J and E are taken
+/// relative to the centre of mass, so a uniform velocity added with the rotation drops out):
+/// the smallest omega >= 0 that reaches it, none where the set spins that fast already (or
+/// lambda <= 0). The potential is summed once; lambda(omega) is then closed-form, so the spin
+/// reached comes with it. Throws InputError when no rotation reaches `lambda` (or the set is unbound).
+SolidBodySpin solid_body_spin(const ParticleStore& p, double lambda, double G, double eps_gas, double eps_dm);
 
 }  // namespace protogal

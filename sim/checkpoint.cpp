@@ -1,13 +1,24 @@
 // Checkpoints: the whole integrator state in one HDF5 file, so that a resumed run takes
 // exactly the same steps as an uninterrupted one (same thread count) and ends bit-identical.
 // The scalar state is described once, in checkpoint_fields, for writing and reading.
+//
+// On several processes the file is written and read in pieces: the particle datasets hold
+// each process's store one after another in rank order (each gas first, the gas arrays the
+// same way), rank 0 writing them one process at a time, and on resuming each process reads
+// only its rows: its own again when as many processes resume, else an equal share, which the
+// domains then redistribute. The particles' places in the order of one process (`origin`)
+// travel with them, so snapshots and merging keep that order.
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <numeric>
+#include <stdexcept>
 #include <type_traits>
 
 #include "atomic_file.hpp"
 #include "error.hpp"
-#include "hdf5_util.hpp"
+#include "hdf5_pieces.hpp"
 #include "log.hpp"
 #include "simulation.hpp"
 
@@ -15,7 +26,10 @@ namespace protogal {
 
 namespace {
 
-constexpr int32_t kCheckpointVersion = 5;
+constexpr int32_t kCheckpointVersion = 6;
+/// Version 5 wrote the particles of several processes whole, in the order of one process;
+/// it reads as one piece.
+constexpr int32_t kOldestReadable = 5;
 
 /// Every scalar of the checkpointed state, by attribute name: `f(name, field)` for each.
 template <class F>
@@ -50,15 +64,44 @@ void checkpoint_fields(TimeLine::Position& pos, RunState& st, RunOutputs::Length
   f("guard_warned_momentum", st.guard.warned_momentum);
 }
 
-std::vector<Vec3> unflatten(const std::vector<double>& d) {
-  std::vector<Vec3> v(d.size() / 3);
-  for (size_t i = 0; i < v.size(); ++i) v[i] = Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
-  return v;
-}
-
 template <class T>
 std::vector<int32_t> widen(const std::vector<T>& v) {
   return std::vector<int32_t>(v.begin(), v.end());
+}
+
+/// The rows of a checkpoint's particle datasets that one process reads: `first` and `count`
+/// of the particles, and of the gas arrays.
+struct PieceRows {
+  size_t first = 0, count = 0, gas_first = 0, gas_count = 0;
+  bool own = false;  ///< the rows this process wrote (as many processes resume as wrote)
+};
+
+/// Each process's own rows when as many resume as wrote, otherwise an equal share of them.
+/// Every writer's rows are gas first, so the gas rows before row x are, summed over the
+/// writers, the part of each one's gas rows that lies before x.
+PieceRows piece_rows(const std::vector<uint64_t>& rows, const std::vector<uint64_t>& gas_rows, int rank,
+                     int processes) {
+  const size_t n = size_t(std::accumulate(rows.begin(), rows.end(), uint64_t(0)));
+  auto gas_before = [&](size_t x) {
+    size_t at = 0, gas = 0;
+    for (size_t w = 0; w < rows.size(); ++w) {
+      gas += std::min(size_t(gas_rows[w]), x > at ? x - at : 0);
+      at += rows[w];
+    }
+    return gas;
+  };
+  PieceRows mine;
+  mine.own = processes > 1 && int(rows.size()) == processes;
+  if (mine.own) {
+    mine.first = size_t(std::accumulate(rows.begin(), rows.begin() + rank, uint64_t(0)));
+    mine.count = rows[size_t(rank)];
+  } else {
+    mine.first = n * size_t(rank) / size_t(processes);
+    mine.count = n * size_t(rank + 1) / size_t(processes) - mine.first;
+  }
+  mine.gas_first = gas_before(mine.first);
+  mine.gas_count = gas_before(mine.first + mine.count) - mine.gas_first;
+  return mine;
 }
 
 }  // namespace
@@ -66,14 +109,16 @@ std::vector<int32_t> widen(const std::vector<T>& v) {
 std::string Simulation::checkpoint_path() const { return out_dir_ + "/restart/restart.hdf5"; }
 
 void Simulation::write_checkpoint() {
-  // The whole state in the order of one process, so that any number of processes resumes it.
   sum_radiated();
-  on_whole_state([&] { write_named(checkpoint_path(), [&] { write_checkpoint_file(); }); });
-}
-
-void Simulation::write_checkpoint_file() {
   const double t0 = wall_seconds();
   const std::string path = checkpoint_path();
+  if (processes_.is_root()) write_named(path, [&] { write_checkpoint_file(path); });
+  else write_checkpoint_particles(nullptr);
+  timers_.io += wall_seconds() - t0;
+  if (processes_.is_root()) log::info(log::format("t = %.6g: checkpoint %s", time(), path.c_str()));
+}
+
+void Simulation::write_checkpoint_file(const std::string& path) {
   ensure_parent_directory(path);
   AtomicPath out(path);
   {
@@ -99,70 +144,110 @@ void Simulation::write_checkpoint_file() {
       const Cosmology& c = line_.background().cosmology();
       h5::write_attr(s.get(), "cosmology", std::vector<double>{c.omega0, c.omega_lambda, c.omega_baryon, c.hubble_param});
     }
-
-    const ParticleStore& p = snap_.particles;
     h5::Handle g = h5::create_group(f.get(), "Particles");
-    const size_t n = p.size(), ng = p.count(type_gas);
-    h5::write_dataset(g.get(), "type", widen(p.type).data(), n);
-    h5::write_dataset(g.get(), "id", p.id.data(), n);
-    h5::write_dataset(g.get(), "mass", p.mass.data(), n, 1);
-    h5::write_dataset(g.get(), "pos", packed_doubles(p.pos), n, 3);
-    h5::write_dataset(g.get(), "vel", packed_doubles(p.vel), n, 3);
-    h5::write_dataset(g.get(), "acc", packed_doubles(p.acc), n, 3);
-    h5::write_dataset(g.get(), "pot", p.pot.data(), n, 1);
-    h5::write_dataset(g.get(), "softening_class", widen(p.softening_class).data(), n);
-    h5::write_dataset(g.get(), "time_bin", widen(p.time_bin).data(), n);
-    const std::vector<std::vector<double>*> gas = const_cast<ParticleStore&>(p).gas_arrays();
-    for (size_t k = 0; k < gas.size(); ++k)
-      h5::write_dataset(g.get(), "gas" + std::to_string(k), gas[k]->data(), ng, 1);
-    std::vector<uint64_t> b(step_begin_.begin(), step_begin_.end()), e(step_end_.begin(), step_end_.end());
-    h5::write_dataset(g.get(), "step_begin", b.data(), n);
-    h5::write_dataset(g.get(), "step_end", e.data(), n);
-    if (line_.comoving()) h5::write_dataset(g.get(), "hydro_acc", packed_doubles(hydro_acc_), ng, 3);
-    if (!whole_owner_.empty()) {  // several processes: who held each particle
-      h5::write_dataset(g.get(), "process", whole_owner_.data(), n);
-      h5::write_dataset(g.get(), "work", whole_work_.data(), n);
-      h5::write_attr(g.get(), "processes", int32_t(processes_.size()));
-    }
-    if (gravity_.periodic_box() > 0) {
-      h5::write_dataset(g.get(), "pm_acc", packed_doubles(gravity_.long_range_acc()), n, 3);
-      h5::write_dataset(g.get(), "pm_pot", gravity_.long_range_pot().data(), n, 1);
-    }
+    write_checkpoint_particles(&g);
     h5::finish_file(f);
   }
   out.commit_keeping_previous(path + ".bak");
-  timers_.io += wall_seconds() - t0;
-  log::info(log::format("t = %.6g: checkpoint %s", time(), path.c_str()));
+}
+
+void Simulation::write_checkpoint_particles(const h5::Handle* g) {
+  const hid_t group = g ? g->get() : -1;
+  const ParticleStore& p = snap_.particles;
+  const size_t n = p.size(), ng = p.count(type_gas);
+  // `mine` has a row for each particle, or for each gas particle (rows = ng).
+  auto put = [&](const std::string& name, const auto& mine, size_t rows) {
+    if (mine.size() != rows)
+      throw std::logic_error(log::format("checkpoint: %zu rows of %s, expected %zu", mine.size(), name.c_str(), rows));
+    if constexpr (std::is_same_v<typename std::decay_t<decltype(mine)>::value_type, Vec3>)
+      h5::write_dataset_in_pieces(group, name, packed_doubles(mine), rows, 3, processes_);
+    else
+      h5::write_dataset_in_pieces(group, name, mine.data(), rows, 1, processes_);
+  };
+  put("type", widen(p.type), n);
+  put("id", p.id, n);
+  put("mass", p.mass, n);
+  put("pos", p.pos, n);
+  put("vel", p.vel, n);
+  put("acc", p.acc, n);
+  put("pot", p.pot, n);
+  put("softening_class", widen(p.softening_class), n);
+  put("time_bin", widen(p.time_bin), n);
+  const std::vector<std::vector<double>*> gas = const_cast<ParticleStore&>(p).gas_arrays();
+  for (size_t k = 0; k < gas.size(); ++k) put("gas" + std::to_string(k), *gas[k], ng);
+  put("step_begin", std::vector<uint64_t>(step_begin_.begin(), step_begin_.end()), n);
+  put("step_end", std::vector<uint64_t>(step_end_.begin(), step_end_.end()), n);
+  if (line_.comoving()) put("hydro_acc", hydro_acc_, ng);
+  if (processes_.size() > 1) {  // where each particle stands in the order of one process, and its work
+    put("origin", origin_, n);
+    work_.resize(n, 0);
+    put("work", work_, n);
+    const std::vector<uint64_t> rows = processes_.all_gather(std::vector<uint64_t>{n});
+    const std::vector<uint64_t> gas_rows = processes_.all_gather(std::vector<uint64_t>{ng});
+    if (processes_.is_root()) {
+      h5::write_attr(group, "processes", int32_t(processes_.size()));
+      h5::write_attr(group, "rows_of_process", rows);
+      h5::write_attr(group, "gas_rows_of_process", gas_rows);
+    }
+  }
+  if (gravity_.periodic_box() > 0) {
+    put("pm_acc", gravity_.long_range_acc(), n);
+    put("pm_pot", gravity_.long_range_pot(), n);
+  }
 }
 
 void Simulation::resume() {
+  resumed_ = true;
   resume_whole();
   keep_own_domain();
 }
 
 void Simulation::resume_whole() {
   const std::string path = checkpoint_path(), backup = path + ".bak";
+  // Each process reads its own rows, so a damage may show on some processes only; all turn
+  // to the previous checkpoint together, and the tables are cut back only once they have.
+  std::string damage;
+  RunOutputs::Lengths lengths;
   try {
-    resume_from(path);
+    lengths = resume_from(path);
   } catch (const InputError& e) {
-    if (!std::filesystem::exists(backup)) throw;
-    // The damaged file is kept aside for a look, and the previous checkpoint takes its name,
-    // so the next one keeps a good file as its backup.
-    std::error_code ec;
-    std::filesystem::rename(path, path + ".damaged", ec);
-    std::filesystem::create_hard_link(backup, path, ec);
-    if (ec) std::filesystem::copy_file(backup, path, ec);
-    log::warn(std::string(e.what()) + "; resuming from the previous checkpoint (the damaged file is now " + path +
-              ".damaged)");
-    resume_from(path);
+    damage = e.what();
   }
+  if (processes_.any(!damage.empty())) {
+    // Rank 0 tells the first damage in rank order.
+    std::vector<char> text(damage.begin(), damage.end());
+    text.push_back('\0');
+    const std::vector<char> all = processes_.gather(text);
+    for (size_t at = 0; at < all.size(); at += std::strlen(&all[at]) + 1)
+      if (all[at] != '\0') {
+        damage = &all[at];
+        break;
+      }
+    if (damage.empty()) damage = "'" + path + "': damaged in another process's rows";
+    if (!std::filesystem::exists(backup)) throw InputError(damage);
+    if (processes_.is_root()) {
+      // The damaged file is kept aside for a look, and the previous checkpoint takes its name,
+      // so the next one keeps a good file as its backup.
+      std::error_code ec;
+      std::filesystem::rename(path, path + ".damaged", ec);
+      std::filesystem::create_hard_link(backup, path, ec);
+      if (ec) std::filesystem::copy_file(backup, path, ec);
+      log::warn(damage + "; resuming from the previous checkpoint (the damaged file is now " + path + ".damaged)");
+    }
+    processes_.any(false);  // every process reads the file rank 0 put in place
+    lengths = resume_from(path);
+  }
+  outputs_.resume(units_, merging_.enabled, lengths);
+  outputs_.progress().start(log::format("resumed from %s at %s, step %llu", path.c_str(),
+                                        line_.span(time()).c_str(), static_cast<unsigned long long>(st_.step)));
 }
 
-void Simulation::resume_from(const std::string& path) {
+RunOutputs::Lengths Simulation::resume_from(const std::string& path) {
   const std::string w = "'" + path + "'";
   h5::Handle f = h5::open_file(path);
   h5::Handle s = h5::open_group(f.get(), "State", path);
-  if (h5::read_attr_int(s.get(), "CheckpointVersion", w) != kCheckpointVersion)
+  const int64_t version = h5::read_attr_int(s.get(), "CheckpointVersion", w);
+  if (version < kOldestReadable || version > kCheckpointVersion)
     throw InputError(w + ": checkpoint written by an incompatible protogal version");
   TimeLine::Position pos;
   RunOutputs::Lengths lengths;
@@ -199,46 +284,101 @@ void Simulation::resume_from(const std::string& path) {
                           t_last));
 
   h5::Handle g = h5::open_group(f.get(), "Particles", path);
-  const size_t n = h5::dataset_shape(g.get(), "id", w).rows;
-  const auto types = h5::read_i32s(g.get(), "type", n, w);
-  size_t ng = 0;
-  for (auto t : types) ng += (t == type_gas);
-  ParticleStore& p = snap_.particles;
-  p.resize(n, ng);
-  p.type.assign(types.begin(), types.end());
-  p.id = h5::read_u64s(g.get(), "id", n, w);
-  p.mass = h5::read_doubles(g.get(), "mass", n, 1, w);
-  p.pos = unflatten(h5::read_doubles(g.get(), "pos", n, 3, w));
-  p.vel = unflatten(h5::read_doubles(g.get(), "vel", n, 3, w));
-  p.acc = unflatten(h5::read_doubles(g.get(), "acc", n, 3, w));
-  p.pot = h5::read_doubles(g.get(), "pot", n, 1, w);
-  const auto sc = h5::read_i32s(g.get(), "softening_class", n, w);
-  p.softening_class.assign(sc.begin(), sc.end());
-  const auto tb = h5::read_i32s(g.get(), "time_bin", n, w);
-  p.time_bin.assign(tb.begin(), tb.end());
-  const std::vector<std::vector<double>*> gas = p.gas_arrays();
-  for (size_t k = 0; k < gas.size(); ++k) *gas[k] = h5::read_doubles(g.get(), "gas" + std::to_string(k), ng, 1, w);
-  const auto b = h5::read_u64s(g.get(), "step_begin", n, w), e = h5::read_u64s(g.get(), "step_end", n, w);
-  step_begin_.assign(b.begin(), b.end());
-  step_end_.assign(e.begin(), e.end());
-  resumed_owner_.clear();
-  resumed_work_.clear();
-  resumed_processes_ = 1;
-  if (h5::exists(g.get(), "process")) {
-    resumed_owner_ = h5::read_i32s(g.get(), "process", n, w);
-    resumed_work_ = h5::read_u64s(g.get(), "work", n, w);
-    resumed_processes_ = int(h5::read_attr_int(g.get(), "processes", w));
+  read_checkpoint_particles(g, version, w);
+  return lengths;
+}
+
+void Simulation::read_checkpoint_particles(const h5::Handle& group, int64_t version, const std::string& w) {
+  const hid_t g = group.get();
+  const size_t n = h5::dataset_shape(g, "id", w).rows, ng_all = h5::dataset_shape(g, "gas0", w).rows;
+  // The writers' pieces; one piece from one process, or from version 5 (written whole).
+  std::vector<uint64_t> rows{n}, gas_rows{ng_all};
+  const bool pieces = version >= 6 && h5::attr_exists(g, "rows_of_process");
+  if (pieces) {
+    rows = h5::read_attr_u64s(g, "rows_of_process", w);
+    gas_rows = h5::read_attr_u64s(g, "gas_rows_of_process", w);
+    if (rows.size() != gas_rows.size() || std::accumulate(rows.begin(), rows.end(), uint64_t(0)) != n ||
+        std::accumulate(gas_rows.begin(), gas_rows.end(), uint64_t(0)) != ng_all)
+      throw InputError(w + ": the attributes rows_of_process and gas_rows_of_process do not add up to the " +
+                       std::to_string(n) + " rows of the particles and " + std::to_string(ng_all) + " of the gas");
   }
+  const PieceRows mine = piece_rows(rows, gas_rows, processes_.rank(), processes_.size());
+  const size_t m = mine.count;
+  const bool has_origin = h5::exists(g, "origin");
+  std::vector<uint64_t> origin = has_origin ? h5::read_u64s(g, "origin", n, mine.first, m, w) : std::vector<uint64_t>(m);
+  if (!has_origin) std::iota(origin.begin(), origin.end(), uint64_t(mine.first));
+  const std::vector<int32_t> types = h5::read_i32s(g, "type", n, mine.first, m, w);
+  // The rows into the store's order, that of one process (gas first); a process's own rows
+  // are in it already. gas_row: each row's place in the gas arrays read.
+  std::vector<size_t> order(m), gas_row(m, 0);
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return origin[a] < origin[b]; });
+  size_t ng = 0;
+  for (size_t j = 0; j < m; ++j)
+    if (types[j] == type_gas) gas_row[j] = ng++;
+  if (ng != mine.gas_count)
+    throw InputError(w + ": rows " + std::to_string(mine.first) + "-" + std::to_string(mine.first + m) + " hold " +
+                     std::to_string(ng) + " gas particles, but the gas arrays give them " +
+                     std::to_string(mine.gas_count));
+  for (size_t s = 0; s < m; ++s)
+    if ((types[order[s]] == type_gas) != (s < ng))
+      throw InputError(w + ": the gas particles do not come first in the order of the dataset origin");
+  ParticleStore& p = snap_.particles;
+  p = ParticleStore{};
+  p.resize(m, ng);
+  // Reads each dataset's rows of this process and puts them in store order.
+  auto place = [&](auto& to, const auto& from, bool gas) {
+    for (size_t s = 0; s < to.size(); ++s) {
+      using T = typename std::decay_t<decltype(to)>::value_type;
+      to[s] = static_cast<T>(from[gas ? gas_row[order[s]] : order[s]]);
+    }
+  };
+  auto doubles = [&](const char* name, std::vector<double>& to) {
+    place(to, h5::read_doubles(g, name, n, 1, mine.first, m, w), false);
+  };
+  auto vectors = [&](const std::string& name, std::vector<Vec3>& to, bool gas) {
+    const std::vector<double> flat = gas ? h5::read_doubles(g, name, ng_all, 3, mine.gas_first, ng, w)
+                                         : h5::read_doubles(g, name, n, 3, mine.first, m, w);
+    for (size_t s = 0; s < to.size(); ++s) {
+      const size_t j = gas ? gas_row[order[s]] : order[s];
+      to[s] = Vec3(flat[3 * j], flat[3 * j + 1], flat[3 * j + 2]);
+    }
+  };
+  place(p.type, types, false);
+  place(p.id, h5::read_u64s(g, "id", n, mine.first, m, w), false);
+  doubles("mass", p.mass);
+  vectors("pos", p.pos, false);
+  vectors("vel", p.vel, false);
+  vectors("acc", p.acc, false);
+  doubles("pot", p.pot);
+  place(p.softening_class, h5::read_i32s(g, "softening_class", n, mine.first, m, w), false);
+  place(p.time_bin, h5::read_i32s(g, "time_bin", n, mine.first, m, w), false);
+  const std::vector<std::vector<double>*> gas = p.gas_arrays();
+  for (size_t k = 0; k < gas.size(); ++k)
+    place(*gas[k], h5::read_doubles(g, "gas" + std::to_string(k), ng_all, 1, mine.gas_first, ng, w), true);
+  step_begin_.resize(m);
+  step_end_.resize(m);
+  place(step_begin_, h5::read_u64s(g, "step_begin", n, mine.first, m, w), false);
+  place(step_end_, h5::read_u64s(g, "step_end", n, mine.first, m, w), false);
+  work_.assign(m, 0);
+  if (h5::exists(g, "work")) place(work_, h5::read_u64s(g, "work", n, mine.first, m, w), false);
+  origin_.clear();
+  if (processes_.size() > 1) {
+    origin_.resize(m);
+    place(origin_, origin, false);
+  }
+  resumed_own_rows_ = mine.own;
   p.check_consistent();
   snap_.header.units = units_;
   setup_hydro();
-  if (comoving) hydro_acc_ = unflatten(h5::read_doubles(g.get(), "hydro_acc", ng, 3, w));
-  if (gravity_.periodic_box() > 0)
-    gravity_.restore_long_range(unflatten(h5::read_doubles(g.get(), "pm_acc", n, 3, w)),
-                                h5::read_doubles(g.get(), "pm_pot", n, 1, w));
-  outputs_.resume(units_, merging_.enabled, lengths);
-  outputs_.progress().start(log::format("resumed from %s at %s, step %llu", path.c_str(),
-                                        line_.span(time()).c_str(), static_cast<unsigned long long>(st_.step)));
+  if (line_.comoving()) vectors("hydro_acc", hydro_acc_, true);
+  if (gravity_.periodic_box() > 0) {
+    std::vector<Vec3> long_acc(m);
+    std::vector<double> long_pot(m);
+    vectors("pm_acc", long_acc, false);
+    doubles("pm_pot", long_pot);
+    gravity_.restore_long_range(std::move(long_acc), std::move(long_pot));
+  }
 }
 
 }  // namespace protogal

@@ -1,9 +1,9 @@
 // The integrator on several processes (issue 15): each process evolves the particles of its
 // domain (core/domain), gravity sums across the processes (Gravity::compute with the
 // group), SPH computes on each process's gas and copies of the others' gas near it
-// (gas_halo), and what needs every particle at once (statistics, snapshots, checkpoints)
-// runs on rank 0 with the whole state gathered in the order of one process; so does the
-// pairing of gas for merging, over the gas that may merge. In periodic boxes the mesh of
+// (gas_halo); snapshots and checkpoints are written by rank 0 one process's particles at a
+// time (core/hdf5_pieces), and the pairing of gas for merging runs on rank 0 over the gas
+// that may merge, in the order of one process. In periodic boxes the mesh of
 // TreePM takes every process's particles (Gravity::compute).
 #include <algorithm>
 #include <numeric>
@@ -26,7 +26,6 @@ struct ParticleRecord {
   double hydro_acc[3];  ///< gas in comoving runs: the hydrodynamic part of acc
   double long_acc[3], long_pot;  ///< TreePM: the held long-range part
   int64_t step_begin, step_end;
-  uint64_t work;    ///< gravity interactions since the domains were last cut
   int32_t process;  ///< the process that holds it
   uint8_t type, softening_class;
   int8_t time_bin;
@@ -41,7 +40,7 @@ struct Beside {
 };
 
 ParticleRecord record_of(const ParticleStore& p, const Beside& side, size_t i, uint64_t origin, int64_t begin,
-                         int64_t end, int process, uint64_t work = 0) {
+                         int64_t end, int process) {
   ParticleRecord r{};
   if (p.type[i] == type_gas) {
     const auto gas = const_cast<ParticleStore&>(p).gas_arrays();
@@ -53,7 +52,6 @@ ParticleRecord record_of(const ParticleStore& p, const Beside& side, size_t i, u
     for (int d = 0; d < 3; ++d) r.long_acc[d] = side.long_acc[i][d];
     r.long_pot = side.long_pot[i];
   }
-  r.work = work;
   r.origin = origin;
   r.process = process;
   r.id = p.id[i];
@@ -101,8 +99,7 @@ void adopt(Beside&& side, std::vector<Vec3>& hydro_acc, Gravity& gravity) {
 /// A store and the step ticks from records sorted by origin (so gas first), and the arrays
 /// beside it: hydro_acc in comoving runs, the long-range part where the mesh has acted (`held`).
 void store_from(const std::vector<ParticleRecord>& recs, bool comoving, bool held, ParticleStore& p, Beside& side,
-                std::vector<int64_t>& begin, std::vector<int64_t>& end, std::vector<uint64_t>* origin,
-                std::vector<int32_t>* process = nullptr, std::vector<uint64_t>* work = nullptr) {
+                std::vector<int64_t>& begin, std::vector<int64_t>& end, std::vector<uint64_t>* origin) {
   size_t ng = 0;
   while (ng < recs.size() && recs[ng].type == type_gas) ++ng;
   p = ParticleStore{};
@@ -119,16 +116,12 @@ void store_from(const std::vector<ParticleRecord>& recs, bool comoving, bool hel
   begin.resize(recs.size());
   end.resize(recs.size());
   if (origin) origin->resize(recs.size());
-  if (process) process->resize(recs.size());
-  if (work) work->resize(recs.size());
   for (size_t i = 0; i < recs.size(); ++i) {
     const ParticleRecord& r = recs[i];
     put_record(r, p, i);
     begin[i] = r.step_begin;
     end[i] = r.step_end;
     if (origin) (*origin)[i] = r.origin;
-    if (process) (*process)[i] = r.process;
-    if (work) (*work)[i] = r.work;
   }
 }
 
@@ -139,39 +132,17 @@ bool by_origin(const ParticleRecord& a, const ParticleRecord& b) { return a.orig
 void Simulation::keep_own_domain() {
   if (processes_.size() == 1) return;
   ParticleStore& p = snap_.particles;
-  // A share of the initial conditions on each process (some perhaps empty), or the whole
-  // state of a checkpoint on every one.
-  const bool shares = processes_.any(!origin_.empty());
-  const size_t total = shares ? total_particles() : p.size();
+  const size_t total = total_particles();
   if (total < size_t(processes_.size()))
     throw InputError(log::format("%zu particles cannot be shared by %d processes", total, processes_.size()));
-  bool recorded = false;
-  if (shares) {
+  if (!resumed_) {  // initial conditions: the steps are chosen after the first forces
     step_begin_.assign(p.size(), 0);
     step_end_.assign(p.size(), 0);
-  } else {
-    // The whole state of a checkpoint on every process. One of as many processes says who
-    // held what, so that a resumed run takes the steps of an uninterrupted one; otherwise
-    // each keeps every R-th particle, as if it had read a share, and they move below.
-    recorded = resumed_owner_.size() == p.size() && resumed_processes_ == processes_.size() &&
-               std::all_of(resumed_owner_.begin(), resumed_owner_.end(),
-                           [&](int32_t r) { return r >= 0 && r < processes_.size(); });
-    std::vector<ParticleRecord> mine;
-    const Beside whole = beside_of(hydro_acc_, gravity_);
-    for (size_t i = 0; i < p.size(); ++i) {
-      const int owner = recorded ? resumed_owner_[i] : int(i % size_t(processes_.size()));
-      if (owner == processes_.rank())
-        mine.push_back(record_of(p, whole, i, i, step_begin_[i], step_end_[i], owner,
-                                 recorded && resumed_work_.size() == p.size() ? resumed_work_[i] : 0));
-    }
-    Beside side;
-    store_from(mine, line_.comoving(), !whole.long_acc.empty(), p, side, step_begin_, step_end_, &origin_, nullptr,
-               &work_);
-    adopt(std::move(side), hydro_acc_, gravity_);
-    resumed_owner_.clear();
-    resumed_work_.clear();
   }
-  if (!recorded) redistribute();
+  // A checkpoint's own rows are the domains it was written with, so a resumed run takes the
+  // steps of an uninterrupted one; any other share moves to its owners, the domains cut by
+  // the work the checkpoint measured.
+  if (!resumed_own_rows_) redistribute();
   if (processes_.any(p.size() == 0))
     throw InputError(log::format("%zu particles leave a process of %d without any", total_particles(),
                                  processes_.size()));
@@ -326,40 +297,6 @@ std::vector<Wakeup> Simulation::limit_timesteps_on_processes() {
     if (new_end < step_end_[j]) woken.push_back({j, bin, new_end});
   }
   return woken;
-}
-
-void Simulation::on_whole_state(const std::function<void()>& f) {
-  if (processes_.size() == 1) {
-    f();
-    return;
-  }
-  const ParticleStore& p = snap_.particles;
-  work_.resize(p.size(), 0);
-  Beside here = beside_of(hydro_acc_, gravity_);
-  const bool held = processes_.any(!here.long_acc.empty());
-  std::vector<ParticleRecord> mine(p.size());
-  for (size_t i = 0; i < p.size(); ++i)
-    mine[i] = record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank(), work_[i]);
-  std::vector<size_t> counts;
-  std::vector<ParticleRecord> all = processes_.gather(mine, &counts);
-  if (!processes_.is_root()) return;
-  merge_runs(all, counts, by_origin);
-  ParticleStore whole;
-  std::vector<int64_t> begin, end;
-  Beside side;
-  store_from(all, line_.comoving(), held, whole, side, begin, end, nullptr, &whole_owner_, &whole_work_);
-  auto swap_store = [&] {
-    std::swap(whole, snap_.particles);
-    std::swap(begin, step_begin_);
-    std::swap(end, step_end_);
-  };
-  swap_store();
-  adopt(std::move(side), hydro_acc_, gravity_);
-  f();
-  swap_store();
-  adopt(std::move(here), hydro_acc_, gravity_);
-  whole_owner_.clear();
-  whole_work_.clear();
 }
 
 Vec3 Simulation::centre_of_mass() const {

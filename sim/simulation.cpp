@@ -226,14 +226,16 @@ bool Simulation::merge_step(std::vector<uint32_t>& active) {
     if (merged == 0) return false;
     outputs_.merges(time(), records);
     st_.merges += merged;
-    // Compaction, in this one place: the store and the per-particle step ticks (and on
-    // several processes each particle's place in the whole store and its work).
+    // Compaction, in this one place: the store, the per-particle step ticks, the gas's
+    // hydrodynamic acceleration of comoving runs (and on several processes each particle's
+    // place in the whole store and its work).
     const bool several = processes_.size() > 1;
     size_t w = 0;
     for (size_t i = 0; i < drop.size(); ++i)
       if (!drop[i]) {
         step_begin_[w] = step_begin_[i];
         step_end_[w] = step_end_[i];
+        if (i < hydro_acc_.size()) hydro_acc_[w] = hydro_acc_[i];  // gas first, so w <= i there
         if (several) {
           origin_[w] = origin_[i];
           work_[w] = work_[i];
@@ -248,6 +250,7 @@ bool Simulation::merge_step(std::vector<uint32_t>& active) {
     }
     p.remove_marked(drop);
     now_.resize(p.count(type_gas));
+    if (!hydro_acc_.empty()) hydro_acc_.resize(p.count(type_gas));
     has_gas_ = processes_.any(p.count(type_gas) > 0);
   }
   // Every particle is synchronised here: recompute densities (the neighbours of merged
@@ -424,7 +427,7 @@ void Simulation::write_state(const std::string& path, const SnapshotSet* set) {
   } else {
     snap_.header.time = time();
   }
-  write_snapshot(path, snap_, &params_, true, set);
+  write_snapshot(path, snap_, &params_, true, set, set ? nullptr : &processes_);
   if (line_.comoving()) p.vel = std::move(w);
 }
 
@@ -444,7 +447,7 @@ void Simulation::write_output() {
     log::info(line_.when(time()) + log::format(": wrote %s.0.hdf5 to %s.%d.hdf5", base.c_str(), base.c_str(),
                                                processes_.size() - 1));
   } else {
-    on_whole_state([&] { write_state(base + ".hdf5"); });
+    write_state(base + ".hdf5");
     log::info(line_.when(time()) + ": wrote " + base + ".hdf5");
   }
   ++st_.next_snapshot;
@@ -484,7 +487,7 @@ void Simulation::check_numerics(const std::vector<uint32_t>& which) {
 
 int Simulation::stop_on_fault() {
   const std::string path = out_dir_ + "/crash.hdf5";
-  on_whole_state([&] { write_state(path); });
+  write_state(path);
   if (!fault_.empty()) log::error(fault_ + "; the state is in " + path + " (Potential and Acceleration included)");
   outputs_.timing(timers_, wall_seconds(), cpu_seconds(), counts());
   return 5;

@@ -31,6 +31,10 @@
 #include "timeline.hpp"
 #include "timestep/timestep.hpp"
 
+namespace protogal::h5 {
+class Handle;
+}
+
 namespace protogal {
 
 /// Set by the SIGINT/SIGTERM handler; the run checkpoints and stops after the current step.
@@ -118,22 +122,26 @@ class Simulation {
   void correct_long_range_kicks(int64_t sync_tick);
   void write_statistics(bool force);
   /// Writes the state as a snapshot at `path` in the files' conventions (time or a,
-  /// GADGET's velocity variable); `set`: as a piece of a multi-file snapshot.
+  /// GADGET's velocity variable); `set`: this process's piece of a multi-file snapshot,
+  /// otherwise on several processes one file that rank 0 writes (every process calls).
   void write_state(const std::string& path, const SnapshotSet* set = nullptr);
   void write_output();
   void write_checkpoint();
-  void write_checkpoint_file();
+  void write_checkpoint_file(const std::string& path);  ///< rank 0
+  /// The particle datasets into `group` (rank 0; null elsewhere): every process takes part.
+  void write_checkpoint_particles(const h5::Handle* group);
   std::string checkpoint_path() const;
-  void resume_whole();  ///< the latest good checkpoint, whole, on every process
-  void resume_from(const std::string& checkpoint);
+  void resume_whole();  ///< the latest good checkpoint (its previous one if damaged), each process its rows
+  RunOutputs::Lengths resume_from(const std::string& checkpoint);  ///< the tables' lengths then
+  void read_checkpoint_particles(const h5::Handle& group, int64_t version, const std::string& where);
   double wall_seconds() const;
   double cpu_seconds() const;
   void progress_line();
   RunCounts counts() const;
   // Several processes (domains.cpp). Each process holds the particles of its domain, in the
   // order of the whole store (origin_: their indices there).
-  /// After reading: from a share of the initial conditions on each process (origin_ set),
-  /// or the whole state of a checkpoint on every one, each keeps its domain's particles.
+  /// After reading a share of the initial conditions or of a checkpoint on each process
+  /// (origin_ set), each keeps its domain's particles; a checkpoint's own rows stay.
   void keep_own_domain();
   /// Moves particles to the owners of their places now, the domains cut by each particle's
   /// work since the last cut (+1, so that none weighs nothing).
@@ -153,9 +161,6 @@ class Simulation {
   /// The limiter with the neighbours' bins from their processes; the sleeping particles of
   /// this process that any process's limiter wakes.
   std::vector<Wakeup> limit_timesteps_on_processes();
-  /// Runs `f` on rank 0 with the whole state in the order of one process (the store and
-  /// the step ticks), for snapshots and checkpoints; on one process, f().
-  void on_whole_state(const std::function<void()>& f);
   /// The centre of mass of all processes' particles.
   Vec3 centre_of_mass() const;
   size_t total_particles() const;
@@ -173,11 +178,8 @@ class Simulation {
   double imbalance_limit_ = 0.1;
   bool file_per_process_ = false;  ///< Output:file_per_process
   uint64_t rebalances_ = 0;
-  std::vector<int32_t> whole_owner_;    ///< in on_whole_state: the process of each particle (for checkpoints)
-  std::vector<uint64_t> whole_work_;    ///< ... and its work since the last cut
-  std::vector<int32_t> resumed_owner_;  ///< from a checkpoint: the process of each particle then
-  std::vector<uint64_t> resumed_work_;  ///< ... and its work since the last cut
-  int resumed_processes_ = 1;           ///< ... and how many there were
+  bool resumed_ = false;           ///< the state comes from a checkpoint (steps chosen)
+  bool resumed_own_rows_ = false;  ///< ... and each process read the rows it wrote
   UnitSystem units_;
   Gravity gravity_;
   TimestepParams ts_;

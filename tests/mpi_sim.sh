@@ -5,7 +5,10 @@
 #  - 2 and 4 processes: every row of energy.csv within 1e-4 of |E_tot| of one process, also
 #    with the domains cut afresh by measured work at every synchronisation point;
 #  - a run stopped and resumed on as many processes: the bits of the uninterrupted run;
-#  - 4 -> 2 and 2 -> 4 processes across a checkpoint: energies within 1e-4 of one process;
+#  - 4 -> 2, 2 -> 4 and 4 -> 1 processes across a checkpoint: energies within 1e-4 of one
+#    process; the checkpoint of 4 holds each one's rows in rank order (written in pieces);
+#  - a checkpoint of 4 damaged in one process's rows only: all 4 resume from the previous one,
+#    and end with the bits of the uninterrupted run;
 #  - yt opens the snapshots rank 0 wrote.
 # Usage: mpi_sim.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
@@ -21,6 +24,22 @@ mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=recut4 -P Processes:im
 mpi_stopped 4 25 resume44 "${sim[@]}" && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume44 --restart
 mpi_stopped 4 25 resume42 "${sim[@]}" && mpi 2 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume42 --restart
 mpi_stopped 2 25 resume24 "${sim[@]}" && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume24 --restart
+mpi_stopped 4 25 resume41 "${sim[@]}" && "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume41 --restart
+# Two checkpoints (steps 15 and 25), the later one given a gas particle in rank 2's rows.
+mpi_stopped 4 15 damaged44 "${sim[@]}" && mpi_stopped 4 25 damaged44 "${sim[@]}" --restart
+"$py" - damaged44/restart/restart.hdf5 <<'PY'
+import sys
+import h5py, numpy as np
+with h5py.File(sys.argv[1], "r+") as f:
+    rows = f["Particles"].attrs["rows_of_process"]
+    ok = len(rows) == 4 and rows.sum() == 2000 and rows.min() > 0 and f["Particles/origin"].shape == (2000,)
+    print(("ok  " if ok else "FAIL") + f" the checkpoint of 4 processes holds their rows in turn: {list(rows)}")
+    if not ok:
+        sys.exit(1)
+    t = f["Particles/type"]
+    t[int(rows[:2].sum())] = 0
+PY
+mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=damaged44 --restart 2> damaged44.log
 "$py" - "$here" <<'PY'
 import os, sys
 import h5py, numpy as np
@@ -46,7 +65,7 @@ t1, e1, k1 = energies("alone")
 scale = abs(e1[0])
 check("one process under mpirun: the bits of the run without it", same_bits("alone", "np1"))
 print(f"     (one process alone: E_tot changes by {abs(e1[-1] - e1[0]) / scale:.1e} of |E_tot| from t = 0 to 0.5)")
-for d in ("np2", "np4", "recut4", "resume42", "resume24"):
+for d in ("np2", "np4", "recut4", "resume42", "resume24", "resume41"):
     t, e, k = energies(d)
     ok = len(t) == len(t1) and np.allclose(t, t1)
     de = np.max(np.abs(e - e1)) / scale if ok else np.inf
@@ -54,6 +73,10 @@ for d in ("np2", "np4", "recut4", "resume42", "resume24"):
     check(f"{d}: every row of energy.csv within 1e-4 of one process (E_tot {de:.1e}, E_kin {dk:.1e} of |E_tot|)",
           ok and de <= 1e-4 and dk <= 1e-4)
 check("4 processes stopped and resumed on 4: the bits of the uninterrupted run", same_bits("np4", "resume44"))
+check("a checkpoint damaged in rank 2's rows: kept aside, and every process resumed from the one before "
+      "with the bits of the uninterrupted run",
+      os.path.exists("damaged44/restart/restart.hdf5.damaged") and "previous checkpoint" in open("damaged44.log").read()
+      and same_bits("np4", "damaged44"))
 
 def timing(d, name):
     return table(d, "timing.csv")[name][0]

@@ -8,7 +8,12 @@
 #include <numeric>
 #include <random>
 
+#include <unistd.h>
+
+#include <filesystem>
+
 #include "domain.hpp"
+#include "hdf5_pieces.hpp"
 #include "processes.hpp"
 
 using namespace protogal;
@@ -91,6 +96,40 @@ TEST(Processes, AllToAllDeliversEveryItemToItsDestination) {
   EXPECT_TRUE(std::is_sorted(everyone.begin(), everyone.end()));
   const std::vector<int> at_root = group->gather(std::vector<int>{me});
   EXPECT_EQ(at_root.size(), group->is_root() ? size_t(R) : 0u);
+}
+
+TEST(Processes, PiecesReachRank0InRankOrderAndFillOneDataset) {
+  // Pieces of different sizes, rank 1's empty: rank 0 must see each process once, in rank
+  // order, and the dataset must hold their rows one after another.
+  const int R = group->size(), me = group->rank();
+  const size_t rows = me == 1 ? 0 : size_t(me + 2);
+  std::vector<double> mine(3 * rows);
+  for (size_t k = 0; k < mine.size(); ++k) mine[k] = 1000.0 * me + double(k);
+  std::vector<int> seen;
+  std::vector<size_t> sizes;
+  group->to_root_in_turn(mine.data(), mine.size(), [&](int rank, const double* items, size_t n) {
+    seen.push_back(rank);
+    sizes.push_back(n);
+    if (n > 0) {
+      EXPECT_EQ(items[n - 1], 1000.0 * rank + double(n - 1)) << "from " << rank;
+    }
+  });
+  std::vector<int> ranks(group->is_root() ? size_t(R) : 0u);
+  std::iota(ranks.begin(), ranks.end(), 0);
+  EXPECT_EQ(seen, ranks);
+  for (size_t r = 0; r < sizes.size(); ++r) EXPECT_EQ(sizes[r], r == 1 ? 0u : 3 * (r + 2));
+
+  const std::vector<double> every = group->all_gather(mine);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("protogal_pieces_" + std::to_string(getpid()) + ".hdf5")).string();
+  h5::Handle file;
+  if (group->is_root()) file = h5::create_file(path);
+  h5::write_dataset_in_pieces(group->is_root() ? file.get() : -1, "pos", mine.data(), rows, 3, *group);
+  if (!group->is_root()) return;
+  h5::finish_file(file);
+  h5::Handle f = h5::open_file(path);
+  EXPECT_EQ(h5::read_doubles(f.get(), "pos", every.size() / 3, 3, path), every);
+  std::filesystem::remove(path);
 }
 
 TEST(Domain, EqualSharesWhicheverProcessReadWhichParticle) {
