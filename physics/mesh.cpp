@@ -80,17 +80,53 @@ std::vector<double> density_contrast(const ParticleStore& p, const std::vector<u
   return rho;
 }
 
-void assign_density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
-                             MeshAssignment scheme, double offset, std::vector<double>& rho) {
-  to_density_contrast(rho, assign_mass(p, which, box, n, scheme, offset, rho));
-}
-
 void to_density_contrast(std::vector<double>& rho, double total) {
   if (!(total > 0)) throw InputError("no particle mass to put on the mesh");
   const double mean = total / double(rho.size());
   for (double& r : rho) r = r / mean - 1;
 }
 
+Stencil mesh_stencil(const Vec3& x, double box, int n, MeshAssignment scheme, double offset) {
+  Stencil s;
+  long long first[3];
+  for (int d = 0; d < 3; ++d) {
+    const double y = x[d] - offset, u = y - box * std::floor(y / box);
+    s.width = axis_weights(u / box * n, scheme, first[d], s.w[d]);
+  }
+  for (int d = 0; d < 3; ++d)
+    for (int a = 0; a < s.width; ++a) s.cell[d][a] = wrap(first[d] + a, n);
+  return s;
+}
+
+void add_to_slab(const Stencil& s, double mass, int n, const MeshSlab& slab, double* rho) {
+  for (int a = 0; a < s.width; ++a) {
+    const long long plane = (long long)s.cell[0][a] - slab.first;
+    if (plane < 0 || plane >= slab.planes) continue;
+    for (int b = 0; b < s.width; ++b)
+      for (int c = 0; c < s.width; ++c)
+        rho[(size_t(plane) * n + s.cell[1][b]) * slab.stride + s.cell[2][c]] += mass * s.w[0][a] * s.w[1][b] * s.w[2][c];
+  }
+}
+
+void interpolate_in_slab(const Stencil& s, const double* const* fields, int nfields, int n, const MeshSlab& slab,
+                         double* values) {
+  for (int f = 0; f < nfields; ++f) {
+    const double* field = fields[f];
+    double v = 0;
+    for (int a = 0; a < s.width; ++a) {
+      const long long plane = (long long)s.cell[0][a] - slab.first;
+      if (plane < 0 || plane >= slab.planes) continue;
+      for (int b = 0; b < s.width; ++b)
+        for (int c = 0; c < s.width; ++c)
+          v += s.w[0][a] * s.w[1][b] * s.w[2][c] * field[(size_t(plane) * n + s.cell[1][b]) * slab.stride + s.cell[2][c]];
+    }
+    values[f] = v;
+  }
+}
+
+namespace {
+
+/// The mass of the particles on the cells, unnormalised, into `rho`; returns the total.
 double assign_mass(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
                    MeshAssignment scheme, double offset, std::vector<double>& rho) {
   if (n < 2) throw InputError("the mesh needs at least 2 cells a side");
@@ -100,46 +136,17 @@ double assign_mass(const ParticleStore& p, const std::vector<uint32_t>& which, d
   double total = 0;
   for (size_t m = 0; m < count; ++m) {
     const uint32_t i = which.empty() ? uint32_t(m) : which[m];
-    long long first[3];
-    double w[3][3];
-    int width = 0;
-    for (int d = 0; d < 3; ++d) {
-      const double y = p.pos[i][d] - offset, x = y - box * std::floor(y / box);
-      width = axis_weights(x / box * n, scheme, first[d], w[d]);
-    }
-    size_t cell[3][3];  // the cells along each axis, wrapped once
-    for (int d = 0; d < 3; ++d)
-      for (int a = 0; a < width; ++a) cell[d][a] = wrap(first[d] + a, n);
-    for (int a = 0; a < width; ++a)
-      for (int b = 0; b < width; ++b)
-        for (int c = 0; c < width; ++c)
-          rho[(cell[0][a] * n + cell[1][b]) * n + cell[2][c]] += p.mass[i] * w[0][a] * w[1][b] * w[2][c];
+    add_to_slab(mesh_stencil(p.pos[i], box, n, scheme, offset), p.mass[i], n, MeshSlab{0, n, size_t(n)}, rho.data());
     total += p.mass[i];
   }
   return total;
 }
 
-void mesh_interpolate(const std::vector<std::vector<double>>& fields, int n, double box, const Vec3& x,
-                      MeshAssignment scheme, double* values) {
-  long long first[3];
-  double w[3][3];
-  int width = 0;
-  for (int d = 0; d < 3; ++d) {
-    const double y = x[d] - box * std::floor(x[d] / box);
-    width = axis_weights(y / box * n, scheme, first[d], w[d]);
-  }
-  size_t cell[3][3];
-  for (int d = 0; d < 3; ++d)
-    for (int a = 0; a < width; ++a) cell[d][a] = wrap(first[d] + a, n);
-  for (size_t f = 0; f < fields.size(); ++f) {
-    const double* field = fields[f].data();
-    double v = 0;
-    for (int a = 0; a < width; ++a)
-      for (int b = 0; b < width; ++b)
-        for (int c = 0; c < width; ++c)
-          v += w[0][a] * w[1][b] * w[2][c] * field[(cell[0][a] * n + cell[1][b]) * n + cell[2][c]];
-    values[f] = v;
-  }
+}  // namespace
+
+void assign_density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
+                             MeshAssignment scheme, double offset, std::vector<double>& rho) {
+  to_density_contrast(rho, assign_mass(p, which, box, n, scheme, offset, rho));
 }
 
 std::vector<PowerEstimate> mesh_power(const std::vector<std::complex<double>>& dk, int n, double box,

@@ -26,10 +26,6 @@ std::vector<double> density_contrast(const ParticleStore& p, const std::vector<u
 /// The same into `rho` (sized n^3), for a caller that keeps its mesh between calls.
 void assign_density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
                              MeshAssignment scheme, double offset, std::vector<double>& rho);
-/// The mass of the particles on the cells, unnormalised, into `rho`; returns the total (for
-/// meshes summed over several processes before the contrast is taken).
-double assign_mass(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
-                   MeshAssignment scheme, double offset, std::vector<double>& rho);
 /// rho / mean - 1 in place, mean = total / cells.
 void to_density_contrast(std::vector<double>& rho, double total);
 /// The assignment's Fourier window along one axis for the integer wavenumber m of an n-cell
@@ -42,10 +38,28 @@ std::vector<std::complex<double>> mesh_modes(const std::vector<double>& field, i
 std::vector<std::complex<double>> interlaced_modes(const ParticleStore& p, const std::vector<uint32_t>& which,
                                                    double box, int n, MeshAssignment scheme);
 
-/// Several mesh fields (row-major, as density_contrast's) at position x, with the weights of
-/// the assignment (so that interpolation and assignment are one operator): values[f] of fields[f].
-void mesh_interpolate(const std::vector<std::vector<double>>& fields, int n, double box, const Vec3& x,
-                      MeshAssignment scheme, double* values);
+/// The cells one particle's assignment touches and their weights along each axis (`width`
+/// a side, the cells wrapped into the mesh); `offset` as density_contrast's.
+struct Stencil {
+  int width = 0;
+  size_t cell[3][3];
+  double w[3][3];
+};
+Stencil mesh_stencil(const Vec3& x, double box, int n, MeshAssignment scheme, double offset = 0);
+/// The planes [first, first + planes) of the first axis of an n^3 mesh, stored plane after
+/// plane with rows of `stride` values (n for a whole mesh, 2 (n/2 + 1) for FFTW's padded
+/// slabs on several processes).
+struct MeshSlab {
+  int first = 0, planes = 0;
+  size_t stride = 0;
+};
+/// Adds `mass` with the stencil's weights to the cells of `rho` that lie in the slab.
+void add_to_slab(const Stencil& s, double mass, int n, const MeshSlab& slab, double* rho);
+/// values[f]: the stencil's weighted sum of fields[f] over the cells in the slab, with the
+/// weights of the assignment (so that interpolation and assignment are one operator); over
+/// a whole mesh, the value at the particle.
+void interpolate_in_slab(const Stencil& s, const double* const* fields, int nfields, int n, const MeshSlab& slab,
+                         double* values);
 
 struct PowerEstimate {
   double k = 0;      ///< mean |k| of the bin's modes

@@ -1,6 +1,9 @@
 #include "pm.hpp"
 
 #include <fftw3.h>
+#ifdef PROTOGAL_HAVE_MPI
+#include <fftw3-mpi.h>
+#endif
 
 #include <cmath>
 #include <complex>
@@ -9,7 +12,12 @@
 
 namespace protogal {
 
+/// The meshes of one process holding all of them (`slab` the whole mesh), or of its slab of
+/// planes on several processes (FFTW's MPI transforms, real rows padded to 2 (n/2 + 1)).
 struct ParticleMesh::Workspace {
+  MeshSlab slab;
+  int first_mode_plane = 0;  ///< the slab's first plane in the modes (the same planes)
+  std::vector<int> plane_owner;  ///< several processes: the process holding each plane
   std::vector<double> rho;
   std::vector<std::complex<double>> modes, phi_k, work;
   std::vector<std::vector<double>> grids;  ///< a_x, a_y, a_z and the potential
@@ -29,49 +37,140 @@ ParticleMesh::ParticleMesh(int n, double box, double G, double split, MeshAssign
     : n_(n), box_(box), G_(G), split_(split), scheme_(scheme) {
   if (n < 4 || n % 2) throw InputError("Gravity:pm_mesh must be even and at least 4");
   if (!(box > 0)) throw InputError("the particle mesh needs a periodic box (BoxSize > 0)");
+}
+
+ParticleMesh::Workspace& ParticleMesh::workspace(const ProcessGroup& processes) const {
+  if (ws_) return *ws_;
   ws_.reset(new Workspace);
   Workspace& w = *ws_;
-  const size_t cells = size_t(n) * n * n, nk = size_t(n) * n * (n / 2 + 1);
-  w.rho.assign(cells, 0.0);
-  w.modes.assign(nk, 0.0);
-  w.phi_k.assign(nk, 0.0);
-  w.work.assign(nk, 0.0);
-  w.grids.assign(4, std::vector<double>(cells, 0.0));
+  const int n = n_;
   w.window.resize(n);
-  for (int m = 0; m < n; ++m) w.window[m] = assignment_window(m <= n / 2 ? m : m - n, n, scheme);
-  // FFTW_ESTIMATE plans without touching the arrays.
-  w.r2c = fftw_plan_dft_r2c_3d(n, n, n, w.rho.data(), reinterpret_cast<fftw_complex*>(w.modes.data()), FFTW_ESTIMATE);
+  for (int m = 0; m < n; ++m) w.window[m] = assignment_window(m <= n / 2 ? m : m - n, n, scheme_);
+  if (processes.size() == 1) {
+    const size_t cells = size_t(n) * n * n, nk = size_t(n) * n * (n / 2 + 1);
+    w.slab = MeshSlab{0, n, size_t(n)};
+    w.rho.assign(cells, 0.0);
+    w.modes.assign(nk, 0.0);
+    w.phi_k.assign(nk, 0.0);
+    w.work.assign(nk, 0.0);
+    w.grids.assign(4, std::vector<double>(cells, 0.0));
+    // FFTW_ESTIMATE plans without touching the arrays.
+    w.r2c = fftw_plan_dft_r2c_3d(n, n, n, w.rho.data(), reinterpret_cast<fftw_complex*>(w.modes.data()), FFTW_ESTIMATE);
+    for (int c = 0; c < 4; ++c)
+      w.c2r[c] = fftw_plan_dft_c2r_3d(n, n, n, reinterpret_cast<fftw_complex*>(w.work.data()), w.grids[c].data(),
+                                      FFTW_ESTIMATE);
+    return w;
+  }
+#ifdef PROTOGAL_HAVE_MPI
+  // A slab of planes on each process (FFTW chooses them); every process plans together.
+  static const bool fftw_mpi_ready = (fftw_mpi_init(), true);
+  (void)fftw_mpi_ready;
+  ptrdiff_t planes = 0, first = 0;
+  const ptrdiff_t complex_cells = fftw_mpi_local_size_3d(n, n, n / 2 + 1, MPI_COMM_WORLD, &planes, &first);
+  w.slab = MeshSlab{int(first), int(planes), size_t(2 * (n / 2 + 1))};
+  w.first_mode_plane = int(first);
+  w.rho.assign(2 * size_t(complex_cells), 0.0);
+  w.modes.assign(size_t(complex_cells), 0.0);
+  w.phi_k.assign(size_t(complex_cells), 0.0);
+  w.work.assign(size_t(complex_cells), 0.0);
+  w.grids.assign(4, std::vector<double>(2 * size_t(complex_cells), 0.0));
+  w.r2c = fftw_mpi_plan_dft_r2c_3d(n, n, n, w.rho.data(), reinterpret_cast<fftw_complex*>(w.modes.data()),
+                                   MPI_COMM_WORLD, FFTW_ESTIMATE);
   for (int c = 0; c < 4; ++c)
-    w.c2r[c] = fftw_plan_dft_c2r_3d(n, n, n, reinterpret_cast<fftw_complex*>(w.work.data()), w.grids[c].data(),
-                                    FFTW_ESTIMATE);
+    w.c2r[c] = fftw_mpi_plan_dft_c2r_3d(n, n, n, reinterpret_cast<fftw_complex*>(w.work.data()), w.grids[c].data(),
+                                        MPI_COMM_WORLD, FFTW_ESTIMATE);
+  const std::vector<int64_t> firsts = processes.all_gather(std::vector<int64_t>{int64_t(first)});
+  const std::vector<int64_t> counts = processes.all_gather(std::vector<int64_t>{int64_t(planes)});
+  w.plane_owner.assign(size_t(n), 0);
+  for (int r = 0; r < processes.size(); ++r)
+    for (int64_t x = firsts[size_t(r)]; x < firsts[size_t(r)] + counts[size_t(r)]; ++x) w.plane_owner[size_t(x)] = r;
+#endif
+  return w;
 }
+
+namespace {
+/// A particle's position and mass, sent to the processes whose planes its stencil touches.
+struct MeshMass {
+  double x[3], m;
+};
+/// What the planes of one process give a particle: acceleration and potential.
+struct MeshValues {
+  double v[4];
+};
+}  // namespace
 
 void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint32_t>& which, std::vector<Vec3>& acc,
                                   std::vector<double>& pot, const ProcessGroup& processes) const {
-  Workspace& w = *ws_;
+  Workspace& w = workspace(processes);
   const int n = n_;
-  const size_t cells = size_t(n) * n * n;
+  const MeshSlab slab = w.slab;
+  const bool several = processes.size() > 1;
   double mass = p.total_mass();
-  // rho - rho_mean = rho_mean delta: the uniform background has no force.
-  if (processes.size() == 1) {
-    assign_density_contrast(p, {}, box_, n, scheme_, 0, w.rho);
-  } else {
-    assign_mass(p, {}, box_, n, scheme_, 0, w.rho);
-    processes.sum_in_rank_order(w.rho);
+  // Several processes: each particle goes to the processes that hold a plane of its stencil
+  // (one, or two at a slab's edge), ordered by destination; `sent` its index there.
+  std::vector<MeshMass> by_destination, arrived;
+  std::vector<uint32_t> sent;
+  std::vector<size_t> send_counts(size_t(processes.size()), 0), arrived_counts;
+  std::vector<Stencil> stencils;
+  if (several) {
+    std::vector<std::array<int, 3>> owners(p.size());
+    std::vector<int> distinct(p.size(), 0);
+    for (size_t i = 0; i < p.size(); ++i) {
+      const Stencil st = mesh_stencil(p.pos[i], box_, n, scheme_);
+      for (int a = 0; a < st.width; ++a) {
+        const int r = w.plane_owner[st.cell[0][a]];
+        bool seen = false;
+        for (int k = 0; k < distinct[i]; ++k) seen |= owners[i][size_t(k)] == r;
+        if (!seen) {
+          owners[i][size_t(distinct[i]++)] = r;
+          ++send_counts[size_t(r)];
+        }
+      }
+    }
+    std::vector<size_t> at(send_counts.size(), 0);
+    for (size_t r = 1; r < at.size(); ++r) at[r] = at[r - 1] + send_counts[r - 1];
+    by_destination.resize(at.back() + send_counts.back());
+    sent.resize(by_destination.size());
+    for (size_t i = 0; i < p.size(); ++i)
+      for (int k = 0; k < distinct[i]; ++k) {
+        const size_t slot = at[size_t(owners[i][size_t(k)])]++;
+        by_destination[slot] = MeshMass{{p.pos[i][0], p.pos[i][1], p.pos[i][2]}, p.mass[i]};
+        sent[slot] = uint32_t(i);
+      }
+    arrived = processes.all_to_all(by_destination, send_counts, &arrived_counts);
+    by_destination = {};
+    stencils.resize(arrived.size());
+    std::fill(w.rho.begin(), w.rho.end(), 0.0);
+    for (size_t k = 0; k < arrived.size(); ++k) {
+      stencils[k] = mesh_stencil(Vec3(arrived[k].x[0], arrived[k].x[1], arrived[k].x[2]), box_, n, scheme_);
+      add_to_slab(stencils[k], arrived[k].m, n, slab, w.rho.data());
+    }
     mass = processes.in_rank_order(0.0, [&](double s) { return s + mass; });
-    to_density_contrast(w.rho, mass);
+    if (!(mass > 0)) throw InputError("no particle mass to put on the mesh");
+    const double mean = mass / (double(n) * n * n);
+    for (int x = 0; x < slab.planes; ++x)
+      for (int j = 0; j < n; ++j)
+        for (int l = 0; l < n; ++l) {
+          double& r = w.rho[(size_t(x) * n + j) * slab.stride + l];
+          r = r / mean - 1;
+        }
+  } else {
+    // rho - rho_mean = rho_mean delta: the uniform background has no force.
+    assign_density_contrast(p, {}, box_, n, scheme_, 0, w.rho);
   }
   const double mean_density = mass / (box_ * box_ * box_);
   fftw_execute(w.r2c);
   auto window = [&](int m) { return w.window[m < 0 ? m + n : m]; };
-  const double kf = 2 * M_PI / box_, norm = 1.0 / double(cells);
+  const double kf = 2 * M_PI / box_, norm = 1.0 / (double(n) * n * n);
+  const int mode_planes = slab.planes, first_mode = w.first_mode_plane;
 #pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i)
+  for (int ii = 0; ii < mode_planes; ++ii)
     for (int j = 0; j < n; ++j)
       for (int l = 0; l <= n / 2; ++l) {
+        const int i = first_mode + ii;
         const int mi = i <= n / 2 ? i : i - n, mj = j <= n / 2 ? j : j - n;
         const double k2 = kf * kf * double(mi * mi + mj * mj + l * l);
-        const size_t idx = (size_t(i) * n + j) * (n / 2 + 1) + l;
+        const size_t idx = (size_t(ii) * n + j) * (n / 2 + 1) + l;
         if (k2 == 0) {
           w.phi_k[idx] = 0;
           continue;
@@ -84,10 +183,11 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
   // derivatives must) and the potential, each back to real space.
   for (int c = 0; c < 4; ++c) {
 #pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; ++i)
+    for (int ii = 0; ii < mode_planes; ++ii)
       for (int j = 0; j < n; ++j)
         for (int l = 0; l <= n / 2; ++l) {
-          const size_t idx = (size_t(i) * n + j) * (n / 2 + 1) + l;
+          const int i = first_mode + ii;
+          const size_t idx = (size_t(ii) * n + j) * (n / 2 + 1) + l;
           if (c == 3) {
             w.work[idx] = w.phi_k[idx];
             continue;
@@ -99,13 +199,31 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
         }
     fftw_execute(w.c2r[c]);
   }
+  const double* fields[4] = {w.grids[0].data(), w.grids[1].data(), w.grids[2].data(), w.grids[3].data()};
+  if (!several) {
 #pragma omp parallel for schedule(static)
-  for (size_t m = 0; m < which.size(); ++m) {
-    const uint32_t i = which[m];
-    double v[4];
-    mesh_interpolate(w.grids, n, box_, p.pos[i], scheme_, v);
-    for (int d = 0; d < 3; ++d) acc[i][d] += v[d];
-    pot[i] += v[3];
+    for (size_t m = 0; m < which.size(); ++m) {
+      const uint32_t i = which[m];
+      double v[4];
+      interpolate_in_slab(mesh_stencil(p.pos[i], box_, n, scheme_), fields, 4, n, slab, v);
+      for (int d = 0; d < 3; ++d) acc[i][d] += v[d];
+      pot[i] += v[3];
+    }
+    return;
+  }
+  // Each process's planes' part of the interpolation goes back to the particle's process,
+  // which adds the parts in rank order.
+  std::vector<MeshValues> parts(arrived.size());
+#pragma omp parallel for schedule(static)
+  for (size_t k = 0; k < arrived.size(); ++k) interpolate_in_slab(stencils[k], fields, 4, n, slab, parts[k].v);
+  const std::vector<MeshValues> back = processes.all_to_all(parts, arrived_counts);
+  std::vector<uint8_t> wanted(p.size(), 0);
+  for (uint32_t i : which) wanted[i] = 1;
+  for (size_t k = 0; k < back.size(); ++k) {
+    const uint32_t i = sent[k];
+    if (!wanted[i]) continue;
+    for (int d = 0; d < 3; ++d) acc[i][d] += back[k].v[d];
+    pot[i] += back[k].v[3];
   }
 }
 

@@ -21,8 +21,9 @@ class ParticleMesh {
   /// n^3 cells on a periodic box of side `box`; split scale r_s (internal length).
   ParticleMesh(int n, double box, double G, double split, MeshAssignment scheme = MeshAssignment::tsc);
   /// Adds the long-range acceleration and potential of all particles (of every process) to
-  /// those of `which`. On several processes each assigns its own, the meshes are summed in
-  /// rank order and every process transforms the whole mesh.
+  /// those of `which`. On several processes each holds a slab of the mesh's planes (FFTW's
+  /// MPI transforms): the particles go to the processes whose planes their stencils touch,
+  /// and those planes' parts of the interpolation come back, added in rank order.
   void add_long_range(const ParticleStore& p, const std::vector<uint32_t>& which, std::vector<Vec3>& acc,
                       std::vector<double>& pot, const ProcessGroup& processes) const;
   double split() const { return split_; }
@@ -34,10 +35,13 @@ class ParticleMesh {
   struct WorkspaceDeleter {
     void operator()(Workspace* w) const;
   };
+  /// Made at the first call (every process together, on several), so that a mesh that is
+  /// never used costs nothing.
+  Workspace& workspace(const ProcessGroup& processes) const;
   int n_;
   double box_, G_, split_;
   MeshAssignment scheme_;
-  std::unique_ptr<Workspace, WorkspaceDeleter> ws_;
+  mutable std::unique_ptr<Workspace, WorkspaceDeleter> ws_;
 };
 
 }  // namespace protogal

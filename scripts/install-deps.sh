@@ -9,7 +9,7 @@ groups=(
   "numerical libraries (FFTW, GSL, Eigen)|libfftw3-dev libgsl-dev libeigen3-dev"
   "file formats (HDF5, CFITSIO)|libhdf5-dev hdf5-tools libcfitsio-dev"
   "parameters and command lines (yaml-cpp, CLI11)|libyaml-cpp-dev libcli11-dev"
-  "MPI (OpenMPI)|libopenmpi-dev openmpi-bin"
+  "MPI (OpenMPI, and FFTW's MPI transforms)|libopenmpi-dev openmpi-bin libfftw3-mpi-dev"
   "tests and benchmarks (GoogleTest, Google Benchmark, clang for the fuzz targets)|libgtest-dev libgmock-dev libbenchmark-dev clang"
   "Python for plots and client tests (numpy, h5py, matplotlib, yt, astropy)|python3 python3-numpy python3-h5py python3-matplotlib python3-yt python3-astropy"
 )

@@ -2,8 +2,8 @@
 // process on the same particles: the bound, p99 of |a_R - a_1| / |a_1| <= 1e-3 at
 // theta = 0.5, on a King model (a dense core in a wide halo), with every particle active and
 // with 30%, Barnes-Hut and the relative criterion, and in a periodic box with TreePM (the
-// King model in a uniform background); and on one process the bits of the one-process
-// walk. Run by mpi_unit.sh alone and on 2, 3 and 4 processes.
+// King model in a uniform background), and TreePM's mesh in slabs against one process's
+// whole mesh; and on one process the bits of the one-process walk. Run by mpi_unit.sh alone and on 2, 3 and 4 processes.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +14,7 @@
 #include "gravity.hpp"
 #include "king.hpp"
 #include "periodic.hpp"
+#include "pm.hpp"
 #include "processes.hpp"
 
 using namespace protogal;
@@ -145,10 +146,10 @@ TEST(GravityProcesses, RelativeCriterionAsOneProcessWithinTheTreeError) {
   EXPECT_NEAR(c.potential_energy_R, c.potential_energy_1, 1e-4 * std::fabs(c.potential_energy_1));
 }
 
-TEST(GravityProcesses, TreePmInAPeriodicBoxAsOneProcessWithinTheTreeError) {
-  // The King model's core in a box 20 times its King radius, in a uniform background of as
-  // many particles: the short-range walk through the faces and the mesh of all processes.
-  const double box = 20;
+namespace {
+/// The King model's core in a box 20 times its King radius, in a uniform background of as
+/// many particles.
+ParticleStore king_in_a_box(double box) {
   ParticleStore king = king_particles(10000);
   ParticleStore all;
   all.resize(2 * king.size(), 0);
@@ -165,6 +166,14 @@ TEST(GravityProcesses, TreePmInAPeriodicBoxAsOneProcessWithinTheTreeError) {
     for (int d = 0; d < 3; ++d)
       all.pos[i][d] = i < king.size() ? into_box(king.pos[k][d] + 0.5 * box, box) : box * uniform();
   }
+  return all;
+}
+}  // namespace
+
+TEST(GravityProcesses, TreePmInAPeriodicBoxAsOneProcessWithinTheTreeError) {
+  // The short-range walk through the faces and the mesh of all processes.
+  const double box = 20;
+  const ParticleStore all = king_in_a_box(box);
   for (double fraction : {1.0, 0.3}) {
     const Comparison c = compare(all, params(0.5, OpeningCriterion::barnes_hut), fraction, box);
     EXPECT_LE(c.p99, 1e-3) << "active fraction " << fraction << " (max " << c.max << ")";
@@ -172,5 +181,48 @@ TEST(GravityProcesses, TreePmInAPeriodicBoxAsOneProcessWithinTheTreeError) {
     if (group->size() == 1) {
       EXPECT_TRUE(c.identical) << "one process: the bits of the one-process walk";
     }
+  }
+}
+
+TEST(GravityProcesses, MeshInSlabsGivesTheOneProcessMeshToRounding) {
+  // The long-range part alone: each process holds a slab of the mesh's planes, and the
+  // particles' forces and potentials must be those of one process's whole mesh, to rounding
+  // (the mass is added in another order, and each particle's value from two slabs in parts).
+  const double box = 20;
+  const ParticleStore all = king_in_a_box(box);
+  const ParticleMesh whole(32, box, 1.0, 1.25 * box / 32);
+  std::vector<uint32_t> every(all.size());
+  std::iota(every.begin(), every.end(), 0u);
+  std::vector<Vec3> acc1(all.size(), Vec3::Zero());
+  std::vector<double> pot1(all.size(), 0.0);
+  whole.add_long_range(all, every, acc1, pot1, ProcessGroup());
+  std::vector<size_t> index;
+  KeyCube cube;
+  const ParticleStore mine = my_particles(all, index, cube);
+  const ParticleMesh slabs(32, box, 1.0, 1.25 * box / 32);
+  std::vector<uint32_t> own(mine.size());
+  std::iota(own.begin(), own.end(), 0u);
+  std::vector<Vec3> acc(mine.size(), Vec3::Zero());
+  std::vector<double> pot(mine.size(), 0.0);
+  slabs.add_long_range(mine, own, acc, pot, *group);
+  double acc_scale = 0, pot_scale = 0;
+  for (size_t i = 0; i < all.size(); ++i) {
+    acc_scale = std::max(acc_scale, acc1[i].norm());
+    pot_scale = std::max(pot_scale, std::fabs(pot1[i]));
+  }
+  std::vector<double> worst{0.0, 0.0};
+  for (size_t k = 0; k < index.size(); ++k) {
+    worst[0] = std::max(worst[0], (acc[k] - acc1[index[k]]).norm() / acc_scale);
+    worst[1] = std::max(worst[1], std::fabs(pot[k] - pot1[index[k]]) / pot_scale);
+  }
+  group->max(worst);
+  if (group->is_root())
+    std::printf("%d processes, mesh in slabs: largest |a_R - a_1| %.1e and |phi_R - phi_1| %.1e of the largest value\n",
+                group->size(), worst[0], worst[1]);
+  EXPECT_LE(worst[0], 1e-12) << "acceleration";
+  EXPECT_LE(worst[1], 1e-12) << "potential";
+  if (group->size() == 1) {
+    EXPECT_EQ(worst[0], 0.0);
+    EXPECT_EQ(worst[1], 0.0);
   }
 }
