@@ -253,6 +253,7 @@ void BM_ParticleMesh(benchmark::State& state) {
   std::vector<Vec3> acc(all.size(), Vec3::Zero());
   std::vector<double> pot(all.size(), 0.0);
   const ProcessGroup one_process;
+  pm.add_long_range(box.particles, all, acc, pot, one_process);  // the meshes and plans are made at the first call
   for (auto _ : state) pm.add_long_range(box.particles, all, acc, pot, one_process);
   state.counters["updates_per_s"] = benchmark::Counter(double(all.size()) * double(state.iterations()),
                                                        benchmark::Counter::kIsRate);

@@ -15,6 +15,7 @@ namespace protogal {
 
 namespace {
 
+#ifdef PROTOGAL_HAVE_MPI
 /// The launchers' own variables: OpenMPI's mpirun, PMIx (OpenMPI 5, Slurm) and MPICH's hydra.
 bool started_by_launcher() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"})
@@ -22,7 +23,6 @@ bool started_by_launcher() {
   return false;
 }
 
-#ifdef PROTOGAL_HAVE_MPI
 /// MPI counts are ints: items of `item_bytes` as one derived type keep large messages in range.
 int checked_count(size_t n) {
   if (n > size_t(INT_MAX)) throw std::runtime_error("more than 2^31 items in one MPI message");

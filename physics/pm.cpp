@@ -111,7 +111,6 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
   std::vector<MeshMass> by_destination, arrived;
   std::vector<uint32_t> sent;
   std::vector<size_t> send_counts(size_t(processes.size()), 0), arrived_counts;
-  std::vector<Stencil> stencils;
   if (several) {
     std::vector<std::array<int, 3>> owners(p.size());
     std::vector<int> distinct(p.size(), 0);
@@ -139,12 +138,9 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
       }
     arrived = processes.all_to_all(by_destination, send_counts, &arrived_counts);
     by_destination = {};
-    stencils.resize(arrived.size());
     std::fill(w.rho.begin(), w.rho.end(), 0.0);
-    for (size_t k = 0; k < arrived.size(); ++k) {
-      stencils[k] = mesh_stencil(Vec3(arrived[k].x[0], arrived[k].x[1], arrived[k].x[2]), box_, n, scheme_);
-      add_to_slab(stencils[k], arrived[k].m, n, slab, w.rho.data());
-    }
+    for (const MeshMass& a : arrived)
+      add_to_slab(mesh_stencil(Vec3(a.x[0], a.x[1], a.x[2]), box_, n, scheme_), a.m, n, slab, w.rho.data());
     mass = processes.in_rank_order(0.0, [&](double s) { return s + mass; });
     if (!(mass > 0)) throw InputError("no particle mass to put on the mesh");
     const double mean = mass / (double(n) * n * n);
@@ -215,7 +211,10 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
   // which adds the parts in rank order.
   std::vector<MeshValues> parts(arrived.size());
 #pragma omp parallel for schedule(static)
-  for (size_t k = 0; k < arrived.size(); ++k) interpolate_in_slab(stencils[k], fields, 4, n, slab, parts[k].v);
+  for (size_t k = 0; k < arrived.size(); ++k) {
+    const MeshMass& a = arrived[k];
+    interpolate_in_slab(mesh_stencil(Vec3(a.x[0], a.x[1], a.x[2]), box_, n, scheme_), fields, 4, n, slab, parts[k].v);
+  }
   const std::vector<MeshValues> back = processes.all_to_all(parts, arrived_counts);
   std::vector<uint8_t> wanted(p.size(), 0);
   for (uint32_t i : which) wanted[i] = 1;

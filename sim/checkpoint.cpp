@@ -326,7 +326,7 @@ void Simulation::read_checkpoint_particles(const h5::Handle& group, int64_t vers
   ParticleStore& p = snap_.particles;
   p = ParticleStore{};
   p.resize(m, ng);
-  // Reads each dataset's rows of this process and puts them in store order.
+  // Puts a dataset's rows of this process (the gas arrays' rows for gas) in store order.
   auto place = [&](auto& to, const auto& from, bool gas) {
     for (size_t s = 0; s < to.size(); ++s) {
       using T = typename std::decay_t<decltype(to)>::value_type;
