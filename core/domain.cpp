@@ -88,4 +88,13 @@ int Domain::owner(uint64_t key) const {
   return int(std::upper_bound(starts_.begin() + 1, starts_.end() - 1, key) - starts_.begin()) - 1;
 }
 
+std::vector<size_t> places_by_destination(const std::vector<int>& dest, int processes, std::vector<size_t>& counts) {
+  counts.assign(size_t(processes), 0);
+  for (int d : dest) ++counts[size_t(d)];
+  std::vector<size_t> at(size_t(processes), 0), place(dest.size());
+  for (size_t r = 1; r < at.size(); ++r) at[r] = at[r - 1] + counts[r - 1];
+  for (size_t i = 0; i < dest.size(); ++i) place[i] = at[size_t(dest[i])]++;
+  return place;
+}
+
 }  // namespace protogal

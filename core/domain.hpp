@@ -51,6 +51,11 @@ class Domain {
   std::vector<uint64_t> starts_;  ///< R + 1 entries, 0 first and 2^63 last
 };
 
+/// Each item's place in a list ordered by destination process, `dest[i]` for item i (a
+/// counting sort, keeping the order within each destination); `counts` gets the number for
+/// each of the `processes`.
+std::vector<size_t> places_by_destination(const std::vector<int>& dest, int processes, std::vector<size_t>& counts);
+
 /// Each entry of `items` goes to process `dest[i]`; returns what this process receives,
 /// concatenated by source rank (how many from each in `from`), keeping each source's order.
 template <class T>
@@ -60,13 +65,12 @@ std::vector<T> send_to_owners(std::vector<T> items, const std::vector<int>& dest
     if (from) *from = {items.size()};
     return items;
   }
-  // Ordered by destination (a counting sort, keeping the order within each), so that the
-  // items are held twice at most: a record of every particle is the largest array then.
-  std::vector<size_t> counts(size_t(processes.size()), 0), at(size_t(processes.size()), 0);
-  for (int d : dest) ++counts[size_t(d)];
-  for (size_t r = 1; r < counts.size(); ++r) at[r] = at[r - 1] + counts[r - 1];
+  // Ordered by destination, so that the items are held twice at most: a record of every
+  // particle is the largest array then.
+  std::vector<size_t> counts;
+  const std::vector<size_t> place = places_by_destination(dest, processes.size(), counts);
   std::vector<T> by_destination(items.size());
-  for (size_t i = 0; i < items.size(); ++i) by_destination[at[size_t(dest[i])]++] = items[i];
+  for (size_t i = 0; i < items.size(); ++i) by_destination[place[i]] = items[i];
   items = {};
   return processes.all_to_all(by_destination, counts, from);
 }

@@ -80,10 +80,15 @@ std::vector<double> density_contrast(const ParticleStore& p, const std::vector<u
   return rho;
 }
 
-void to_density_contrast(std::vector<double>& rho, double total) {
+void to_density_contrast(double* rho, double total, int n, const MeshSlab& slab) {
   if (!(total > 0)) throw InputError("no particle mass to put on the mesh");
-  const double mean = total / double(rho.size());
-  for (double& r : rho) r = r / mean - 1;
+  const double mean = total / (double(n) * n * n);
+  for (int x = 0; x < slab.planes; ++x)
+    for (int j = 0; j < n; ++j)
+      for (int l = 0; l < n; ++l) {
+        double& r = rho[(size_t(x) * n + j) * slab.stride + l];
+        r = r / mean - 1;
+      }
 }
 
 Stencil mesh_stencil(const Vec3& x, double box, int n, MeshAssignment scheme, double offset) {
@@ -146,7 +151,8 @@ double assign_mass(const ParticleStore& p, const std::vector<uint32_t>& which, d
 
 void assign_density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
                              MeshAssignment scheme, double offset, std::vector<double>& rho) {
-  to_density_contrast(rho, assign_mass(p, which, box, n, scheme, offset, rho));
+  const double total = assign_mass(p, which, box, n, scheme, offset, rho);
+  to_density_contrast(rho.data(), total, n, MeshSlab{0, n, size_t(n)});
 }
 
 std::vector<PowerEstimate> mesh_power(const std::vector<std::complex<double>>& dk, int n, double box,

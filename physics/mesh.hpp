@@ -26,8 +26,6 @@ std::vector<double> density_contrast(const ParticleStore& p, const std::vector<u
 /// The same into `rho` (sized n^3), for a caller that keeps its mesh between calls.
 void assign_density_contrast(const ParticleStore& p, const std::vector<uint32_t>& which, double box, int n,
                              MeshAssignment scheme, double offset, std::vector<double>& rho);
-/// rho / mean - 1 in place, mean = total / cells.
-void to_density_contrast(std::vector<double>& rho, double total);
 /// The assignment's Fourier window along one axis for the integer wavenumber m of an n-cell
 /// mesh: [sin(pi m / n) / (pi m / n)]^p, p = 2 (CIC) or 3 (TSC).
 double assignment_window(int m, int n, MeshAssignment scheme);
@@ -53,6 +51,8 @@ struct MeshSlab {
   int first = 0, planes = 0;
   size_t stride = 0;
 };
+/// rho / mean - 1 on the slab's cells, mean = total / n^3 (the padding of its rows untouched).
+void to_density_contrast(double* rho, double total, int n, const MeshSlab& slab);
 /// Adds `mass` with the stencil's weights to the cells of `rho` that lie in the slab.
 void add_to_slab(const Stencil& s, double mass, int n, const MeshSlab& slab, double* rho);
 /// values[f]: the stencil's weighted sum of fields[f] over the cells in the slab, with the

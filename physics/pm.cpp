@@ -5,9 +5,11 @@
 #include <fftw3-mpi.h>
 #endif
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 
+#include "domain.hpp"
 #include "error.hpp"
 
 namespace protogal {
@@ -16,7 +18,6 @@ namespace protogal {
 /// planes on several processes (FFTW's MPI transforms, real rows padded to 2 (n/2 + 1)).
 struct ParticleMesh::Workspace {
   MeshSlab slab;
-  int first_mode_plane = 0;  ///< the slab's first plane in the modes (the same planes)
   std::vector<int> plane_owner;  ///< several processes: the process holding each plane
   std::vector<double> rho;
   std::vector<std::complex<double>> modes, phi_k, work;
@@ -68,7 +69,6 @@ ParticleMesh::Workspace& ParticleMesh::workspace(const ProcessGroup& processes) 
   ptrdiff_t planes = 0, first = 0;
   const ptrdiff_t complex_cells = fftw_mpi_local_size_3d(n, n, n / 2 + 1, MPI_COMM_WORLD, &planes, &first);
   w.slab = MeshSlab{int(first), int(planes), size_t(2 * (n / 2 + 1))};
-  w.first_mode_plane = int(first);
   w.rho.assign(2 * size_t(complex_cells), 0.0);
   w.modes.assign(size_t(complex_cells), 0.0);
   w.phi_k.assign(size_t(complex_cells), 0.0);
@@ -108,48 +108,36 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
   double mass = p.total_mass();
   // Several processes: each particle goes to the processes that hold a plane of its stencil
   // (one, or two at a slab's edge), ordered by destination; `sent` its index there.
-  std::vector<MeshMass> by_destination, arrived;
+  std::vector<MeshMass> arrived;
   std::vector<uint32_t> sent;
-  std::vector<size_t> send_counts(size_t(processes.size()), 0), arrived_counts;
+  std::vector<size_t> send_counts, arrived_counts;
   if (several) {
-    std::vector<std::array<int, 3>> owners(p.size());
-    std::vector<int> distinct(p.size(), 0);
+    std::vector<int> dest;
+    std::vector<uint32_t> particle;
     for (size_t i = 0; i < p.size(); ++i) {
       const Stencil st = mesh_stencil(p.pos[i], box_, n, scheme_);
+      const size_t first = dest.size();
       for (int a = 0; a < st.width; ++a) {
         const int r = w.plane_owner[st.cell[0][a]];
-        bool seen = false;
-        for (int k = 0; k < distinct[i]; ++k) seen |= owners[i][size_t(k)] == r;
-        if (!seen) {
-          owners[i][size_t(distinct[i]++)] = r;
-          ++send_counts[size_t(r)];
-        }
+        if (std::find(dest.begin() + long(first), dest.end(), r) != dest.end()) continue;
+        dest.push_back(r);
+        particle.push_back(uint32_t(i));
       }
     }
-    std::vector<size_t> at(send_counts.size(), 0);
-    for (size_t r = 1; r < at.size(); ++r) at[r] = at[r - 1] + send_counts[r - 1];
-    by_destination.resize(at.back() + send_counts.back());
-    sent.resize(by_destination.size());
-    for (size_t i = 0; i < p.size(); ++i)
-      for (int k = 0; k < distinct[i]; ++k) {
-        const size_t slot = at[size_t(owners[i][size_t(k)])]++;
-        by_destination[slot] = MeshMass{{p.pos[i][0], p.pos[i][1], p.pos[i][2]}, p.mass[i]};
-        sent[slot] = uint32_t(i);
-      }
+    const std::vector<size_t> place = places_by_destination(dest, processes.size(), send_counts);
+    std::vector<MeshMass> by_destination(dest.size());
+    sent.resize(dest.size());
+    for (size_t k = 0; k < dest.size(); ++k) {
+      const uint32_t i = particle[k];
+      by_destination[place[k]] = MeshMass{{p.pos[i][0], p.pos[i][1], p.pos[i][2]}, p.mass[i]};
+      sent[place[k]] = i;
+    }
     arrived = processes.all_to_all(by_destination, send_counts, &arrived_counts);
-    by_destination = {};
     std::fill(w.rho.begin(), w.rho.end(), 0.0);
     for (const MeshMass& a : arrived)
       add_to_slab(mesh_stencil(Vec3(a.x[0], a.x[1], a.x[2]), box_, n, scheme_), a.m, n, slab, w.rho.data());
     mass = processes.in_rank_order(0.0, [&](double s) { return s + mass; });
-    if (!(mass > 0)) throw InputError("no particle mass to put on the mesh");
-    const double mean = mass / (double(n) * n * n);
-    for (int x = 0; x < slab.planes; ++x)
-      for (int j = 0; j < n; ++j)
-        for (int l = 0; l < n; ++l) {
-          double& r = w.rho[(size_t(x) * n + j) * slab.stride + l];
-          r = r / mean - 1;
-        }
+    to_density_contrast(w.rho.data(), mass, n, slab);
   } else {
     // rho - rho_mean = rho_mean delta: the uniform background has no force.
     assign_density_contrast(p, {}, box_, n, scheme_, 0, w.rho);
@@ -158,7 +146,8 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
   fftw_execute(w.r2c);
   auto window = [&](int m) { return w.window[m < 0 ? m + n : m]; };
   const double kf = 2 * M_PI / box_, norm = 1.0 / (double(n) * n * n);
-  const int mode_planes = slab.planes, first_mode = w.first_mode_plane;
+  // The modes come in the slab's planes too (FFTW's transforms without transposition).
+  const int mode_planes = slab.planes, first_mode = slab.first;
 #pragma omp parallel for schedule(static)
   for (int ii = 0; ii < mode_planes; ++ii)
     for (int j = 0; j < n; ++j)

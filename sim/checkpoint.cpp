@@ -284,17 +284,16 @@ RunOutputs::Lengths Simulation::resume_from(const std::string& path) {
                           t_last));
 
   h5::Handle g = h5::open_group(f.get(), "Particles", path);
-  read_checkpoint_particles(g, version, w);
+  read_checkpoint_particles(g, w);
   return lengths;
 }
 
-void Simulation::read_checkpoint_particles(const h5::Handle& group, int64_t version, const std::string& w) {
+void Simulation::read_checkpoint_particles(const h5::Handle& group, const std::string& w) {
   const hid_t g = group.get();
   const size_t n = h5::dataset_shape(g, "id", w).rows, ng_all = h5::dataset_shape(g, "gas0", w).rows;
   // The writers' pieces; one piece from one process, or from version 5 (written whole).
   std::vector<uint64_t> rows{n}, gas_rows{ng_all};
-  const bool pieces = version >= 6 && h5::attr_exists(g, "rows_of_process");
-  if (pieces) {
+  if (h5::attr_exists(g, "rows_of_process")) {
     rows = h5::read_attr_u64s(g, "rows_of_process", w);
     gas_rows = h5::read_attr_u64s(g, "gas_rows_of_process", w);
     if (rows.size() != gas_rows.size() || std::accumulate(rows.begin(), rows.end(), uint64_t(0)) != n ||

@@ -133,7 +133,7 @@ class Simulation {
   std::string checkpoint_path() const;
   void resume_whole();  ///< the latest good checkpoint (its previous one if damaged), each process its rows
   RunOutputs::Lengths resume_from(const std::string& checkpoint);  ///< the tables' lengths then
-  void read_checkpoint_particles(const h5::Handle& group, int64_t version, const std::string& where);
+  void read_checkpoint_particles(const h5::Handle& group, const std::string& where);
   double wall_seconds() const;
   double cpu_seconds() const;
   void progress_line();
