@@ -68,8 +68,15 @@ class ProcessGroup {
   /// others may be waiting for it in a collective), after the message it printed; unless
   /// `agreed`, a status every process reached together.
   int finish(int status, bool agreed = false) const;
+  /// Wall-clock seconds this process has spent so far inside the calls above that pass
+  /// messages (several processes): the transfers and the waiting for the other processes,
+  /// which is what a split of the work costs beyond the work itself. FFTW's MPI transforms
+  /// (physics/pm) are not counted.
+  double communication_seconds() const { return communication_seconds_; }
 
  private:
+  /// Adds the wall time of its scope to communication_seconds_.
+  class Stopwatch;
   /// Where arriving items go: called once with their number, returns storage for them (so
   /// they land in the caller's vector, not in a copy first).
   using Receive = std::function<void*(size_t items)>;
@@ -88,6 +95,7 @@ class ProcessGroup {
 
   bool entered_ = false;
   int rank_ = 0, size_ = 1;
+  mutable double communication_seconds_ = 0;
 };
 
 template <class T>

@@ -186,6 +186,7 @@ struct GroupGeometry {
 
 /// This process's active groups, kept for the exchange with the other processes.
 struct GravityTargets {
+  std::vector<uint32_t> node;         ///< each group's tree node
   std::vector<GroupGeometry> geometry;
   std::vector<uint32_t> begin;        ///< group gg's targets are targets[begin[gg] .. begin[gg + 1])
   std::vector<uint32_t> targets;      ///< tree positions
@@ -262,8 +263,9 @@ inline Verdict judge(const WalkNode& w, const GroupGeometry& g, float theta2, fl
   return v;
 }
 
-/// An accepted node into the group's lists.
-inline void push_node(const OctreeNode& nd, const WalkNode& w, bool newtonian, const GroupGeometry& g,
+/// An accepted node into the group's lists (a node of a tree here, or of one imported).
+template <class Node>
+inline void push_node(const Node& nd, const WalkNode& w, bool newtonian, const GroupGeometry& g,
                       const Periodic& per, Lists& L) {
   // Both lists start with centre of mass, mass and quadrupole; softened ones add more.
   auto push_multipoles = [&](auto& cols) {
@@ -285,19 +287,41 @@ inline void push_node(const OctreeNode& nd, const WalkNode& w, bool newtonian, c
   }
 }
 
-void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const GroupGeometry& g,
-                 const GravityParams& prm, bool relative, const Periodic& per, Lists& L) {
-  const auto& nodes = tree.nodes();
-  const auto& X = tree.x();
-  const auto& Y = tree.y();
-  const auto& Z = tree.z();
-  const auto& M = tree.m();
-  const auto& H = tree.softening();
+/// A process's own tree, as build_lists reads it (raw arrays, so that the walk's loads are
+/// those of a plain loop).
+struct OwnTree {
+  static constexpr bool kImported = false;
+  OwnTree(const Octree& tree, const std::vector<WalkNode>& walk)
+      : walk_nodes(walk.data()), nodes(tree.nodes().data()), n(static_cast<uint32_t>(walk.size())),
+        X(tree.x().data()), Y(tree.y().data()), Z(tree.z().data()), M(tree.m().data()), H(tree.softening().data()) {}
+  const WalkNode* walk_nodes;
+  const OctreeNode* nodes;
+  uint32_t n;
+  const double *X, *Y, *Z, *M, *H;
+  uint32_t size() const { return n; }
+  const WalkNode& walk_node(uint32_t i) const { return walk_nodes[i]; }
+  const OctreeNode& node(uint32_t i) const { return nodes[i]; }
+  bool pruned(uint32_t) const { return false; }
+  double x(uint32_t p) const { return X[p]; }
+  double y(uint32_t p) const { return Y[p]; }
+  double z(uint32_t p) const { return Z[p]; }
+  double m(uint32_t p) const { return M[p]; }
+  double h(uint32_t p) const { return H[p]; }
+};
+
+/// The interaction lists of group g on a tree (OwnTree, or ImportedTree: the part of another
+/// process's tree that this process's groups open). Returns false if the walk had to open a
+/// node the import left out, which the import's conservative test rules out. Not inlined,
+/// as it was before it served two kinds of tree: inlined, it changed how the walks' sums
+/// compile, their bits and their speed (half as fast on one process).
+template <class Tree>
+[[gnu::noinline]] bool build_lists(const Tree& tree, const GroupGeometry& g, const GravityParams& prm, bool relative,
+                 const Periodic& per, Lists& L) {
   const float theta2 = float(prm.theta * prm.theta);
   const float GoverAlpha = float(prm.G / prm.force_tolerance);
-  const uint32_t nn = static_cast<uint32_t>(walk.size());
+  const uint32_t nn = tree.size();
   for (uint32_t i = 0; i < nn;) {
-    const WalkNode& w = walk[i];
+    const WalkNode& w = tree.walk_node(i);
     const Verdict v = judge(w, g, theta2, GoverAlpha, relative, per);
     if (v.beyond_cutoff) {
       i = w.skip;
@@ -305,20 +329,24 @@ void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const Gr
     }
     const bool newtonian = v.newtonian;
     if (v.accept) {
-      push_node(nodes[i], w, newtonian, g, per, L);
+      push_node(tree.node(i), w, newtonian, g, per, L);
       i = w.skip;
-    } else if (w.leaf) {
-      const OctreeNode& nd = nodes[i];
+      continue;
+    }
+    if constexpr (Tree::kImported)
+      if (tree.pruned(i)) return false;
+    if (w.leaf) {
+      const auto& nd = tree.node(i);
       for (uint32_t p = nd.begin; p < nd.end; ++p) {
-        const float dx = per.wrap(float(X[p] - g.c[0])), dy = per.wrap(float(Y[p] - g.c[1])),
-                    dz = per.wrap(float(Z[p] - g.c[2]));
+        const float dx = per.wrap(float(tree.x(p) - g.c[0])), dy = per.wrap(float(tree.y(p) - g.c[1])),
+                    dz = per.wrap(float(tree.z(p) - g.c[2]));
         if (newtonian) {
           const size_t k = L.far.push();
-          L.far[0][k] = dx; L.far[1][k] = dy; L.far[2][k] = dz; L.far[3][k] = float(M[p]);
+          L.far[0][k] = dx; L.far[1][k] = dy; L.far[2][k] = dz; L.far[3][k] = float(tree.m(p));
         } else {
           const size_t k = L.near.push();
-          L.near[0][k] = dx; L.near[1][k] = dy; L.near[2][k] = dz; L.near[3][k] = float(M[p]);
-          L.near[4][k] = float(H[p]);
+          L.near[0][k] = dx; L.near[1][k] = dy; L.near[2][k] = dz; L.near[3][k] = float(tree.m(p));
+          L.near[4][k] = float(tree.h(p));
           L.near_index.push_back(p);
         }
       }
@@ -327,6 +355,7 @@ void build_lists(const Octree& tree, const std::vector<WalkNode>& walk, const Gr
       ++i;
     }
   }
+  return true;
 }
 
 /// Q d and d.Q.d for a symmetric quadrupole stored as (xx, xy, xz, yy, yz, zz).
@@ -591,7 +620,7 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
     for (size_t gg = 0; gg < groups.size(); ++gg) {
       const GroupGeometry& g = geometry[gg];
       L.clear();
-      build_lists(tree, walk_, g, params_, relative && g.amin > 0, per, L);
+      build_lists(OwnTree{tree, walk_}, g, params_, relative && g.amin > 0, per, L);
       for (uint32_t t = target_begin[gg]; t < target_begin[gg + 1]; ++t) {
         const uint32_t k = targets[t];
         double out[4];
@@ -612,7 +641,7 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
     }
   }
   if (keep)
-    *keep = GravityTargets{std::move(geometry), std::move(target_begin), std::move(targets), std::move(list_length)};
+    *keep = GravityTargets{std::move(groups), std::move(geometry), std::move(target_begin), std::move(targets), std::move(list_length)};
   GravityStats s;
   s.node_interactions = node_int;
   s.particle_interactions = part_int;
@@ -668,20 +697,141 @@ std::vector<TopNode> top_nodes(const Octree& tree, const std::vector<WalkNode>& 
   return out;
 }
 
-/// A target of another process: its position and softening support.
-struct ExportedTarget {
-  double x[3];
-  double h;
+/// A box around some of this process's active groups (those in one cell of its tree that do
+/// not accept all of another process's top nodes), sent to that process, which returns the
+/// part of its tree that groups inside can open: bounds on everything judge() reads of a group.
+struct ImportBox {
+  float lo[3], hi[3];
+  float hmax, hmin;  ///< the groups' largest and smallest softening supports
+  float amin;        ///< the smallest |a_old| of the groups on the relative criterion
+  uint8_t geometric, relative;  ///< whether some group inside uses that criterion
 };
 
-/// The sums one process returns for an exported target (acceleration and potential, G included).
+/// A node of an imported tree, with what build_lists and push_node read. The walk's skip is
+/// renumbered in the imported tree; a node whose subtree (or leaf's particles) was left out,
+/// since every group of the boxes accepts it, is `pruned`.
+struct ImportedNode {
+  WalkNode walk;
+  double com[3];
+  float mass, quad[6], second_moment;
+  uint32_t begin, end;  ///< the imported particles of an opened leaf (else empty)
+  uint32_t pruned;
+};
+
+struct ImportedParticle {
+  double x[3];
+  float m, h;
+};
+
+/// Another process's tree as far as it was imported, as build_lists reads it.
+struct ImportedTree {
+  static constexpr bool kImported = true;
+  const ImportedNode* nodes = nullptr;
+  uint32_t n = 0;
+  const ImportedParticle* particles = nullptr;
+  uint32_t size() const { return n; }
+  const WalkNode& walk_node(uint32_t i) const { return nodes[i].walk; }
+  const ImportedNode& node(uint32_t i) const { return nodes[i]; }
+  bool pruned(uint32_t i) const { return nodes[i].pruned != 0; }
+  double x(uint32_t p) const { return particles[p].x[0]; }
+  double y(uint32_t p) const { return particles[p].x[1]; }
+  double z(uint32_t p) const { return particles[p].x[2]; }
+  double m(uint32_t p) const { return particles[p].m; }
+  double h(uint32_t p) const { return particles[p].h; }
+};
+
+/// Whether no group inside box b opens node w: each accepts it or finds it beyond the
+/// cut-off. judge()'s tests made on the box (which holds the groups' boxes and bounds their
+/// supports and |a_old|), in double precision and with the box widened by 1e-5 of the
+/// coordinates, far more than judge()'s single-precision rounding, so the test is conservative.
+bool closed_for_box(const WalkNode& w, const ImportBox& b, float theta2, float GoverAlpha, const Periodic& per) {
+  double scale = per.box;
+  for (int d = 0; d < 3; ++d)
+    scale = std::max({scale, std::fabs(double(b.lo[d])), std::fabs(double(b.hi[d])), std::fabs(double(w.com[d]))});
+  const double slack = 1e-5 * scale, box = per.box;
+  double r2 = 0, gap2 = 0;
+  for (int d = 0; d < 3; ++d) {
+    const double c = 0.5 * (double(b.lo[d]) + b.hi[d]), e = 0.5 * (double(b.hi[d]) - b.lo[d]) + slack;
+    const double t = std::max(0.0, std::fabs(nearest_image(double(w.com[d]) - c, box)) - e);
+    r2 += t * t;
+    const double to_node = nearest_image(0.5 * (double(w.lo[d]) + w.hi[d]) - c, box);
+    const double g = std::max(0.0, std::fabs(to_node) - 0.5 * (double(w.hi[d]) - w.lo[d]) - e);
+    gap2 += g * g;
+  }
+  if (box > 0 && gap2 > per.cutoff2) return true;
+  if (w.count <= 1) return false;  // a lone particle goes to the lists as itself
+  bool accept = true;
+  if (b.geometric) accept = w.side2 < theta2 * r2;
+  if (b.relative) accept = accept && w.side2 < r2 && double(GoverAlpha) * w.mass * w.side2 <= b.amin * r2 * r2;
+  const double hs = std::max(w.max_softening, b.hmax);
+  const bool newtonian = gap2 > hs * hs;
+  const bool one_support = w.min_softening == w.max_softening || b.hmin >= w.max_softening;
+  return accept && (newtonian || (one_support && gap2 > 0));
+}
+
+/// The part of this process's tree that groups in `boxes` can open (their locally essential
+/// tree): every node all of whose ancestors some box opens, in the tree's order, and the
+/// particles of the leaves some box opens.
+void extract_import(const Octree& tree, const std::vector<WalkNode>& walk, const ImportBox* boxes, size_t n_boxes,
+                    float theta2, float GoverAlpha, const Periodic& per, std::vector<ImportedNode>& nodes_out,
+                    std::vector<ImportedParticle>& particles_out) {
+  const uint32_t nn = static_cast<uint32_t>(walk.size());
+  std::vector<uint8_t> open(nn, 0);
+#pragma omp parallel
+  {
+    std::vector<uint8_t> mine(nn, 0);
+#pragma omp for schedule(dynamic, 1) nowait
+    for (size_t b = 0; b < n_boxes; ++b)
+      for (uint32_t i = 0; i < nn;) {
+        if (closed_for_box(walk[i], boxes[b], theta2, GoverAlpha, per)) {
+          i = walk[i].skip;
+          continue;
+        }
+        mine[i] = 1;
+        i = walk[i].leaf ? walk[i].skip : i + 1;
+      }
+#pragma omp critical
+    for (uint32_t i = 0; i < nn; ++i) open[i] |= mine[i];
+  }
+  // A node's subtree ends where its skip points; that node is a later sibling of it or of an
+  // ancestor, so it is taken whenever the node is.
+  std::vector<uint32_t> renumbered(nn + 1, 0);
+  const auto& nodes = tree.nodes();
+  for (uint32_t i = 0; i < nn;) {
+    renumbered[i] = static_cast<uint32_t>(nodes_out.size());
+    const OctreeNode& nd = nodes[i];
+    ImportedNode& out = nodes_out.emplace_back();
+    out.walk = walk[i];
+    for (int d = 0; d < 3; ++d) out.com[d] = nd.com[d];
+    out.mass = float(nd.mass);
+    for (int q = 0; q < 6; ++q) out.quad[q] = float(nd.quad[q]);
+    out.second_moment = float(nd.second_moment);
+    out.pruned = !open[i];
+    out.begin = out.end = static_cast<uint32_t>(particles_out.size());
+    if (open[i] && walk[i].leaf) {
+      for (uint32_t k = nd.begin; k < nd.end; ++k)
+        particles_out.push_back(
+            ImportedParticle{{tree.x()[k], tree.y()[k], tree.z()[k]}, float(tree.m()[k]), float(tree.softening()[k])});
+      out.end = static_cast<uint32_t>(particles_out.size());
+    }
+    i = open[i] && !walk[i].leaf ? i + 1 : walk[i].skip;
+  }
+  renumbered[nn] = static_cast<uint32_t>(nodes_out.size());
+  for (ImportedNode& out : nodes_out) out.walk.skip = renumbered[out.walk.skip];
+}
+
+/// The sums of another process's tree for one target (acceleration and potential, G included).
 struct PartialForce {
   double f[4];
-  double interactions;  ///< the length of the target's interaction list there
+  double interactions;  ///< the length of the target's interaction list on that tree
 };
 
 }  // namespace
 
+// GCC 12 reports the lists' columns, inlined into the flattened sums below, as indexed out
+// of bounds (-Warray-bounds); they are not: a false positive of that inlining.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
 GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active,
                               bool use_old_acc, const ProcessGroup& processes) {
   if (processes.size() == 1) return compute(p, tree, active, use_old_acc);
@@ -695,26 +845,44 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   const float GoverAlpha = float(params_.G / params_.force_tolerance);
   float alpha = 0;
   const Periodic per = short_range(pm_, box_, params_.pm_cutoff, alpha);
-  // The sums of one tree for targets not on it: no self term; in a periodic box TreePM's
-  // short-range kernel.
+  // The sums of lists built on another process's tree for the target at tree position k: no
+  // self term; in a periodic box TreePM's short-range kernel. Flattened, so that the spline
+  // terms are inlined as in the one-process walk (twice as fast).
   const bool periodic = bool(pm_);
+  auto sum_for = [&](const Lists& L, const GroupGeometry& g, uint32_t k, double out[4]) __attribute__((flatten)) {
+    const float tx = float(tree.x()[k] - g.c[0]), ty = float(tree.y()[k] - g.c[1]), tz = float(tree.z()[k] - g.c[2]),
+                th = float(tree.softening()[k]);
+    if (periodic)
+      sum_lists<true>(L, tx, ty, tz, th, UINT32_MAX, 0.0f, alpha, out);
+    else
+      sum_lists<false>(L, tx, ty, tz, th, UINT32_MAX, 0.0f, 0.0f, out);
+  };
 
   // 1. Every process's top nodes; a group that accepts all of a process's top nodes takes
-  //    that process's force from their multipoles here, the others are sent there.
+  //    that process's force from their multipoles here. For the others, the boxes of the
+  //    groups in each cell of this tree (a node of at most 1/64 of its particles, and at
+  //    least a group) go to that process, which returns what they can open of its tree.
   std::vector<size_t> top_counts;
   const std::vector<TopNode> tops = processes.all_gather(top_nodes(tree, walk_), &top_counts);
   std::vector<size_t> top_first(static_cast<size_t>(R) + 1, 0);
   for (int r = 0; r < R; ++r) top_first[size_t(r) + 1] = top_first[size_t(r)] + top_counts[size_t(r)];
-  std::vector<std::vector<GroupGeometry>> send_groups(static_cast<size_t>(R));
-  std::vector<std::vector<uint32_t>> send_counts(static_cast<size_t>(R));
-  std::vector<std::vector<ExportedTarget>> send_targets(static_cast<size_t>(R));
-  std::vector<std::vector<uint32_t>> sent(static_cast<size_t>(R));  // the groups sent to each process
+  const auto& nodes = tree.nodes();
+  const std::vector<uint32_t> cells =
+      nodes.empty() ? std::vector<uint32_t>{} : tree.groups(std::max(params_.group_size, int(tree.size() / 64)));
+  std::vector<uint32_t> cell_of(n_groups);
+  for (size_t gg = 0, c = 0; gg < n_groups; ++gg) {
+    while (nodes[cells[c]].skip <= own.node[gg]) ++c;
+    cell_of[gg] = uint32_t(c);
+  }
   // Contributions of each other process to each target, added in rank order at the end.
   std::vector<std::vector<PartialForce>> from(static_cast<size_t>(R));
+  std::vector<std::vector<uint8_t>> whole(static_cast<size_t>(R));
+  std::vector<std::vector<ImportBox>> send_boxes(static_cast<size_t>(R));
   for (int r = 0; r < R; ++r) {
     if (r == me || top_counts[size_t(r)] == 0) continue;
     from[size_t(r)].assign(own.targets.size(), PartialForce{{0, 0, 0, 0}, 0});
-    std::vector<uint8_t> whole(n_groups);
+    whole[size_t(r)].assign(n_groups, 0);
+    std::vector<uint8_t>& all_accepted = whole[size_t(r)];
 #pragma omp parallel
     {
       Lists L;
@@ -738,80 +906,92 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
           }
         }
         if (!all) continue;
-        whole[gg] = 1;
+        all_accepted[gg] = 1;
         for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
-          const uint32_t k = own.targets[t];
           double out[4];
-          const float tx = float(tree.x()[k] - g.c[0]), ty = float(tree.y()[k] - g.c[1]),
-                      tz = float(tree.z()[k] - g.c[2]), th = float(tree.softening()[k]);
-          if (periodic)
-            sum_lists<true>(L, tx, ty, tz, th, UINT32_MAX, 0.0f, alpha, out);
-          else
-            sum_lists<false>(L, tx, ty, tz, th, UINT32_MAX, 0.0f, 0.0f, out);
+          sum_for(L, g, own.targets[t], out);
           for (int c = 0; c < 4; ++c) from[size_t(r)][t].f[c] = params_.G * out[c];
           from[size_t(r)][t].interactions = double(L.nodes.n + L.trunc.n + L.far.n);
         }
       }
     }
+    std::vector<ImportBox> boxes(cells.size());
+    std::vector<uint8_t> used(cells.size(), 0);
     for (size_t gg = 0; gg < n_groups; ++gg) {
-      if (whole[gg]) continue;
-      sent[size_t(r)].push_back(uint32_t(gg));
-      send_groups[size_t(r)].push_back(own.geometry[gg]);
-      send_counts[size_t(r)].push_back(own.begin[gg + 1] - own.begin[gg]);
-      for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
-        const uint32_t k = own.targets[t];
-        send_targets[size_t(r)].push_back(ExportedTarget{{tree.x()[k], tree.y()[k], tree.z()[k]}, tree.softening()[k]});
+      if (all_accepted[gg]) continue;
+      const GroupGeometry& g = own.geometry[gg];
+      ImportBox& b = boxes[cell_of[gg]];
+      const bool rel = relative && g.amin > 0;
+      if (!used[cell_of[gg]]) {
+        used[cell_of[gg]] = 1;
+        b = ImportBox{{g.lo[0], g.lo[1], g.lo[2]}, {g.hi[0], g.hi[1], g.hi[2]}, g.hmax, g.hmin, HUGE_VALF, 0, 0};
       }
+      for (int d = 0; d < 3; ++d) {
+        b.lo[d] = std::min(b.lo[d], g.lo[d]);
+        b.hi[d] = std::max(b.hi[d], g.hi[d]);
+      }
+      b.hmax = std::max(b.hmax, g.hmax);
+      b.hmin = std::min(b.hmin, g.hmin);
+      if (rel) b.amin = std::min(b.amin, g.amin);
+      b.geometric |= uint8_t(!rel);
+      b.relative |= uint8_t(rel);
     }
+    for (size_t c = 0; c < cells.size(); ++c)
+      if (used[c]) send_boxes[size_t(r)].push_back(boxes[c]);
   }
+  std::vector<size_t> boxes_from;
+  const std::vector<ImportBox> in_boxes = processes.all_to_all(send_boxes, &boxes_from);
 
-  // 2. The groups other processes sent: their targets summed against this tree.
-  std::vector<size_t> groups_from;
-  const std::vector<GroupGeometry> in_groups = processes.all_to_all(send_groups, &groups_from);
-  const std::vector<uint32_t> in_counts = processes.all_to_all(send_counts);
-  std::vector<size_t> targets_from;
-  const std::vector<ExportedTarget> in_targets = processes.all_to_all(send_targets, &targets_from);
-  std::vector<uint32_t> in_begin(in_groups.size() + 1, 0);
-  for (size_t q = 0; q < in_groups.size(); ++q) in_begin[q + 1] = in_begin[q] + in_counts[q];
-  std::vector<PartialForce> result(in_targets.size());
-  uint64_t node_int = 0, part_int = 0;
-  if (!tree.nodes().empty()) {
-#pragma omp parallel reduction(+ : node_int, part_int)
+  // 2. For each other process's boxes, the part of this tree they can open.
+  std::vector<std::vector<ImportedNode>> export_nodes(static_cast<size_t>(R));
+  std::vector<std::vector<ImportedParticle>> export_particles(static_cast<size_t>(R));
+  for (size_t r = 0, at = 0; r < size_t(R); at += boxes_from[r], ++r)
+    if (boxes_from[r] > 0 && !nodes.empty())
+      extract_import(tree, walk_, in_boxes.data() + at, boxes_from[r], theta2, GoverAlpha, per, export_nodes[r],
+                     export_particles[r]);
+  std::vector<size_t> nodes_from, particles_from;
+  const std::vector<ImportedNode> imported_nodes = processes.all_to_all(export_nodes, &nodes_from);
+  const std::vector<ImportedParticle> imported_particles = processes.all_to_all(export_particles, &particles_from);
+  uint64_t bytes = top_counts[size_t(me)] * sizeof(TopNode) * uint64_t(R - 1);
+  for (int r = 0; r < R; ++r)
+    bytes += send_boxes[size_t(r)].size() * sizeof(ImportBox) + export_nodes[size_t(r)].size() * sizeof(ImportedNode) +
+             export_particles[size_t(r)].size() * sizeof(ImportedParticle);
+  export_nodes.clear();
+  export_particles.clear();
+
+  // 3. The groups that did not accept all of a process's top nodes walk what was imported of
+  //    its tree, as they would walk the whole of it.
+  uint64_t node_int = 0, part_int = 0, left_out_opened = 0;
+  for (size_t r = 0, node_at = 0, particle_at = 0; r < size_t(R);
+       node_at += nodes_from[r], particle_at += particles_from[r], ++r) {
+    if (nodes_from[r] == 0) continue;
+    const ImportedTree remote{imported_nodes.data() + node_at, uint32_t(nodes_from[r]),
+                              imported_particles.data() + particle_at};
+#pragma omp parallel reduction(+ : node_int, part_int, left_out_opened)
     {
       Lists L;
 #pragma omp for schedule(dynamic, 4)
-      for (size_t q = 0; q < in_groups.size(); ++q) {
-        const GroupGeometry& g = in_groups[q];
+      for (size_t gg = 0; gg < n_groups; ++gg) {
+        if (whole[r][gg]) continue;
+        const GroupGeometry& g = own.geometry[gg];
         L.clear();
-        build_lists(tree, walk_, g, params_, relative && g.amin > 0, per, L);
-        for (uint32_t t = in_begin[q]; t < in_begin[q + 1]; ++t) {
-          const ExportedTarget& x = in_targets[t];
+        if (!build_lists(remote, g, params_, relative && g.amin > 0, per, L)) ++left_out_opened;
+        const double interactions = double(L.nodes.n + L.trunc.n + L.soft.n + L.far.n + L.near.n);
+        for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
           double out[4];
-          const float tx = float(x.x[0] - g.c[0]), ty = float(x.x[1] - g.c[1]), tz = float(x.x[2] - g.c[2]);
-          if (periodic)
-            sum_lists<true>(L, tx, ty, tz, float(x.h), UINT32_MAX, 0.0f, alpha, out);
-          else
-            sum_lists<false>(L, tx, ty, tz, float(x.h), UINT32_MAX, 0.0f, 0.0f, out);
-          for (int c = 0; c < 4; ++c) result[t].f[c] = params_.G * out[c];
-          result[t].interactions = double(L.nodes.n + L.trunc.n + L.soft.n + L.far.n + L.near.n);
+          sum_for(L, g, own.targets[t], out);
+          for (int c = 0; c < 4; ++c) from[r][t].f[c] = params_.G * out[c];
+          from[r][t].interactions = interactions;
         }
-        const size_t nt = in_begin[q + 1] - in_begin[q];
+        const size_t nt = own.begin[gg + 1] - own.begin[gg];
         node_int += (L.nodes.n + L.trunc.n + L.soft.n) * nt;
         part_int += (L.far.n + L.near.n) * nt;
       }
     }
   }
-  // 3. The sums back to the processes that sent the targets, in the order they were sent.
-  std::vector<std::vector<PartialForce>> back(static_cast<size_t>(R));
-  for (size_t r = 0, at = 0; r < size_t(R); ++r) {
-    back[r].assign(result.begin() + long(at), result.begin() + long(at + targets_from[r]));
-    at += targets_from[r];
-  }
-  std::vector<size_t> returned_from;
-  const std::vector<PartialForce> returned = processes.all_to_all(back, &returned_from);
-  for (size_t r = 0, at = 0; r < size_t(R); ++r)
-    for (uint32_t gg : sent[r])
-      for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) from[r][t] = returned[at++];
+  if (left_out_opened > 0)
+    throw std::logic_error("Gravity::compute: " + std::to_string(left_out_opened) +
+                           " groups opened nodes that another process's import left out");
   // 4. Own tree first, then the other processes in rank order; each target's interactions
   //    on all trees are its cost, which the domains are balanced by.
   cost_.assign(p.size(), 0);
@@ -830,13 +1010,13 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   add_long_range(p, active, processes);
   s.node_interactions += node_int;
   s.particle_interactions += part_int;
-  s.exported_targets = 0;
-  for (int r = 0; r < R; ++r) s.exported_targets += send_targets[size_t(r)].size();
-  s.bytes_sent = s.exported_targets * (sizeof(ExportedTarget) + sizeof(PartialForce));
-  for (int r = 0; r < R; ++r) s.bytes_sent += send_groups[size_t(r)].size() * (sizeof(GroupGeometry) + 4);
+  s.imported_nodes = imported_nodes.size();
+  s.imported_particles = imported_particles.size();
+  s.bytes_sent = bytes;
   s.build_seconds = build_seconds_;
   s.walk_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }
+#pragma GCC diagnostic pop
 
 }  // namespace protogal

@@ -59,8 +59,9 @@ struct GravityStats {
   uint64_t active = 0;
   double build_seconds = 0;
   double walk_seconds = 0;
-  uint64_t exported_targets = 0;  ///< several processes: targets sent to others for their trees' sums
-  uint64_t bytes_sent = 0;        ///< ... and the bytes that took, the sums coming back included
+  uint64_t imported_nodes = 0;      ///< several processes: nodes of the others' trees this process walked
+  uint64_t imported_particles = 0;  ///< ... and their particles
+  uint64_t bytes_sent = 0;          ///< what this process sent: boxes of its groups, and parts of its tree
 };
 
 struct GravityTargets;
@@ -92,10 +93,12 @@ class Gravity {
   /// The same on R processes, each with its own particles and a tree over them (issue 15).
   /// A target's force is its own tree's sum plus, for every other process, either that
   /// process's top nodes as multipoles (when the target's group accepts all of them) or the
-  /// sum that process makes on its tree for the group, which is sent there (GADGET's export).
-  /// The opening test and softening are those of one process; the parts are added in rank
-  /// order, so the bits depend on R but not on timing. In a periodic box the remote sums are
-  /// TreePM's short-range part, and the mesh takes every process's particles.
+  /// group's walk of the part of that process's tree it can open, which that process sends
+  /// for boxes around the groups (a locally essential tree, imported). The opening test
+  /// and softening are those of one process, and a group's lists are those it would build on
+  /// the whole remote tree; the parts are added in rank order, so the bits depend on R but
+  /// not on timing. In a periodic box the remote sums are TreePM's short-range part, and the
+  /// mesh takes every process's particles.
   GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc,
                        const ProcessGroup& processes);
   const GravityParams& params() const { return params_; }

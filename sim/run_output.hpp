@@ -23,10 +23,13 @@ struct Timers {
 
 /// Counts for timing.csv.
 struct RunCounts {
-  uint64_t steps = 0, woken = 0, merges = 0, interactions = 0;
+  uint64_t steps = 0, woken = 0, merges = 0;
+  uint64_t interactions = 0;  ///< gravity's, all processes
   int processes = 1;
-  uint64_t bytes_sent = 0;  ///< several processes: gravity's exported targets and their sums, all processes
-  uint64_t rebalances = 0;  ///< ... and how often the domains were cut afresh
+  uint64_t bytes_sent = 0;  ///< several processes: what gravity and SPH sent between them, all processes
+  uint64_t rebalances = 0;  ///< ... how often the domains were cut afresh
+  double communication = 0; ///< ... the mean over processes of the seconds spent in their calls to each other
+  uint64_t imported_particles = 0;  ///< ... and the particles of other processes' trees that gravity walked, all processes
 };
 
 class RunOutputs {

@@ -96,6 +96,7 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
       const GravityStats s = gravity_.compute(p, tree_, which, use_old_acc, processes_);
       interactions_ += s.node_interactions + s.particle_interactions;
       bytes_sent_ += s.bytes_sent;
+      imported_particles_ += s.imported_particles;
       if (processes_.size() > 1) {
         work_.resize(p.size(), 0);
         for (uint32_t i : which) work_[i] += gravity_.cost()[i];
@@ -494,7 +495,10 @@ int Simulation::stop_on_fault() {
 }
 
 RunCounts Simulation::counts() const {
-  return {st_.step, woken_, st_.merges, interactions_, processes_.size(), processes_.sum(bytes_sent_), rebalances_};
+  const auto nanoseconds = uint64_t(1e9 * processes_.communication_seconds());
+  const double communication = 1e-9 * double(processes_.sum(nanoseconds)) / processes_.size();
+  return {st_.step,        woken_,      st_.merges, processes_.sum(interactions_), processes_.size(),
+          processes_.sum(bytes_sent_), rebalances_, communication, processes_.sum(imported_particles_)};
 }
 
 int Simulation::run() {

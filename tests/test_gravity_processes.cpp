@@ -68,6 +68,7 @@ struct Comparison {
   double p99 = 0, max = 0;
   double potential_energy_1 = 0, potential_energy_R = 0;
   bool identical = true;
+  double imported = 0;  ///< the particles of other processes' trees each imported, over all of theirs
 };
 
 /// One process's forces on every particle of `all`, then the R processes' on theirs; the
@@ -102,7 +103,7 @@ Comparison compare(ParticleStore all, const GravityParams& gp, double active_fra
   Octree own_tree;
   own_tree.set_root_cube(cube.centre, cube.side);  // the cells of the one-process tree
   several.build_tree(own_tree, mine, gp.static_frame());
-  several.compute(mine, own_tree, active, true, *group);
+  const GravityStats stats = several.compute(mine, own_tree, active, true, *group);
 
   Comparison c;
   std::vector<double> err;
@@ -121,9 +122,11 @@ Comparison compare(ParticleStore all, const GravityParams& gp, double active_fra
     for (uint32_t k : active) s += 0.5 * mine.mass[k] * mine.pot[k];
     return s;
   });
+  if (group->size() > 1)
+    c.imported = double(group->sum(stats.imported_particles)) / double((group->size() - 1) * all.size());
   if (group->is_root())
-    std::printf("%d processes, %zu active: p99 |a_R - a_1| / |a_1| = %.2e, max %.2e\n", group->size(),
-                active_all.size(), c.p99, c.max);
+    std::printf("%d processes, %zu active: p99 |a_R - a_1| / |a_1| = %.2e, max %.2e; imported %.3f of the others' particles\n",
+                group->size(), active_all.size(), c.p99, c.max, c.imported);
   return c;
 }
 
@@ -134,6 +137,9 @@ TEST(GravityProcesses, KingModelForcesAsOneProcessWithinTheTreeError) {
     const Comparison c = compare(king_particles(20000), params(0.5, OpeningCriterion::barnes_hut), fraction);
     EXPECT_LE(c.p99, 1e-3) << "active fraction " << fraction << " (max " << c.max << ")";
     EXPECT_NEAR(c.potential_energy_R, c.potential_energy_1, 1e-4 * std::fabs(c.potential_energy_1));
+    // What the groups can open of the others' trees: 0.36-0.59 of their particles at this N
+    // (20 000) and theta; a walk that imported the whole of them would give 1.
+    EXPECT_LT(c.imported, 0.7);
     if (group->size() == 1) {
       EXPECT_TRUE(c.identical) << "one process: the bits of the one-process walk";
     }

@@ -1,0 +1,110 @@
+#!/usr/bin/env python3
+"""The scaling model of docs/scaling.md (issue 15, item 9), from bench/processes_model.sh's table.
+
+Per process and force computation with every particle active, on R processes of N/R particles:
+
+    T(N, R) = t_int * I(N, R) / R  +  b(N, R) / B  +  3 (R - 1) lambda
+
+- t_int: seconds per interaction, measured on one process (one thread);
+- I(N, R): the interactions of all processes, I(N, 1) (1 + w(N, R)); w is the split's extra
+  work, fitted as w = g1 n^(-1/3) + g2 (R - 1), n = N / R: near a domain's surface a
+  cell shared by several domains is a node on each of their trees, and every group walks the
+  few far nodes of every other process's tree;
+- b(N, R): bytes one process sends, fitted as beta_s n^(2/3) + beta_r (R - 1): the imports
+  grow with a domain's surface, and every other process gets this one's boxes and the few
+  nodes of this tree its far groups open;
+- B, lambda: the network's bandwidth per process and latency (assumed, not measured here:
+  this machine has no network); 3 exchanges per computation, each with R - 1 partners.
+
+Efficiency E = T(N, 1) / (R T(N, R)). Prints the fits, the model against the measured times
+of 2 processes, and the predictions for 64 and 512 processes; never asserts.
+Usage: processes_model.py measured.csv [--bandwidth B/s] [--latency s]
+"""
+import argparse
+import csv
+import math
+
+import numpy as np
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("table")
+    ap.add_argument("--bandwidth", type=float, default=3e9,
+                    help="bytes per second per process (default 3e9: a 100 Gb/s link shared by 4 processes)")
+    ap.add_argument("--latency", type=float, default=2e-6, help="seconds per message (default 2e-6)")
+    a = ap.parse_args()
+    rows = []
+    with open(a.table) as f:
+        for r in csv.DictReader(f):
+            rows.append({k: float(v) for k, v in r.items()})
+    sizes = sorted({r["N"] for r in rows})
+    one = {r["N"]: r for r in rows if r["R"] == 1}
+    several = [r for r in rows if r["R"] > 1]
+
+    # Time per interaction (one process, one thread).
+    t_int = {n: one[n]["gravity_walk_s"] / one[n]["interactions"] for n in sizes}
+    t = float(np.mean(list(t_int.values())))
+    # Interactions per particle on one process against ln N, for larger N.
+    per_particle = [one[n]["interactions"] / one[n]["computations"] / n for n in sizes]
+    slope = (per_particle[-1] - per_particle[0]) / math.log(sizes[-1] / sizes[0]) if len(sizes) > 1 else 0.0
+
+    def interactions_one(n_total):
+        return n_total * (per_particle[-1] + slope * math.log(n_total / sizes[-1]))
+
+    # Extra work of the split and bytes per process: linear least squares.
+    n_of = lambda r: r["N"] / r["R"]
+    w = np.array([r["interactions"] / one[r["N"]]["interactions"] - 1 for r in several])
+    A = np.array([[n_of(r) ** (-1 / 3), r["R"] - 1] for r in several])
+    g, *_ = np.linalg.lstsq(A, w, rcond=None)
+    b = np.array([r["bytes_sent"] / r["R"] / r["computations"] for r in several])
+    Ab = np.array([[n_of(r) ** (2 / 3), r["R"] - 1] for r in several])
+    beta, *_ = np.linalg.lstsq(Ab, b, rcond=None)
+
+    def extra(n_total, R):
+        n = n_total / R
+        return g[0] * n ** (-1 / 3) + g[1] * (R - 1) if R > 1 else 0.0
+
+    def bytes_sent(n_total, R):
+        return beta[0] * (n_total / R) ** (2 / 3) + beta[1] * (R - 1) if R > 1 else 0.0
+
+    def T(n_total, R):
+        compute = t * interactions_one(n_total) * (1 + extra(n_total, R)) / R
+        return compute, bytes_sent(n_total, R) / a.bandwidth + 3 * (R - 1) * a.latency
+
+    def efficiency(n_total, R):
+        c1, _ = T(n_total, 1)
+        c, m = T(n_total, R)
+        return c1 / (R * (c + m))
+
+    print("measured, per process and force computation (every particle active):")
+    print("  N        R   bytes sent   imported particles   extra interactions   communication s")
+    for r in several:
+        print("  %-8.3g %-3d %-12.3g %-20.3g %-20.3f %.3g" % (
+            r["N"], r["R"], r["bytes_sent"] / r["R"] / r["computations"],
+            r["imported_particles"] / r["R"] / r["computations"],
+            r["interactions"] / one[r["N"]]["interactions"] - 1, r["communication_s"] / r["computations"]))
+    print("fits: t_int = %.3g s per interaction (%s); interactions per particle %.0f + %.0f ln(N / %.3g)" % (
+        t, ", ".join("%.3g at N = %.3g" % (t_int[n], n) for n in sizes), per_particle[-1], slope, sizes[-1]))
+    print("      extra work w = %.3g n^(-1/3) + %.3g (R - 1) (residual rms %.3f)" % (
+        g[0], g[1], float(np.sqrt(np.mean((A @ g - w) ** 2)))))
+    print("      bytes b = %.3g n^(2/3) + %.3g (R - 1) (residual rms %.2g of the mean)" % (
+        beta[0], beta[1], float(np.sqrt(np.mean((Ab @ beta - b) ** 2)) / np.mean(b))))
+    for r in several:
+        if r["R"] == 2:
+            c, m = T(r["N"], 2)
+            print("check, 2 processes, N = %.3g: model %.2f s per computation (network as assumed), measured %.2f s "
+                  "(rank 0's gravity walk, %.2f s of it in calls between the processes)" % (
+                      r["N"], c + m, r["gravity_walk_s"] / r["computations"], r["communication_s"] / r["computations"]))
+    print("predicted (bandwidth %.3g B/s per process, latency %.3g s):" % (a.bandwidth, a.latency))
+    print("  N        R     particles/process  compute s  network s  efficiency")
+    for n_total in (1e6, 1e7, 1e8):
+        for R in (2, 8, 64, 512):
+            c, m = T(n_total, R)
+            print("  %-8.3g %-5d %-18.3g %-10.3g %-10.3g %.2f" % (n_total, R, n_total / R, c, m, efficiency(n_total, R)))
+        below = next((R for R in (2 ** k for k in range(1, 17)) if efficiency(n_total, R) < 0.8), None)
+        print("  N = %.3g: efficiency falls below 0.8 at R = %s" % (n_total, below if below else "> 65536"))
+
+
+if __name__ == "__main__":
+    main()
