@@ -3,18 +3,22 @@
 
 Per process and force computation with every particle active, on R processes of N/R particles:
 
-    T(N, R) = t_int * I(N, R) / R  +  b(N, R) / B  +  3 (R - 1) lambda
+    T(N, R) = t_int * I(N, R) / R  +  x(N, R)  +  b(N, R) / B  +  4 (R - 1) lambda
 
 - t_int: seconds per interaction, measured on one process (one thread);
 - I(N, R): the interactions of all processes, I(N, 1) (1 + w(N, R)); w is the split's extra
   work, fitted as w = g1 n^(-1/3) + g2 (R - 1), n = N / R: near a domain's surface a
   cell shared by several domains is a node on each of their trees, and every group walks the
   few far nodes of every other process's tree;
+- x(N, R): CPU seconds of the exchange's own work (testing the groups against every other
+  process's top nodes, their boxes, cutting out what the others import), measured as CPU time
+  so that it holds on the shared cores too, fitted as k1 n (R - 1) + k2 (R - 1);
 - b(N, R): bytes one process sends, fitted as beta_s n^(2/3) + beta_r (R - 1): the imports
   grow with a domain's surface, and every other process gets this one's boxes and the few
   nodes of this tree its far groups open;
 - B, lambda: the network's bandwidth per process and latency (assumed, not measured here:
-  this machine has no network); 3 exchanges per computation, each with R - 1 partners.
+  this machine has no network); 4 exchanges per computation (top nodes, boxes, nodes,
+  particles), each with R - 1 partners.
 
 Efficiency E = T(N, 1) / (R T(N, R)). Prints the fits, the model against the measured times
 of 2 processes, and the predictions for 64 and 512 processes; never asserts.
@@ -61,16 +65,23 @@ def main():
     Ab = np.array([[n_of(r) ** (2 / 3), r["R"] - 1] for r in several])
     beta, *_ = np.linalg.lstsq(Ab, b, rcond=None)
 
-    def extra(n_total, R):
+    x = np.array([r["exchange_cpu_s"] / r["R"] / r["computations"] for r in several])
+    Ax = np.array([[n_of(r) * (r["R"] - 1), r["R"] - 1] for r in several])
+    k, *_ = np.linalg.lstsq(Ax, x, rcond=None)
+
+    def extra(n_total, R):  # the fit, never below 0 (the split itself does not save work)
         n = n_total / R
-        return g[0] * n ** (-1 / 3) + g[1] * (R - 1) if R > 1 else 0.0
+        return max(0.0, g[0] * n ** (-1 / 3) + g[1] * (R - 1)) if R > 1 else 0.0
+
+    def exchange_cpu(n_total, R):
+        return max(0.0, k[0] * n_total / R * (R - 1) + k[1] * (R - 1)) if R > 1 else 0.0
 
     def bytes_sent(n_total, R):
         return beta[0] * (n_total / R) ** (2 / 3) + beta[1] * (R - 1) if R > 1 else 0.0
 
     def T(n_total, R):
-        compute = t * interactions_one(n_total) * (1 + extra(n_total, R)) / R
-        return compute, bytes_sent(n_total, R) / a.bandwidth + 3 * (R - 1) * a.latency
+        compute = t * interactions_one(n_total) * (1 + extra(n_total, R)) / R + exchange_cpu(n_total, R)
+        return compute, bytes_sent(n_total, R) / a.bandwidth + 4 * (R - 1) * a.latency
 
     def efficiency(n_total, R):
         c1, _ = T(n_total, 1)
@@ -78,18 +89,21 @@ def main():
         return c1 / (R * (c + m))
 
     print("measured, per process and force computation (every particle active):")
-    print("  N        R   bytes sent   imported particles   extra interactions   communication s")
+    print("  N        R   bytes sent   imported particles   extra interactions   exchange CPU s   communication s")
     for r in several:
-        print("  %-8.3g %-3d %-12.3g %-20.3g %-20.3f %.3g" % (
+        print("  %-8.3g %-3d %-12.3g %-20.3g %-20.3f %-16.3g %.3g" % (
             r["N"], r["R"], r["bytes_sent"] / r["R"] / r["computations"],
             r["imported_particles"] / r["R"] / r["computations"],
-            r["interactions"] / one[r["N"]]["interactions"] - 1, r["communication_s"] / r["computations"]))
+            r["interactions"] / one[r["N"]]["interactions"] - 1, r["exchange_cpu_s"] / r["computations"],
+            r["communication_s"] / r["computations"]))
     print("fits: t_int = %.3g s per interaction (%s); interactions per particle %.0f + %.0f ln(N / %.3g)" % (
         t, ", ".join("%.3g at N = %.3g" % (t_int[n], n) for n in sizes), per_particle[-1], slope, sizes[-1]))
     print("      extra work w = %.3g n^(-1/3) + %.3g (R - 1) (residual rms %.3f)" % (
         g[0], g[1], float(np.sqrt(np.mean((A @ g - w) ** 2)))))
     print("      bytes b = %.3g n^(2/3) + %.3g (R - 1) (residual rms %.2g of the mean)" % (
         beta[0], beta[1], float(np.sqrt(np.mean((Ab @ beta - b) ** 2)) / np.mean(b))))
+    print("      exchange CPU x = %.3g n (R - 1) + %.3g (R - 1) s (residual rms %.2g of the mean)" % (
+        k[0], k[1], float(np.sqrt(np.mean((Ax @ k - x) ** 2)) / np.mean(x))))
     for r in several:
         if r["R"] == 2:
             c, m = T(r["N"], 2)
@@ -97,11 +111,12 @@ def main():
                   "(rank 0's gravity walk, %.2f s of it in calls between the processes)" % (
                       r["N"], c + m, r["gravity_walk_s"] / r["computations"], r["communication_s"] / r["computations"]))
     print("predicted (bandwidth %.3g B/s per process, latency %.3g s):" % (a.bandwidth, a.latency))
-    print("  N        R     particles/process  compute s  network s  efficiency")
+    print("  N        R     particles/process  compute s  exchange s  network s  efficiency")
     for n_total in (1e6, 1e7, 1e8):
         for R in (2, 8, 64, 512):
             c, m = T(n_total, R)
-            print("  %-8.3g %-5d %-18.3g %-10.3g %-10.3g %.2f" % (n_total, R, n_total / R, c, m, efficiency(n_total, R)))
+            print("  %-8.3g %-5d %-18.3g %-10.3g %-11.3g %-10.3g %.2f" % (
+                n_total, R, n_total / R, c, exchange_cpu(n_total, R), m, efficiency(n_total, R)))
         below = next((R for R in (2 ** k for k in range(1, 17)) if efficiency(n_total, R) < 0.8), None)
         print("  N = %.3g: efficiency falls below 0.8 at R = %s" % (n_total, below if below else "> 65536"))
 

@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "error.hpp"
 #include "periodic.hpp"
@@ -864,6 +865,8 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   //    least a group) go to that process, which returns what they can open of its tree.
   std::vector<size_t> top_counts;
   const std::vector<TopNode> tops = processes.all_gather(top_nodes(tree, walk_), &top_counts);
+  auto cpu_now = [] { return double(std::clock()) / CLOCKS_PER_SEC; };
+  double cpu_start = cpu_now();
   std::vector<size_t> top_first(static_cast<size_t>(R) + 1, 0);
   for (int r = 0; r < R; ++r) top_first[size_t(r) + 1] = top_first[size_t(r)] + top_counts[size_t(r)];
   const auto& nodes = tree.nodes();
@@ -939,16 +942,19 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
     for (size_t c = 0; c < cells.size(); ++c)
       if (used[c]) send_boxes[size_t(r)].push_back(boxes[c]);
   }
+  double exchange_cpu = cpu_now() - cpu_start;
   std::vector<size_t> boxes_from;
   const std::vector<ImportBox> in_boxes = processes.all_to_all(send_boxes, &boxes_from);
 
   // 2. For each other process's boxes, the part of this tree they can open.
   std::vector<std::vector<ImportedNode>> export_nodes(static_cast<size_t>(R));
   std::vector<std::vector<ImportedParticle>> export_particles(static_cast<size_t>(R));
+  cpu_start = cpu_now();
   for (size_t r = 0, at = 0; r < size_t(R); at += boxes_from[r], ++r)
     if (boxes_from[r] > 0 && !nodes.empty())
       extract_import(tree, walk_, in_boxes.data() + at, boxes_from[r], theta2, GoverAlpha, per, export_nodes[r],
                      export_particles[r]);
+  exchange_cpu += cpu_now() - cpu_start;
   std::vector<size_t> nodes_from, particles_from;
   const std::vector<ImportedNode> imported_nodes = processes.all_to_all(export_nodes, &nodes_from);
   const std::vector<ImportedParticle> imported_particles = processes.all_to_all(export_particles, &particles_from);
@@ -1013,6 +1019,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   s.imported_nodes = imported_nodes.size();
   s.imported_particles = imported_particles.size();
   s.bytes_sent = bytes;
+  s.exchange_cpu_seconds = exchange_cpu;
   s.build_seconds = build_seconds_;
   s.walk_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;

@@ -62,6 +62,10 @@ struct GravityStats {
   uint64_t imported_nodes = 0;      ///< several processes: nodes of the others' trees this process walked
   uint64_t imported_particles = 0;  ///< ... and their particles
   uint64_t bytes_sent = 0;          ///< what this process sent: boxes of its groups, and parts of its tree
+  /// CPU seconds (all threads) of the exchange's own work, which one process does not do:
+  /// testing the groups against the others' top nodes, their boxes, cutting out the parts of
+  /// this tree the others import (the walks of imported trees are interactions)
+  double exchange_cpu_seconds = 0;
 };
 
 struct GravityTargets;

@@ -29,7 +29,8 @@ struct RunCounts {
   uint64_t bytes_sent = 0;  ///< several processes: what gravity and SPH sent between them, all processes
   uint64_t rebalances = 0;  ///< ... how often the domains were cut afresh
   double communication = 0; ///< ... the mean over processes of the seconds spent in their calls to each other
-  uint64_t imported_particles = 0;  ///< ... and the particles of other processes' trees that gravity walked, all processes
+  uint64_t imported_particles = 0;  ///< ... the particles of other processes' trees that gravity walked, all processes
+  double exchange_cpu = 0;  ///< ... and the mean over processes of gravity's exchange_cpu_seconds
 };
 
 class RunOutputs {

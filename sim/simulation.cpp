@@ -97,6 +97,7 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
       interactions_ += s.node_interactions + s.particle_interactions;
       bytes_sent_ += s.bytes_sent;
       imported_particles_ += s.imported_particles;
+      exchange_cpu_seconds_ += s.exchange_cpu_seconds;
       if (processes_.size() > 1) {
         work_.resize(p.size(), 0);
         for (uint32_t i : which) work_[i] += gravity_.cost()[i];
@@ -497,8 +498,18 @@ int Simulation::stop_on_fault() {
 RunCounts Simulation::counts() const {
   const auto nanoseconds = uint64_t(1e9 * processes_.communication_seconds());
   const double communication = 1e-9 * double(processes_.sum(nanoseconds)) / processes_.size();
-  return {st_.step,        woken_,      st_.merges, processes_.sum(interactions_), processes_.size(),
-          processes_.sum(bytes_sent_), rebalances_, communication, processes_.sum(imported_particles_)};
+  const double exchange_cpu =
+      1e-9 * double(processes_.sum(uint64_t(1e9 * exchange_cpu_seconds_))) / processes_.size();
+  return {st_.step,
+          woken_,
+          st_.merges,
+          processes_.sum(interactions_),
+          processes_.size(),
+          processes_.sum(bytes_sent_),
+          rebalances_,
+          communication,
+          processes_.sum(imported_particles_),
+          exchange_cpu};
 }
 
 int Simulation::run() {

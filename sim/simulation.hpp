@@ -202,7 +202,8 @@ class Simulation {
   double wall_start_ = 0, cpu_start_ = 0, last_checkpoint_wall_ = 0;
   uint64_t interactions_ = 0;
   uint64_t bytes_sent_ = 0;  ///< this process's gravity exchange so far (this run, not checkpointed)
-  uint64_t imported_particles_ = 0;  ///< ... and the other processes' particles its gravity walks imported
+  uint64_t imported_particles_ = 0;  ///< ... the other processes' particles its gravity walks imported
+  double exchange_cpu_seconds_ = 0;  ///< ... and the CPU seconds of gravity's exchange work
   size_t last_active_ = 0;
   uint64_t woken_ = 0;  ///< particles whose step the limiter shortened
   double radiated_here_ = 0;  ///< several processes: radiated here since the last sum_radiated

@@ -9,6 +9,8 @@
 #    process; the checkpoint of 4 holds each one's rows in rank order (written in pieces);
 #  - a checkpoint of 4 damaged in one process's rows only: all 4 resume from the previous one,
 #    and end with the bits of the uninterrupted run;
+#  - 4 processes: gravity imports some of the others' particles, never more than all of them
+#    per force computation, and the time in the calls between processes is within the run's;
 #  - yt opens the snapshots rank 0 wrote.
 # Usage: mpi_sim.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
@@ -85,6 +87,14 @@ top_steps = len(t1) - 1
 # At the start and at every synchronisation point but the last, where the run ends.
 check(f"Processes:imbalance=0 cuts the domains at every synchronisation point ({timing('recut4', 'rebalances'):.0f} "
       f"times: the start and {top_steps - 1} of {top_steps} top steps)", timing("recut4", "rebalances") == top_steps)
+imported, computations = timing("np4", "imported_particles"), timing("np4", "steps") + 1
+# imported_particles sums the 4 processes: each imports at most the 3 x 500 of the others.
+check(f"4 processes: gravity imported {imported / computations / 4:.0f} particles per process and force computation, "
+      f"some and at most the 3 x 500 of the other processes; none alone",
+      0 < imported <= 4 * 1500 * computations and timing("alone", "imported_particles") == 0)
+check(f"4 processes: {timing('np4', 'communication_s'):.2f} s in the calls between processes, within the run's "
+      f"{timing('np4', 'wall_s'):.2f} s; none alone",
+      0 < timing("np4", "communication_s") < timing("np4", "wall_s") and timing("alone", "communication_s") == 0)
 import yt
 yt.set_log_level(50)
 ds = yt.load("np4/snap_0002.hdf5")
