@@ -918,17 +918,14 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
         }
       }
     }
-    std::vector<ImportBox> boxes(cells.size());
-    std::vector<uint8_t> used(cells.size(), 0);
+    // Each cell's box starts empty; a cell without such groups keeps neither criterion.
+    std::vector<ImportBox> boxes(cells.size(), ImportBox{{HUGE_VALF, HUGE_VALF, HUGE_VALF},
+                                                         {-HUGE_VALF, -HUGE_VALF, -HUGE_VALF}, 0, HUGE_VALF, HUGE_VALF, 0, 0});
     for (size_t gg = 0; gg < n_groups; ++gg) {
       if (all_accepted[gg]) continue;
       const GroupGeometry& g = own.geometry[gg];
       ImportBox& b = boxes[cell_of[gg]];
       const bool rel = relative && g.amin > 0;
-      if (!used[cell_of[gg]]) {
-        used[cell_of[gg]] = 1;
-        b = ImportBox{{g.lo[0], g.lo[1], g.lo[2]}, {g.hi[0], g.hi[1], g.hi[2]}, g.hmax, g.hmin, HUGE_VALF, 0, 0};
-      }
       for (int d = 0; d < 3; ++d) {
         b.lo[d] = std::min(b.lo[d], g.lo[d]);
         b.hi[d] = std::max(b.hi[d], g.hi[d]);
@@ -939,8 +936,8 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
       b.geometric |= uint8_t(!rel);
       b.relative |= uint8_t(rel);
     }
-    for (size_t c = 0; c < cells.size(); ++c)
-      if (used[c]) send_boxes[size_t(r)].push_back(boxes[c]);
+    for (const ImportBox& b : boxes)
+      if (b.geometric || b.relative) send_boxes[size_t(r)].push_back(b);
   }
   double exchange_cpu = cpu_now() - cpu_start;
   std::vector<size_t> boxes_from;
@@ -1016,7 +1013,6 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   add_long_range(p, active, processes);
   s.node_interactions += node_int;
   s.particle_interactions += part_int;
-  s.imported_nodes = imported_nodes.size();
   s.imported_particles = imported_particles.size();
   s.bytes_sent = bytes;
   s.exchange_cpu_seconds = exchange_cpu;

@@ -59,8 +59,7 @@ struct GravityStats {
   uint64_t active = 0;
   double build_seconds = 0;
   double walk_seconds = 0;
-  uint64_t imported_nodes = 0;      ///< several processes: nodes of the others' trees this process walked
-  uint64_t imported_particles = 0;  ///< ... and their particles
+  uint64_t imported_particles = 0;  ///< several processes: particles of the others' trees this process walked
   uint64_t bytes_sent = 0;          ///< what this process sent: boxes of its groups, and parts of its tree
   /// CPU seconds (all threads) of the exchange's own work, which one process does not do:
   /// testing the groups against the others' top nodes, their boxes, cutting out the parts of
