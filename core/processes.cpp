@@ -1,11 +1,11 @@
 #include "processes.hpp"
 
-#include <chrono>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
+#include "clock.hpp"
 #include "log.hpp"
 
 #ifdef PROTOGAL_HAVE_MPI
@@ -64,22 +64,10 @@ ProcessGroup::~ProcessGroup() {
 #endif
 }
 
-class ProcessGroup::Stopwatch {
- public:
-  explicit Stopwatch(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
-  ~Stopwatch() { total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
-  Stopwatch(const Stopwatch&) = delete;
-  Stopwatch& operator=(const Stopwatch&) = delete;
-
- private:
-  double& total_;
-  std::chrono::steady_clock::time_point start_;
-};
-
 #ifdef PROTOGAL_HAVE_MPI
 #define PROTOGAL_REDUCE(v, type, op)                                                                          \
   if (entered_ && size_ > 1) {                                                                                \
-    const Stopwatch watch(communication_seconds_);                                                            \
+    const ScopedTimer watch(communication_seconds_);                                                            \
     MPI_Allreduce(MPI_IN_PLACE, v.data(), checked_count(v.size()), type, op, MPI_COMM_WORLD);                 \
   }
 #else
@@ -102,7 +90,7 @@ bool ProcessGroup::any(bool v) const { return sum(uint64_t(v)) > 0; }
 int64_t ProcessGroup::min(int64_t v) const {
 #ifdef PROTOGAL_HAVE_MPI
   if (entered_ && size_ > 1) {
-    const Stopwatch watch(communication_seconds_);
+    const ScopedTimer watch(communication_seconds_);
     MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT64_T, MPI_MIN, MPI_COMM_WORLD);
   }
 #endif
@@ -112,7 +100,7 @@ int64_t ProcessGroup::min(int64_t v) const {
 void ProcessGroup::sum_in_rank_order(std::vector<double>& v) const {
 #ifdef PROTOGAL_HAVE_MPI
   if (!entered_ || size_ == 1) return;
-  const Stopwatch watch(communication_seconds_);
+  const ScopedTimer watch(communication_seconds_);
   const int n = checked_count(v.size());
   if (rank_ > 0) {
     std::vector<double> before(v.size());
@@ -129,7 +117,7 @@ void ProcessGroup::sum_in_rank_order(std::vector<double>& v) const {
 double ProcessGroup::receive_running(double start) const {
 #ifdef PROTOGAL_HAVE_MPI
   if (entered_ && rank_ > 0) {
-    const Stopwatch watch(communication_seconds_);
+    const ScopedTimer watch(communication_seconds_);
     MPI_Recv(&start, 1, MPI_DOUBLE, rank_ - 1, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   }
 #endif
@@ -139,7 +127,7 @@ double ProcessGroup::receive_running(double start) const {
 double ProcessGroup::pass_running(double v) const {
 #ifdef PROTOGAL_HAVE_MPI
   if (entered_ && size_ > 1) {
-    const Stopwatch watch(communication_seconds_);
+    const ScopedTimer watch(communication_seconds_);
     if (rank_ + 1 < size_) MPI_Send(&v, 1, MPI_DOUBLE, rank_ + 1, 7, MPI_COMM_WORLD);
     MPI_Bcast(&v, 1, MPI_DOUBLE, size_ - 1, MPI_COMM_WORLD);
   }
@@ -152,7 +140,7 @@ void ProcessGroup::gather_bytes(const void* mine, size_t n_items, size_t item_by
   counts.assign(size_t(size_), n_items);
 #ifdef PROTOGAL_HAVE_MPI
   if (entered_ && size_ > 1) {
-    const Stopwatch watch(communication_seconds_);
+    const ScopedTimer watch(communication_seconds_);
     const ItemType item(item_bytes);
     const int n = checked_count(n_items);
     std::vector<int> all(static_cast<size_t>(size_)), displ(static_cast<size_t>(size_));
@@ -185,7 +173,7 @@ void ProcessGroup::to_root_bytes(const void* mine, size_t n_items, size_t item_b
   if (!entered_ || size_ == 1) return;
   const ItemType item(item_bytes);
   if (rank_ != 0) {
-    const Stopwatch watch(communication_seconds_);
+    const ScopedTimer watch(communication_seconds_);
     const uint64_t n = n_items;
     MPI_Send(&n, 1, MPI_UINT64_T, 0, 9, MPI_COMM_WORLD);
     MPI_Send(mine, checked_count(n_items), item.type, 0, 10, MPI_COMM_WORLD);
@@ -194,7 +182,7 @@ void ProcessGroup::to_root_bytes(const void* mine, size_t n_items, size_t item_b
   for (int r = 1; r < size_; ++r) {
     uint64_t n = 0;
     {  // the writing that `receive` does is not communication
-      const Stopwatch watch(communication_seconds_);
+      const ScopedTimer watch(communication_seconds_);
       MPI_Recv(&n, 1, MPI_UINT64_T, r, 9, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       buffer.resize(size_t(n) * item_bytes);
       MPI_Recv(buffer.data(), checked_count(size_t(n)), item.type, r, 10, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
@@ -210,7 +198,7 @@ void ProcessGroup::exchange_bytes(const void* send, const std::vector<size_t>& s
                                   std::vector<size_t>& recv_counts, size_t item_bytes, const Receive& receive) const {
 #ifdef PROTOGAL_HAVE_MPI
   if (entered_ && size_ > 1) {
-    const Stopwatch watch(communication_seconds_);
+    const ScopedTimer watch(communication_seconds_);
     const ItemType item(item_bytes);
     std::vector<int> sc(static_cast<size_t>(size_)), rc(static_cast<size_t>(size_)), sd(static_cast<size_t>(size_)), rd(static_cast<size_t>(size_));
     size_t at = 0;

@@ -75,8 +75,6 @@ class ProcessGroup {
   double communication_seconds() const { return communication_seconds_; }
 
  private:
-  /// Adds the wall time of its scope to communication_seconds_.
-  class Stopwatch;
   /// Where arriving items go: called once with their number, returns storage for them (so
   /// they land in the caller's vector, not in a copy first).
   using Receive = std::function<void*(size_t items)>;

@@ -6,8 +6,8 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 
+#include "clock.hpp"
 #include "error.hpp"
 #include "periodic.hpp"
 #include "softening.hpp"
@@ -865,8 +865,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   //    least a group) go to that process, which returns what they can open of its tree.
   std::vector<size_t> top_counts;
   const std::vector<TopNode> tops = processes.all_gather(top_nodes(tree, walk_), &top_counts);
-  auto cpu_now = [] { return double(std::clock()) / CLOCKS_PER_SEC; };
-  double cpu_start = cpu_now();
+  double cpu_start = process_cpu_seconds();
   std::vector<size_t> top_first(static_cast<size_t>(R) + 1, 0);
   for (int r = 0; r < R; ++r) top_first[size_t(r) + 1] = top_first[size_t(r)] + top_counts[size_t(r)];
   const auto& nodes = tree.nodes();
@@ -939,19 +938,19 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
     for (const ImportBox& b : boxes)
       if (b.geometric || b.relative) send_boxes[size_t(r)].push_back(b);
   }
-  double exchange_cpu = cpu_now() - cpu_start;
+  double exchange_cpu = process_cpu_seconds() - cpu_start;
   std::vector<size_t> boxes_from;
   const std::vector<ImportBox> in_boxes = processes.all_to_all(send_boxes, &boxes_from);
 
   // 2. For each other process's boxes, the part of this tree they can open.
   std::vector<std::vector<ImportedNode>> export_nodes(static_cast<size_t>(R));
   std::vector<std::vector<ImportedParticle>> export_particles(static_cast<size_t>(R));
-  cpu_start = cpu_now();
+  cpu_start = process_cpu_seconds();
   for (size_t r = 0, at = 0; r < size_t(R); at += boxes_from[r], ++r)
     if (boxes_from[r] > 0 && !nodes.empty())
       extract_import(tree, walk_, in_boxes.data() + at, boxes_from[r], theta2, GoverAlpha, per, export_nodes[r],
                      export_particles[r]);
-  exchange_cpu += cpu_now() - cpu_start;
+  exchange_cpu += process_cpu_seconds() - cpu_start;
   std::vector<size_t> nodes_from, particles_from;
   const std::vector<ImportedNode> imported_nodes = processes.all_to_all(export_nodes, &nodes_from);
   const std::vector<ImportedParticle> imported_particles = processes.all_to_all(export_particles, &particles_from);
