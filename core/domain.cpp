@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 #include "morton.hpp"
 
@@ -16,6 +17,13 @@ uint64_t KeyCube::key(const Vec3& x) const {
     cell[d] = std::min<uint64_t>((uint64_t(1) << bits) - 1, uint64_t(std::max(0.0, s)));
   }
   return morton_key(cell);
+}
+
+KeyCube KeyCube::doubled() const {
+  KeyCube c = *this;
+  c.side = 2 * side;
+  for (int d = 0; d < 3; ++d) c.lo[d] = centre[d] - side;
+  return c;
 }
 
 KeyCube KeyCube::around(const std::vector<Vec3>& pos, double box, const ProcessGroup& processes) {
@@ -81,6 +89,16 @@ Domain Domain::balanced(const KeyCube& cube, const std::vector<uint64_t>& keys, 
   d.starts_.assign(1, 0);
   for (size_t j = 0; j + 1 < R; ++j) d.starts_.push_back(lo[j]);
   d.starts_.push_back(end);
+  return d;
+}
+
+Domain Domain::with_cuts(const KeyCube& cube, std::vector<uint64_t> starts) {
+  const uint64_t end = uint64_t(1) << (3 * KeyCube::bits);
+  if (starts.size() < 2 || starts.front() != 0 || starts.back() != end || !std::is_sorted(starts.begin(), starts.end()))
+    throw std::invalid_argument("domain cuts must rise from 0 to 2^63");
+  Domain d;
+  d.cube_ = cube;
+  d.starts_ = std::move(starts);
   return d;
 }
 

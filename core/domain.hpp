@@ -24,6 +24,10 @@ struct KeyCube {
   double side = 1;
   /// The key of a position (clamped into the cube).
   uint64_t key(const Vec3& x) const;
+  /// The same centre and twice the side. Its cells below the top level are this cube's
+  /// (the tree's cells on one process, so the same walks), and particles may move half a
+  /// side out of this cube before they leave it.
+  KeyCube doubled() const;
   /// `box` > 0: [0, box)^3; else the cube around all processes' `pos`.
   static KeyCube around(const std::vector<Vec3>& pos, double box, const ProcessGroup& processes);
 };
@@ -39,12 +43,16 @@ class Domain {
   /// allow (particles of one key stay together). `keys` and `weights` are this process's.
   static Domain balanced(const KeyCube& cube, const std::vector<uint64_t>& keys, const std::vector<uint64_t>& weights,
                          const ProcessGroup& processes);
+  /// A cut made before (`starts` as `starts()` gave them, for `cube`), e.g. read from a
+  /// checkpoint; throws std::invalid_argument unless they are a cut of the whole key line.
+  static Domain with_cuts(const KeyCube& cube, std::vector<uint64_t> starts);
   /// The process that owns a key.
   int owner(uint64_t key) const;
   /// Process r owns the keys in [first_key(r), first_key(r + 1)).
   uint64_t first_key(int r) const { return starts_[size_t(r)]; }
   int processes() const { return int(starts_.size()) - 1; }
   const KeyCube& cube() const { return cube_; }
+  const std::vector<uint64_t>& starts() const { return starts_; }
 
  private:
   KeyCube cube_;

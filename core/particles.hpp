@@ -51,6 +51,22 @@ struct ParticleStore {
     return {&internal_energy, &density, &smoothing_length, &internal_energy_rate, &grad_h_omega,
             &velocity_divergence, &velocity_curl, &signal_velocity};
   }
+  /// f(this store's array, the same array of `other`, gas_only) for every array: code that
+  /// moves particles between stores names no field.
+  template <class F>
+  void zip_arrays(ParticleStore& other, F&& f) {
+    f(type, other.type, false);
+    f(id, other.id, false);
+    f(mass, other.mass, false);
+    f(pos, other.pos, false);
+    f(vel, other.vel, false);
+    f(acc, other.acc, false);
+    f(pot, other.pot, false);
+    f(softening_class, other.softening_class, false);
+    f(time_bin, other.time_bin, false);
+    const auto mine = gas_arrays(), theirs = other.gas_arrays();
+    for (size_t k = 0; k < mine.size(); ++k) f(*mine[k], *theirs[k], true);
+  }
   /// Resizes every array; gas arrays get `n_gas` entries.
   void resize(size_t n, size_t n_gas);
   /// Throws std::logic_error if arrays disagree in length or types are out of order.

@@ -188,6 +188,11 @@ void Simulation::write_checkpoint_particles(const h5::Handle* g) {
       h5::write_attr(group, "processes", int32_t(processes_.size()));
       h5::write_attr(group, "rows_of_process", rows);
       h5::write_attr(group, "gas_rows_of_process", gas_rows);
+      // The cut, so that as many processes resuming send the crossers where this run would.
+      const KeyCube& c = domain_.cube();
+      h5::write_attr(group, "domain_starts", domain_.starts());
+      h5::write_attr(group, "domain_cube",
+                     std::vector<double>{c.lo[0], c.lo[1], c.lo[2], c.centre[0], c.centre[1], c.centre[2], c.side});
     }
   }
   if (gravity_.periodic_box() > 0) {
@@ -367,6 +372,28 @@ void Simulation::read_checkpoint_particles(const h5::Handle& group, const std::s
     place(origin_, origin, false);
   }
   resumed_own_rows_ = mine.own;
+  if (mine.own) {
+    // Without the cut it was written with (older checkpoints), the domains are cut afresh.
+    if (!h5::attr_exists(g, "domain_starts")) resumed_own_rows_ = false;
+    else {
+      const std::vector<uint64_t> starts = h5::read_attr_u64s(g, "domain_starts", w);
+      const std::vector<double> c = h5::read_attr_doubles(g, "domain_cube", w);
+      if (c.size() != 7 || starts.size() != rows.size() + 1 || !(c[6] > 0 && std::isfinite(c[6])))
+        throw InputError(w + ": the attributes domain_starts and domain_cube should hold " +
+                         std::to_string(rows.size() + 1) + " keys and 7 values, the last the cube's side (> 0)");
+      KeyCube cube;
+      for (int d = 0; d < 3; ++d) {
+        cube.lo[d] = c[size_t(d)];
+        cube.centre[d] = c[size_t(3 + d)];
+      }
+      cube.side = c[6];
+      try {
+        domain_ = Domain::with_cuts(cube, starts);
+      } catch (const std::invalid_argument& e) {
+        throw InputError(w + ": attribute domain_starts: " + e.what());
+      }
+    }
+  }
   p.check_consistent();
   snap_.header.units = units_;
   setup_hydro();

@@ -1,13 +1,16 @@
 // The integrator on several processes (issue 15): each process evolves the particles of its
 // domain (core/domain), gravity sums across the processes (Gravity::compute with the
 // group), SPH computes on each process's gas and copies of the others' gas near it
-// (gas_halo); snapshots and checkpoints are written by rank 0 one process's particles at a
+// (gas_halo). After every drift the particles that crossed into another domain go to its
+// owner (send_crossers_to_owners), so each process's tree holds its domain's cells only;
+// snapshots and checkpoints are written by rank 0 one process's particles at a
 // time (core/hdf5_pieces), and the pairing of gas for merging runs on rank 0 over the gas
 // that may merge, in the order of one process. In periodic boxes the mesh of
 // TreePM takes every process's particles (Gravity::compute).
 #include <algorithm>
 #include <numeric>
 
+#include "clock.hpp"
 #include "domain.hpp"
 #include "kernel.hpp"
 #include "error.hpp"
@@ -26,6 +29,7 @@ struct ParticleRecord {
   double hydro_acc[3];  ///< gas in comoving runs: the hydrodynamic part of acc
   double long_acc[3], long_pot;  ///< TreePM: the held long-range part
   int64_t step_begin, step_end;
+  uint64_t work;    ///< gravity interactions since the last cut
   int32_t process;  ///< the process that holds it
   uint8_t type, softening_class;
   int8_t time_bin;
@@ -40,8 +44,9 @@ struct Beside {
 };
 
 ParticleRecord record_of(const ParticleStore& p, const Beside& side, size_t i, uint64_t origin, int64_t begin,
-                         int64_t end, int process) {
+                         int64_t end, int process, uint64_t work = 0) {
   ParticleRecord r{};
+  r.work = work;
   if (p.type[i] == type_gas) {
     const auto gas = const_cast<ParticleStore&>(p).gas_arrays();
     for (size_t k = 0; k < gas.size(); ++k) r.gas[k] = (*gas[k])[i];
@@ -91,15 +96,11 @@ Beside beside_of(const std::vector<Vec3>& hydro_acc, const Gravity& gravity) {
   return {hydro_acc, gravity.long_range_acc(), gravity.long_range_pot()};
 }
 
-void adopt(Beside&& side, std::vector<Vec3>& hydro_acc, Gravity& gravity) {
-  hydro_acc = std::move(side.hydro_acc);
-  gravity.restore_long_range(std::move(side.long_acc), std::move(side.long_pot));
-}
-
 /// A store and the step ticks from records sorted by origin (so gas first), and the arrays
 /// beside it: hydro_acc in comoving runs, the long-range part where the mesh has acted (`held`).
 void store_from(const std::vector<ParticleRecord>& recs, bool comoving, bool held, ParticleStore& p, Beside& side,
-                std::vector<int64_t>& begin, std::vector<int64_t>& end, std::vector<uint64_t>* origin) {
+                std::vector<int64_t>& begin, std::vector<int64_t>& end, std::vector<uint64_t>* origin,
+                std::vector<uint64_t>* work = nullptr) {
   size_t ng = 0;
   while (ng < recs.size() && recs[ng].type == type_gas) ++ng;
   p = ParticleStore{};
@@ -116,12 +117,14 @@ void store_from(const std::vector<ParticleRecord>& recs, bool comoving, bool hel
   begin.resize(recs.size());
   end.resize(recs.size());
   if (origin) origin->resize(recs.size());
+  if (work) work->resize(recs.size());
   for (size_t i = 0; i < recs.size(); ++i) {
     const ParticleRecord& r = recs[i];
     put_record(r, p, i);
     begin[i] = r.step_begin;
     end[i] = r.step_end;
     if (origin) (*origin)[i] = r.origin;
+    if (work) (*work)[i] = r.work;
   }
 }
 
@@ -152,33 +155,114 @@ void Simulation::keep_own_domain() {
 
 void Simulation::redistribute() {
   if (processes_.size() == 1) return;
+  ScopedTimer t(timers_.domains);
   const ParticleStore& p = snap_.particles;
   work_.resize(p.size(), 0);
-  const KeyCube cube = KeyCube::around(p.pos, 0, processes_);
+  // The particles' cube with room to move in, whose cells below the top are those of the
+  // particles' cube, which one process builds its tree in (in a periodic box too).
+  const KeyCube cube = KeyCube::around(p.pos, 0, processes_).doubled();
   std::vector<uint64_t> keys(p.size()), weight(p.size());
   for (size_t i = 0; i < p.size(); ++i) {
     keys[i] = cube.key(p.pos[i]);
     weight[i] = 1 + work_[i];
   }
-  const Domain domain = Domain::balanced(cube, keys, weight, processes_);
-  std::vector<ParticleRecord> out(p.size());
+  domain_ = Domain::balanced(cube, keys, weight, processes_);
   std::vector<int> dest(p.size());
-  const Beside here = beside_of(hydro_acc_, gravity_);
-  const bool held = processes_.any(!here.long_acc.empty());
-  for (size_t i = 0; i < p.size(); ++i) {
-    out[i] = record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank());
-    dest[i] = domain.owner(keys[i]);
-  }
-  snap_.particles = ParticleStore{};  // the records hold it now, and the store is rebuilt from them
-  std::vector<size_t> from;
-  std::vector<ParticleRecord> mine = send_to_owners(std::move(out), dest, processes_, &from);
-  merge_runs(mine, from, by_origin);
-  Beside side;
-  store_from(mine, line_.comoving(), held, snap_.particles, side, step_begin_, step_end_, &origin_);
-  adopt(std::move(side), hydro_acc_, gravity_);
-  now_.resize(snap_.particles.count(type_gas));
+  for (size_t i = 0; i < p.size(); ++i) dest[i] = domain_.owner(keys[i]);
+  send_particles(dest);
   work_.assign(snap_.particles.size(), 0);  // the next cut weighs the work done from now on
   ++rebalances_;
+}
+
+void Simulation::send_crossers_to_owners() {
+  if (processes_.size() == 1) return;
+  const ParticleStore& p = snap_.particles;
+  const KeyCube& cube = domain_.cube();
+  std::vector<int> dest(p.size());
+  std::vector<uint64_t> leaving_outside{0, 0};  // crossers, and particles outside the cube
+  {
+    ScopedTimer t(timers_.domains);
+    for (size_t i = 0; i < p.size(); ++i) {
+      dest[i] = domain_.owner(cube.key(p.pos[i]));
+      leaving_outside[0] += dest[i] != processes_.rank();
+      for (int d = 0; d < 3; ++d)
+        leaving_outside[1] += !(p.pos[i][d] >= cube.lo[d] && p.pos[i][d] < cube.lo[d] + cube.side);
+    }
+    processes_.sum(leaving_outside);
+  }
+  if (leaving_outside[1] > 0) {
+    redistribute();  // the cube no longer holds every particle: a new cube and cut
+    return;
+  }
+  if (leaving_outside[0] == 0) return;
+  ScopedTimer t(timers_.domains);
+  send_particles(dest);
+  crossers_sent_ += leaving_outside[0];
+}
+
+void Simulation::send_particles(const std::vector<int>& dest) {
+  ParticleStore& p = snap_.particles;
+  const size_t n = p.size(), ng = p.count(type_gas);
+  const int me = processes_.rank();
+  work_.resize(n, 0);
+  if (line_.comoving()) hydro_acc_.resize(ng, Vec3::Zero());
+  std::vector<Vec3> long_acc = gravity_.long_range_acc();
+  std::vector<double> long_pot = gravity_.long_range_pot();
+  const bool held = processes_.any(!long_acc.empty());
+  if (held) {
+    long_acc.resize(n, Vec3::Zero());
+    long_pot.resize(n, 0.0);
+  }
+  // Only the leavers travel, as records; the others stay in their arrays.
+  const Beside here{hydro_acc_, long_acc, long_pot};
+  std::vector<ParticleRecord> out;
+  std::vector<int> to;
+  for (size_t i = 0; i < n; ++i)
+    if (dest[i] != me) {
+      out.push_back(record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], me, work_[i]));
+      to.push_back(dest[i]);
+    }
+  std::vector<size_t> from;
+  std::vector<ParticleRecord> in = send_to_owners(std::move(out), to, processes_, &from);
+  merge_runs(in, from, by_origin);
+  ParticleStore arrived;
+  Beside arrived_side;
+  std::vector<int64_t> begin, end;
+  std::vector<uint64_t> origin, work;
+  store_from(in, line_.comoving(), held, arrived, arrived_side, begin, end, &origin, &work);
+  // The new store in origin order: source[j] >= 0 is a staying particle's old index,
+  // -1 - source[j] an arrival's. Gas comes first in both, so the gas is a prefix of it.
+  std::vector<int64_t> source;
+  source.reserve(n + in.size());
+  size_t a = 0, gas = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (dest[i] != me) continue;
+    while (a < in.size() && origin[a] < origin_[i]) source.push_back(-1 - int64_t(a++));
+    source.push_back(int64_t(i));
+  }
+  while (a < in.size()) source.push_back(-1 - int64_t(a++));
+  for (size_t i = 0; i < ng; ++i) gas += dest[i] == me;
+  gas += arrived.count(type_gas);
+  auto gather = [&](auto& mine, const auto& theirs, size_t count) {
+    std::decay_t<decltype(mine)> v(count);
+    for (size_t j = 0; j < count; ++j)
+      v[j] = source[j] >= 0 ? mine[size_t(source[j])] : theirs[size_t(-1 - source[j])];
+    mine = std::move(v);
+  };
+  const size_t total = source.size();
+  p.zip_arrays(arrived, [&](auto& mine, const auto& theirs, bool gas_only) { gather(mine, theirs, gas_only ? gas : total); });
+  gather(step_begin_, begin, total);
+  gather(step_end_, end, total);
+  gather(origin_, origin, total);
+  gather(work_, work, total);
+  if (line_.comoving()) gather(hydro_acc_, arrived_side.hydro_acc, gas);
+  if (held) {
+    gather(long_acc, arrived_side.long_acc, total);
+    gather(long_pot, arrived_side.long_pot, total);
+    gravity_.restore_long_range(std::move(long_acc), std::move(long_pot));
+  }
+  p.check_consistent();
+  now_.resize(gas);
 }
 
 void Simulation::rebalance_if_needed() {

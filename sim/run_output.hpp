@@ -19,6 +19,7 @@ namespace protogal {
 struct Timers {
   double tree = 0, walk = 0, density = 0, hydro = 0, integrate = 0, stats = 0, io = 0, merging = 0;
   double kicks = 0;  ///< part of `integrate`: the kicks of velocities and internal energies, cooling included
+  double domains = 0;  ///< several processes: cutting the domains and sending particles to their owners
 };
 
 /// Counts for timing.csv.
@@ -31,6 +32,7 @@ struct RunCounts {
   double communication = 0; ///< ... the mean over processes of the seconds spent in their calls to each other
   uint64_t imported_particles = 0;  ///< ... the particles of other processes' trees that gravity walked, all processes
   double exchange_cpu = 0;  ///< ... and the mean over processes of gravity's exchange_cpu_seconds
+  uint64_t crossers_sent = 0;  ///< ... particles sent to the owner of the domain they drifted into
 };
 
 class RunOutputs {

@@ -70,8 +70,9 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
   {
     ScopedTimer t(timers_.tree);
     if (processes_.size() > 1) {
-      // Each process's tree in the cube of all processes: the cells of the one tree.
-      const KeyCube cube = KeyCube::around(p.pos, 0, processes_);
+      // Each process's tree in the domains' cube: the cells of the one tree, each within
+      // one domain (send_crossers_to_owners keeps every particle inside it).
+      const KeyCube& cube = domain_.cube();
       tree_.set_root_cube(cube.centre, cube.side);
     }
     gravity_.build_tree(tree_, p, frame_);
@@ -320,9 +321,10 @@ bool Simulation::do_step() {
         for (int d = 0; d < 3; ++d) p.pos[i][d] = into_box(p.pos[i][d], box);
     }
     line_.advance_to(next);
-    for (size_t i = 0; i < n; ++i)
-      if (step_end_[i] == next) active.push_back(static_cast<uint32_t>(i));
   }
+  send_crossers_to_owners();
+  for (size_t i = 0; i < p.size(); ++i)
+    if (step_end_[i] == next) active.push_back(static_cast<uint32_t>(i));
   const uint64_t before = interactions_;
   last_active_ = active.size();
   compute_forces(active, true);
@@ -509,7 +511,8 @@ RunCounts Simulation::counts() const {
           rebalances_,
           communication,
           processes_.sum(imported_particles_),
-          exchange_cpu};
+          exchange_cpu,
+          crossers_sent_};
 }
 
 int Simulation::run() {

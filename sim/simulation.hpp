@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "cooling/cooling.hpp"
+#include "domain.hpp"
 #include "frame.hpp"
 #include "gas_halo.hpp"
 #include "gravity.hpp"
@@ -146,6 +147,13 @@ class Simulation {
   /// Moves particles to the owners of their places now, the domains cut by each particle's
   /// work since the last cut (+1, so that none weighs nothing).
   void redistribute();
+  /// Sends the particles that the drift took out of their process's domain to the domain's
+  /// owner, the cut kept: a crosser left where it was stretches its process's cells across
+  /// the boundary and costs every walk there (docs/scaling.md).
+  void send_crossers_to_owners();
+  /// Every particle to process dest[i] with all its state; each process's store then in the
+  /// order of the whole store.
+  void send_particles(const std::vector<int>& dest);
   /// At a synchronisation point: redistributes when the work of the last top step was out
   /// of balance by more than Processes:imbalance (the particles' next bins chosen).
   void rebalance_if_needed();
@@ -178,6 +186,8 @@ class Simulation {
   double imbalance_limit_ = 0.1;
   bool file_per_process_ = false;  ///< Output:file_per_process
   uint64_t rebalances_ = 0;
+  uint64_t crossers_sent_ = 0;  ///< particles sent to the owner of the domain they drifted into
+  Domain domain_;               ///< the last cut (its cube and keys)
   bool resumed_ = false;           ///< the state comes from a checkpoint (steps chosen)
   bool resumed_own_rows_ = false;  ///< ... and each process read the rows it wrote
   UnitSystem units_;

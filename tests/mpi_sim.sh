@@ -8,9 +8,12 @@
 #  - 4 -> 2, 2 -> 4 and 4 -> 1 processes across a checkpoint: energies within 1e-4 of one
 #    process; the checkpoint of 4 holds each one's rows in rank order (written in pieces);
 #  - a checkpoint of 4 damaged in one process's rows only: all 4 resume from the previous one,
-#    and end with the bits of the uninterrupted run;
+#    and end with the bits of the uninterrupted run; one whose domain cut is broken is refused;
 #  - 4 processes: gravity imports some of the others' particles, never more than all of them
 #    per force computation, and the time in the calls between processes is within the run's;
+#  - 2 and 4 processes: the particles that drift into another domain go to its owner, and all
+#    processes together do one process's gravity interactions to 5% (without that, 23% and
+#    45% more);
 #  - yt opens the snapshots rank 0 wrote.
 # Usage: mpi_sim.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
@@ -42,6 +45,17 @@ with h5py.File(sys.argv[1], "r+") as f:
     t[int(rows[:2].sum())] = 0
 PY
 mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=damaged44 --restart 2> damaged44.log
+# A checkpoint whose domain cut has lost a key: refused, naming the file and the attributes.
+mpi_stopped 4 25 badcut44 "${sim[@]}"
+"$py" -c 'import h5py, sys; a = h5py.File(sys.argv[1], "r+")["Particles"].attrs; a["domain_starts"] = a["domain_starts"][:-1]' \
+  badcut44/restart/restart.hdf5
+rc=0
+mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=badcut44 --restart 2> badcut44.log || rc=$?
+if [ "$rc" -ne 0 ] && grep -q "restart.hdf5'.*domain_starts.*5 keys" badcut44.log; then
+  echo "ok   a checkpoint with a broken domain cut is refused (status $rc): $(grep -m1 domain_starts badcut44.log)"
+else
+  echo "FAIL a checkpoint with a broken domain cut: status $rc, $(cat badcut44.log)"; exit 1
+fi
 "$py" - "$here" <<'PY'
 import os, sys
 import h5py, numpy as np
@@ -95,6 +109,15 @@ check(f"4 processes: gravity imported {imported / computations / 4:.0f} particle
 check(f"4 processes: {timing('np4', 'communication_s'):.2f} s in the calls between processes, within the run's "
       f"{timing('np4', 'wall_s'):.2f} s; none alone",
       0 < timing("np4", "communication_s") < timing("np4", "wall_s") and timing("alone", "communication_s") == 0)
+def interactions(d):
+    with open(f"{d}/timing.csv") as f:
+        return next(float(l.split(":")[1]) for l in f if l.startswith("# interactions"))
+
+for d in ("np2", "np4"):
+    extra = interactions(d) / interactions("alone") - 1
+    check(f"{d}: {timing(d, 'crossers_sent'):.0f} particles sent to the domain they drifted into; the interactions "
+          f"of all processes within 5% of one process's ({extra:+.1%})",
+          timing(d, "crossers_sent") > 0 and abs(extra) <= 0.05)
 import yt
 yt.set_log_level(50)
 ds = yt.load("np4/snap_0002.hdf5")

@@ -41,7 +41,8 @@ ParticleStore my_particles(const ParticleStore& all, std::vector<size_t>& index,
       mine.push_back(all.pos[i]);
       candidates.push_back(i);
     }
-  const KeyCube cube = KeyCube::around(mine, 0, *group);
+  // The simulator's cube (Simulation::redistribute): the particles' cube doubled.
+  const KeyCube cube = KeyCube::around(mine, 0, *group).doubled();
   std::vector<uint64_t> keys;
   for (const Vec3& x : mine) keys.push_back(cube.key(x));
   const Domain d = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), *group);
@@ -101,7 +102,7 @@ Comparison compare(ParticleStore all, const GravityParams& gp, double active_fra
   Gravity several(gp);
   several.set_periodic(box);
   Octree own_tree;
-  own_tree.set_root_cube(cube.centre, cube.side);  // the cells of the one-process tree
+  own_tree.set_root_cube(cube.centre, cube.side);  // the cells of the one-process tree, in one domain each
   several.build_tree(own_tree, mine, gp.static_frame());
   const GravityStats stats = several.compute(mine, own_tree, active, true, *group);
 
