@@ -224,6 +224,7 @@ void Simulation::send_particles(const std::vector<int>& dest) {
     }
   std::vector<size_t> from;
   std::vector<ParticleRecord> in = send_to_owners(std::move(out), to, processes_, &from);
+  if (to.empty() && in.empty()) return;  // this process keeps its store as it is
   merge_runs(in, from, by_origin);
   ParticleStore arrived;
   Beside arrived_side;
