@@ -10,7 +10,8 @@
 #    and half dark matter, z = 30 with cooling, 5 top steps to a = 0.035), with the peak
 #    memory of each process in bytes per particle of the run (on two, to a checkpoint and
 #    resumed from it).
-# Prints wall times and ratios (medians of REPS runs, default 3); never asserts.
+# Prints wall times and ratios (medians of REPS runs, default 3), for protogal-sim also those
+# of the runs' own wall_s (without the processes' start); never asserts.
 # Usage: [CDM_N=...] bench/processes_scaling.sh [N] [REPS]
 source "$(dirname "$0")/lib.sh"
 n=${1:-100000}
@@ -24,18 +25,27 @@ timed() {  # prints the wall seconds of "$@"
 # compare LABEL OUTPUT PROGRAM ARGS...: the program as 1 x 2 and 2 x 1, OUTPUT (the option
 # naming its output folder, with %s for the name) giving folders t2 and p2.
 compare() {
-  local label=$1 out=$2 program=$3 threads=() procs=()
+  local label=$1 out=$2 program=$3 threads=() procs=() threads_in=() procs_in=()
   shift 3
+  rm -rf t2 p2  # another program's folders
   for r in $(seq "$reps"); do
     # shellcheck disable=SC2046  # OUTPUT is an option and its value
     threads+=("$(OMP_NUM_THREADS=2 timed "$bin/$program" "$@" $(printf -- "$out" t2))")
     # shellcheck disable=SC2046
     procs+=("$(timed mpirun --oversubscribe -np 2 -x OMP_NUM_THREADS=1 "$bin/$program" "$@" $(printf -- "$out" p2))")
+    if [ -f t2/timing.csv ]; then threads_in+=("$(col t2/timing.csv wall_s)"); procs_in+=("$(col p2/timing.csv wall_s)"); fi
   done
   local a b
   a=$(printf "%s\n" "${threads[@]}" | median); b=$(printf "%s\n" "${procs[@]}" | median)
   printf "%s: 1 process x 2 threads %.2f s, 2 processes x 1 thread %.2f s, ratio %.2f\n" \
     "$label" "$a" "$b" "$(awk -v a="$a" -v b="$b" 'BEGIN {print b / a}')"
+  if [ "${#threads_in[@]}" -gt 0 ]; then
+    # The run's own wall_s leaves out the start of the processes (MPI_Init: 0.3 s with
+    # OpenMPI 4.1's default transports here) and the exit.
+    a=$(printf "%s\n" "${threads_in[@]}" | median); b=$(printf "%s\n" "${procs_in[@]}" | median)
+    printf "  inside the run (timing.csv wall_s): %.2f s and %.2f s, ratio %.2f\n" \
+      "$a" "$b" "$(awk -v a="$a" -v b="$b" 'BEGIN {print b / a}')"
+  fi
 }
 sent() {  # what the last 2-process run of protogal-sim sent per process and step
   local steps bytes
