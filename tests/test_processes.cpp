@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <numeric>
 #include <random>
+#include <stdexcept>
 
 #include <unistd.h>
 
@@ -161,6 +162,31 @@ TEST(Domain, EqualSharesWhicheverProcessReadWhichParticle) {
       EXPECT_NEAR(double(owned[size_t(r)]), double(total) / group->size(), 5.0) << "process " << r;
   }
   EXPECT_EQ(firsts[0], firsts[1]);
+}
+
+TEST(Domain, ACutKeptForACheckpointOwnsAsTheCutAndABrokenOneIsRefused) {
+  // The simulator keeps its cut (and writes it into checkpoints) in a doubled cube, where
+  // every particle of the cut lies within the middle half of each side.
+  const size_t n = 4000;
+  const auto pos = global_points(n, 11);
+  std::vector<Vec3> mine;
+  for (size_t i : my_slice(n, false)) mine.push_back(pos[i]);
+  const KeyCube tight = KeyCube::around(mine, 0, *group), cube = tight.doubled();
+  for (int d = 0; d < 3; ++d) {
+    EXPECT_EQ(cube.centre[d], tight.centre[d]);
+    EXPECT_LE(cube.lo[d], tight.lo[d] - 0.5 * tight.side * (1 - 1e-12));
+  }
+  EXPECT_EQ(cube.side, 2 * tight.side);
+  std::vector<uint64_t> keys;
+  for (const Vec3& x : mine) keys.push_back(cube.key(x));
+  const Domain cut = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), *group);
+  const Domain kept = Domain::with_cuts(cut.cube(), cut.starts());
+  for (const Vec3& x : pos) EXPECT_EQ(kept.owner(kept.cube().key(x)), cut.owner(cube.key(x)));
+  const uint64_t end = uint64_t(1) << (3 * KeyCube::bits);
+  EXPECT_THROW(Domain::with_cuts(cube, {1, end}), std::invalid_argument);        // not from 0
+  EXPECT_THROW(Domain::with_cuts(cube, {0, end - 1}), std::invalid_argument);    // not to the end
+  EXPECT_THROW(Domain::with_cuts(cube, {0, 9, 5, end}), std::invalid_argument);  // falling
+  EXPECT_THROW(Domain::with_cuts(cube, {0}), std::invalid_argument);
 }
 
 TEST(Domain, SentParticlesArriveAtTheirOwnersAndMergeInOrder) {
