@@ -821,12 +821,6 @@ void extract_import(const Octree& tree, const std::vector<WalkNode>& walk, const
   for (ImportedNode& out : nodes_out) out.walk.skip = renumbered[out.walk.skip];
 }
 
-/// The sums of another process's tree for one target (acceleration and potential, G included).
-struct PartialForce {
-  double f[4];
-  double interactions;  ///< the length of the target's interaction list on that tree
-};
-
 }  // namespace
 
 // GCC 12 reports the lists' columns, inlined into the flattened sums below, as indexed out
@@ -876,13 +870,23 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
     while (nodes[cells[c]].skip <= own.node[gg]) ++c;
     cell_of[gg] = uint32_t(c);
   }
-  // Contributions of each other process to each target, added in rank order at the end.
-  std::vector<std::vector<PartialForce>> from(static_cast<size_t>(R));
+  // Each other process's part of a target's force is added to it as soon as it is summed:
+  // first those taken from top nodes, in rank order, then those of the imports, in rank
+  // order (a fixed order, so the bits depend on R only; on two processes, the rank order).
+  // A target's cost is its interactions on all trees, which the domains are balanced by.
+  cost_.assign(p.size(), 0);
+  for (size_t gg = 0; gg < n_groups; ++gg)
+    for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) cost_[tree.order()[own.targets[t]]] = own.list_length[gg];
+  auto add = [&](uint32_t target, const double out[4], double interactions) {
+    const uint32_t i = tree.order()[target];
+    p.acc[i] += Vec3(params_.G * out[0], params_.G * out[1], params_.G * out[2]);
+    p.pot[i] += params_.G * out[3];
+    cost_[i] += uint32_t(interactions);
+  };
   std::vector<std::vector<uint8_t>> whole(static_cast<size_t>(R));
   std::vector<std::vector<ImportBox>> send_boxes(static_cast<size_t>(R));
   for (int r = 0; r < R; ++r) {
     if (r == me || top_counts[size_t(r)] == 0) continue;
-    from[size_t(r)].assign(own.targets.size(), PartialForce{{0, 0, 0, 0}, 0});
     whole[size_t(r)].assign(n_groups, 0);
     std::vector<uint8_t>& all_accepted = whole[size_t(r)];
 #pragma omp parallel
@@ -912,8 +916,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
         for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
           double out[4];
           sum_for(L, g, own.targets[t], out);
-          for (int c = 0; c < 4; ++c) from[size_t(r)][t].f[c] = params_.G * out[c];
-          from[size_t(r)][t].interactions = double(L.nodes.n + L.trunc.n + L.far.n);
+          add(own.targets[t], out, double(L.nodes.n + L.trunc.n + L.far.n));
         }
       }
     }
@@ -982,8 +985,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
         for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
           double out[4];
           sum_for(L, g, own.targets[t], out);
-          for (int c = 0; c < 4; ++c) from[r][t].f[c] = params_.G * out[c];
-          from[r][t].interactions = interactions;
+          add(own.targets[t], out, interactions);
         }
         const size_t nt = own.begin[gg + 1] - own.begin[gg];
         node_int += (L.nodes.n + L.trunc.n + L.soft.n) * nt;
@@ -994,21 +996,6 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   if (left_out_opened > 0)
     throw std::logic_error("Gravity::compute: " + std::to_string(left_out_opened) +
                            " groups opened nodes that another process's import left out");
-  // 4. Own tree first, then the other processes in rank order; each target's interactions
-  //    on all trees are its cost, which the domains are balanced by.
-  cost_.assign(p.size(), 0);
-  for (size_t gg = 0; gg < n_groups; ++gg)
-    for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) cost_[tree.order()[own.targets[t]]] = own.list_length[gg];
-  for (size_t t = 0; t < own.targets.size(); ++t) {
-    const uint32_t i = tree.order()[own.targets[t]];
-    for (int r = 0; r < R; ++r) {
-      if (from[size_t(r)].empty()) continue;
-      const PartialForce& f = from[size_t(r)][t];
-      p.acc[i] += Vec3(f.f[0], f.f[1], f.f[2]);
-      p.pot[i] += f.f[3];
-      cost_[i] += uint32_t(f.interactions);
-    }
-  }
   add_long_range(p, active, processes);
   s.node_interactions += node_int;
   s.particle_interactions += part_int;
