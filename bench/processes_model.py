@@ -3,7 +3,7 @@
 
 Per process and force computation with every particle active, on R processes of N/R particles:
 
-    T(N, R) = t_int * I(N, R) / R  +  x(N, R)  +  b(N, R) / B  +  4 (R - 1) lambda
+    T(N, R) = t_int * I(N, R) / R  +  x(N, R)  +  b(N, R) / B  +  3 (R - 1) lambda
 
 - t_int: seconds per interaction, measured on one process (one thread);
 - I(N, R): the interactions of all processes, I(N, 1) (1 + w(N, R)); w is the split's extra
@@ -11,14 +11,14 @@ Per process and force computation with every particle active, on R processes of 
   cell shared by several domains is a node on each of their trees, and every group walks the
   few far nodes of every other process's tree;
 - x(N, R): CPU seconds of the exchange's own work (testing the groups against every other
-  process's top nodes, their boxes, cutting out what the others import), measured as CPU time
+  process's boxes of groups, cutting out what the others import), measured as CPU time
   so that it holds on the shared cores too, fitted as k1 n (R - 1) + k2 (R - 1);
 - b(N, R): bytes one process sends, fitted as beta_s n^(2/3) + beta_r (R - 1): the imports
   grow with a domain's surface, and every other process gets this one's boxes and the few
   nodes of this tree its far groups open;
 - B, lambda: the network's bandwidth per process and latency (assumed, not measured here:
-  this machine has no network); 4 exchanges per computation (top nodes, boxes, nodes,
-  particles), each with R - 1 partners.
+  this machine has no network); 3 exchanges per computation (boxes, nodes, particles), each
+  with R - 1 partners.
 
 Efficiency E = T(N, 1) / (R T(N, R)). Prints the fits, the model against the measured times
 of 2 processes, and the predictions for 64 and 512 processes; never asserts.
@@ -81,7 +81,7 @@ def main():
 
     def T(n_total, R):
         compute = t * interactions_one(n_total) * (1 + extra(n_total, R)) / R + exchange_cpu(n_total, R)
-        return compute, bytes_sent(n_total, R) / a.bandwidth + 4 * (R - 1) * a.latency
+        return compute, bytes_sent(n_total, R) / a.bandwidth + 3 * (R - 1) * a.latency
 
     def efficiency(n_total, R):
         c1, _ = T(n_total, 1)

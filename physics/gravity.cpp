@@ -682,25 +682,9 @@ void Gravity::add_long_range(ParticleStore& p, const std::vector<uint32_t>& acti
 
 namespace {
 
-/// What a process publishes of its tree: its top nodes (a cut of at most 1/64 of its
-/// particles each, together all of them), which stand for that process in the groups of
-/// other processes that accept every one of them.
-struct TopNode {
-  OctreeNode node;
-  WalkNode walk;
-};
-
-/// The top nodes of a tree: its nodes of at most n/64 particles whose parents hold more.
-std::vector<TopNode> top_nodes(const Octree& tree, const std::vector<WalkNode>& walk) {
-  std::vector<TopNode> out;
-  if (tree.nodes().empty()) return out;
-  for (uint32_t i : tree.groups(int(std::max<size_t>(1, tree.size() / 64)))) out.push_back({tree.nodes()[i], walk[i]});
-  return out;
-}
-
-/// A box around some of this process's active groups (those in one cell of its tree that do
-/// not accept all of another process's top nodes), sent to that process, which returns the
-/// part of its tree that groups inside can open: bounds on everything judge() reads of a group.
+/// A box around this process's active groups in one cell of its tree, sent to every other
+/// process, which returns the part of its tree that groups inside can open: bounds on
+/// everything judge() reads of a group.
 struct ImportBox {
   float lo[3], hi[3];
   float hmax, hmin;  ///< the groups' largest and smallest softening supports
@@ -853,27 +837,9 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
       sum_lists<false>(L, tx, ty, tz, th, UINT32_MAX, 0.0f, 0.0f, out);
   };
 
-  // 1. Every process's top nodes; a group that accepts all of a process's top nodes takes
-  //    that process's force from their multipoles here. For the others, the boxes of the
-  //    groups in each cell of this tree (a node of at most 1/64 of its particles, and at
-  //    least a group) go to that process, which returns what they can open of its tree.
-  std::vector<size_t> top_counts;
-  const std::vector<TopNode> tops = processes.all_gather(top_nodes(tree, walk_), &top_counts);
-  double cpu_start = process_cpu_seconds();
-  std::vector<size_t> top_first(static_cast<size_t>(R) + 1, 0);
-  for (int r = 0; r < R; ++r) top_first[size_t(r) + 1] = top_first[size_t(r)] + top_counts[size_t(r)];
-  const auto& nodes = tree.nodes();
-  const std::vector<uint32_t> cells =
-      nodes.empty() ? std::vector<uint32_t>{} : tree.groups(std::max(params_.group_size, int(tree.size() / 64)));
-  std::vector<uint32_t> cell_of(n_groups);
-  for (size_t gg = 0, c = 0; gg < n_groups; ++gg) {
-    while (nodes[cells[c]].skip <= own.node[gg]) ++c;
-    cell_of[gg] = uint32_t(c);
-  }
-  // Each other process's part of a target's force is added to it as soon as it is summed:
-  // first those taken from top nodes, in rank order, then those of the imports, in rank
-  // order (a fixed order, so the bits depend on R only; on two processes, the rank order).
-  // A target's cost is its interactions on all trees, which the domains are balanced by.
+  // Each other process's part of a target's force is added to it as soon as it is summed,
+  // in rank order. A target's cost is its interactions on all trees, which the domains are
+  // balanced by.
   cost_.assign(p.size(), 0);
   for (size_t gg = 0; gg < n_groups; ++gg)
     for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) cost_[tree.order()[own.targets[t]]] = own.list_length[gg];
@@ -883,64 +849,37 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
     p.pot[i] += params_.G * out[3];
     cost_[i] += uint32_t(interactions);
   };
-  std::vector<std::vector<uint8_t>> whole(static_cast<size_t>(R));
-  std::vector<std::vector<ImportBox>> send_boxes(static_cast<size_t>(R));
-  for (int r = 0; r < R; ++r) {
-    if (r == me || top_counts[size_t(r)] == 0) continue;
-    whole[size_t(r)].assign(n_groups, 0);
-    std::vector<uint8_t>& all_accepted = whole[size_t(r)];
-#pragma omp parallel
-    {
-      Lists L;
-#pragma omp for schedule(dynamic, 16)
-      for (size_t gg = 0; gg < n_groups; ++gg) {
-        const GroupGeometry& g = own.geometry[gg];
-        L.clear();
-        bool all = true;
-        for (size_t c = top_first[size_t(r)]; c < top_first[size_t(r) + 1] && all; ++c) {
-          const TopNode& top = tops[c];
-          const Verdict v = judge(top.walk, g, theta2, GoverAlpha, relative && g.amin > 0, per);
-          if (v.beyond_cutoff) continue;  // TreePM: the mesh's alone
-          if (v.accept && v.newtonian) {
-            push_node(top.node, top.walk, true, g, per, L);
-          } else if (top.walk.count == 1 && v.newtonian) {  // a lone particle, outside every softening
-            const size_t k = L.far.push();
-            for (int d = 0; d < 3; ++d) L.far[d][k] = per.wrap(float(top.node.com[d] - g.c[d]));
-            L.far[3][k] = float(top.node.mass);
-          } else {
-            all = false;
-          }
-        }
-        if (!all) continue;
-        all_accepted[gg] = 1;
-        for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
-          double out[4];
-          sum_for(L, g, own.targets[t], out);
-          add(own.targets[t], out, double(L.nodes.n + L.trunc.n + L.far.n));
-        }
-      }
+
+  // 1. The boxes of the groups in each cell of this tree (a node of at most 1/64 of its
+  //    particles, and at least a group) go to every other process, which returns what they
+  //    can open of its tree: of a far process's, only its top.
+  double cpu_start = process_cpu_seconds();
+  const auto& nodes = tree.nodes();
+  const std::vector<uint32_t> cells =
+      nodes.empty() ? std::vector<uint32_t>{} : tree.groups(std::max(params_.group_size, int(tree.size() / 64)));
+  // Each cell's box starts empty; a cell without active groups keeps neither criterion.
+  std::vector<ImportBox> boxes(cells.size(), ImportBox{{HUGE_VALF, HUGE_VALF, HUGE_VALF},
+                                                       {-HUGE_VALF, -HUGE_VALF, -HUGE_VALF}, 0, HUGE_VALF, HUGE_VALF, 0, 0});
+  for (size_t gg = 0, c = 0; gg < n_groups; ++gg) {
+    while (nodes[cells[c]].skip <= own.node[gg]) ++c;
+    const GroupGeometry& g = own.geometry[gg];
+    ImportBox& b = boxes[c];
+    const bool rel = relative && g.amin > 0;
+    for (int d = 0; d < 3; ++d) {
+      b.lo[d] = std::min(b.lo[d], g.lo[d]);
+      b.hi[d] = std::max(b.hi[d], g.hi[d]);
     }
-    // Each cell's box starts empty; a cell without such groups keeps neither criterion.
-    std::vector<ImportBox> boxes(cells.size(), ImportBox{{HUGE_VALF, HUGE_VALF, HUGE_VALF},
-                                                         {-HUGE_VALF, -HUGE_VALF, -HUGE_VALF}, 0, HUGE_VALF, HUGE_VALF, 0, 0});
-    for (size_t gg = 0; gg < n_groups; ++gg) {
-      if (all_accepted[gg]) continue;
-      const GroupGeometry& g = own.geometry[gg];
-      ImportBox& b = boxes[cell_of[gg]];
-      const bool rel = relative && g.amin > 0;
-      for (int d = 0; d < 3; ++d) {
-        b.lo[d] = std::min(b.lo[d], g.lo[d]);
-        b.hi[d] = std::max(b.hi[d], g.hi[d]);
-      }
-      b.hmax = std::max(b.hmax, g.hmax);
-      b.hmin = std::min(b.hmin, g.hmin);
-      if (rel) b.amin = std::min(b.amin, g.amin);
-      b.geometric |= uint8_t(!rel);
-      b.relative |= uint8_t(rel);
-    }
-    for (const ImportBox& b : boxes)
-      if (b.geometric || b.relative) send_boxes[size_t(r)].push_back(b);
+    b.hmax = std::max(b.hmax, g.hmax);
+    b.hmin = std::min(b.hmin, g.hmin);
+    if (rel) b.amin = std::min(b.amin, g.amin);
+    b.geometric |= uint8_t(!rel);
+    b.relative |= uint8_t(rel);
   }
+  std::vector<ImportBox> used;
+  for (const ImportBox& b : boxes)
+    if (b.geometric || b.relative) used.push_back(b);
+  std::vector<std::vector<ImportBox>> send_boxes(static_cast<size_t>(R), used);
+  send_boxes[size_t(me)].clear();
   double exchange_cpu = process_cpu_seconds() - cpu_start;
   std::vector<size_t> boxes_from;
   const std::vector<ImportBox> in_boxes = processes.all_to_all(send_boxes, &boxes_from);
@@ -957,15 +896,15 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   std::vector<size_t> nodes_from, particles_from;
   const std::vector<ImportedNode> imported_nodes = processes.all_to_all(export_nodes, &nodes_from);
   const std::vector<ImportedParticle> imported_particles = processes.all_to_all(export_particles, &particles_from);
-  uint64_t bytes = top_counts[size_t(me)] * sizeof(TopNode) * uint64_t(R - 1);
+  uint64_t bytes = 0;
   for (int r = 0; r < R; ++r)
     bytes += send_boxes[size_t(r)].size() * sizeof(ImportBox) + export_nodes[size_t(r)].size() * sizeof(ImportedNode) +
              export_particles[size_t(r)].size() * sizeof(ImportedParticle);
   export_nodes.clear();
   export_particles.clear();
 
-  // 3. The groups that did not accept all of a process's top nodes walk what was imported of
-  //    its tree, as they would walk the whole of it.
+  // 3. Every group walks what was imported of each other process's tree, as it would walk
+  //    the whole of it.
   uint64_t node_int = 0, part_int = 0, left_out_opened = 0;
   for (size_t r = 0, node_at = 0, particle_at = 0; r < size_t(R);
        node_at += nodes_from[r], particle_at += particles_from[r], ++r) {
@@ -977,7 +916,6 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
       Lists L;
 #pragma omp for schedule(dynamic, 4)
       for (size_t gg = 0; gg < n_groups; ++gg) {
-        if (whole[r][gg]) continue;
         const GroupGeometry& g = own.geometry[gg];
         L.clear();
         if (!build_lists(remote, g, params_, relative && g.amin > 0, per, L)) ++left_out_opened;

@@ -62,8 +62,8 @@ struct GravityStats {
   uint64_t imported_particles = 0;  ///< several processes: particles of the others' trees this process walked
   uint64_t bytes_sent = 0;          ///< what this process sent: boxes of its groups, and parts of its tree
   /// CPU seconds (all threads) of the exchange's own work, which one process does not do:
-  /// testing the groups against the others' top nodes, their boxes, cutting out the parts of
-  /// this tree the others import (the walks of imported trees are interactions)
+  /// the groups' boxes, cutting out the parts of this tree the others import (the walks of
+  /// imported trees are interactions)
   double exchange_cpu_seconds = 0;
 };
 
@@ -94,10 +94,9 @@ class Gravity {
   /// `use_old_acc` enables the relative criterion (it needs the previous accelerations).
   GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc);
   /// The same on R processes, each with its own particles and a tree over them (issue 15).
-  /// A target's force is its own tree's sum plus, for every other process, either that
-  /// process's top nodes as multipoles (when the target's group accepts all of them) or the
-  /// group's walk of the part of that process's tree it can open, which that process sends
-  /// for boxes around the groups (a locally essential tree, imported). The opening test
+  /// A target's force is its own tree's sum plus, for every other process, the group's walk
+  /// of the part of that process's tree it can open, which that process sends for boxes
+  /// around the groups (a locally essential tree, imported). The opening test
   /// and softening are those of one process, and a group's lists are those it would build on
   /// the whole remote tree; the parts are added in rank order, so the bits depend on R but
   /// not on timing. In a periodic box the remote sums are TreePM's short-range part, and the

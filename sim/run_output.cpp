@@ -65,7 +65,7 @@ void RunOutputs::timing(const Timers& tm, double wall, double cpu, const RunCoun
                 "domains_s: cutting the domains and sending particles to their owners; communication_s: seconds inside the calls between processes, transfers and "
                 "waiting for the others, the mean over processes; "
                 "imported_particles: the particles of other processes' trees that gravity's walks imported, all processes and steps; "
-                "gravity_exchange_cpu_s: CPU seconds of gravity's exchange work (top-node tests, boxes, imports cut out for "
+                "gravity_exchange_cpu_s: CPU seconds of gravity's exchange work (the groups' boxes, imports cut out for "
                 "others), the mean over processes",
                 log::format("interactions (gravity's, all processes): %llu", static_cast<unsigned long long>(n.interactions))};
   t.columns = {"wall_s", "cpu_s", "tree_s", "gravity_walk_s", "sph_density_s", "sph_force_s", "integrate_s",
