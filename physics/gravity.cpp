@@ -878,27 +878,25 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   std::vector<ImportBox> used;
   for (const ImportBox& b : boxes)
     if (b.geometric || b.relative) used.push_back(b);
-  std::vector<std::vector<ImportBox>> send_boxes(static_cast<size_t>(R), used);
-  send_boxes[size_t(me)].clear();
   double exchange_cpu = process_cpu_seconds() - cpu_start;
   std::vector<size_t> boxes_from;
-  const std::vector<ImportBox> in_boxes = processes.all_to_all(send_boxes, &boxes_from);
+  const std::vector<ImportBox> in_boxes = processes.all_gather(used, &boxes_from);
 
   // 2. For each other process's boxes, the part of this tree they can open.
   std::vector<std::vector<ImportedNode>> export_nodes(static_cast<size_t>(R));
   std::vector<std::vector<ImportedParticle>> export_particles(static_cast<size_t>(R));
   cpu_start = process_cpu_seconds();
   for (size_t r = 0, at = 0; r < size_t(R); at += boxes_from[r], ++r)
-    if (boxes_from[r] > 0 && !nodes.empty())
+    if (int(r) != me && boxes_from[r] > 0 && !nodes.empty())
       extract_import(tree, walk_, in_boxes.data() + at, boxes_from[r], theta2, GoverAlpha, per, export_nodes[r],
                      export_particles[r]);
   exchange_cpu += process_cpu_seconds() - cpu_start;
   std::vector<size_t> nodes_from, particles_from;
   const std::vector<ImportedNode> imported_nodes = processes.all_to_all(export_nodes, &nodes_from);
   const std::vector<ImportedParticle> imported_particles = processes.all_to_all(export_particles, &particles_from);
-  uint64_t bytes = 0;
+  uint64_t bytes = used.size() * sizeof(ImportBox) * uint64_t(R - 1);
   for (int r = 0; r < R; ++r)
-    bytes += send_boxes[size_t(r)].size() * sizeof(ImportBox) + export_nodes[size_t(r)].size() * sizeof(ImportedNode) +
+    bytes += export_nodes[size_t(r)].size() * sizeof(ImportedNode) +
              export_particles[size_t(r)].size() * sizeof(ImportedParticle);
   export_nodes.clear();
   export_particles.clear();

@@ -206,15 +206,13 @@ void Simulation::send_particles(const std::vector<int>& dest) {
   const int me = processes_.rank();
   work_.resize(n, 0);
   if (line_.comoving()) hydro_acc_.resize(ng, Vec3::Zero());
-  std::vector<Vec3> long_acc = gravity_.long_range_acc();
-  std::vector<double> long_pot = gravity_.long_range_pot();
-  const bool held = processes_.any(!long_acc.empty());
+  Beside here = beside_of(hydro_acc_, gravity_);
+  const bool held = processes_.any(!here.long_acc.empty());
   if (held) {
-    long_acc.resize(n, Vec3::Zero());
-    long_pot.resize(n, 0.0);
+    here.long_acc.resize(n, Vec3::Zero());
+    here.long_pot.resize(n, 0.0);
   }
   // Only the leavers travel, as records; the others stay in their arrays.
-  const Beside here{hydro_acc_, long_acc, long_pot};
   std::vector<ParticleRecord> out;
   std::vector<int> to;
   for (size_t i = 0; i < n; ++i)
@@ -258,9 +256,9 @@ void Simulation::send_particles(const std::vector<int>& dest) {
   gather(work_, work, total);
   if (line_.comoving()) gather(hydro_acc_, arrived_side.hydro_acc, gas);
   if (held) {
-    gather(long_acc, arrived_side.long_acc, total);
-    gather(long_pot, arrived_side.long_pot, total);
-    gravity_.restore_long_range(std::move(long_acc), std::move(long_pot));
+    gather(here.long_acc, arrived_side.long_acc, total);
+    gather(here.long_pot, arrived_side.long_pot, total);
+    gravity_.restore_long_range(std::move(here.long_acc), std::move(here.long_pot));
   }
   p.check_consistent();
   now_.resize(gas);
