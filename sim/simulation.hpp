@@ -144,8 +144,10 @@ class Simulation {
   /// After reading a share of the initial conditions or of a checkpoint on each process
   /// (origin_ set), each keeps its domain's particles; a checkpoint's own rows stay.
   void keep_own_domain();
-  /// Moves particles to the owners of their places now, the domains cut by each particle's
-  /// work since the last cut (+1, so that none weighs nothing).
+  /// Cuts the domains afresh, in the cube of every particle now doubled about its centre,
+  /// by each particle's work since the last cut (+1, so that none weighs nothing), and moves
+  /// the particles to their owners. At a synchronisation point out of balance, or at any step
+  /// when a particle has left the cube.
   void redistribute();
   /// Sends the particles that the drift took out of their process's domain to the domain's
   /// owner, the cut kept: a crosser left where it was stretches its process's cells across
