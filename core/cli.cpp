@@ -2,6 +2,9 @@
 
 #include <csignal>
 #include <cstdio>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "error.hpp"
 #include "log.hpp"
@@ -45,6 +48,14 @@ int cli_run(CLI::App& app, int argc, char** argv, const std::function<int()>& bo
   // A file-size limit (ulimit -f) then fails the write, which is reported and cleaned up
   // like a full disk, instead of killing the process mid-file.
   std::signal(SIGXFSZ, SIG_IGN);
+#if defined(__GLIBC__)
+  // Arrays of 128 kB and more in pages of their own, returned to the system when freed.
+  // glibc otherwise raises this threshold after each large free, up to 32 MB, and serves
+  // the arrays of the next steps from a heap whose holes it cannot give back: 100 MB more
+  // resident memory per process in a 10^6-particle run on 2 processes (docs/scaling.md),
+  // and no faster.
+  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+#endif
   for (int k = 1; k < argc; ++k)
     if (std::string(argv[k]) == "--help-params") drop_requirements(app);
   try {

@@ -78,7 +78,8 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
   // Keys listed in the previous tree's order when there is one: between the steps of a
   // run the particles barely move, so that list is almost sorted already.
   const bool rebuild = order_.size() == n;
-  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
+  std::vector<std::pair<uint64_t, uint32_t>>& keyed = keyed_;
+  keyed.resize(n);
 #pragma omp parallel for schedule(static)
   for (size_t k = 0; k < n; ++k) {
     const uint32_t i = rebuild ? order_[k] : static_cast<uint32_t>(k);
@@ -94,12 +95,10 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
   auto class_at = [&](size_t k) { return keyed[k].first >> (3 * kMortonBits); };
 
   order_.resize(n);
-  keys_.resize(n);
   x_.resize(n); y_.resize(n); z_.resize(n); m_.resize(n); h_.resize(n);
   for (size_t k = 0; k < n; ++k) {
     const uint32_t i = keyed[k].second;
     order_[k] = i;
-    keys_[k] = keyed[k].first;
     x_[k] = pos[i][0]; y_[k] = pos[i][1]; z_[k] = pos[i][2];
     m_[k] = mass[i];
     h_[k] = softening_support[i];
@@ -139,7 +138,7 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
     }
     nodes_[0].skip = static_cast<uint32_t>(nodes_.size());
   }
-  std::vector<uint64_t>().swap(keys_);  // only the build reads them; 8 bytes a particle
+  std::vector<std::pair<uint64_t, uint32_t>>().swap(keyed_);  // only the build reads them; 16 bytes a particle
   compute_moments();
 }
 
@@ -154,9 +153,9 @@ void Octree::for_each_octant(uint32_t begin, uint32_t end, int level, F&& f) con
   for (uint32_t octant = 0; octant < 8 && start < end; ++octant) {
     // Keys are sorted, so the particles of each octant are one contiguous run.
     const uint32_t stop = static_cast<uint32_t>(
-        std::partition_point(keys_.begin() + start, keys_.begin() + end,
-                             [&](uint64_t k) { return ((k >> shift) & 7u) <= octant; }) -
-        keys_.begin());
+        std::partition_point(keyed_.begin() + start, keyed_.begin() + end,
+                             [&](const std::pair<uint64_t, uint32_t>& k) { return ((k.first >> shift) & 7u) <= octant; }) -
+        keyed_.begin());
     if (stop > start) f(octant, start, stop);
     start = stop;
   }

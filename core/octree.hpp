@@ -111,7 +111,7 @@ class Octree {
 
   std::vector<OctreeNode> nodes_;
   std::vector<uint32_t> order_;
-  std::vector<uint64_t> keys_;
+  std::vector<std::pair<uint64_t, uint32_t>> keyed_;  ///< during a build: the sorted (key, store index) pairs
   std::vector<double> x_, y_, z_, m_, h_, hs_;
   std::vector<uint8_t> sph_;
   int leaf_size_ = 8;

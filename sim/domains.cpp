@@ -161,15 +161,17 @@ void Simulation::redistribute() {
   // The particles' cube with room to move in, whose cells below the top are those of the
   // particles' cube, which one process builds its tree in (in a periodic box too).
   const KeyCube cube = KeyCube::around(p.pos, 0, processes_).doubled();
-  std::vector<uint64_t> keys(p.size()), weight(p.size());
-  for (size_t i = 0; i < p.size(); ++i) {
-    keys[i] = cube.key(p.pos[i]);
-    weight[i] = 1 + work_[i];
-  }
-  domain_ = Domain::balanced(cube, keys, weight, processes_);
   std::vector<int> dest(p.size());
-  for (size_t i = 0; i < p.size(); ++i) dest[i] = domain_.owner(keys[i]);
-  send_particles(dest);
+  {  // the keys and weights gone before the particles travel
+    std::vector<uint64_t> keys(p.size()), weight(p.size());
+    for (size_t i = 0; i < p.size(); ++i) {
+      keys[i] = cube.key(p.pos[i]);
+      weight[i] = 1 + work_[i];
+    }
+    domain_ = Domain::balanced(cube, keys, weight, processes_);
+    for (size_t i = 0; i < p.size(); ++i) dest[i] = domain_.owner(keys[i]);
+  }
+  send_particles(std::move(dest));
   work_.assign(snap_.particles.size(), 0);  // the next cut weighs the work done from now on
   ++rebalances_;
 }
@@ -196,11 +198,24 @@ void Simulation::send_crossers_to_owners() {
   }
   if (leaving_outside[0] == 0) return;
   ScopedTimer t(timers_.domains);
-  send_particles(dest);
+  send_particles(std::move(dest));
   crossers_sent_ += leaving_outside[0];
 }
 
-void Simulation::send_particles(const std::vector<int>& dest) {
+void Simulation::send_particles(std::vector<int> dest) {
+  // The leavers travel in rounds (Processes:records_per_round, by default an eighth of the
+  // store a process), so that a cut that moves most particles, as the first does from the
+  // file's equal shares, holds records of that many at once, not of every leaver.
+  const int me = processes_.rank();
+  for (;;) {
+    const size_t n = snap_.particles.size();
+    const size_t leaving = size_t(std::count_if(dest.begin(), dest.end(), [me](int d) { return d != me; }));
+    if (!processes_.any(leaving > 0)) return;
+    send_particles_round(dest, records_per_round_ > 0 ? records_per_round_ : std::max<size_t>(4096, n / 8));
+  }
+}
+
+void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
   ParticleStore& p = snap_.particles;
   const size_t n = p.size(), ng = p.count(type_gas);
   const int me = processes_.rank();
@@ -212,11 +227,14 @@ void Simulation::send_particles(const std::vector<int>& dest) {
     here.long_acc.resize(n, Vec3::Zero());
     here.long_pot.resize(n, 0.0);
   }
-  // Only the leavers travel, as records; the others stay in their arrays.
+  // Only the first `batch` leavers travel, as records; the others stay in their arrays,
+  // the later leavers until a later round.
+  std::vector<uint8_t> leaves(n, 0);
   std::vector<ParticleRecord> out;
   std::vector<int> to;
-  for (size_t i = 0; i < n; ++i)
+  for (size_t i = 0; i < n && to.size() < batch; ++i)
     if (dest[i] != me) {
+      leaves[i] = 1;
       out.push_back(record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], me, work_[i]));
       to.push_back(dest[i]);
     }
@@ -232,15 +250,15 @@ void Simulation::send_particles(const std::vector<int>& dest) {
   // The new store in origin order: source[j] >= 0 is a staying particle's old index,
   // -1 - source[j] an arrival's. Gas comes first in both, so the gas is a prefix of it.
   std::vector<int64_t> source;
-  source.reserve(n + in.size());
+  source.reserve(n - to.size() + in.size());
   size_t a = 0, gas = 0;
   for (size_t i = 0; i < n; ++i) {
-    if (dest[i] != me) continue;
+    if (leaves[i]) continue;
     while (a < in.size() && origin[a] < origin_[i]) source.push_back(-1 - int64_t(a++));
     source.push_back(int64_t(i));
   }
   while (a < in.size()) source.push_back(-1 - int64_t(a++));
-  for (size_t i = 0; i < ng; ++i) gas += dest[i] == me;
+  for (size_t i = 0; i < ng; ++i) gas += !leaves[i];
   gas += arrived.count(type_gas);
   auto gather = [&](auto& mine, const auto& theirs, size_t count) {
     std::decay_t<decltype(mine)> v(count);
@@ -254,6 +272,7 @@ void Simulation::send_particles(const std::vector<int>& dest) {
   gather(step_end_, end, total);
   gather(origin_, origin, total);
   gather(work_, work, total);
+  gather(dest, std::vector<int>(in.size(), me), total);  // the arrivals are home
   if (line_.comoving()) gather(hydro_acc_, arrived_side.hydro_acc, gas);
   if (held) {
     gather(here.long_acc, arrived_side.long_acc, total);
@@ -285,7 +304,7 @@ int halo_box_particles(size_t n) { return std::max(32, int(n / 256)); }
 
 HydroStats Simulation::density_on_processes(const std::vector<uint32_t>& gas) {
   ParticleStore& p = snap_.particles;
-  const size_t ng = now_.h.size();
+  const size_t ng = p.count(type_gas);
   const int box_particles = halo_box_particles(p.size());
   // Gas without h yet (foreign initial conditions) starts from its process's mean density.
   const double h_start = ng > 0 ? starting_smoothing_length(p, ng, hydro_.neighbours) : 0;
@@ -295,13 +314,18 @@ HydroStats Simulation::density_on_processes(const std::vector<uint32_t>& gas) {
   // The halo reaches a quarter beyond each box's largest kernel, so that h may grow that
   // much in its iteration; where a kernel ends beyond its box's reach the pass is repeated
   // with every reach grown, as the solution there lacked neighbours.
+  // A repeated pass starts again from the predicted h, which the halo shares with now_.
   double scale = 1.25;
+  std::vector<double> h_predicted(gas.size());
+  for (size_t a = 0; a < gas.size(); ++a) h_predicted[a] = now_.h[gas[a]];
   HydroStats hs;
   for (int attempt = 0;; ++attempt) {
+    if (attempt > 0)
+      for (size_t a = 0; a < gas.size(); ++a) now_.h[gas[a]] = h_predicted[a];
     const std::vector<GasTargetBox> boxes = gas_target_boxes(p, tree_, gas, box_particles, scale, h_in(now_.h));
     halo_.exchange(p, now_, tree_, boxes, false, processes_);
-    if (!gas.empty()) hs = sph_density(halo_.store, halo_.tree, gas, hydro_, frame_, halo_.now);
-    const std::vector<GasTargetBox> needed = gas_target_boxes(p, tree_, gas, box_particles, 1.0, h_in(halo_.now.h));
+    if (!gas.empty()) hs = sph_density(halo_.store, halo_.tree, gas, hydro_, frame_, now_);
+    const std::vector<GasTargetBox> needed = gas_target_boxes(p, tree_, gas, box_particles, 1.0, h_in(now_.h));
     std::vector<double> short_by{1.0};
     for (size_t b = 0; b < boxes.size(); ++b) short_by[0] = std::max(short_by[0], needed[b].radius / boxes[b].radius);
     processes_.max(short_by);
@@ -318,9 +342,6 @@ HydroStats Simulation::density_on_processes(const std::vector<uint32_t>& gas) {
     p.grad_h_omega[i] = halo_.store.grad_h_omega[i];
     p.velocity_divergence[i] = halo_.store.velocity_divergence[i];
     p.velocity_curl[i] = halo_.store.velocity_curl[i];
-    now_.rho[i] = halo_.now.rho[i];
-    now_.h[i] = halo_.now.h[i];
-    now_.omega[i] = halo_.now.omega[i];
   }
   hs.not_converged = processes_.sum(hs.not_converged);
   return hs;
@@ -333,11 +354,11 @@ void Simulation::forces_on_processes(const std::vector<uint32_t>& gas) {
       gas_target_boxes(p, tree_, gas, halo_box_particles(p.size()), 1.0, [&](uint32_t i) { return now_.h[i]; });
   halo_.exchange(p, now_, tree_, boxes, true, processes_);
   bytes_sent_ += halo_.bytes_sent() - before;
-  update_equation_of_state(halo_.now, halo_.store, hydro_);
-  std::vector<Vec3> hydro_acc(frame_.comoving ? halo_.store.size() : 0);
+  update_equation_of_state(now_, halo_.store, hydro_);
+  std::vector<Vec3> hydro_acc(frame_.comoving ? halo_.size() : 0);
   std::vector<uint32_t> pairs;
   if (!gas.empty())
-    sph_forces(halo_.store, halo_.tree, gas, hydro_, frame_, halo_.now, &pairs,
+    sph_forces(halo_.store, halo_.tree, gas, hydro_, frame_, now_, &pairs,
                frame_.comoving ? &hydro_acc : nullptr);
   work_.resize(p.size(), 0);
   for (size_t a = 0; a < gas.size(); ++a) {
@@ -359,7 +380,7 @@ std::vector<Wakeup> Simulation::limit_timesteps_on_processes() {
   const std::vector<Wakeup> halo_woken =
       limit_neighbour_steps(bins,
                             [&](const PairListVisitor& visit) {
-                              for_each_pair_list(halo_.store, halo_.tree, active_gas_, halo_.now.h, visit);
+                              for_each_pair_list(halo_.store, halo_.tree, active_gas_, now_.h, visit);
                             },
                             ends, tick, hydro_.max_level_difference, bins.size());
   for (uint32_t i : active_gas_) p.time_bin[i] = bins[i];

@@ -31,6 +31,20 @@ GhostRecord ghost_record(const ParticleStore& p, const SphState& state, uint32_t
   return g;
 }
 
+/// The halo's store holds what the SPH passes read and write and no more: types, masses,
+/// positions, accelerations and the gas arrays they set. No ids, velocities (the state has
+/// the predicted ones), potentials, bins or u: 50 bytes a particle less than a whole store.
+void size_for_sph(ParticleStore& s, size_t n) {
+  s = ParticleStore{};
+  s.type.assign(n, type_gas);
+  s.mass.resize(n);
+  s.pos.resize(n);
+  s.acc.assign(n, Vec3::Zero());
+  for (auto* a : {&s.density, &s.smoothing_length, &s.grad_h_omega, &s.internal_energy_rate, &s.velocity_divergence,
+                  &s.velocity_curl, &s.signal_velocity})
+    a->assign(n, 0.0);
+}
+
 struct BinRecord {
   int64_t step_end;
   int8_t bin;
@@ -43,9 +57,10 @@ struct WantedBin {
 
 }  // namespace
 
-void GasHalo::exchange(const ParticleStore& p, const SphState& state, Octree& own_tree,
+void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree,
                        const std::vector<GasTargetBox>& mine, bool symmetric, const ProcessGroup& processes) {
-  const size_t ng = state.h.size();
+  const size_t ng = p.count(type_gas);
+  state.resize(ng);  // the ghosts of the last halo off
   const int R = processes.size(), me = processes.rank();
   std::vector<double> support(ng);
   for (size_t i = 0; i < ng; ++i) support[i] = CubicSplineKernel::support * state.h[i];
@@ -92,29 +107,31 @@ void GasHalo::exchange(const ParticleStore& p, const SphState& state, Octree& ow
 
   own_ = ng;
   const size_t n = ng + got.size();
-  store = ParticleStore{};
-  store.resize(n, n);
-  now.resize(n);
-  auto place = [&](size_t i, const GhostRecord& g) {
-    store.type[i] = type_gas;
-    store.mass[i] = g.mass;
-    store.pos[i] = Vec3(g.pos[0], g.pos[1], g.pos[2]);
-    store.velocity_divergence[i] = g.divergence;  // the Balsara switch reads them
-    store.velocity_curl[i] = g.curl;
-    now.v[i] = Vec3(g.v[0], g.v[1], g.v[2]);
-    now.u[i] = g.u;
-    now.rho[i] = g.rho;
-    now.h[i] = g.h;
-    now.omega[i] = g.omega;
-  };
-  for (uint32_t i = 0; i < ng; ++i) place(i, ghost_record(p, state, i));
+  size_for_sph(store, n);
+  state.resize(n);
+  for (uint32_t i = 0; i < ng; ++i) {
+    store.mass[i] = p.mass[i];
+    store.pos[i] = p.pos[i];
+    store.velocity_divergence[i] = p.velocity_divergence[i];  // the Balsara switch reads them
+    store.velocity_curl[i] = p.velocity_curl[i];
+  }
   ghost_index_.resize(got.size());
   ghost_owner_.resize(got.size());
   size_t k = 0;
   for (int r = 0; r < R; ++r)
     for (size_t c = 0; c < from[size_t(r)]; ++c, ++k) {
-      place(ng + k, got[k]);
-      ghost_index_[k] = got[k].index;
+      const GhostRecord& g = got[k];
+      const size_t i = ng + k;
+      store.mass[i] = g.mass;
+      store.pos[i] = Vec3(g.pos[0], g.pos[1], g.pos[2]);
+      store.velocity_divergence[i] = g.divergence;
+      store.velocity_curl[i] = g.curl;
+      state.v[i] = Vec3(g.v[0], g.v[1], g.v[2]);
+      state.u[i] = g.u;
+      state.rho[i] = g.rho;
+      state.h[i] = g.h;
+      state.omega[i] = g.omega;
+      ghost_index_[k] = g.index;
       ghost_owner_[k] = r;
     }
   tree = Octree{};
@@ -122,7 +139,7 @@ void GasHalo::exchange(const ParticleStore& p, const SphState& state, Octree& ow
   if (n == 0) return;  // no gas here, nor any near this process's (absent) targets
   tree.build(store.pos, store.mass, std::vector<double>(n, 0.0));
   std::vector<double> halo_support(n);
-  for (size_t i = 0; i < n; ++i) halo_support[i] = CubicSplineKernel::support * now.h[i];
+  for (size_t i = 0; i < n; ++i) halo_support[i] = CubicSplineKernel::support * state.h[i];
   tree.set_sph_support(halo_support, n);
 }
 

@@ -1,7 +1,7 @@
 // SPH on several processes (issue 15, item 4): the gas one process's SPH passes need. Its
 // own gas comes first, then copies ("ghosts") of the other processes' gas near its targets,
-// in a store and a tree of their own, so that the SPH modules (sph_density, sph_forces)
-// compute on it unchanged. Each process publishes boxes around its active gas, each with
+// in a store and a tree of their own (the state of the own gas shared, the ghosts' appended
+// to it), so that the SPH modules (sph_density, sph_forces) compute on it unchanged. Each process publishes boxes around its active gas, each with
 // the distance within which it needs the others' particles; every process sends the gas of
 // its own that lies that near (for the force pass also the gas whose own kernel reaches a
 // box, as the pair criterion is r < max(2 h_i, 2 h_j)). The time-step limiter's bins go
@@ -37,19 +37,24 @@ std::vector<GasTargetBox> gas_target_boxes(const ParticleStore& p, const Octree&
 
 class GasHalo {
  public:
-  /// Rebuilds the halo: this process's gas (`p` with its current state `state`) and the other
-  /// processes' gas within the radius of one of the boxes each published (`mine` are this
-  /// process's), or with `symmetric` also the gas whose own support 2h reaches one. `own_tree`
-  /// is this process's tree over `p`; its SPH supports are set to 2 state.h.
-  void exchange(const ParticleStore& p, const SphState& state, Octree& own_tree, const std::vector<GasTargetBox>& mine,
+  /// Rebuilds the halo: this process's gas (`p`) and the other processes' gas within the
+  /// radius of one of the boxes each published (`mine` are this process's), or with
+  /// `symmetric` also the gas whose own support 2h reaches one. `state` is the state of this
+  /// process's gas, indexed like `p`; the ghosts' state is appended to it (the entries after
+  /// p's gas, replaced at the next exchange), so that the halo's indices are `state`'s and
+  /// its own gas is not copied. `own_tree` is this process's tree over `p`; its SPH supports
+  /// are set to 2 state.h.
+  void exchange(const ParticleStore& p, SphState& state, Octree& own_tree, const std::vector<GasTargetBox>& mine,
                 bool symmetric, const ProcessGroup& processes);
 
-  /// Own gas [0, own()), ghosts after: positions, masses, div v and |curl v| (`now`: their
-  /// state); the SPH passes write the rest.
+  /// Own gas [0, own()), ghosts after: types, masses, positions, div v and |curl v|, and the
+  /// arrays the SPH passes write; nothing else (no ids, velocities, bins or u: the state
+  /// passed to `exchange` has the predicted velocities and u).
   ParticleStore store;
-  SphState now;
   Octree tree;
   size_t own() const { return own_; }
+  /// Own gas and ghosts (store.size() counts ids, of which the halo holds none).
+  size_t size() const { return store.pos.size(); }
   uint64_t bytes_sent() const { return bytes_sent_; }
 
   /// The bins of the ghosts from their owners (`time_bin`, `step_end` of this process's gas

@@ -41,6 +41,11 @@ void Simulation::declare(Parameters& p) {
                     "synchronisation point where the busiest process did more than (1 + this) times the mean work "
                     "of the last top step (0: at every one)",
              .min = 0.0});
+  p.declare({.section = "Processes", .key = "records_per_round", .type = ParamType::integer, .default_value = "0",
+             .doc = "several processes: particles that move to another process travel in rounds of at most this "
+                    "many a process (256 bytes each), bounding the memory of a cut that moves most of them, as the "
+                    "first does (0: an eighth of the process's particles, at least 4096)",
+             .min = 0.0});
   p.declare({.section = "Restart", .key = "stop_after_steps", .type = ParamType::integer, .default_value = "0",
              .doc = "write a checkpoint and stop after this many steps (0: never); for tests and job limits",
              .min = 0.0});
@@ -67,6 +72,7 @@ Simulation::Simulation(const Parameters& params, const ProcessGroup& processes)
   checkpoint_interval_ = params.real("Restart", "wall_interval_s");
   stop_after_steps_ = params.integer("Restart", "stop_after_steps");
   imbalance_limit_ = params.real("Processes", "imbalance");
+  records_per_round_ = size_t(params.integer("Processes", "records_per_round"));
   file_per_process_ = params.boolean("Output", "file_per_process");
   wall_start_ = now_seconds();
   cpu_start_ = process_cpu_seconds();

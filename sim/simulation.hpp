@@ -155,7 +155,10 @@ class Simulation {
   void send_crossers_to_owners();
   /// Every particle to process dest[i] with all its state; each process's store then in the
   /// order of the whole store.
-  void send_particles(const std::vector<int>& dest);
+  void send_particles(std::vector<int> dest);
+  /// One round of it: the first `batch` particles of this process with dest[i] != rank,
+  /// and `dest` updated to the new store.
+  void send_particles_round(std::vector<int>& dest, size_t batch);
   /// At a synchronisation point: redistributes when the work of the last top step was out
   /// of balance by more than Processes:imbalance (the particles' next bins chosen).
   void rebalance_if_needed();
@@ -186,6 +189,7 @@ class Simulation {
   std::vector<uint64_t> origin_;  ///< several processes: each particle's index in the whole store
   std::vector<uint64_t> work_;    ///< ... each particle's gravity interactions since the last cut
   double imbalance_limit_ = 0.1;
+  size_t records_per_round_ = 0;   ///< Processes:records_per_round (0: automatic)
   bool file_per_process_ = false;  ///< Output:file_per_process
   uint64_t rebalances_ = 0;
   uint64_t crossers_sent_ = 0;  ///< particles sent to the owner of the domain they drifted into
@@ -203,7 +207,7 @@ class Simulation {
   Octree tree_;
   RunOutputs outputs_;
   bool has_gas_ = false;
-  SphState now_;  ///< gas state at the current tick (predicted between kicks)
+  SphState now_;  ///< gas state at the current tick (predicted between kicks); on several processes the halo's ghosts follow the own gas
   Snapshot snap_;
   RunState st_;
   std::vector<int64_t> step_begin_, step_end_;  ///< each particle's current step, in ticks of the segment

@@ -5,6 +5,8 @@
 #  - 2 and 4 processes: every row of energy.csv within 1e-4 of |E_tot| of one process, also
 #    with the domains cut afresh by measured work at every synchronisation point;
 #  - a run stopped and resumed on as many processes: the bits of the uninterrupted run;
+#  - the particles that change process sent in rounds of 50 (Processes:records_per_round):
+#    the bits of the run that sends them at once;
 #  - 4 -> 2, 2 -> 4 and 4 -> 1 processes across a checkpoint: energies within 1e-4 of one
 #    process; the checkpoint of 4 holds each one's rows in rank order (written in pieces);
 #  - a checkpoint of 4 damaged in one process's rows only: all 4 resume from the previous one,
@@ -26,6 +28,7 @@ sim=(-q "$here/../pipelines/king/sim.yml" -P InitialConditions:file=ics.hdf5 -P 
 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=alone
 for np in 1 2 4; do mpi $np "$bin/protogal-sim" "${sim[@]}" -P Output:directory=np$np; done
 mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=recut4 -P Processes:imbalance=0
+mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=rounds4 -P Processes:records_per_round=50
 mpi_stopped 4 25 resume44 "${sim[@]}" && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume44 --restart
 mpi_stopped 4 25 resume42 "${sim[@]}" && mpi 2 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume42 --restart
 mpi_stopped 2 25 resume24 "${sim[@]}" && mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=resume24 --restart
@@ -89,6 +92,9 @@ for d in ("np2", "np4", "recut4", "resume42", "resume24", "resume41"):
     check(f"{d}: every row of energy.csv within 1e-4 of one process (E_tot {de:.1e}, E_kin {dk:.1e} of |E_tot|)",
           ok and de <= 1e-4 and dk <= 1e-4)
 check("4 processes stopped and resumed on 4: the bits of the uninterrupted run", same_bits("np4", "resume44"))
+# The first cut moves about 375 of each process's 500 particles: 8 rounds of 50.
+check("4 processes sending the particles that change process in rounds of 50: the bits of sending them at once",
+      same_bits("np4", "rounds4"))
 check("a checkpoint damaged in rank 2's rows: kept aside, and every process resumed from the one before "
       "with the bits of the uninterrupted run",
       os.path.exists("damaged44/restart/restart.hdf5.damaged") and "previous checkpoint" in open("damaged44.log").read()
