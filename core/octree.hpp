@@ -59,6 +59,8 @@ class Octree {
   /// little enlarged so that the largest coordinate falls inside.
   static void bounding_cube(const double lo[3], const double hi[3], double centre[3], double& side);
   double period() const { return period_; }
+  /// The most particles a leaf holds (the last build's).
+  int leaf_size() const { return leaf_size_; }
   /// Whether a query within `reach` of the box [lo, hi] can meet a periodic image: only
   /// near the faces (or when particles lie outside the box); elsewhere the isolated walk,
   /// which is cheaper, finds the same neighbours.

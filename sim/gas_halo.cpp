@@ -137,7 +137,9 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
   tree = Octree{};
   tree.set_period(own_tree.period());  // ghosts are found at their images near the targets, as own gas is
   if (n == 0) return;  // no gas here, nor any near this process's (absent) targets
-  tree.build(store.pos, store.mass, std::vector<double>(n, 0.0));
+  // Leaves as large as the own tree's: the same groups of targets, and fewer nodes than
+  // leaves of 8.
+  tree.build(store.pos, store.mass, std::vector<double>(n, 0.0), own_tree.leaf_size());
   std::vector<double> halo_support(n);
   for (size_t i = 0; i < n; ++i) halo_support[i] = CubicSplineKernel::support * state.h[i];
   tree.set_sph_support(halo_support, n);
