@@ -39,6 +39,18 @@ void Octree::bounding_cube(const double lo[3], const double hi[3], double centre
 
 void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
                    const std::vector<double>& softening_support, int leaf_size) {
+  build_with(pos, mass, [&](size_t i) { return softening_support[i]; }, leaf_size);
+}
+
+void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
+                   const std::vector<uint8_t>& softening_class, const std::vector<double>& class_support,
+                   int leaf_size) {
+  build_with(pos, mass, [&](size_t i) { return class_support[softening_class[i]]; }, leaf_size);
+}
+
+template <class Support>
+void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>& mass, Support softening_support,
+                        int leaf_size) {
   const size_t n = pos.size();
   if (n == 0) throw std::invalid_argument("Octree::build: no particles");
   if (n >= UINT32_MAX) throw std::invalid_argument("Octree::build: too many particles");
@@ -62,8 +74,8 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
   // go to separate subtrees below the root: every other node then holds one support, so a
   // node inside the softening can act through softened multipoles instead of being opened.
   std::vector<double> supports;
-  for (double h : softening_support)
-    if (std::find(supports.begin(), supports.end(), h) == supports.end()) {
+  for (size_t i = 0; i < n; ++i)
+    if (const double h = softening_support(i); std::find(supports.begin(), supports.end(), h) == supports.end()) {
       supports.push_back(h);
       if (supports.size() > kMaxSofteningClasses) break;
     }
@@ -71,7 +83,7 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
   std::sort(supports.begin(), supports.end());
   auto class_of = [&](size_t i) -> uint32_t {
     if (supports.size() == 1) return 0;
-    return static_cast<uint32_t>(std::lower_bound(supports.begin(), supports.end(), softening_support[i]) -
+    return static_cast<uint32_t>(std::lower_bound(supports.begin(), supports.end(), softening_support(i)) -
                                  supports.begin());
   };
 
@@ -101,7 +113,7 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
     order_[k] = i;
     x_[k] = pos[i][0]; y_[k] = pos[i][1]; z_[k] = pos[i][2];
     m_[k] = mass[i];
-    h_[k] = softening_support[i];
+    h_[k] = softening_support(i);
   }
 
   hs_.assign(n, 0.0);

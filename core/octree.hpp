@@ -40,6 +40,10 @@ class Octree {
   /// (the distance beyond which its force is exactly Newtonian).
   void build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
              const std::vector<double>& softening_support, int leaf_size = 8);
+  /// The same with particle i's support class_support[softening_class[i]], which needs no
+  /// array of every particle's support.
+  void build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
+             const std::vector<uint8_t>& softening_class, const std::vector<double>& class_support, int leaf_size);
   /// Marks the first `n_sph` store particles (the gas) as SPH particles with kernel
   /// supports `sph_support[i]` (= 2h), and updates the node maxima. Call after build()
   /// and whenever smoothing lengths change; the topology is kept.
@@ -100,6 +104,9 @@ class Octree {
   size_t size() const { return order_.size(); }
 
  private:
+  template <class Support>
+  void build_with(const std::vector<Vec3>& pos, const std::vector<double>& mass, Support softening_support,
+                  int leaf_size);
   uint32_t build_node(uint32_t begin, uint32_t end, int level, const double center[3], double half);
   /// Whether the cell of [begin, end) at `level` is a leaf, and the nodes below it and itself.
   bool is_leaf(uint32_t begin, uint32_t end, int level) const;

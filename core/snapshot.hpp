@@ -60,9 +60,11 @@ struct SnapshotSet {
 /// of a multi-file snapshot (GADGET names them BASE.N.hdf5). With `processes` (several), every
 /// process calls it with its own particles and rank 0 writes the one file: each type's
 /// particles of rank 0, then of rank 1, and so on (core/hdf5_pieces), the header rank 0's.
+/// The file's velocities are the store's divided by `velocity_divisor` (a run's velocity
+/// variable written in GADGET's convention), converted one type at a time.
 void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params,
                     bool extra_fields = true, const SnapshotSet* set = nullptr,
-                    const ProcessGroup* processes = nullptr);
+                    const ProcessGroup* processes = nullptr, double velocity_divisor = 1.0);
 
 /// The /Parameters group of our files (cosmology and units under GADGET's names, then
 /// every parameter as Section:key); also used by the group catalogues. `file` is an hid_t.

@@ -120,7 +120,7 @@ void write_header(hid_t file, const Snapshot& snap, const std::array<uint64_t, n
 /// The particle groups into `file` (rank 0's; -1 on the others, which only send theirs).
 void write_particle_groups(hid_t file, const Snapshot& snap, const std::array<uint64_t, num_types>& counts,
                            const std::array<uint64_t, num_types>& in_file, bool extra_fields,
-                           const ProcessGroup& processes) {
+                           const ProcessGroup& processes, double velocity_divisor) {
   const auto& p = snap.particles;
   const auto& u = snap.header.units;
   size_t begin = 0;
@@ -134,7 +134,13 @@ void write_particle_groups(hid_t file, const Snapshot& snap, const std::array<ui
       if (processes.is_root()) write_units(ds.get(), f, u);
     };
     put("Coordinates", packed_doubles(p.pos) + 3 * begin, 3, kCoordinates);
-    put("Velocities", packed_doubles(p.vel) + 3 * begin, 3, kVelocities);
+    if (velocity_divisor == 1.0) {
+      put("Velocities", packed_doubles(p.vel) + 3 * begin, 3, kVelocities);
+    } else {
+      std::vector<double> v(3 * n);
+      for (size_t k = 0; k < 3 * n; ++k) v[k] = packed_doubles(p.vel)[3 * begin + k] / velocity_divisor;
+      put("Velocities", v.data(), 3, kVelocities);
+    }
     put("ParticleIDs", p.id.data() + begin, 1, kIDs);
     put("Masses", p.mass.data() + begin, 1, kMasses);
     if (extra_fields) {
@@ -151,7 +157,8 @@ void write_particle_groups(hid_t file, const Snapshot& snap, const std::array<ui
 }
 
 void write_snapshot_file(const std::string& path, const Snapshot& snap, const Parameters* params,
-                         bool extra_fields, const SnapshotSet* set, const ProcessGroup& processes) {
+                         bool extra_fields, const SnapshotSet* set, const ProcessGroup& processes,
+                         double velocity_divisor) {
   const auto& p = snap.particles;
   p.check_consistent();
   const auto counts = p.counts();
@@ -163,14 +170,14 @@ void write_snapshot_file(const std::string& path, const Snapshot& snap, const Pa
     std::copy(sum.begin(), sum.end(), in_file.begin());
   }
   if (!processes.is_root()) {
-    write_particle_groups(-1, snap, counts, in_file, extra_fields, processes);
+    write_particle_groups(-1, snap, counts, in_file, extra_fields, processes, velocity_divisor);
     return;
   }
   AtomicPath out(path);
   {
     h5::Handle file = h5::create_file(out.temp());
     write_header(file.get(), snap, in_file, set ? set->total : in_file, set ? set->files : 1);
-    write_particle_groups(file.get(), snap, counts, in_file, extra_fields, processes);
+    write_particle_groups(file.get(), snap, counts, in_file, extra_fields, processes, velocity_divisor);
     write_parameters_group(file.get(), snap, params);
     write_config_group(file.get());
     h5::finish_file(file);
@@ -181,9 +188,11 @@ void write_snapshot_file(const std::string& path, const Snapshot& snap, const Pa
 }  // namespace
 
 void write_snapshot(const std::string& path, const Snapshot& snap, const Parameters* params, bool extra_fields,
-                    const SnapshotSet* set, const ProcessGroup* processes) {
+                    const SnapshotSet* set, const ProcessGroup* processes, double velocity_divisor) {
   const ProcessGroup alone;
-  write_named(path, [&] { write_snapshot_file(path, snap, params, extra_fields, set, processes ? *processes : alone); });
+  write_named(path, [&] {
+    write_snapshot_file(path, snap, params, extra_fields, set, processes ? *processes : alone, velocity_divisor);
+  });
 }
 
 }  // namespace protogal

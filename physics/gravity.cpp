@@ -77,10 +77,16 @@ GravityParams GravityParams::from(const Parameters& p, double G) {
   return g;
 }
 
+std::vector<double> Gravity::class_supports(const Frame& frame) const {
+  std::vector<double> h(frame.softening.size());
+  for (size_t c = 0; c < h.size(); ++c) h[c] = kSplineSupportPerPlummer * frame.softening[c];
+  return h;
+}
+
 std::vector<double> Gravity::softening_support(const ParticleStore& p, const Frame& frame) const {
+  const std::vector<double> of_class = class_supports(frame);
   std::vector<double> h(p.size());
-  for (size_t i = 0; i < p.size(); ++i)
-    h[i] = kSplineSupportPerPlummer * frame.softening[p.softening_class[i]];
+  for (size_t i = 0; i < p.size(); ++i) h[i] = of_class[p.softening_class[i]];
   return h;
 }
 
@@ -102,7 +108,7 @@ void Gravity::set_periodic(double box) {
 
 void Gravity::build_tree(Octree& tree, const ParticleStore& p, const Frame& frame) {
   const auto t0 = std::chrono::steady_clock::now();
-  tree.build(p.pos, p.mass, softening_support(p, frame), params_.leaf_size);
+  tree.build(p.pos, p.mass, p.softening_class, class_supports(frame), params_.leaf_size);
   tree.set_period(box_);  // the SPH walks on this tree go through the same faces
   // A compact copy of what the walk reads at every node (one cache line per node).
   const auto& nodes = tree.nodes();

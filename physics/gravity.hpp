@@ -85,6 +85,8 @@ class Gravity {
   /// Softening support radius (2.8 eps) of every particle, from its softening class and the
   /// frame's softening.
   std::vector<double> softening_support(const ParticleStore& p, const Frame& frame) const;
+  /// The same for each softening class (index: ParticleStore::softening_class).
+  std::vector<double> class_supports(const Frame& frame) const;
   /// Checks that every particle type present has a positive softening.
   void check_softening(const ParticleStore& p) const;
   /// Builds `tree` over all particles at their current positions (the integrator owns it;

@@ -32,7 +32,7 @@ struct SphState {
   std::vector<double> u;      ///< specific internal energy
   std::vector<double> rho, h, omega;
   std::vector<double> balsara;///< Balsara factor (1 when the switch is off)
-  std::vector<double> pressure, sound_speed;
+  std::vector<double> sound_speed;
   std::vector<double> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2), for the force loop
   void resize(size_t n);
 };

@@ -1,11 +1,11 @@
 // SPH on several processes (issue 15, item 4): the gas one process's SPH passes need. Its
 // own gas comes first, then copies ("ghosts") of the other processes' gas near its targets,
 // in a store and a tree of their own (the state of the own gas shared, the ghosts' appended
-// to it), so that the SPH modules (sph_density, sph_forces) compute on it unchanged. Each process publishes boxes around its active gas, each with
-// the distance within which it needs the others' particles; every process sends the gas of
-// its own that lies that near (for the force pass also the gas whose own kernel reaches a
-// box, as the pair criterion is r < max(2 h_i, 2 h_j)). The time-step limiter's bins go
-// both ways along the same lists.
+// to it), so that the SPH modules (sph_density, sph_forces) compute on it unchanged. Each
+// process publishes boxes around its active gas, each with the distance within which it
+// needs the others' particles; every process sends the gas of its own that lies that near
+// (for the force pass also the gas whose own kernel reaches a box, as the pair criterion is
+// r < max(2 h_i, 2 h_j)). The time-step limiter's bins go both ways along the same lists.
 #pragma once
 #include <algorithm>
 #include <cmath>

@@ -184,20 +184,27 @@ void Simulation::kick(uint32_t i, double tick0, double tick1) {
 
 template <class Ticks>
 void Simulation::kick_all(const std::vector<uint32_t>& which, Ticks&& ticks) {
-  // The factors first, serially (they fill the cache of integrals), then the kicks in
-  // parallel; the radiated energy is summed in list order, whatever the thread count.
-  std::vector<KickFactors> factors(which.size());
-  for (size_t k = 0; k < which.size(); ++k) {
-    const auto [t0, t1] = ticks(which[k]);
-    factors[k] = line_.kick_factors(t0, t1);
-  }
-  std::vector<double> radiated(which.size());
-  {
-    ScopedTimer t(timers_.kicks);
+  // A block at a time, so that the factors of every particle are never held at once: the
+  // factors first, serially (they fill the cache of integrals), then the kicks in parallel;
+  // the radiated energy is summed in list order, whatever the thread count.
+  constexpr size_t kBlock = 65536;
+  std::vector<KickFactors> factors;
+  std::vector<double> radiated;
+  for (size_t first = 0; first < which.size(); first += kBlock) {
+    const size_t count = std::min(kBlock, which.size() - first);
+    factors.resize(count);
+    radiated.resize(count);
+    for (size_t k = 0; k < count; ++k) {
+      const auto [t0, t1] = ticks(which[first + k]);
+      factors[k] = line_.kick_factors(t0, t1);
+    }
+    {
+      ScopedTimer t(timers_.kicks);
 #pragma omp parallel for schedule(static)
-    for (size_t k = 0; k < which.size(); ++k) radiated[k] = apply_kick(which[k], factors[k]);
+      for (size_t k = 0; k < count; ++k) radiated[k] = apply_kick(which[first + k], factors[k]);
+    }
+    for (double r : radiated) note_radiated(r);
   }
-  for (double r : radiated) note_radiated(r);
 }
 
 double Simulation::kick_internal_energy(uint32_t i, double dt) {
@@ -418,21 +425,16 @@ void Simulation::write_statistics(bool force) {
 }
 
 void Simulation::write_state(const std::string& path, const SnapshotSet* set) {
-  ParticleStore& p = snap_.particles;
-  std::vector<Vec3> w;
   if (line_.comoving()) {
     const double a = scale_factor();
     snap_.header.time = a;
     snap_.header.redshift = 1 / a - 1;
     snap_.header.comoving = true;
-    w = p.vel;  // the file gets GADGET's velocity variable; the run keeps w
-    const double divisor = line_.file_velocity_divisor();
-    for (auto& v : p.vel) v /= divisor;
   } else {
     snap_.header.time = time();
   }
-  write_snapshot(path, snap_, &params_, true, set, set ? nullptr : &processes_);
-  if (line_.comoving()) p.vel = std::move(w);
+  // The file gets GADGET's velocity variable; the run keeps w.
+  write_snapshot(path, snap_, &params_, true, set, set ? nullptr : &processes_, line_.file_velocity_divisor());
 }
 
 void Simulation::write_output() {

@@ -359,7 +359,8 @@ TEST(Sph, PeriodicLatticeIsUniformThroughTheFaces) {
   EXPECT_LT(*hi / *lo - 1, 1e-9);
   EXPECT_REL_NEAR(g.p.density[0], 1.0, 0.01);
   g.forces();
-  const double scale = g.now.pressure[0] / g.p.density[0] / (2 * g.p.smoothing_length[0]);  // P / (rho 2h)
+  const double pressure = g.now.p_over_rho2[0] * g.now.omega[0] * g.now.rho[0] * g.now.rho[0];
+  const double scale = pressure / g.p.density[0] / (2 * g.p.smoothing_length[0]);  // P / (rho 2h)
   double worst = 0;
   for (const auto& a : g.p.acc) worst = std::max(worst, a.norm() / scale);
   EXPECT_LT(worst, 1e-10);

@@ -66,10 +66,10 @@ void update_equation_of_state(SphState& now, const ParticleStore& p, const Hydro
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
     const double uu = std::max(now.u[i], 0.0);
-    now.pressure[i] = (prm.gamma - 1) * now.rho[i] * uu;
+    const double pressure = (prm.gamma - 1) * now.rho[i] * uu;
     now.sound_speed[i] = std::sqrt(prm.gamma * (prm.gamma - 1) * uu);
     now.hinv[i] = 1.0 / now.h[i];
-    now.p_over_rho2[i] = now.pressure[i] / (now.omega[i] * now.rho[i] * now.rho[i]);
+    now.p_over_rho2[i] = pressure / (now.omega[i] * now.rho[i] * now.rho[i]);
     if (prm.balsara) {
       const double div = std::fabs(p.velocity_divergence[i]), curl = p.velocity_curl[i];
       const double denom = div + curl + 1e-4 * now.sound_speed[i] / std::max(now.h[i], 1e-300);

@@ -41,7 +41,8 @@ struct HydroParams : SphDensityParams {
   static HydroParams from(const Parameters& p);
 };
 
-/// P and c from rho and u (ideal gas) in `now`, and the Balsara factors from the store.
+/// c, 1/h and P/(Omega rho^2) from rho, u and h (ideal gas) in `now`, and the Balsara factors
+/// from the store.
 void update_equation_of_state(SphState& now, const ParticleStore& p, const HydroParams& prm);
 
 /// Adds the hydrodynamic acceleration to p.acc and sets du/dt and the signal velocity for
