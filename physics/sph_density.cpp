@@ -229,6 +229,11 @@ void SphState::resize(size_t n) {
   for (auto* a : {&u, &rho, &h, &omega, &balsara, &sound_speed, &hinv, &p_over_rho2}) a->resize(n);
 }
 
+void SphState::reserve(size_t n) {
+  v.reserve(n);
+  for (auto* a : {&u, &rho, &h, &omega, &balsara, &sound_speed, &hinv, &p_over_rho2}) a->reserve(n);
+}
+
 std::vector<std::vector<uint32_t>> sph_target_groups(const Octree& tree, const std::vector<uint32_t>& active_gas) {
   std::vector<uint8_t> flag(tree.size(), 0);
   std::vector<uint32_t> pos_of(tree.size());

@@ -35,6 +35,8 @@ struct SphState {
   std::vector<double> sound_speed;
   std::vector<double> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2), for the force loop
   void resize(size_t n);
+  /// Room for exactly n entries (a growing resize alone may double every array).
+  void reserve(size_t n);
 };
 
 struct HydroStats {

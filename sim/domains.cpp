@@ -280,6 +280,9 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
     gravity_.restore_long_range(std::move(here.long_acc), std::move(here.long_pot));
   }
   p.check_consistent();
+  // Sized afresh (predict_gas fills it before it is read): shrunk in place, it would keep
+  // the room of the larger share of gas a process read from the file.
+  now_ = SphState{};
   now_.resize(gas);
 }
 

@@ -108,6 +108,7 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
   own_ = ng;
   const size_t n = ng + got.size();
   size_for_sph(store, n);
+  state.reserve(n);  // the ghosts appended without doubling the arrays of the own gas
   state.resize(n);
   for (uint32_t i = 0; i < ng; ++i) {
     store.mass[i] = p.mass[i];
