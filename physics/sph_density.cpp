@@ -226,12 +226,12 @@ double starting_smoothing_length(const ParticleStore& p, size_t n_gas, double ne
 
 void SphState::resize(size_t n) {
   v.resize(n);
-  for (auto* a : {&u, &rho, &h, &omega, &balsara, &sound_speed, &hinv, &p_over_rho2}) a->resize(n);
+  for (auto* a : scalars()) a->resize(n);
 }
 
 void SphState::reserve(size_t n) {
   v.reserve(n);
-  for (auto* a : {&u, &rho, &h, &omega, &balsara, &sound_speed, &hinv, &p_over_rho2}) a->reserve(n);
+  for (auto* a : scalars()) a->reserve(n);
 }
 
 std::vector<std::vector<uint32_t>> sph_target_groups(const Octree& tree, const std::vector<uint32_t>& active_gas) {

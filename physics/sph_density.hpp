@@ -9,6 +9,7 @@
 // Comoving frames: positions, h and rho are comoving, the velocities w = a^2 dx/dt, and
 // pairs use the physical relative velocity (w_i - w_j)/a + a H (x_i - x_j).
 #pragma once
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -37,6 +38,11 @@ struct SphState {
   void resize(size_t n);
   /// Room for exactly n entries (a growing resize alone may double every array).
   void reserve(size_t n);
+
+ private:
+  std::array<std::vector<double>*, 8> scalars() {
+    return {&u, &rho, &h, &omega, &balsara, &sound_speed, &hinv, &p_over_rho2};
+  }
 };
 
 struct HydroStats {
