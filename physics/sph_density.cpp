@@ -15,7 +15,7 @@ constexpr int kSphGroup = 32;   // targets sharing one tree walk
 constexpr double kReach = 1.1;  // candidates gathered to 1.1 x the support, so h may grow 10% without a new walk
 
 /// Neighbours of one target as columns (so the sums over them vectorise): offsets
-/// x_j - x_i, distance, mass and store index; the first `n` entries are in use.
+/// x_j - x_i, distance, mass and index (SphNeighbours); the first `n` entries are in use.
 struct NeighbourColumns {
   std::vector<double> dx, dy, dz, r, m;
   std::vector<uint32_t> j;
@@ -47,17 +47,13 @@ struct NeighbourColumns {
 
 class NeighbourGather {
  public:
-  NeighbourGather(const Octree& tree, const ParticleStore& p) : tree_(tree), p_(p) {}
+  explicit NeighbourGather(const SphNeighbours& trees) : trees_(trees) {}
 
   /// The candidates within `radius` of the group's bounding box (absolute positions, at
   /// their images near the group in a periodic box).
   void collect(const double lo[3], const double hi[3], double radius, NeighbourColumns& nb) {
     group_radius_ = radius;
-    candidates_.n = 0;
-    const auto& order = tree_.order();
-    tree_.for_each_sph_near_box(lo, hi, radius, false, [&](uint32_t k, double x, double y, double z) {
-      candidates_.push(x, y, z, p_.mass[order[k]], order[k]);
-    });
+    trees_.gather(lo, hi, radius, false, candidates_);
     nb.reserve(candidates_.n);
   }
 
@@ -68,9 +64,9 @@ class NeighbourGather {
     nb.n = 0;
     if (radius <= group_radius_) {
       const double r2max = radius * radius;
-      const double *CX = candidates_.dx.data(), *CY = candidates_.dy.data(), *CZ = candidates_.dz.data(),
-                   *CM = candidates_.m.data();
-      const uint32_t* CJ = candidates_.j.data();
+      const double *CX = candidates_.x.data(), *CY = candidates_.y.data(), *CZ = candidates_.z.data(),
+                   *CM = candidates_.mass.data();
+      const uint32_t* CJ = candidates_.index.data();
       double *NX = nb.dx.data(), *NY = nb.dy.data(), *NZ = nb.dz.data(), *NM = nb.m.data();
       uint32_t* NJ = nb.j.data();
       size_t n = 0;
@@ -85,10 +81,7 @@ class NeighbourGather {
       }
       nb.n = n;
     } else {
-      const auto& order = tree_.order();
-      tree_.for_each_sph_in_ball(c, radius, [&](uint32_t k, double, const double* d) {
-        nb.push(d[0], d[1], d[2], p_.mass[order[k]], order[k]);
-      });
+      trees_.in_ball(c, radius, [&](uint32_t j, double, const double* d, double m) { nb.push(d[0], d[1], d[2], m, j); });
     }
     nb.set_distances();
   }
@@ -96,9 +89,8 @@ class NeighbourGather {
   double group_radius() const { return group_radius_; }
 
  private:
-  const Octree& tree_;
-  const ParticleStore& p_;
-  NeighbourColumns candidates_;
+  const SphNeighbours& trees_;
+  SphCandidates candidates_;
   double group_radius_ = 0;
 };
 
@@ -261,7 +253,7 @@ void bounding_box(const ParticleStore& p, const std::vector<uint32_t>& members, 
 }
 
 HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_t>& active_gas,
-                       const SphDensityParams& prm, const Frame& frame, SphState& now) {
+                       const SphDensityParams& prm, const Frame& frame, SphState& now, const Octree* ghosts) {
   const size_t n_gas = p.count(type_gas);
   const double h_min = prm.min_h_over_softening * frame.softening[type_gas];
   uint64_t iterations = 0, failures = 0;
@@ -272,10 +264,11 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
   const double h_start = starting_smoothing_length(p, n_gas, prm.neighbours);
   const auto groups = sph_target_groups(tree, active_gas);
   const double* vel = packed_doubles(now.v);
+  const SphNeighbours trees(tree, ghosts, uint32_t(n_gas));
 
 #pragma omp parallel reduction(+ : iterations, failures)
   {
-    NeighbourGather gather(tree, p);
+    NeighbourGather gather(trees);
     NeighbourColumns nb;
 #pragma omp for schedule(dynamic, 2)
     for (size_t gi = 0; gi < groups.size(); ++gi) {

@@ -17,6 +17,7 @@
 #include "frame.hpp"
 #include "octree.hpp"
 #include "particles.hpp"
+#include "sph_neighbours.hpp"
 
 namespace protogal {
 
@@ -62,17 +63,21 @@ double starting_smoothing_length(const ParticleStore& p, size_t n_gas, double ne
 
 /// Solves h and rho for the listed gas particles (store indices < n_gas) with the tree's
 /// current positions; sets density, smoothing_length, grad-h Omega, div v and |curl v|
-/// in the store and in `now`. `now.h` of other particles is used for their supports.
+/// in the store and in `now`. `now.h` of other particles is used for their supports. On
+/// several processes `ghosts` is the tree of the other processes' gas near the targets,
+/// whose state follows p's gas in `now` (SphNeighbours); it is not changed.
 HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_t>& active_gas,
-                       const SphDensityParams& prm, const Frame& frame, SphState& now);
+                       const SphDensityParams& prm, const Frame& frame, SphState& now,
+                       const Octree* ghosts = nullptr);
 
 /// Visits SPH pair-neighbour lists (sim/hydro finds them, the time-step limiter reads
 /// them), possibly from several threads at once.
 struct PairListVisitor {
-  /// visit(i, list, n) for each listed particle i, with `list` the store indices of its n neighbours.
+  /// visit(i, list, n) for each listed particle i, with `list` the indices of its n
+  /// neighbours (SphNeighbours: store indices, then on several processes the ghosts').
   std::function<void(uint32_t i, const uint32_t* list, size_t n)> visit;
   /// Optional: whether a group of listed particles (store indices) may go unvisited, given
-  /// the store indices of every particle that can be a neighbour of one of them (a
+  /// the indices of every particle that can be a neighbour of one of them (a
   /// superset of their lists); the lists themselves then need not be found.
   std::function<bool(const std::vector<uint32_t>& members, const std::vector<uint32_t>& candidates)> skip_group;
 };

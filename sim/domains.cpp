@@ -327,7 +327,7 @@ HydroStats Simulation::density_on_processes(const std::vector<uint32_t>& gas) {
       for (size_t a = 0; a < gas.size(); ++a) now_.h[gas[a]] = h_predicted[a];
     const std::vector<GasTargetBox> boxes = gas_target_boxes(p, tree_, gas, box_particles, scale, h_in(now_.h));
     halo_.exchange(p, now_, tree_, boxes, false, processes_);
-    if (!gas.empty()) hs = sph_density(halo_.store, halo_.tree, gas, hydro_, frame_, now_);
+    if (!gas.empty()) hs = sph_density(p, tree_, gas, hydro_, frame_, now_, &halo_.tree);
     const std::vector<GasTargetBox> needed = gas_target_boxes(p, tree_, gas, box_particles, 1.0, h_in(now_.h));
     std::vector<double> short_by{1.0};
     for (size_t b = 0; b < boxes.size(); ++b) short_by[0] = std::max(short_by[0], needed[b].radius / boxes[b].radius);
@@ -338,13 +338,6 @@ HydroStats Simulation::density_on_processes(const std::vector<uint32_t>& gas) {
                                            "the smoothing lengths (by %.3g) after %d attempts", time(), short_by[0],
                                            attempt + 1));
     scale *= 1.1 * short_by[0];
-  }
-  for (uint32_t i : gas) {
-    p.density[i] = halo_.store.density[i];
-    p.smoothing_length[i] = halo_.store.smoothing_length[i];
-    p.grad_h_omega[i] = halo_.store.grad_h_omega[i];
-    p.velocity_divergence[i] = halo_.store.velocity_divergence[i];
-    p.velocity_curl[i] = halo_.store.velocity_curl[i];
   }
   hs.not_converged = processes_.sum(hs.not_converged);
   return hs;
@@ -357,21 +350,14 @@ void Simulation::forces_on_processes(const std::vector<uint32_t>& gas) {
       gas_target_boxes(p, tree_, gas, halo_box_particles(p.size()), 1.0, [&](uint32_t i) { return now_.h[i]; });
   halo_.exchange(p, now_, tree_, boxes, true, processes_);
   bytes_sent_ += halo_.bytes_sent() - before;
-  update_equation_of_state(now_, halo_.store, hydro_);
-  std::vector<Vec3> hydro_acc(frame_.comoving ? halo_.size() : 0);
+  const size_t own = halo_.own();
+  update_equation_of_state(now_, 0, own, p.velocity_divergence.data(), p.velocity_curl.data(), hydro_);
+  update_equation_of_state(now_, own, halo_.size() - own, halo_.divergence.data(), halo_.curl.data(), hydro_);
   std::vector<uint32_t> pairs;
   if (!gas.empty())
-    sph_forces(halo_.store, halo_.tree, gas, hydro_, frame_, now_, &pairs,
-               frame_.comoving ? &hydro_acc : nullptr);
+    sph_forces(p, halo_.neighbours(tree_), gas, hydro_, frame_, now_, &pairs, frame_.comoving ? &hydro_acc_ : nullptr);
   work_.resize(p.size(), 0);
-  for (size_t a = 0; a < gas.size(); ++a) {
-    const uint32_t i = gas[a];
-    p.acc[i] += halo_.store.acc[i];
-    p.internal_energy_rate[i] = halo_.store.internal_energy_rate[i];
-    p.signal_velocity[i] = halo_.store.signal_velocity[i];
-    if (frame_.comoving) hydro_acc_[i] = hydro_acc[i];
-    work_[i] += pairs[a];  // SPH's share of the work the domains are cut by
-  }
+  for (size_t a = 0; a < gas.size(); ++a) work_[gas[a]] += pairs[a];  // SPH's share of the work the domains are cut by
 }
 
 std::vector<Wakeup> Simulation::limit_timesteps_on_processes() {
@@ -383,7 +369,7 @@ std::vector<Wakeup> Simulation::limit_timesteps_on_processes() {
   const std::vector<Wakeup> halo_woken =
       limit_neighbour_steps(bins,
                             [&](const PairListVisitor& visit) {
-                              for_each_pair_list(halo_.store, halo_.tree, active_gas_, now_.h, visit);
+                              for_each_pair_list(p, halo_.neighbours(tree_), active_gas_, now_.h, visit);
                             },
                             ends, tick, hydro_.max_level_difference, bins.size());
   for (uint32_t i : active_gas_) p.time_bin[i] = bins[i];

@@ -31,20 +31,6 @@ GhostRecord ghost_record(const ParticleStore& p, const SphState& state, uint32_t
   return g;
 }
 
-/// The halo's store holds what the SPH passes read and write and no more: types, masses,
-/// positions, accelerations and the gas arrays they set. No ids, velocities (the state has
-/// the predicted ones), potentials, bins or u: 50 bytes a particle less than a whole store.
-void size_for_sph(ParticleStore& s, size_t n) {
-  s = ParticleStore{};
-  s.type.assign(n, type_gas);
-  s.mass.resize(n);
-  s.pos.resize(n);
-  s.acc.assign(n, Vec3::Zero());
-  for (auto* a : {&s.density, &s.smoothing_length, &s.grad_h_omega, &s.internal_energy_rate, &s.velocity_divergence,
-                  &s.velocity_curl, &s.signal_velocity})
-    a->assign(n, 0.0);
-}
-
 struct BinRecord {
   int64_t step_end;
   int8_t bin;
@@ -106,27 +92,24 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
   const std::vector<GhostRecord> got = processes.all_to_all(out, &from);
 
   own_ = ng;
-  const size_t n = ng + got.size();
-  size_for_sph(store, n);
+  const size_t n_ghosts = got.size(), n = ng + n_ghosts;
   state.reserve(n);  // the ghosts appended without doubling the arrays of the own gas
   state.resize(n);
-  for (uint32_t i = 0; i < ng; ++i) {
-    store.mass[i] = p.mass[i];
-    store.pos[i] = p.pos[i];
-    store.velocity_divergence[i] = p.velocity_divergence[i];  // the Balsara switch reads them
-    store.velocity_curl[i] = p.velocity_curl[i];
-  }
-  ghost_index_.resize(got.size());
-  ghost_owner_.resize(got.size());
+  std::vector<Vec3> pos(n_ghosts);
+  std::vector<double> mass(n_ghosts);
+  divergence.resize(n_ghosts);
+  curl.resize(n_ghosts);
+  ghost_index_.resize(n_ghosts);
+  ghost_owner_.resize(n_ghosts);
   size_t k = 0;
   for (int r = 0; r < R; ++r)
     for (size_t c = 0; c < from[size_t(r)]; ++c, ++k) {
       const GhostRecord& g = got[k];
       const size_t i = ng + k;
-      store.mass[i] = g.mass;
-      store.pos[i] = Vec3(g.pos[0], g.pos[1], g.pos[2]);
-      store.velocity_divergence[i] = g.divergence;
-      store.velocity_curl[i] = g.curl;
+      pos[k] = Vec3(g.pos[0], g.pos[1], g.pos[2]);
+      mass[k] = g.mass;
+      divergence[k] = g.divergence;
+      curl[k] = g.curl;
       state.v[i] = Vec3(g.v[0], g.v[1], g.v[2]);
       state.u[i] = g.u;
       state.rho[i] = g.rho;
@@ -137,13 +120,12 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
     }
   tree = Octree{};
   tree.set_period(own_tree.period());  // ghosts are found at their images near the targets, as own gas is
-  if (n == 0) return;  // no gas here, nor any near this process's (absent) targets
-  // Leaves as large as the own tree's: the same groups of targets, and fewer nodes than
-  // leaves of 8.
-  tree.build(store.pos, store.mass, std::vector<double>(n, 0.0), own_tree.leaf_size());
-  std::vector<double> halo_support(n);
-  for (size_t i = 0; i < n; ++i) halo_support[i] = CubicSplineKernel::support * state.h[i];
-  tree.set_sph_support(halo_support, n);
+  if (n_ghosts == 0) return;
+  // Leaves as large as the own tree's; the tree keeps the positions and masses it needs.
+  tree.build(pos, mass, std::vector<double>(n_ghosts, 0.0), own_tree.leaf_size());
+  std::vector<double> ghost_support(n_ghosts);
+  for (size_t g = 0; g < n_ghosts; ++g) ghost_support[g] = CubicSplineKernel::support * state.h[ng + g];
+  tree.set_sph_support(ghost_support, n_ghosts);
 }
 
 void GasHalo::bins_of_ghosts(const std::vector<int8_t>& time_bin, const std::vector<int64_t>& step_end,

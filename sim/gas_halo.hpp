@@ -1,7 +1,7 @@
 // SPH on several processes (issue 15, item 4): the gas one process's SPH passes need. Its
-// own gas comes first, then copies ("ghosts") of the other processes' gas near its targets,
-// in a store and a tree of their own (the state of the own gas shared, the ghosts' appended
-// to it), so that the SPH modules (sph_density, sph_forces) compute on it unchanged. Each
+// own gas, in its store and tree, and copies ("ghosts") of the other processes' gas near its
+// targets, in a tree of their own, their state appended to the own gas's: the SPH modules
+// (sph_density, sph_forces) find neighbours in both trees (SphNeighbours). Each
 // process publishes boxes around its active gas, each with the distance within which it
 // needs the others' particles; every process sends the gas of its own that lies that near
 // (for the force pass also the gas whose own kernel reaches a box, as the pair criterion is
@@ -47,14 +47,16 @@ class GasHalo {
   void exchange(const ParticleStore& p, SphState& state, Octree& own_tree, const std::vector<GasTargetBox>& mine,
                 bool symmetric, const ProcessGroup& processes);
 
-  /// Own gas [0, own()), ghosts after: types, masses, positions, div v and |curl v|, and the
-  /// arrays the SPH passes write; nothing else (no ids, velocities, bins or u: the state
-  /// passed to `exchange` has the predicted velocities and u).
-  ParticleStore store;
+  /// The ghosts' tree: its store index g is the halo index own() + g.
   Octree tree;
+  /// The ghosts' div v and |curl v| (their Balsara factors), by ghost.
+  std::vector<double> divergence, curl;
+  /// The own gas, the halo indices [0, own()) (the store's gas); the ghosts follow.
   size_t own() const { return own_; }
-  /// Own gas and ghosts (store.size() counts ids, of which the halo holds none).
-  size_t size() const { return store.pos.size(); }
+  /// Own gas and ghosts.
+  size_t size() const { return own_ + ghost_index_.size(); }
+  /// Where the SPH passes find neighbours: the own tree (over p) and the ghosts'.
+  SphNeighbours neighbours(const Octree& own_tree) const { return {own_tree, &tree, uint32_t(own_)}; }
   uint64_t bytes_sent() const { return bytes_sent_; }
 
   /// The bins of the ghosts from their owners (`time_bin`, `step_end` of this process's gas

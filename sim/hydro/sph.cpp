@@ -1,10 +1,8 @@
 #include "sph.hpp"
 
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <cmath>
-#include <type_traits>
 
 #include "error.hpp"
 #include "kernel.hpp"
@@ -61,18 +59,19 @@ HydroParams HydroParams::from(const Parameters& p) {
   return h;
 }
 
-void update_equation_of_state(SphState& now, const ParticleStore& p, const HydroParams& prm) {
-  const size_t n = now.rho.size();
+void update_equation_of_state(SphState& now, size_t first, size_t n, const double* divergence, const double* curl,
+                              const HydroParams& prm) {
 #pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t k = 0; k < n; ++k) {
+    const size_t i = first + k;
     const double uu = std::max(now.u[i], 0.0);
     const double pressure = (prm.gamma - 1) * now.rho[i] * uu;
     now.sound_speed[i] = std::sqrt(prm.gamma * (prm.gamma - 1) * uu);
     now.hinv[i] = 1.0 / now.h[i];
     now.p_over_rho2[i] = pressure / (now.omega[i] * now.rho[i] * now.rho[i]);
     if (prm.balsara) {
-      const double div = std::fabs(p.velocity_divergence[i]), curl = p.velocity_curl[i];
-      const double denom = div + curl + 1e-4 * now.sound_speed[i] / std::max(now.h[i], 1e-300);
+      const double div = std::fabs(divergence[k]);
+      const double denom = div + curl[k] + 1e-4 * now.sound_speed[i] / std::max(now.h[i], 1e-300);
       now.balsara[i] = denom > 0 ? div / denom : 1.0;
     } else {
       now.balsara[i] = 1.0;
@@ -82,79 +81,56 @@ void update_equation_of_state(SphState& now, const ParticleStore& p, const Hydro
 
 namespace {
 
-/// The walk the force pass and the pair lists share: for each group of targets one tree
-/// walk gathers candidates (in a periodic box near the faces, with the image positions near
-/// the group), then body(i, kPeriodic, candidates, images, partners, n) is called for each
-/// target i with partners[0, n) its pair neighbours, r < max(2 h_i, 2 h_j): store indices,
-/// or periodic, candidate slots; unless skip(members, candidates) says the group may be left
-/// out. Targets are visited from several threads at once.
+/// The walk the force pass and the pair lists share: for each group of targets one walk
+/// gathers candidates, then body(i, candidates, partners, n) is called for each target i
+/// with partners[0, n) the candidate slots of its pair neighbours, r < max(2 h_i, 2 h_j)
+/// (near the faces of a periodic box a neighbour may fill several slots, one an image);
+/// unless skip(members, candidates) says the group may be left out. Targets are
+/// visited from several threads at once.
 template <class Skip, class Body>
-void walk_pair_neighbours(const ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+void walk_pair_neighbours(const ParticleStore& p, const SphNeighbours& trees, const std::vector<uint32_t>& active_gas,
                           const std::vector<double>& h, Skip&& skip, Body&& body) {
-  const auto groups = sph_target_groups(tree, active_gas);
-  // Raw columns: the compiler cannot tell that the pair list does not alias them.
-  const double *X = tree.x().data(), *Y = tree.y().data(), *Z = tree.z().data(), *HS = tree.sph_support().data();
-  const uint32_t* order_of = tree.order().data();
+  const auto groups = sph_target_groups(trees.own(), active_gas);
 #pragma omp parallel
   {
-    std::vector<uint32_t> candidates, partners;
-    std::array<std::vector<double>, 3> images;  // periodic: the candidates' image positions
+    SphCandidates candidates;
+    std::vector<uint32_t> partners;
 #pragma omp for schedule(dynamic, 2)
     for (size_t gi = 0; gi < groups.size(); ++gi) {
       const auto& members = groups[gi];
       double lo[3], hi[3], hmax = 0;
       bounding_box(p, members, lo, hi);
       for (uint32_t i : members) hmax = std::max(hmax, h[i]);
-      // A group away from the faces of a periodic box meets no image: candidates are tree
-      // positions and pairs read the store's. Near the faces (kPeriodic) each candidate
-      // comes with the position of its image near the group, so every pair is a
-      // nearest-image pair (and a kernel wider than half the box meets all it covers).
-      const double radius = Kernel::support * hmax;
-      auto group_pairs = [&](auto periodic) {
-        constexpr bool kPeriodic = decltype(periodic)::value;
-        candidates.clear();
-        for (auto& v : images) v.clear();
-        tree.for_each_sph_near_box(lo, hi, radius, true, [&](uint32_t k, double x, double y, double z) {
-          candidates.push_back(k);
-          if constexpr (kPeriodic) {
-            images[0].push_back(x);
-            images[1].push_back(y);
-            images[2].push_back(z);
-          }
-        });
-        if (skip(members, candidates)) return;
-        partners.resize(candidates.size());
-        const double *IX = images[0].data(), *IY = images[1].data(), *IZ = images[2].data();
-        for (uint32_t i : members) {
-          const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
-          const double Hi2 = (Kernel::support * h[i]) * (Kernel::support * h[i]);
-          // The pairs without branches: whether a candidate is inside either kernel is
-          // unpredictable.
-          size_t n_pairs = 0;
-          uint32_t* out = partners.data();
-          for (size_t q = 0; q < candidates.size(); ++q) {
-            const uint32_t k = candidates[q];
-            const double dx = c[0] - (kPeriodic ? IX[q] : X[k]), dy = c[1] - (kPeriodic ? IY[q] : Y[k]),
-                         dz = c[2] - (kPeriodic ? IZ[q] : Z[k]);
-            const double r2 = dx * dx + dy * dy + dz * dz;
-            const uint32_t j = order_of[k];
-            out[n_pairs] = kPeriodic ? uint32_t(q) : j;
-            n_pairs += (r2 < std::max(Hi2, HS[k] * HS[k])) & (j != i);
-          }
-          body(i, periodic, candidates, images, partners, n_pairs);
+      trees.gather(lo, hi, Kernel::support * hmax, true, candidates);
+      if (skip(members, candidates)) continue;
+      partners.resize(candidates.n);
+      // Raw columns: the compiler cannot tell that the pair list does not alias them.
+      const double *X = candidates.x.data(), *Y = candidates.y.data(), *Z = candidates.z.data(),
+                   *HS = candidates.support.data();
+      const uint32_t* J = candidates.index.data();
+      const size_t n = candidates.n;
+      for (uint32_t i : members) {
+        const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
+        const double Hi2 = (Kernel::support * h[i]) * (Kernel::support * h[i]);
+        // The pairs without branches: whether a candidate is inside either kernel is
+        // unpredictable.
+        size_t n_pairs = 0;
+        uint32_t* out = partners.data();
+        for (size_t q = 0; q < n; ++q) {
+          const double dx = c[0] - X[q], dy = c[1] - Y[q], dz = c[2] - Z[q];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          out[n_pairs] = uint32_t(q);
+          n_pairs += (r2 < std::max(Hi2, HS[q] * HS[q])) & (J[q] != i);
         }
-      };
-      if (tree.needs_images(lo, hi, tree.sph_reach(radius, true)))
-        group_pairs(std::true_type{});
-      else
-        group_pairs(std::false_type{});
+        body(i, candidates, partners, n_pairs);
+      }
     }
   }
 }
 
 }  // namespace
 
-HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::vector<uint32_t>& active_gas,
                       const HydroParams& prm, const Frame& frame, const SphState& now,
                       std::vector<uint32_t>* pair_counts, std::vector<Vec3>* hydro_acc) {
   const double vfac = frame.velocity_factor(), hubble_flow = frame.hubble_flow();
@@ -164,19 +140,17 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
     slot.assign(p.count(type_gas), -1);
     for (size_t a = 0; a < active_gas.size(); ++a) slot[active_gas[a]] = static_cast<int32_t>(a);
   }
-  const uint32_t* order_of = tree.order().data();
-  const double *pos = packed_doubles(p.pos), *vel = packed_doubles(now.v);
+  const double* vel = packed_doubles(now.v);
   const double *hinv = now.hinv.data(), *hsm = now.h.data(), *rho = now.rho.data(), *sound = now.sound_speed.data(),
-               *balsara = now.balsara.data(), *p_over_rho2 = now.p_over_rho2.data(), *mass = p.mass.data();
+               *balsara = now.balsara.data(), *p_over_rho2 = now.p_over_rho2.data();
   std::atomic<uint64_t> pairs{0};
-  auto every_group = [](const std::vector<uint32_t>&, const std::vector<uint32_t>&) { return false; };
-  walk_pair_neighbours(p, tree, active_gas, now.h, every_group, [&](uint32_t i, auto periodic,
-                                                                    const std::vector<uint32_t>& candidates,
-                                                                    const std::array<std::vector<double>, 3>& images,
-                                                                    const std::vector<uint32_t>& partners,
-                                                                    size_t n_pairs) {
-    constexpr bool kPeriodic = decltype(periodic)::value;
-    const double *IX = images[0].data(), *IY = images[1].data(), *IZ = images[2].data();
+  auto every_group = [](const std::vector<uint32_t>&, const SphCandidates&) { return false; };
+  walk_pair_neighbours(p, trees, active_gas, now.h, every_group, [&](uint32_t i, const SphCandidates& candidates,
+                                                                     const std::vector<uint32_t>& partners,
+                                                                     size_t n_pairs) {
+    const double *X = candidates.x.data(), *Y = candidates.y.data(), *Z = candidates.z.data(),
+                 *mass = candidates.mass.data();
+    const uint32_t* index = candidates.index.data();
     const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
     const double hi_ = now.h[i], hinv_i = now.hinv[i], rhoi = now.rho[i];
     const double Hi2 = (Kernel::support * hi_) * (Kernel::support * hi_);
@@ -187,14 +161,11 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
     const double alpha = prm.alpha, beta = prm.beta, eta2 = prm.eta2;
     double ax = 0, ay = 0, az = 0, dudt = 0, vsig_max = 2 * ci;
     const uint32_t* J = partners.data();
-    const uint32_t* C = candidates.data();
     // Offsets are recomputed here: cheaper than storing them for every candidate.
 #pragma omp simd reduction(+ : ax, ay, az, dudt) reduction(max : vsig_max)
     for (size_t q = 0; q < n_pairs; ++q) {
-      const uint32_t j = kPeriodic ? order_of[C[J[q]]] : J[q];
-      const double dx = c[0] - (kPeriodic ? IX[J[q]] : pos[3 * j]),
-                   dy = c[1] - (kPeriodic ? IY[J[q]] : pos[3 * j + 1]),
-                   dz = c[2] - (kPeriodic ? IZ[J[q]] : pos[3 * j + 2]);
+      const uint32_t s = J[q], j = index[s];
+      const double dx = c[0] - X[s], dy = c[1] - Y[s], dz = c[2] - Z[s];
       const double r2 = dx * dx + dy * dy + dz * dz;
       const double r = std::sqrt(r2), rinv = 1.0 / r;
       const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, hinv[j]);
@@ -211,7 +182,7 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
       // Approaching pairs give v_sig = c_i + c_j - 3 v.r/r; with gather, only inside i's own kernel.
       const bool counts = !(vdotr < 0 && gather_vsig && r2 >= Hi2);
       vsig_max = std::max(vsig_max, counts ? ci + cj - 3 * std::min(vdotr, 0.0) * rinv : 0.0);
-      const double mj = mass[j];
+      const double mj = mass[s];
       const double dwbar = 0.5 * (dwi + dwj);
       // grad_i W = dW/dr (x_i - x_j) / r
       const double f = mj * (Pi_rho2 * dwi + p_over_rho2[j] * dwj + visc * dwbar) * rinv;
@@ -232,22 +203,17 @@ HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<ui
   return st;
 }
 
-void for_each_pair_list(const ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+void for_each_pair_list(const ParticleStore& p, const SphNeighbours& trees, const std::vector<uint32_t>& active_gas,
                         const std::vector<double>& h, const PairListVisitor& visitor) {
-  const uint32_t* order_of = tree.order().data();
-  auto skip = [&](const std::vector<uint32_t>& members, const std::vector<uint32_t>& candidates) {
+  auto skip = [&](const std::vector<uint32_t>& members, const SphCandidates& candidates) {
     if (!visitor.skip_group) return false;
-    thread_local std::vector<uint32_t> in_store;
-    in_store.resize(candidates.size());
-    for (size_t q = 0; q < candidates.size(); ++q) in_store[q] = order_of[candidates[q]];
-    return visitor.skip_group(members, in_store);
+    thread_local std::vector<uint32_t> indices;
+    indices.assign(candidates.index.begin(), candidates.index.begin() + long(candidates.n));
+    return visitor.skip_group(members, indices);
   };
-  walk_pair_neighbours(p, tree, active_gas, h, skip, [&](uint32_t i, auto periodic,
-                                                         const std::vector<uint32_t>& candidates,
-                                                         const std::array<std::vector<double>, 3>&,
-                                                         std::vector<uint32_t>& partners, size_t n_pairs) {
-    if constexpr (decltype(periodic)::value)
-      for (size_t q = 0; q < n_pairs; ++q) partners[q] = order_of[candidates[partners[q]]];
+  walk_pair_neighbours(p, trees, active_gas, h, skip, [&](uint32_t i, const SphCandidates& candidates,
+                                                          std::vector<uint32_t>& partners, size_t n_pairs) {
+    for (size_t q = 0; q < n_pairs; ++q) partners[q] = candidates.index[partners[q]];
     visitor.visit(i, partners.data(), n_pairs);
   });
 }

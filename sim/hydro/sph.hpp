@@ -41,25 +41,32 @@ struct HydroParams : SphDensityParams {
   static HydroParams from(const Parameters& p);
 };
 
-/// c, 1/h and P/(Omega rho^2) from rho, u and h (ideal gas) in `now`, and the Balsara factors
-/// from the store.
-void update_equation_of_state(SphState& now, const ParticleStore& p, const HydroParams& prm);
+/// c, 1/h and P/(Omega rho^2) from rho, u and h (ideal gas) of the entries [first, first + n)
+/// of `now`, and their Balsara factors from div v and |curl v| (divergence[k] and curl[k]
+/// those of entry first + k).
+void update_equation_of_state(SphState& now, size_t first, size_t n, const double* divergence, const double* curl,
+                              const HydroParams& prm);
+/// The same for every entry of `now`, whose div v and |curl v| are the store's.
+inline void update_equation_of_state(SphState& now, const ParticleStore& p, const HydroParams& prm) {
+  update_equation_of_state(now, 0, now.rho.size(), p.velocity_divergence.data(), p.velocity_curl.data(), prm);
+}
 
 /// Adds the hydrodynamic acceleration to p.acc and sets du/dt and the signal velocity for
-/// the listed gas particles, from the state `now` of all gas particles. When `pair_counts`
+/// the listed gas particles, from the state `now` of all gas particles (on several
+/// processes, with `trees` holding the ghosts, theirs too). When `pair_counts`
 /// is given, (*pair_counts)[a] receives the number of active_gas[a]'s pair neighbours (its
 /// cost). When `hydro_acc` is given, (*hydro_acc)[i] receives the hydrodynamic part of the
 /// acceleration of each target (comoving runs kick it with a factor of its own).
-HydroStats sph_forces(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::vector<uint32_t>& active_gas,
                       const HydroParams& prm, const Frame& frame, const SphState& now,
                       std::vector<uint32_t>* pair_counts = nullptr, std::vector<Vec3>* hydro_acc = nullptr);
 
-/// Calls visitor.visit(i, list, n) with the store indices of the pair neighbours of each
+/// Calls visitor.visit(i, list, n) with the indices (SphNeighbours) of the pair neighbours of each
 /// listed gas particle i (every j != i with r_ij < max(2 h_i, 2 h_j), the pairs sph_forces
 /// sums with the same tree and h), from several threads at once, except in the groups that
 /// visitor.skip_group leaves out. Found afresh rather than kept from the force pass: lists
 /// of every active particle would be the largest array of a run.
-void for_each_pair_list(const ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active_gas,
+void for_each_pair_list(const ParticleStore& p, const SphNeighbours& trees, const std::vector<uint32_t>& active_gas,
                         const std::vector<double>& h, const PairListVisitor& visitor);
 
 /// The Courant step 2 h_i courant / v_sig,i (v_sig from the last force computation); in
