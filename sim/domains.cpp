@@ -407,12 +407,14 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
   ParticleStore& p = snap_.particles;
   const size_t ng = p.count(type_gas);
   drop.assign(p.size(), 0);
-  // Merging pairs only gas below this h, so rank 0 needs no other to pair as one process.
-  const double h_max = merging_.h_over_softening * frame_.softening[type_gas];
+  // Merging pairs only the gas that may merge, so rank 0 needs no other to pair as one
+  // process: a pair's search skips every other particle, and ties go by store order, which
+  // the gathered particles keep.
   std::vector<ParticleRecord> mine;
   const Beside here = beside_of(hydro_acc_, gravity_);
+  auto temperature = [&](double u) { return cooling_.temperature(u); };
   for (size_t i = 0; i < ng; ++i)
-    if (p.smoothing_length[i] < h_max)
+    if (may_merge(p, i, merging_, frame_, st_.gas_reference_mass, temperature))
       mine.push_back(record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank()));
   std::vector<size_t> counts;
   std::vector<ParticleRecord> all = processes_.gather(mine, &counts);
@@ -433,8 +435,7 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
     tree.build(c.pos, c.mass, std::vector<double>(n, 0.0));
     tree.set_sph_support(support, n);
     std::vector<uint8_t> gone;
-    records = merge_gas(c, tree, merging_, frame_, st_.gas_reference_mass,
-                        [&](double u) { return cooling_.temperature(u); }, gone);
+    records = merge_gas(c, tree, merging_, frame_, st_.gas_reference_mass, temperature, gone);
     for (size_t k = 0; k < n; ++k) {
       const ParticleRecord& r = all[k];
       if (gone[k])

@@ -67,18 +67,22 @@ MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, cons
   return r;
 }
 
+bool may_merge(const ParticleStore& p, size_t i, const MergingParams& prm, const Frame& frame, double reference_mass,
+               const std::function<double(double u)>& temperature) {
+  return p.smoothing_length[i] < prm.h_over_softening * frame.softening[type_gas] && p.density[i] > prm.density_min &&
+         p.mass[i] < prm.max_mass_factor * reference_mass && temperature(p.internal_energy[i]) < prm.T_max;
+}
+
 std::vector<MergeRecord> merge_gas(ParticleStore& p, const Octree& tree, const MergingParams& prm,
                                    const Frame& frame, double reference_mass,
                                    const std::function<double(double u)>& temperature, std::vector<uint8_t>& drop) {
   const size_t ng = p.count(type_gas);
   drop.assign(p.size(), 0);
-  const double h_max = prm.h_over_softening * frame.softening[type_gas];
   const double m_max = prm.max_mass_factor * reference_mass;
   std::vector<uint8_t> eligible(ng, 0), used(ng, 0);
   std::vector<uint32_t> order;
   for (uint32_t i = 0; i < ng; ++i) {
-    eligible[i] = p.smoothing_length[i] < h_max && p.density[i] > prm.density_min && p.mass[i] < m_max &&
-                  temperature(p.internal_energy[i]) < prm.T_max;
+    eligible[i] = may_merge(p, i, prm, frame, reference_mass, temperature);
     if (eligible[i]) order.push_back(i);
   }
   std::stable_sort(order.begin(), order.end(),

@@ -45,6 +45,12 @@ struct MergeRecord {
 MergeRecord merge_pair(ParticleStore& p, uint32_t i, uint32_t j, bool heat, const Frame& frame = Frame{},
                        double box = 0);
 
+/// Whether gas particle i may take part in a merge at all (merge_gas pairs only such
+/// particles): h below h_over_softening times the gas softening, rho above density_min, the
+/// mass below max_mass_factor times `reference_mass`, T below T_max.
+bool may_merge(const ParticleStore& p, size_t i, const MergingParams& prm, const Frame& frame, double reference_mass,
+               const std::function<double(double u)>& temperature);
+
 /// Finds and merges pairs among the gas particles (the tree must hold their current
 /// positions and smoothing lengths). Absorbed particles are marked in `drop` (sized to the
 /// store); the store itself is compacted by the caller. Deterministic (serial, in order
