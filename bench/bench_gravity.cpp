@@ -234,8 +234,7 @@ void BM_TreePmGasBoxStep(benchmark::State& state) {
     g.build_tree(tree, p, frame);
     density = sph_density(p, tree, gas, hp, frame, now);
     g.compute(p, tree, all, false);
-    update_equation_of_state(now, p, hp);
-    forces = sph_forces(p, tree, gas, hp, frame, now);
+    forces = sph_forces(p, tree, gas, hp, frame, now, equation_of_state(now, p, hp));
   }
   state.counters["pairs_per_gas"] = double(forces.neighbour_pairs) / double(ng);
   state.counters["h_iterations"] = double(density.density_iterations) / double(ng);

@@ -18,6 +18,7 @@ struct Setup {
   ParticleStore p;
   Octree tree;
   SphState now;
+  SphForceTerms terms;
   HydroParams prm;
   std::vector<uint32_t> all;
 };
@@ -41,7 +42,7 @@ Setup make(size_t n) {
   s.all.resize(n);
   std::iota(s.all.begin(), s.all.end(), 0u);
   sph_density(s.p, s.tree, s.all, s.prm, Frame{}, s.now);
-  update_equation_of_state(s.now, s.p, s.prm);
+  s.terms = equation_of_state(s.now, s.p, s.prm);
   return s;
 }
 
@@ -57,7 +58,7 @@ void BM_SphDensity(benchmark::State& state) {
 void BM_SphForces(benchmark::State& state) {
   Setup s = make(static_cast<size_t>(state.range(0)));
   HydroStats st;
-  for (auto _ : state) st = sph_forces(s.p, s.tree, s.all, s.prm, Frame{}, s.now);
+  for (auto _ : state) st = sph_forces(s.p, s.tree, s.all, s.prm, Frame{}, s.now, s.terms);
   state.counters["updates_per_s"] = benchmark::Counter(double(s.all.size()) * double(state.iterations()),
                                                        benchmark::Counter::kIsRate);
   state.counters["pairs_per_particle"] = double(st.neighbour_pairs) / double(s.all.size());

@@ -227,17 +227,17 @@ void SphState::reserve(size_t n) {
 }
 
 std::vector<std::vector<uint32_t>> sph_target_groups(const Octree& tree, const std::vector<uint32_t>& active_gas) {
-  std::vector<uint8_t> flag(tree.size(), 0);
-  std::vector<uint32_t> pos_of(tree.size());
+  // Flags by store index: the tree's inverse order would cost 4 bytes a particle at the
+  // peak of a step (the force pass).
+  std::vector<uint8_t> listed(tree.size(), 0);
+  for (uint32_t i : active_gas) listed[i] = 1;
   const auto& order = tree.order();
-  for (size_t k = 0; k < order.size(); ++k) pos_of[order[k]] = static_cast<uint32_t>(k);
-  for (uint32_t i : active_gas) flag[pos_of[i]] = 1;
   std::vector<std::vector<uint32_t>> groups;
   for (uint32_t g : tree.groups(kSphGroup)) {
     const OctreeNode& nd = tree.nodes()[g];
     std::vector<uint32_t> members;
     for (uint32_t k = nd.begin; k < nd.end; ++k)
-      if (flag[k]) members.push_back(order[k]);
+      if (listed[order[k]]) members.push_back(order[k]);
     if (!members.empty()) groups.push_back(std::move(members));
   }
   return groups;

@@ -33,17 +33,12 @@ struct SphState {
   std::vector<Vec3> v;        ///< velocity
   std::vector<double> u;      ///< specific internal energy
   std::vector<double> rho, h, omega;
-  std::vector<double> balsara;///< Balsara factor (1 when the switch is off)
-  std::vector<double> sound_speed;
-  std::vector<double> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2), for the force loop
   void resize(size_t n);
   /// Room for exactly n entries (a growing resize alone may double every array).
   void reserve(size_t n);
 
  private:
-  std::array<std::vector<double>*, 8> scalars() {
-    return {&u, &rho, &h, &omega, &balsara, &sound_speed, &hinv, &p_over_rho2};
-  }
+  std::array<std::vector<double>*, 4> scalars() { return {&u, &rho, &h, &omega}; }
 };
 
 struct HydroStats {

@@ -351,11 +351,14 @@ void Simulation::forces_on_processes(const std::vector<uint32_t>& gas) {
   halo_.exchange(p, now_, tree_, boxes, true, processes_);
   bytes_sent_ += halo_.bytes_sent() - before;
   const size_t own = halo_.own();
-  update_equation_of_state(now_, 0, own, p.velocity_divergence.data(), p.velocity_curl.data(), hydro_);
-  update_equation_of_state(now_, own, halo_.size() - own, halo_.divergence.data(), halo_.curl.data(), hydro_);
+  SphForceTerms terms;
+  terms.resize(halo_.size());
+  update_equation_of_state(now_, 0, own, p.velocity_divergence.data(), p.velocity_curl.data(), hydro_, terms);
+  update_equation_of_state(now_, own, halo_.size() - own, halo_.divergence.data(), halo_.curl.data(), hydro_, terms);
   std::vector<uint32_t> pairs;
   if (!gas.empty())
-    sph_forces(p, halo_.neighbours(tree_), gas, hydro_, frame_, now_, &pairs, frame_.comoving ? &hydro_acc_ : nullptr);
+    sph_forces(p, halo_.neighbours(tree_), gas, hydro_, frame_, now_, terms, &pairs,
+               frame_.comoving ? &hydro_acc_ : nullptr);
   work_.resize(p.size(), 0);
   for (size_t a = 0; a < gas.size(); ++a) work_[gas[a]] += pairs[a];  // SPH's share of the work the domains are cut by
 }

@@ -88,8 +88,6 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
     if (hs.not_converged > 0)
       log::warn(log::format("t = %g: smoothing-length iteration did not converge for %llu particles", time(),
                             static_cast<unsigned long long>(hs.not_converged)));
-    // Several processes: the force pass reads the state of the halo, which forces_on_processes sets.
-    if (processes_.size() == 1) update_equation_of_state(now_, p, hydro_);
   }
   {
     ScopedTimer t(timers_.walk);
@@ -125,7 +123,8 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
     if (processes_.size() > 1)
       forces_on_processes(gas);
     else
-      sph_forces(p, tree_, gas, hydro_, frame_, now_, nullptr, frame_.comoving ? &hydro_acc_ : nullptr);
+      sph_forces(p, tree_, gas, hydro_, frame_, now_, equation_of_state(now_, p, hydro_), nullptr,
+                 frame_.comoving ? &hydro_acc_ : nullptr);
     active_gas_ = gas;
   }
 }

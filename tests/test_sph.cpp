@@ -25,6 +25,7 @@ struct GasSetup {
   ParticleStore p;
   Octree tree;
   SphState now;
+  SphForceTerms terms;  ///< of the last forces()
   HydroParams prm;
   std::vector<uint32_t> all;
   double box = 0;  ///< periodic side (0: isolated)
@@ -51,7 +52,6 @@ struct GasSetup {
       now.h[i] = p.smoothing_length[i];
       now.omega[i] = p.grad_h_omega[i];
     }
-    update_equation_of_state(now, p, prm);
   }
   void density() {
     tree.build(p.pos, p.mass, std::vector<double>(p.size(), 0.01), 8);
@@ -62,7 +62,8 @@ struct GasSetup {
   }
   void forces() {
     for (auto& a : p.acc) a = Vec3::Zero();
-    sph_forces(p, tree, all, prm, Frame{}, now);
+    terms = equation_of_state(now, p, prm);
+    sph_forces(p, tree, all, prm, Frame{}, now, terms);
   }
 };
 
@@ -78,7 +79,7 @@ std::vector<Vec3> lattice(int n, double spacing) {
 /// force pass has run: its own pair counts must be the lists' lengths.
 std::vector<std::vector<uint32_t>> pair_lists_checked(GasSetup& g) {
   std::vector<uint32_t> counts;
-  sph_forces(g.p, g.tree, g.all, g.prm, Frame{}, g.now, &counts);
+  sph_forces(g.p, g.tree, g.all, g.prm, Frame{}, g.now, equation_of_state(g.now, g.p, g.prm), &counts);
   std::vector<std::vector<uint32_t>> lists(g.p.size());
   PairListVisitor keep;
   keep.visit = [&](uint32_t i, const uint32_t* list, size_t n) { lists[i].assign(list, list + n); };
@@ -359,7 +360,7 @@ TEST(Sph, PeriodicLatticeIsUniformThroughTheFaces) {
   EXPECT_LT(*hi / *lo - 1, 1e-9);
   EXPECT_REL_NEAR(g.p.density[0], 1.0, 0.01);
   g.forces();
-  const double pressure = g.now.p_over_rho2[0] * g.now.omega[0] * g.now.rho[0] * g.now.rho[0];
+  const double pressure = g.terms.p_over_rho2[0] * g.now.omega[0] * g.now.rho[0] * g.now.rho[0];
   const double scale = pressure / g.p.density[0] / (2 * g.p.smoothing_length[0]);  // P / (rho 2h)
   double worst = 0;
   for (const auto& a : g.p.acc) worst = std::max(worst, a.norm() / scale);

@@ -59,24 +59,35 @@ HydroParams HydroParams::from(const Parameters& p) {
   return h;
 }
 
-void update_equation_of_state(SphState& now, size_t first, size_t n, const double* divergence, const double* curl,
-                              const HydroParams& prm) {
+void SphForceTerms::resize(size_t n) {
+  for (auto* a : {&balsara, &sound_speed, &hinv, &p_over_rho2}) a->resize(n);
+}
+
+void update_equation_of_state(const SphState& now, size_t first, size_t n, const double* divergence,
+                              const double* curl, const HydroParams& prm, SphForceTerms& terms) {
 #pragma omp parallel for schedule(static)
   for (size_t k = 0; k < n; ++k) {
     const size_t i = first + k;
     const double uu = std::max(now.u[i], 0.0);
     const double pressure = (prm.gamma - 1) * now.rho[i] * uu;
-    now.sound_speed[i] = std::sqrt(prm.gamma * (prm.gamma - 1) * uu);
-    now.hinv[i] = 1.0 / now.h[i];
-    now.p_over_rho2[i] = pressure / (now.omega[i] * now.rho[i] * now.rho[i]);
+    terms.sound_speed[i] = std::sqrt(prm.gamma * (prm.gamma - 1) * uu);
+    terms.hinv[i] = 1.0 / now.h[i];
+    terms.p_over_rho2[i] = pressure / (now.omega[i] * now.rho[i] * now.rho[i]);
     if (prm.balsara) {
       const double div = std::fabs(divergence[k]);
-      const double denom = div + curl[k] + 1e-4 * now.sound_speed[i] / std::max(now.h[i], 1e-300);
-      now.balsara[i] = denom > 0 ? div / denom : 1.0;
+      const double denom = div + curl[k] + 1e-4 * terms.sound_speed[i] / std::max(now.h[i], 1e-300);
+      terms.balsara[i] = denom > 0 ? div / denom : 1.0;
     } else {
-      now.balsara[i] = 1.0;
+      terms.balsara[i] = 1.0;
     }
   }
+}
+
+SphForceTerms equation_of_state(const SphState& now, const ParticleStore& p, const HydroParams& prm) {
+  SphForceTerms terms;
+  terms.resize(now.rho.size());
+  update_equation_of_state(now, 0, now.rho.size(), p.velocity_divergence.data(), p.velocity_curl.data(), prm, terms);
+  return terms;
 }
 
 namespace {
@@ -131,7 +142,7 @@ void walk_pair_neighbours(const ParticleStore& p, const SphNeighbours& trees, co
 }  // namespace
 
 HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::vector<uint32_t>& active_gas,
-                      const HydroParams& prm, const Frame& frame, const SphState& now,
+                      const HydroParams& prm, const Frame& frame, const SphState& now, const SphForceTerms& terms,
                       std::vector<uint32_t>* pair_counts, std::vector<Vec3>* hydro_acc) {
   const double vfac = frame.velocity_factor(), hubble_flow = frame.hubble_flow();
   std::vector<int32_t> slot;  // position of each target in active_gas, for `pair_counts`
@@ -141,8 +152,8 @@ HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::v
     for (size_t a = 0; a < active_gas.size(); ++a) slot[active_gas[a]] = static_cast<int32_t>(a);
   }
   const double* vel = packed_doubles(now.v);
-  const double *hinv = now.hinv.data(), *hsm = now.h.data(), *rho = now.rho.data(), *sound = now.sound_speed.data(),
-               *balsara = now.balsara.data(), *p_over_rho2 = now.p_over_rho2.data();
+  const double *hinv = terms.hinv.data(), *hsm = now.h.data(), *rho = now.rho.data(),
+               *sound = terms.sound_speed.data(), *balsara = terms.balsara.data(), *p_over_rho2 = terms.p_over_rho2.data();
   std::atomic<uint64_t> pairs{0};
   auto every_group = [](const std::vector<uint32_t>&, const SphCandidates&) { return false; };
   walk_pair_neighbours(p, trees, active_gas, now.h, every_group, [&](uint32_t i, const SphCandidates& candidates,
@@ -152,10 +163,10 @@ HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::v
                  *mass = candidates.mass.data();
     const uint32_t* index = candidates.index.data();
     const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
-    const double hi_ = now.h[i], hinv_i = now.hinv[i], rhoi = now.rho[i];
+    const double hi_ = now.h[i], hinv_i = terms.hinv[i], rhoi = now.rho[i];
     const double Hi2 = (Kernel::support * hi_) * (Kernel::support * hi_);
-    const double Pi_rho2 = now.p_over_rho2[i];
-    const double ci = now.sound_speed[i], bi = now.balsara[i];
+    const double Pi_rho2 = terms.p_over_rho2[i];
+    const double ci = terms.sound_speed[i], bi = terms.balsara[i];
     const double vix = now.v[i][0], viy = now.v[i][1], viz = now.v[i][2];
     const bool gather_vsig = prm.gather_signal_velocity;
     const double alpha = prm.alpha, beta = prm.beta, eta2 = prm.eta2;

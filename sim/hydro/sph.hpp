@@ -41,24 +41,31 @@ struct HydroParams : SphDensityParams {
   static HydroParams from(const Parameters& p);
 };
 
-/// c, 1/h and P/(Omega rho^2) from rho, u and h (ideal gas) of the entries [first, first + n)
-/// of `now`, and their Balsara factors from div v and |curl v| (divergence[k] and curl[k]
-/// those of entry first + k).
-void update_equation_of_state(SphState& now, size_t first, size_t n, const double* divergence, const double* curl,
-                              const HydroParams& prm);
-/// The same for every entry of `now`, whose div v and |curl v| are the store's.
-inline void update_equation_of_state(SphState& now, const ParticleStore& p, const HydroParams& prm) {
-  update_equation_of_state(now, 0, now.rho.size(), p.velocity_divergence.data(), p.velocity_curl.data(), prm);
-}
+/// What the force loop reads of each gas particle besides its state, from the equation of
+/// state (ideal gas) and the velocity derivatives: made just before a force pass and dropped
+/// after it, so that the rest of a step (the gravity walk among it) does not hold them.
+struct SphForceTerms {
+  std::vector<double> balsara;  ///< Balsara factor (1 when the switch is off)
+  std::vector<double> sound_speed;
+  std::vector<double> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2)
+  void resize(size_t n);
+};
+
+/// The terms of the state's entries [first, first + n) into `terms` (sized to the state),
+/// with their div v and |curl v| divergence[k] and curl[k] for entry first + k.
+void update_equation_of_state(const SphState& now, size_t first, size_t n, const double* divergence,
+                              const double* curl, const HydroParams& prm, SphForceTerms& terms);
+/// The terms of every entry of `now`, whose div v and |curl v| are the store's.
+SphForceTerms equation_of_state(const SphState& now, const ParticleStore& p, const HydroParams& prm);
 
 /// Adds the hydrodynamic acceleration to p.acc and sets du/dt and the signal velocity for
-/// the listed gas particles, from the state `now` of all gas particles (on several
-/// processes, with `trees` holding the ghosts, theirs too). When `pair_counts`
+/// the listed gas particles, from the state `now` of all gas particles and their force terms
+/// (on several processes, with `trees` holding the ghosts, theirs too). When `pair_counts`
 /// is given, (*pair_counts)[a] receives the number of active_gas[a]'s pair neighbours (its
 /// cost). When `hydro_acc` is given, (*hydro_acc)[i] receives the hydrodynamic part of the
 /// acceleration of each target (comoving runs kick it with a factor of its own).
 HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::vector<uint32_t>& active_gas,
-                      const HydroParams& prm, const Frame& frame, const SphState& now,
+                      const HydroParams& prm, const Frame& frame, const SphState& now, const SphForceTerms& terms,
                       std::vector<uint32_t>* pair_counts = nullptr, std::vector<Vec3>* hydro_acc = nullptr);
 
 /// Calls visitor.visit(i, list, n) with the indices (SphNeighbours) of the pair neighbours of each
