@@ -137,7 +137,7 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
     // A root over the whole cube whose children are one full-cube subtree per class.
     nodes_.emplace_back();
     OctreeNode& root = nodes_.back();
-    for (int d = 0; d < 3; ++d) root.center[d] = center[d];
+    for (int d = 0; d < 3; ++d) root.com[d] = center[d];
     root.half_side = 0.5 * side;
     root.begin = 0;
     root.end = static_cast<uint32_t>(n);
@@ -187,7 +187,8 @@ uint32_t Octree::build_node(uint32_t begin, uint32_t end, int level, const doubl
   nodes_.emplace_back();
   {
     OctreeNode& nd = nodes_.back();
-    for (int d = 0; d < 3; ++d) nd.center[d] = center[d];
+    // The cube's centre, until compute_moments puts the centre of mass there.
+    for (int d = 0; d < 3; ++d) nd.com[d] = center[d];
     nd.half_side = half;
     nd.begin = begin;
     nd.end = end;
@@ -235,7 +236,7 @@ void Octree::compute_moments() {
       }
     }
     if (m > 0) { cx /= m; cy /= m; cz /= m; }
-    else { cx = nd.center[0]; cy = nd.center[1]; cz = nd.center[2]; }
+    else { cx = nd.com[0]; cy = nd.com[1]; cz = nd.com[2]; }  // massless: the cube's centre
     nd.mass = m;
     nd.com[0] = cx; nd.com[1] = cy; nd.com[2] = cz;
     nd.max_softening = hmax;

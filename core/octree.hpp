@@ -18,10 +18,9 @@
 namespace protogal {
 
 struct OctreeNode {
-  double center[3];   ///< geometric centre of the cube
   double half_side;   ///< half the cube side
   double lo[3], hi[3];///< tight bounding box of the node's particles
-  double com[3];      ///< centre of mass
+  double com[3];      ///< centre of mass (the cube's centre for a massless node)
   double mass;
   double quad[6];     ///< traceless quadrupole about com: sum m (3 d_i d_j - d^2 delta_ij), order xx xy xz yy yz zz
   double second_moment;  ///< sum m d^2 about com: the trace the quadrupole drops, needed inside the softening

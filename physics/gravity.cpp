@@ -110,7 +110,12 @@ void Gravity::build_tree(Octree& tree, const ParticleStore& p, const Frame& fram
   const auto t0 = std::chrono::steady_clock::now();
   tree.build(p.pos, p.mass, p.softening_class, class_supports(frame), params_.leaf_size);
   tree.set_period(box_);  // the SPH walks on this tree go through the same faces
-  // A compact copy of what the walk reads at every node (one cache line per node).
+  build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void Gravity::make_walk_nodes(const Octree& tree) {
+  // A compact copy of what the walk reads at every node (one cache line per node), held
+  // only while compute() runs: the SPH passes between the walks need none of it.
   const auto& nodes = tree.nodes();
   walk_.resize(nodes.size());
   for (size_t i = 0; i < nodes.size(); ++i) {
@@ -129,7 +134,6 @@ void Gravity::build_tree(Octree& tree, const ParticleStore& p, const Frame& fram
     w.count = nd.end - nd.begin;
     w.leaf = nd.leaf;
   }
-  build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 namespace {
@@ -552,6 +556,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   const auto t0 = std::chrono::steady_clock::now();
   GravityStats s = walk_own(p, tree, active, use_old_acc, nullptr);
   static const ProcessGroup alone;
+  std::vector<WalkNode>().swap(walk_);
   add_long_range(p, active, alone);
   s.build_seconds = build_seconds_;
   s.walk_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -562,14 +567,16 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
                                bool use_old_acc, GravityTargets* keep) {
   const size_t n = p.size();
   const auto& order = tree.order();
-  if (tree.size() != n || tree.nodes().size() != walk_.size())
-    throw std::logic_error("Gravity::compute: the tree is stale or not built by Gravity::build_tree");
+  if (tree.size() != n) throw std::logic_error("Gravity::compute: the tree is stale (built over other particles)");
+  make_walk_nodes(tree);
 
-  // Active flags and old accelerations in tree order.
+  // Active flags in tree order (through flags in store order: no inverse of the order).
   std::vector<uint8_t> is_active(n, 0);
-  std::vector<uint32_t> tree_pos_of(n);
-  for (size_t k = 0; k < n; ++k) tree_pos_of[order[k]] = static_cast<uint32_t>(k);
-  for (uint32_t i : active) is_active[tree_pos_of[i]] = 1;
+  {
+    std::vector<uint8_t> active_in_store(n, 0);
+    for (uint32_t i : active) active_in_store[i] = 1;
+    for (size_t k = 0; k < n; ++k) is_active[k] = active_in_store[order[k]];
+  }
 
   const auto& nodes = tree.nodes();
   std::vector<uint32_t> groups;
@@ -586,6 +593,7 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
   // The groups' geometry and targets first (other processes need them too), then the walks.
   std::vector<GroupGeometry> geometry(groups.size());
   std::vector<uint32_t> target_begin(groups.size() + 1, 0), targets;
+  targets.reserve(active.size());
   for (size_t gg = 0; gg < groups.size(); ++gg) {
     const OctreeNode& nd = nodes[groups[gg]];
     for (uint32_t k = nd.begin; k < nd.end; ++k)
@@ -938,6 +946,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   if (left_out_opened > 0)
     throw std::logic_error("Gravity::compute: " + std::to_string(left_out_opened) +
                            " groups opened nodes that another process's import left out");
+  std::vector<WalkNode>().swap(walk_);
   add_long_range(p, active, processes);
   s.node_interactions += node_int;
   s.particle_interactions += part_int;

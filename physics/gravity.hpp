@@ -90,9 +90,10 @@ class Gravity {
   /// Checks that every particle type present has a positive softening.
   void check_softening(const ParticleStore& p) const;
   /// Builds `tree` over all particles at their current positions (the integrator owns it;
-  /// the SPH walks use it too) and the compact node copy the walk reads.
+  /// the SPH walks use it too).
   void build_tree(Octree& tree, const ParticleStore& p, const Frame& frame);
-  /// Sets acc and pot of the listed particles from `tree`, as last built by build_tree.
+  /// Sets acc and pot of the listed particles from `tree`, as last built by build_tree over
+  /// these particles.
   /// `use_old_acc` enables the relative criterion (it needs the previous accelerations).
   GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc);
   /// The same on R processes, each with its own particles and a tree over them (issue 15).
@@ -132,6 +133,8 @@ class Gravity {
   /// The walks of this process's active groups on its own tree; `keep` gets the groups.
   GravityStats walk_own(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc,
                         GravityTargets* keep);
+  /// Fills walk_ from the tree's nodes.
+  void make_walk_nodes(const Octree& tree);
   /// TreePM: the mesh's long-range part added to the active particles (of all processes).
   void add_long_range(ParticleStore& p, const std::vector<uint32_t>& active, const ProcessGroup& processes);
 

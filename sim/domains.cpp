@@ -203,6 +203,12 @@ void Simulation::send_crossers_to_owners() {
 }
 
 void Simulation::send_particles(std::vector<int> dest) {
+  // What the last force computation built over the old store (the tree, the ghosts and the
+  // predicted gas state) is made afresh over the new one; freed first, so that the rounds
+  // below, which gather the store's arrays anew, do not hold it too.
+  tree_ = Octree{};
+  halo_.release();
+  now_ = SphState{};
   // The leavers travel in rounds (Processes:records_per_round, by default an eighth of the
   // store a process), so that a cut that moves most particles, as the first does from the
   // file's equal shares, holds records of that many at once, not of every leaver.
@@ -210,9 +216,10 @@ void Simulation::send_particles(std::vector<int> dest) {
   for (;;) {
     const size_t n = snap_.particles.size();
     const size_t leaving = size_t(std::count_if(dest.begin(), dest.end(), [me](int d) { return d != me; }));
-    if (!processes_.any(leaving > 0)) return;
+    if (!processes_.any(leaving > 0)) break;
     send_particles_round(dest, records_per_round_ > 0 ? records_per_round_ : std::max<size_t>(4096, n / 8));
   }
+  now_.resize(snap_.particles.count(type_gas));  // predict_gas fills it before it is read
 }
 
 void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
@@ -280,10 +287,6 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
     gravity_.restore_long_range(std::move(here.long_acc), std::move(here.long_pot));
   }
   p.check_consistent();
-  // Sized afresh (predict_gas fills it before it is read): shrunk in place, it would keep
-  // the room of the larger share of gas a process read from the file.
-  now_ = SphState{};
-  now_.resize(gas);
 }
 
 void Simulation::rebalance_if_needed() {

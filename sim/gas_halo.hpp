@@ -58,6 +58,13 @@ class GasHalo {
   /// Where the SPH passes find neighbours: the own tree (over p) and the ghosts'.
   SphNeighbours neighbours(const Octree& own_tree) const { return {own_tree, &tree, uint32_t(own_)}; }
   uint64_t bytes_sent() const { return bytes_sent_; }
+  /// Frees the ghosts (their tree, state terms and lists) until the next exchange; the
+  /// count of bytes sent is kept.
+  void release() {
+    const uint64_t sent = bytes_sent_;
+    *this = GasHalo{};
+    bytes_sent_ = sent;
+  }
 
   /// The bins of the ghosts from their owners (`time_bin`, `step_end` of this process's gas
   /// indexed like `p`): for the limiter, the halo's bins and step ends, own then ghosts.

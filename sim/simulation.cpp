@@ -79,8 +79,9 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
   }
   std::vector<uint32_t> gas;
   if (has_gas_) {
-    for (uint32_t i : which)
-      if (p.type[i] == type_gas) gas.push_back(i);
+    // Gas comes first in the store and `which` is ascending, so the gas is a prefix of it.
+    gas.assign(which.begin(), std::partition_point(which.begin(), which.end(),
+                                                   [&](uint32_t i) { return p.type[i] == type_gas; }));
     ScopedTimer t(timers_.density);
     predict_gas();
     const HydroStats hs =
@@ -329,6 +330,7 @@ bool Simulation::do_step() {
     line_.advance_to(next);
   }
   send_crossers_to_owners();
+  active.reserve(size_t(std::count(step_end_.begin(), step_end_.end(), next)));
   for (size_t i = 0; i < p.size(); ++i)
     if (step_end_[i] == next) active.push_back(static_cast<uint32_t>(i));
   const uint64_t before = interactions_;

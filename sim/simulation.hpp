@@ -117,6 +117,7 @@ class Simulation {
   void kick(uint32_t i, double tick0, double tick1);
   /// Merges gas at a synchronisation point; returns true (and refreshes `active`) if any merged.
   bool merge_step(std::vector<uint32_t>& active);
+  /// Gravity and SPH forces on the particles `which` (store indices, ascending).
   void compute_forces(const std::vector<uint32_t>& which, bool use_old_acc);
   bool do_step();  ///< false when the run has reached its end
   /// TreePM: the kick that makes the held long-range force act as GADGET's split would.

@@ -111,10 +111,11 @@ TEST(Octree, NodesPartitionParticlesAndCarryTheirMass) {
         m += tree.m()[k];
         const double q[3] = {tree.x()[k], tree.y()[k], tree.z()[k]};
         for (int d = 0; d < 3; ++d) {
-          EXPECT_LE(std::fabs(q[d] - nd.center[d]), nd.half_side * (1 + 1e-12));
+          EXPECT_TRUE(q[d] >= nd.lo[d] && q[d] <= nd.hi[d]);
           second += tree.m()[k] * (q[d] - nd.com[d]) * (q[d] - nd.com[d]);
         }
       }
+      for (int d = 0; d < 3; ++d) EXPECT_LE(nd.hi[d] - nd.lo[d], 2 * nd.half_side * (1 + 1e-12)) << "within its cube";
       EXPECT_REL_NEAR(nd.mass, m, 1e-12);
       EXPECT_NEAR(nd.second_moment, second, 1e-10 * std::max(second, 1e-300));
       if (nd.min_softening != nd.max_softening) ++mixed;
