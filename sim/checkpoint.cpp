@@ -7,7 +7,10 @@
 // same way), rank 0 writing them one process at a time, and on resuming each process reads
 // only its rows: its own again when as many processes resume, else an equal share, which the
 // domains then redistribute. The particles' places in the order of one process (`origin`)
-// travel with them, so snapshots and merging keep that order.
+// travel with them, so snapshots and merging keep that order. With Restart:file_per_process
+// each process writes its rows into a file of its own instead (restart/pieces.K/piece.R.hdf5,
+// the same datasets), and restart.hdf5, written last, holds the state and names them; the
+// rows are read from the pieces as from the one file.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -26,7 +29,8 @@ namespace protogal {
 
 namespace {
 
-constexpr int32_t kCheckpointVersion = 6;
+/// Version 7 may name a directory of pieces holding the particles (a file per process).
+constexpr int32_t kCheckpointVersion = 7;
 /// Version 5 wrote the particles of several processes whole, in the order of one process;
 /// it reads as one piece.
 constexpr int32_t kOldestReadable = 5;
@@ -104,6 +108,118 @@ PieceRows piece_rows(const std::vector<uint64_t>& rows, const std::vector<uint64
   return mine;
 }
 
+std::string pieces_directory(uint64_t k) { return "pieces." + std::to_string(k); }
+
+/// Process `rank`'s file of a checkpoint written a file per process.
+std::string piece_path(const std::string& checkpoint, const std::string& pieces, int rank) {
+  return (std::filesystem::path(checkpoint).parent_path() / pieces / ("piece." + std::to_string(rank) + ".hdf5"))
+      .string();
+}
+
+/// Removes the directories of pieces that neither the checkpoint nor its backup (nor a
+/// damaged one kept aside) names; keeps them all when one of those cannot be read.
+void remove_unnamed_pieces(const std::string& checkpoint) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> named;
+  for (const std::string& index : {checkpoint, checkpoint + ".bak", checkpoint + ".damaged"}) {
+    if (!fs::exists(index)) continue;
+    try {
+      h5::Handle f = h5::open_file(index);
+      h5::Handle g = h5::open_group(f.get(), "Particles", index);
+      if (h5::attr_exists(g.get(), "pieces")) named.push_back(h5::read_attr_string(g.get(), "pieces", index));
+    } catch (const std::exception&) {
+      return;
+    }
+  }
+  std::error_code ec;
+  std::vector<fs::path> unnamed;
+  for (const fs::directory_entry& e : fs::directory_iterator(fs::path(checkpoint).parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("pieces.", 0) == 0 && std::find(named.begin(), named.end(), name) == named.end())
+      unnamed.push_back(e.path());
+  }
+  for (const fs::path& d : unnamed) fs::remove_all(d, ec);
+}
+
+/// The particle rows of a checkpoint, in the writers' order: the datasets of its Particles
+/// group, or, written a file per process, the same datasets in each writer's piece. Reads
+/// any run of rows of the whole from the files they lie in.
+class CheckpointRows {
+ public:
+  CheckpointRows(hid_t group, const std::string& path, const std::string& where) : group_(group), where_(where) {
+    if (!h5::attr_exists(group, "pieces")) {
+      rows_ = {h5::dataset_shape(group, "id", where).rows};
+      gas_rows_ = {h5::dataset_shape(group, "gas0", where).rows};
+    } else {
+      pieces_ = h5::read_attr_string(group, "pieces", where);
+      path_ = path;
+      rows_ = h5::read_attr_u64s(group, "rows_of_process", where);
+      gas_rows_ = h5::read_attr_u64s(group, "gas_rows_of_process", where);
+      if (rows_.size() != gas_rows_.size() || rows_.empty())
+        throw InputError(where + ": the attributes rows_of_process and gas_rows_of_process should name as many "
+                                 "pieces, at least one");
+      files_.resize(rows_.size());
+    }
+  }
+  size_t rows() const { return size_t(std::accumulate(rows_.begin(), rows_.end(), uint64_t(0))); }
+  size_t gas_rows() const { return size_t(std::accumulate(gas_rows_.begin(), gas_rows_.end(), uint64_t(0))); }
+  /// Whether the checkpoint holds dataset `name`.
+  bool has(const std::string& name) { return h5::exists(piece(0), name); }
+  /// Rows [first, first + count) of the dataset `name` (ncol values a row; of the gas arrays
+  /// with `gas`), as double, uint64_t or int32_t.
+  template <class T>
+  std::vector<T> read(const std::string& name, size_t ncol, size_t first, size_t count, bool gas) {
+    const std::vector<uint64_t>& rows = gas ? gas_rows_ : rows_;
+    std::vector<T> out;
+    out.reserve(count * ncol);
+    for (size_t k = 0, at = 0; k < rows.size() && count > 0; at += rows[k], ++k) {
+      const size_t lo = std::max(first, at), hi = std::min(first + count, at + size_t(rows[k]));
+      if (lo >= hi) continue;
+      const std::string& w = files_.empty() ? where_ : piece_where(k);
+      std::vector<T> part;
+      if constexpr (std::is_same_v<T, double>)
+        part = h5::read_doubles(piece(k), name, rows[k], ncol, lo - at, hi - lo, w);
+      else if constexpr (std::is_same_v<T, uint64_t>)
+        part = h5::read_u64s(piece(k), name, rows[k], lo - at, hi - lo, w);
+      else
+        part = h5::read_i32s(piece(k), name, rows[k], lo - at, hi - lo, w);
+      out.insert(out.end(), part.begin(), part.end());
+    }
+    return out;
+  }
+
+ private:
+  /// The Particles group that holds piece k: the checkpoint's own, or piece k's file, opened
+  /// when first read and checked to be that piece.
+  hid_t piece(size_t k) {
+    if (files_.empty()) return group_;
+    Piece& p = files_[k];
+    if (p.group.get() < 0) {
+      const std::string w = piece_where(k);
+      p.file = h5::open_file(piece_path(path_, pieces_, int(k)));
+      p.group = h5::open_group(p.file.get(), "Particles", w);
+      if (h5::read_attr_int(p.group.get(), "piece", w) != int64_t(k) ||
+          h5::read_attr_int(p.group.get(), "pieces", w) != int64_t(rows_.size()))
+        throw InputError(w + ": not piece " + std::to_string(k) + " of the " + std::to_string(rows_.size()) +
+                         " the checkpoint names");
+    }
+    return p.group.get();
+  }
+  std::string piece_where(size_t k) const {
+    std::string w(1, '\'');
+    w += piece_path(path_, pieces_, int(k));
+    return w += '\'';
+  }
+
+  struct Piece {
+    h5::Handle file, group;
+  };
+  hid_t group_;
+  std::string where_, path_, pieces_;
+  std::vector<uint64_t> rows_, gas_rows_;
+  std::vector<Piece> files_;  ///< empty: the rows are in the checkpoint's own group
+};
+
 }  // namespace
 
 std::string Simulation::checkpoint_path() const { return out_dir_ + "/restart/restart.hdf5"; }
@@ -112,13 +228,65 @@ void Simulation::write_checkpoint() {
   sum_radiated();
   const double t0 = wall_seconds();
   const std::string path = checkpoint_path();
-  if (processes_.is_root()) write_named(path, [&] { write_checkpoint_file(path); });
-  else write_checkpoint_particles(nullptr);
+  const CheckpointLayout layout = checkpoint_layout();
+  if (processes_.size() > 1 && checkpoint_per_process_) write_checkpoint_pieces(path, layout);
+  else if (processes_.is_root()) write_named(path, [&] { write_checkpoint_file(path, "", layout); });
+  else write_checkpoint_rows(nullptr, processes_);
+  if (processes_.is_root()) remove_unnamed_pieces(path);
   timers_.io += wall_seconds() - t0;
   if (processes_.is_root()) log::info(log::format("t = %.6g: checkpoint %s", time(), path.c_str()));
 }
 
-void Simulation::write_checkpoint_file(const std::string& path) {
+void Simulation::write_checkpoint_pieces(const std::string& path, const CheckpointLayout& layout) {
+  // A fresh directory for each checkpoint, so that the pieces of the one restart.hdf5 names
+  // (and of its backup) are never written over: a kill leaves the old set or the new one.
+  std::vector<uint64_t> fresh;  // rank 0's choice, 0 if it could not make the directory
+  std::string error;
+  if (processes_.is_root()) {
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    uint64_t k = 1;
+    std::error_code ec;
+    while (std::filesystem::exists(dir / pieces_directory(k), ec)) ++k;
+    std::filesystem::create_directories(dir / pieces_directory(k), ec);
+    if (ec) error = "cannot create '" + (dir / pieces_directory(k)).string() + "': " + ec.message();
+    fresh.push_back(ec ? 0 : k);
+  }
+  const uint64_t k = processes_.all_gather(fresh).at(0);
+  if (k == 0) throw InputError(error.empty() ? "rank 0 could not make a directory for the checkpoint's pieces" : error);
+  const std::string pieces = pieces_directory(k);
+  const std::string mine = piece_path(path, pieces, processes_.rank());
+  static const ProcessGroup alone;
+  try {
+    write_named(mine, [&] {
+      AtomicPath out(mine);
+      {
+        h5::Handle f = h5::create_file(out.temp());
+        h5::Handle g = h5::create_group(f.get(), "Particles");
+        h5::write_attr(g.get(), "piece", int32_t(processes_.rank()));
+        h5::write_attr(g.get(), "pieces", int32_t(processes_.size()));
+        write_checkpoint_rows(&g, alone);
+        h5::finish_file(f);
+      }
+      out.commit();
+    });
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  if (processes_.any(!error.empty()))
+    throw InputError(error.empty() ? "another process could not write its piece of the checkpoint" : error);
+  if (processes_.is_root()) {
+    try {
+      write_named(path, [&] { write_checkpoint_file(path, pieces, layout); });
+    } catch (const InputError& e) {
+      error = e.what();
+    }
+  }
+  if (processes_.any(!error.empty()))
+    throw InputError(error.empty() ? "rank 0 could not write the checkpoint " + path : error);
+}
+
+void Simulation::write_checkpoint_file(const std::string& path, const std::string& pieces,
+                                       const CheckpointLayout& layout) {
   ensure_parent_directory(path);
   AtomicPath out(path);
   {
@@ -145,13 +313,15 @@ void Simulation::write_checkpoint_file(const std::string& path) {
       h5::write_attr(s.get(), "cosmology", std::vector<double>{c.omega0, c.omega_lambda, c.omega_baryon, c.hubble_param});
     }
     h5::Handle g = h5::create_group(f.get(), "Particles");
-    write_checkpoint_particles(&g);
+    if (pieces.empty()) write_checkpoint_rows(&g, processes_);
+    else h5::write_attr(g.get(), "pieces", pieces);
+    write_checkpoint_layout(g, layout);
     h5::finish_file(f);
   }
   out.commit_keeping_previous(path + ".bak");
 }
 
-void Simulation::write_checkpoint_particles(const h5::Handle* g) {
+void Simulation::write_checkpoint_rows(const h5::Handle* g, const ProcessGroup& writers) {
   const hid_t group = g ? g->get() : -1;
   const ParticleStore& p = snap_.particles;
   const size_t n = p.size(), ng = p.count(type_gas);
@@ -160,9 +330,9 @@ void Simulation::write_checkpoint_particles(const h5::Handle* g) {
     if (mine.size() != rows)
       throw std::logic_error(log::format("checkpoint: %zu rows of %s, expected %zu", mine.size(), name.c_str(), rows));
     if constexpr (std::is_same_v<typename std::decay_t<decltype(mine)>::value_type, Vec3>)
-      h5::write_dataset_in_pieces(group, name, packed_doubles(mine), rows, 3, processes_);
+      h5::write_dataset_in_pieces(group, name, packed_doubles(mine), rows, 3, writers);
     else
-      h5::write_dataset_in_pieces(group, name, mine.data(), rows, 1, processes_);
+      h5::write_dataset_in_pieces(group, name, mine.data(), rows, 1, writers);
   };
   put("type", widen(p.type), n);
   put("id", p.id, n);
@@ -182,23 +352,31 @@ void Simulation::write_checkpoint_particles(const h5::Handle* g) {
     put("origin", origin_, n);
     work_.resize(n, 0);
     put("work", work_, n);
-    const std::vector<uint64_t> rows = processes_.all_gather(std::vector<uint64_t>{n});
-    const std::vector<uint64_t> gas_rows = processes_.all_gather(std::vector<uint64_t>{ng});
-    if (processes_.is_root()) {
-      h5::write_attr(group, "processes", int32_t(processes_.size()));
-      h5::write_attr(group, "rows_of_process", rows);
-      h5::write_attr(group, "gas_rows_of_process", gas_rows);
-      // The cut, so that as many processes resuming send the crossers where this run would.
-      const KeyCube& c = domain_.cube();
-      h5::write_attr(group, "domain_starts", domain_.starts());
-      h5::write_attr(group, "domain_cube",
-                     std::vector<double>{c.lo[0], c.lo[1], c.lo[2], c.centre[0], c.centre[1], c.centre[2], c.side});
-    }
   }
   if (gravity_.periodic_box() > 0) {
     put("pm_acc", gravity_.long_range_acc(), n);
     put("pm_pot", gravity_.long_range_pot(), n);
   }
+}
+
+Simulation::CheckpointLayout Simulation::checkpoint_layout() const {
+  if (processes_.size() == 1) return {};
+  const ParticleStore& p = snap_.particles;
+  return {processes_.all_gather(std::vector<uint64_t>{p.size()}),
+          processes_.all_gather(std::vector<uint64_t>{p.count(type_gas)})};
+}
+
+void Simulation::write_checkpoint_layout(const h5::Handle& g, const CheckpointLayout& layout) const {
+  if (layout.rows.empty()) return;
+  const hid_t group = g.get();
+  h5::write_attr(group, "processes", int32_t(processes_.size()));
+  h5::write_attr(group, "rows_of_process", layout.rows);
+  h5::write_attr(group, "gas_rows_of_process", layout.gas_rows);
+  // The cut, so that as many processes resuming send the crossers where this run would.
+  const KeyCube& c = domain_.cube();
+  h5::write_attr(group, "domain_starts", domain_.starts());
+  h5::write_attr(group, "domain_cube",
+                 std::vector<double>{c.lo[0], c.lo[1], c.lo[2], c.centre[0], c.centre[1], c.centre[2], c.side});
 }
 
 void Simulation::resume() {
@@ -289,13 +467,15 @@ RunOutputs::Lengths Simulation::resume_from(const std::string& path) {
                           t_last));
 
   h5::Handle g = h5::open_group(f.get(), "Particles", path);
-  read_checkpoint_particles(g, w);
+  read_checkpoint_particles(g, path);
   return lengths;
 }
 
-void Simulation::read_checkpoint_particles(const h5::Handle& group, const std::string& w) {
+void Simulation::read_checkpoint_particles(const h5::Handle& group, const std::string& path) {
   const hid_t g = group.get();
-  const size_t n = h5::dataset_shape(g, "id", w).rows, ng_all = h5::dataset_shape(g, "gas0", w).rows;
+  const std::string w = "'" + path + "'";
+  CheckpointRows source(g, path, w);
+  const size_t n = source.rows(), ng_all = source.gas_rows();
   // The writers' pieces; one piece from one process, or from version 5 (written whole).
   std::vector<uint64_t> rows{n}, gas_rows{ng_all};
   if (h5::attr_exists(g, "rows_of_process")) {
@@ -308,10 +488,12 @@ void Simulation::read_checkpoint_particles(const h5::Handle& group, const std::s
   }
   const PieceRows mine = piece_rows(rows, gas_rows, processes_.rank(), processes_.size());
   const size_t m = mine.count;
-  const bool has_origin = h5::exists(g, "origin");
-  std::vector<uint64_t> origin = has_origin ? h5::read_u64s(g, "origin", n, mine.first, m, w) : std::vector<uint64_t>(m);
+  auto rows_of = [&](const char* name) { return source.read<uint64_t>(name, 1, mine.first, m, false); };
+  auto ints_of = [&](const char* name) { return source.read<int32_t>(name, 1, mine.first, m, false); };
+  const bool has_origin = source.has("origin");
+  std::vector<uint64_t> origin = has_origin ? rows_of("origin") : std::vector<uint64_t>(m);
   if (!has_origin) std::iota(origin.begin(), origin.end(), uint64_t(mine.first));
-  const std::vector<int32_t> types = h5::read_i32s(g, "type", n, mine.first, m, w);
+  const std::vector<int32_t> types = ints_of("type");
   // The rows into the store's order, that of one process (gas first); a process's own rows
   // are in it already. gas_row: each row's place in the gas arrays read.
   std::vector<size_t> order(m), gas_row(m, 0);
@@ -337,35 +519,35 @@ void Simulation::read_checkpoint_particles(const h5::Handle& group, const std::s
       to[s] = static_cast<T>(from[gas ? gas_row[order[s]] : order[s]]);
     }
   };
-  auto doubles = [&](const char* name, std::vector<double>& to) {
-    place(to, h5::read_doubles(g, name, n, 1, mine.first, m, w), false);
+  auto doubles = [&](const std::string& name, std::vector<double>& to, bool gas) {
+    place(to, gas ? source.read<double>(name, 1, mine.gas_first, ng, true) : source.read<double>(name, 1, mine.first, m, false),
+          gas);
   };
   auto vectors = [&](const std::string& name, std::vector<Vec3>& to, bool gas) {
-    const std::vector<double> flat = gas ? h5::read_doubles(g, name, ng_all, 3, mine.gas_first, ng, w)
-                                         : h5::read_doubles(g, name, n, 3, mine.first, m, w);
+    const std::vector<double> flat = gas ? source.read<double>(name, 3, mine.gas_first, ng, true)
+                                         : source.read<double>(name, 3, mine.first, m, false);
     for (size_t s = 0; s < to.size(); ++s) {
       const size_t j = gas ? gas_row[order[s]] : order[s];
       to[s] = Vec3(flat[3 * j], flat[3 * j + 1], flat[3 * j + 2]);
     }
   };
   place(p.type, types, false);
-  place(p.id, h5::read_u64s(g, "id", n, mine.first, m, w), false);
-  doubles("mass", p.mass);
+  place(p.id, rows_of("id"), false);
+  doubles("mass", p.mass, false);
   vectors("pos", p.pos, false);
   vectors("vel", p.vel, false);
   vectors("acc", p.acc, false);
-  doubles("pot", p.pot);
-  place(p.softening_class, h5::read_i32s(g, "softening_class", n, mine.first, m, w), false);
-  place(p.time_bin, h5::read_i32s(g, "time_bin", n, mine.first, m, w), false);
+  doubles("pot", p.pot, false);
+  place(p.softening_class, ints_of("softening_class"), false);
+  place(p.time_bin, ints_of("time_bin"), false);
   const std::vector<std::vector<double>*> gas = p.gas_arrays();
-  for (size_t k = 0; k < gas.size(); ++k)
-    place(*gas[k], h5::read_doubles(g, "gas" + std::to_string(k), ng_all, 1, mine.gas_first, ng, w), true);
+  for (size_t k = 0; k < gas.size(); ++k) doubles("gas" + std::to_string(k), *gas[k], true);
   step_begin_.resize(m);
   step_end_.resize(m);
-  place(step_begin_, h5::read_u64s(g, "step_begin", n, mine.first, m, w), false);
-  place(step_end_, h5::read_u64s(g, "step_end", n, mine.first, m, w), false);
+  place(step_begin_, rows_of("step_begin"), false);
+  place(step_end_, rows_of("step_end"), false);
   work_.assign(m, 0);
-  if (h5::exists(g, "work")) place(work_, h5::read_u64s(g, "work", n, mine.first, m, w), false);
+  if (source.has("work")) place(work_, rows_of("work"), false);
   origin_.clear();
   if (processes_.size() > 1) {
     origin_.resize(m);
@@ -402,7 +584,7 @@ void Simulation::read_checkpoint_particles(const h5::Handle& group, const std::s
     std::vector<Vec3> long_acc(m);
     std::vector<double> long_pot(m);
     vectors("pm_acc", long_acc, false);
-    doubles("pm_pot", long_pot);
+    doubles("pm_pot", long_pot, false);
     gravity_.restore_long_range(std::move(long_acc), std::move(long_pot));
   }
 }

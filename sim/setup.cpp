@@ -46,6 +46,10 @@ void Simulation::declare(Parameters& p) {
                     "many a process (256 bytes each), bounding the memory of a cut that moves most of them, as the "
                     "first does (0: an eighth of the process's particles, at least 4096)",
              .min = 0.0});
+  p.declare({.section = "Restart", .key = "file_per_process", .type = ParamType::boolean, .default_value = "false",
+             .doc = "several processes: each writes its own rows of a checkpoint (restart/pieces.K/piece.R.hdf5, "
+                    "restart.hdf5 then holds the state and names them), instead of rank 0 writing them all to one "
+                    "file; any number of processes resumes from either"});
   p.declare({.section = "Restart", .key = "stop_after_steps", .type = ParamType::integer, .default_value = "0",
              .doc = "write a checkpoint and stop after this many steps (0: never); for tests and job limits",
              .min = 0.0});
@@ -74,6 +78,7 @@ Simulation::Simulation(const Parameters& params, const ProcessGroup& processes)
   imbalance_limit_ = params.real("Processes", "imbalance");
   records_per_round_ = size_t(params.integer("Processes", "records_per_round"));
   file_per_process_ = params.boolean("Output", "file_per_process");
+  checkpoint_per_process_ = params.boolean("Restart", "file_per_process");
   wall_start_ = now_seconds();
   cpu_start_ = process_cpu_seconds();
   last_checkpoint_wall_ = wall_start_;

@@ -129,13 +129,27 @@ class Simulation {
   void write_state(const std::string& path, const SnapshotSet* set = nullptr);
   void write_output();
   void write_checkpoint();
-  void write_checkpoint_file(const std::string& path);  ///< rank 0
-  /// The particle datasets into `group` (rank 0; null elsewhere): every process takes part.
-  void write_checkpoint_particles(const h5::Handle* group);
+  /// Several processes: the rows each holds (all of them, gas first) and of them the gas.
+  struct CheckpointLayout {
+    std::vector<uint64_t> rows, gas_rows;
+  };
+  CheckpointLayout checkpoint_layout() const;  ///< every process takes part; empty on one
+  /// Rank 0: the state, and the particles' datasets, or with `pieces` the name of the
+  /// directory beside it whose files hold them (every process calls write_checkpoint_rows).
+  void write_checkpoint_file(const std::string& path, const std::string& pieces, const CheckpointLayout& layout);
+  /// The particle datasets of this process's rows into `group`: with `writers` the run's
+  /// processes, one file that rank 0 writes (`group` only there, null elsewhere; every
+  /// process takes part);
+  /// with one process, this process's own file.
+  void write_checkpoint_rows(const h5::Handle* group, const ProcessGroup& writers);
+  /// Several processes: each process's rows and the domain cut, as attributes of `group`.
+  void write_checkpoint_layout(const h5::Handle& group, const CheckpointLayout& layout) const;
+  /// Each process its own file of the checkpoint's rows; then rank 0 the state naming them.
+  void write_checkpoint_pieces(const std::string& path, const CheckpointLayout& layout);
   std::string checkpoint_path() const;
   void resume_whole();  ///< the latest good checkpoint (its previous one if damaged), each process its rows
   RunOutputs::Lengths resume_from(const std::string& checkpoint);  ///< the tables' lengths then
-  void read_checkpoint_particles(const h5::Handle& group, const std::string& where);
+  void read_checkpoint_particles(const h5::Handle& group, const std::string& path);
   double wall_seconds() const;
   double cpu_seconds() const;
   void progress_line();
@@ -192,6 +206,7 @@ class Simulation {
   double imbalance_limit_ = 0.1;
   size_t records_per_round_ = 0;   ///< Processes:records_per_round (0: automatic)
   bool file_per_process_ = false;  ///< Output:file_per_process
+  bool checkpoint_per_process_ = false;  ///< Restart:file_per_process
   uint64_t rebalances_ = 0;
   uint64_t crossers_sent_ = 0;  ///< particles sent to the owner of the domain they drifted into
   Domain domain_;               ///< the last cut (its cube and keys)

@@ -11,6 +11,9 @@
 #    process; the checkpoint of 4 holds each one's rows in rank order (written in pieces);
 #  - a checkpoint of 4 damaged in one process's rows only: all 4 resume from the previous one,
 #    and end with the bits of the uninterrupted run; one whose domain cut is broken is refused;
+#  - checkpoints a file per process (Restart:file_per_process): restart.hdf5 names 4 pieces
+#    holding each process's rows; resumed on 4, the bits of the uninterrupted run, on 2 those
+#    of resuming on 2 from the one file; one piece missing, all 4 resume from the previous set;
 #  - 4 processes: gravity imports some of the others' particles, never more than all of them
 #    per force computation, and the time in the calls between processes is within the run's;
 #  - 2 and 4 processes: the particles that drift into another domain go to its owner, and all
@@ -48,6 +51,15 @@ with h5py.File(sys.argv[1], "r+") as f:
     t[int(rows[:2].sum())] = 0
 PY
 mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=damaged44 --restart 2> damaged44.log
+# Checkpoints a file per process: resumed on 4 and on 2; then, of two sets, the later one
+# without rank 2's piece.
+pieces=(-P Restart:file_per_process=true)
+mpi_stopped 4 25 pieces44 "${sim[@]}" "${pieces[@]}" && cp -r pieces44 pieces42
+mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=pieces44 --restart
+mpi 2 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=pieces42 --restart
+mpi_stopped 4 15 lost44 "${sim[@]}" "${pieces[@]}" && mpi_stopped 4 25 lost44 "${sim[@]}" "${pieces[@]}" --restart
+rm lost44/restart/pieces.2/piece.2.hdf5
+mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=lost44 --restart 2> lost44.log
 # A checkpoint whose domain cut has lost a key: refused, naming the file and the attributes.
 mpi_stopped 4 25 badcut44 "${sim[@]}"
 "$py" -c 'import h5py, sys; a = h5py.File(sys.argv[1], "r+")["Particles"].attrs; a["domain_starts"] = a["domain_starts"][:-1]' \
@@ -99,6 +111,27 @@ check("a checkpoint damaged in rank 2's rows: kept aside, and every process resu
       "with the bits of the uninterrupted run",
       os.path.exists("damaged44/restart/restart.hdf5.damaged") and "previous checkpoint" in open("damaged44.log").read()
       and same_bits("np4", "damaged44"))
+
+def pieces_hold_the_rows(d):
+    with h5py.File(f"{d}/restart/restart.hdf5", "r") as f:
+        g = f["Particles"]
+        name, rows = g.attrs["pieces"], g.attrs["rows_of_process"]
+        if isinstance(name, bytes):
+            name = name.decode()
+        if len(g.keys()) != 0 or len(rows) != 4 or rows.sum() != 2000:
+            return False
+    for k in range(4):
+        with h5py.File(f"{d}/restart/{name}/piece.{k}.hdf5", "r") as p:
+            if p["Particles"].attrs["piece"] != k or p["Particles/id"].shape != (rows[k],):
+                return False
+    return True
+
+check("checkpoints a file per process: restart.hdf5 holds no particles and names 4 pieces, each with its "
+      "process's rows", pieces_hold_the_rows("pieces44"))
+check("a checkpoint of 4 a file per process resumed on 4: the bits of the uninterrupted run", same_bits("np4", "pieces44"))
+check("the same resumed on 2: the bits of resuming on 2 from the checkpoint in one file", same_bits("resume42", "pieces42"))
+check("a set of pieces without rank 2's: every process resumed from the set before, with the bits of the "
+      "uninterrupted run", "previous checkpoint" in open("lost44.log").read() and same_bits("np4", "lost44"))
 
 def timing(d, name):
     return table(d, "timing.csv")[name][0]
