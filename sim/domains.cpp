@@ -4,8 +4,8 @@
 // (gas_halo). After every drift the particles that crossed into another domain go to its
 // owner (send_crossers_to_owners), so each process's tree holds its domain's cells only;
 // snapshots and checkpoints are written by rank 0 one process's particles at a
-// time (core/hdf5_pieces), and the pairing of gas for merging runs on rank 0 over the gas
-// that may merge, in the order of one process. In periodic boxes the mesh of
+// time (core/hdf5_pieces), and each process pairs its gas that may merge beside copies of
+// the others' near it, in rounds that give one process's pairs. In periodic boxes the mesh of
 // TreePM takes every process's particles (Gravity::compute).
 #include <algorithm>
 #include <numeric>
@@ -412,51 +412,126 @@ size_t Simulation::total_particles() const { return size_t(processes_.sum(uint64
 std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& drop) {
   ParticleStore& p = snap_.particles;
   const size_t ng = p.count(type_gas);
+  const int me = processes_.rank(), R = processes_.size();
+  const double box = gravity_.periodic_box();
   drop.assign(p.size(), 0);
-  // Merging pairs only the gas that may merge, so rank 0 needs no other to pair as one
-  // process: a pair's search skips every other particle, and ties go by store order, which
-  // the gathered particles keep.
+  // Each process pairs its own gas that may merge, beside copies of the others' within 4h
+  // of it (a candidate's neighbours, and the earlier candidates that could take one), so
+  // that the pairs are one process's (merge_candidates): only such gas takes part, and
+  // ties go by the order of one process's store (origin), which the candidates keep.
   std::vector<ParticleRecord> mine;
   const Beside here = beside_of(hydro_acc_, gravity_);
   auto temperature = [&](double u) { return cooling_.temperature(u); };
+  std::vector<double> reach_box{HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL, 0.0};
   for (size_t i = 0; i < ng; ++i)
-    if (may_merge(p, i, merging_, frame_, st_.gas_reference_mass, temperature))
-      mine.push_back(record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], processes_.rank()));
-  std::vector<size_t> counts;
-  std::vector<ParticleRecord> all = processes_.gather(mine, &counts);
-  std::vector<MergeRecord> records;
-  std::vector<std::vector<ParticleRecord>> survivors(size_t(processes_.size()));
-  std::vector<std::vector<uint64_t>> absorbed(size_t(processes_.size()));  // their origins
-  if (processes_.is_root() && !all.empty()) {
-    // In the order of the whole store, so that the pairing's order and ties are one process's.
-    merge_runs(all, counts, by_origin);
-    ParticleStore c;
-    Beside none;
-    std::vector<int64_t> begin, end;
-    store_from(all, false, false, c, none, begin, end, nullptr);
-    const size_t n = c.size();
-    std::vector<double> support(n);
-    for (size_t k = 0; k < n; ++k) support[k] = CubicSplineKernel::support * c.smoothing_length[k];
-    Octree tree;
-    tree.build(c.pos, c.mass, std::vector<double>(n, 0.0));
-    tree.set_sph_support(support, n);
-    std::vector<uint8_t> gone;
-    records = merge_gas(c, tree, merging_, frame_, st_.gas_reference_mass, temperature, gone);
-    for (size_t k = 0; k < n; ++k) {
-      const ParticleRecord& r = all[k];
-      if (gone[k])
-        absorbed[size_t(r.process)].push_back(r.origin);
-      else if (c.mass[k] != r.mass)  // a survivor, with its partner's mass
-        survivors[size_t(r.process)].push_back(
-            record_of(c, none, k, r.origin, r.step_begin, r.step_end, r.process));
+    if (may_merge(p, i, merging_, frame_, st_.gas_reference_mass, temperature)) {
+      mine.push_back(record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], me));
+      for (int d = 0; d < 3; ++d) {
+        reach_box[size_t(d)] = std::min(reach_box[size_t(d)], p.pos[i][d]);
+        reach_box[size_t(3 + d)] = std::max(reach_box[size_t(3 + d)], p.pos[i][d]);
+      }
+      reach_box[6] = std::max(reach_box[6], 4 * p.smoothing_length[i]);
+    }
+  if (!processes_.any(!mine.empty())) return {};
+  const std::vector<double> boxes = processes_.all_gather(reach_box);  // 7 values a process
+  std::vector<std::vector<ParticleRecord>> copies(static_cast<size_t>(R));
+  std::vector<uint8_t> copied(mine.size(), 0);
+  for (int q = 0; q < R; ++q) {
+    const double* b = &boxes[7 * size_t(q)];
+    if (q == me || !(b[6] > 0)) continue;
+    for (size_t m = 0; m < mine.size(); ++m) {
+      const ParticleRecord& r = mine[m];
+      double g2 = 0;
+      for (int d = 0; d < 3; ++d) {
+        const double c = 0.5 * (b[d] + b[3 + d]), half = 0.5 * (b[3 + d] - b[d]);
+        const double g = std::max(0.0, std::fabs(nearest_image(r.pos[d] - c, box)) - half);
+        g2 += g * g;
+      }
+      if (g2 < b[6] * b[6]) {
+        copies[size_t(q)].push_back(r);
+        copied[m] = 1;
+      }
     }
   }
-  // The owners find their particles by origin (the store is in origin order).
-  auto local = [&](uint64_t origin) {
-    return size_t(std::lower_bound(origin_.begin(), origin_.end(), origin) - origin_.begin());
+  std::vector<uint64_t> copied_origins;  // this process's candidates that others hold, in origin order
+  for (size_t m = 0; m < mine.size(); ++m)
+    if (copied[m]) copied_origins.push_back(mine[m].origin);
+  std::vector<size_t> from;
+  std::vector<ParticleRecord> all = processes_.all_to_all(copies, &from);
+  copies.clear();
+  // Own candidates and the copies, each run in origin order, into one origin order.
+  from.insert(from.begin(), mine.size());
+  all.insert(all.begin(), mine.begin(), mine.end());
+  merge_runs(all, from, by_origin);
+  ParticleStore c;
+  Beside none;
+  std::vector<int64_t> begin, end;
+  store_from(all, false, false, c, none, begin, end, nullptr);
+  const size_t n = c.size();
+  std::vector<uint8_t> own(n);
+  std::vector<uint64_t> origin(n);
+  std::vector<double> h(n), support(n);
+  for (size_t k = 0; k < n; ++k) {
+    own[k] = all[k].process == me;
+    origin[k] = all[k].origin;
+    h[k] = c.smoothing_length[k];
+    support[k] = CubicSplineKernel::support * h[k];
+  }
+  Octree tree;
+  tree.set_period(box);
+  if (n > 0) {  // a process without candidates still takes part in the rounds
+    tree.build(c.pos, c.mass, std::vector<double>(n, 0.0));
+    tree.set_sph_support(support, n);
+  }
+  // A round's updates of the candidates other processes hold (this process's that it copied
+  // to them, and the copies it paired) go to every process, which takes those it holds.
+  struct Update {
+    uint64_t origin;
+    uint8_t used;
   };
-  for (uint64_t origin : processes_.all_to_all(absorbed)) drop[local(origin)] = 1;
+  const PairingRound round = [&](std::vector<PairingUpdate>& updates, bool undecided) {
+    std::vector<Update> out;
+    for (const PairingUpdate& u : updates)
+      if (!own[u.candidate] ||
+          std::binary_search(copied_origins.begin(), copied_origins.end(), origin[u.candidate]))
+        out.push_back({origin[u.candidate], u.used});
+    updates.clear();
+    for (const Update& u : processes_.all_gather(out)) {
+      const auto at = std::lower_bound(origin.begin(), origin.end(), u.origin);
+      if (at != origin.end() && *at == u.origin) updates.push_back({uint32_t(at - origin.begin()), u.used});
+    }
+    return processes_.any(undecided);
+  };
+  std::vector<uint8_t> gone;
+  std::vector<uint32_t> proposer;
+  const std::vector<MergeRecord> made =
+      merge_candidates(c, tree, own, merging_, frame_, st_.gas_reference_mass, round, gone, proposer);
+  // The owners apply the pairs: the absorbed are dropped, the survivors take the merged state.
+  std::vector<std::vector<ParticleRecord>> survivors(static_cast<size_t>(R));
+  std::vector<std::vector<uint64_t>> absorbed(static_cast<size_t>(R));  // their origins
+  for (size_t k = 0; k < n; ++k) {
+    const ParticleRecord& r = all[k];
+    if (gone[k])
+      absorbed[size_t(r.process)].push_back(r.origin);
+    else if (c.mass[k] != r.mass)  // a survivor, with its partner's mass
+      survivors[size_t(r.process)].push_back(record_of(c, none, k, r.origin, r.step_begin, r.step_end, r.process));
+  }
+  auto local = [&](uint64_t o) { return size_t(std::lower_bound(origin_.begin(), origin_.end(), o) - origin_.begin()); };
+  for (uint64_t o : processes_.all_to_all(absorbed)) drop[local(o)] = 1;
   for (const ParticleRecord& r : processes_.all_to_all(survivors)) put_record(r, p, local(r.origin));
+  // merges.csv lists the pairs in the order one process makes them, that of their searches.
+  struct Keyed {
+    double h;
+    uint64_t origin;
+    MergeRecord record;
+  };
+  std::vector<Keyed> keyed;
+  for (size_t m = 0; m < made.size(); ++m) keyed.push_back({h[proposer[m]], origin[proposer[m]], made[m]});
+  std::vector<Keyed> every = processes_.gather(keyed);
+  std::sort(every.begin(), every.end(),
+            [](const Keyed& x, const Keyed& y) { return x.h < y.h || (x.h == y.h && x.origin < y.origin); });
+  std::vector<MergeRecord> records;
+  for (const Keyed& k : every) records.push_back(k.record);
   return records;
 }
 

@@ -232,7 +232,7 @@ bool Simulation::merge_step(std::vector<uint32_t>& active) {
         processes_.size() > 1 ? merge_on_processes(drop)
                               : merge_gas(p, tree_, merging_, frame_, st_.gas_reference_mass,
                                           [&](double u) { return cooling_.temperature(u); }, drop);
-    const uint64_t merged = processes_.sum(uint64_t(records.size()));  // rank 0 pairs for several processes
+    const uint64_t merged = processes_.sum(uint64_t(records.size()));  // on several processes rank 0 has the records
     if (merged == 0) return false;
     outputs_.merges(time(), records);
     st_.merges += merged;

@@ -182,9 +182,10 @@ class Simulation {
   HydroStats density_on_processes(const std::vector<uint32_t>& gas);
   /// SPH forces of the listed gas with the halo of every gas particle in a pair with one.
   void forces_on_processes(const std::vector<uint32_t>& gas);
-  /// Merging on several processes: rank 0 pairs every process's gas that may merge, as one
-  /// process would pair it, and each owner takes the merged state or drops the particle
-  /// (marked in `drop`); the records of the merges on rank 0.
+  /// Merging on several processes: each process pairs its gas that may merge, with copies of
+  /// the others' near it, in rounds that give the pairs of one process (merge_candidates),
+  /// and each owner takes the merged state or drops the particle (marked in `drop`); the
+  /// records of all merges on rank 0, in one process's order.
   std::vector<MergeRecord> merge_on_processes(std::vector<uint8_t>& drop);
   /// The limiter with the neighbours' bins from their processes; the sleeping particles of
   /// this process that any process's limiter wakes.

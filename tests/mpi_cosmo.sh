@@ -12,7 +12,9 @@
 #    and restarted 4 -> 2, the velocities and densities differ from one process's by less
 #    (rms) than one process's differ between theta = 0.5 and 0.45; resumed on as many
 #    processes, the bits of the uninterrupted run (the held mesh force moves with the
-#    particles); yt opens the box as periodic, with its gas.
+#    particles); yt opens the box as periodic, with its gas;
+#  - the box with all its gas let merge: on 2 processes the same pairs as on one, also those
+#    across the box's faces.
 # Usage: mpi_cosmo.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
@@ -41,6 +43,9 @@ for np in 2 4; do
 done
 mpi_stopped 4 20 box44 -q box.yml && mpi 4 "$bin/protogal-sim" -q box.yml -P Output:directory=box44 --restart
 mpi_stopped 4 20 box42 -q box.yml && mpi 2 "$bin/protogal-sim" -q box.yml -P Output:directory=box42 --restart
+merge_all=(-P Merging:enabled=true -P Merging:h_over_softening=100 -P Merging:T_max=1e30)
+"$bin/protogal-sim" -q box.yml "${merge_all[@]}" -P Output:directory=boxmerge1
+mpi 2 "$bin/protogal-sim" -q box.yml "${merge_all[@]}" -P Output:directory=boxmerge2
 "$py" - "$here" <<'PY'
 import sys
 import numpy as np
@@ -90,6 +95,14 @@ for d in ("box2", "box4", "box42"):
 same = all(np.array_equal(field("box4", k, f), field("box44", k, f))
            for k in ("PartType0", "PartType1") for f in ("Coordinates", "Velocities"))
 check("the box on 4 processes stopped and resumed on 4: the bits of the uninterrupted run", same)
+
+def pairs(d):
+    m = table(d, "merges.csv")
+    return sorted(zip(m["survivor_id"], m["absorbed_id"]))
+
+p1, p2 = pairs("boxmerge1"), pairs("boxmerge2")
+check(f"the box with all its gas let merge: on 2 processes the same {len(p2)} pairs as on one ({len(p1)})",
+      len(p1) > 1000 and p1 == p2)
 
 import yt
 yt.set_log_level(50)

@@ -59,4 +59,27 @@ std::vector<MergeRecord> merge_gas(ParticleStore& p, const Octree& tree, const M
                                    const Frame& frame, double reference_mass,
                                    const std::function<double(double u)>& temperature, std::vector<uint8_t>& drop);
 
+/// A candidate paired (`used`) or done without a partner, for the other processes that hold it.
+struct PairingUpdate {
+  uint32_t candidate = 0;  ///< index in the candidates' store
+  uint8_t used = 0;
+};
+/// One round's exchange between processes: replaces this process's updates with the
+/// others' (for the candidates it holds), given whether this process has candidates of its
+/// own undecided; returns whether any process has.
+using PairingRound = std::function<bool(std::vector<PairingUpdate>& updates, bool undecided)>;
+
+/// merge_gas's pairing among `p`, a store of gas that may all merge (the tree over it), on
+/// several processes: candidate i is this process's when own[i], else a copy of another
+/// process's, which that process pairs. Candidates are taken in merge_gas's order (h, then
+/// index, so the index must follow the order of one process's store); one is paired once
+/// every candidate before it within 4h of it is decided, as only those can have taken one of
+/// its neighbours, so the pairs are those of one process over the same gas. `round` runs
+/// between the rounds. Returns the records of the pairs this process made, and in `proposer`
+/// the candidate whose search found each.
+std::vector<MergeRecord> merge_candidates(ParticleStore& p, const Octree& tree, const std::vector<uint8_t>& own,
+                                          const MergingParams& prm, const Frame& frame, double reference_mass,
+                                          const PairingRound& round, std::vector<uint8_t>& drop,
+                                          std::vector<uint32_t>& proposer);
+
 }  // namespace protogal
