@@ -113,7 +113,7 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
     order_[k] = i;
     x_[k] = pos[i][0]; y_[k] = pos[i][1]; z_[k] = pos[i][2];
     m_[k] = mass[i];
-    h_[k] = softening_support(i);
+    h_[k] = float(softening_support(i));
   }
 
   hs_.assign(n, 0.0);
@@ -220,8 +220,8 @@ void Octree::compute_moments() {
       for (uint32_t k = nd.begin; k < nd.end; ++k) {
         m += m_[k];
         cx += m_[k] * x_[k]; cy += m_[k] * y_[k]; cz += m_[k] * z_[k];
-        hmax = std::max(hmax, h_[k]);
-        hmin = std::min(hmin, h_[k]);
+        hmax = std::max(hmax, double(h_[k]));
+        hmin = std::min(hmin, double(h_[k]));
         const double p[3] = {x_[k], y_[k], z_[k]};
         for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], p[d]); hi[d] = std::max(hi[d], p[d]); }
       }

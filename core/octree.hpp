@@ -99,7 +99,8 @@ class Octree {
   const std::vector<double>& y() const { return y_; }
   const std::vector<double>& z() const { return z_; }
   const std::vector<double>& m() const { return m_; }
-  const std::vector<double>& softening() const { return h_; }
+  /// Softening support radius, in single precision: the gravity walk sums in it.
+  const std::vector<float>& softening() const { return h_; }
   size_t size() const { return order_.size(); }
 
  private:
@@ -120,7 +121,8 @@ class Octree {
   std::vector<OctreeNode> nodes_;
   std::vector<uint32_t> order_;
   std::vector<std::pair<uint64_t, uint32_t>> keyed_;  ///< during a build: the sorted (key, store index) pairs
-  std::vector<double> x_, y_, z_, m_, h_, hs_;
+  std::vector<double> x_, y_, z_, m_, hs_;
+  std::vector<float> h_;
   std::vector<uint8_t> sph_;
   int leaf_size_ = 8;
   double period_ = 0;

@@ -308,7 +308,8 @@ struct OwnTree {
   const WalkNode* walk_nodes;
   const OctreeNode* nodes;
   uint32_t n;
-  const double *X, *Y, *Z, *M, *H;
+  const double *X, *Y, *Z, *M;
+  const float* H;
   uint32_t size() const { return n; }
   const WalkNode& walk_node(uint32_t i) const { return walk_nodes[i]; }
   const OctreeNode& node(uint32_t i) const { return nodes[i]; }
@@ -609,8 +610,8 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
       const uint32_t k = targets[t];
       const double q[3] = {tree.x()[k], tree.y()[k], tree.z()[k]};
       for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], q[d]); hi[d] = std::max(hi[d], q[d]); }
-      hmax = std::max(hmax, tree.softening()[k]);
-      hmin = std::min(hmin, tree.softening()[k]);
+      hmax = std::max(hmax, double(tree.softening()[k]));
+      hmin = std::min(hmin, double(tree.softening()[k]));
       amin = std::min(amin, p.acc[order[k]].norm());
     }
     for (int d = 0; d < 3; ++d) {
