@@ -171,7 +171,6 @@ class CheckpointRows {
   std::vector<T> read(const std::string& name, size_t ncol, size_t first, size_t count, bool gas) {
     const std::vector<uint64_t>& rows = gas ? gas_rows_ : rows_;
     std::vector<T> out;
-    out.reserve(count * ncol);
     for (size_t k = 0, at = 0; k < rows.size() && count > 0; at += rows[k], ++k) {
       const size_t lo = std::max(first, at), hi = std::min(first + count, at + size_t(rows[k]));
       if (lo >= hi) continue;
@@ -183,6 +182,8 @@ class CheckpointRows {
         part = h5::read_u64s(piece(k), name, rows[k], lo - at, hi - lo, w);
       else
         part = h5::read_i32s(piece(k), name, rows[k], lo - at, hi - lo, w);
+      if (hi - lo == count) return part;  // all in one file: no second copy
+      if (out.empty()) out.reserve(count * ncol);
       out.insert(out.end(), part.begin(), part.end());
     }
     return out;
