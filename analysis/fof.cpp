@@ -143,8 +143,8 @@ std::vector<Box> covering_boxes(const Octree& tree) {
     const OctreeNode& n = tree.nodes()[g];
     Box b;
     for (int d = 0; d < 3; ++d) {
-      b.lo[d] = n.lo[d];
-      b.hi[d] = n.hi[d];
+      b.lo[d] = n.walk.lo[d];
+      b.hi[d] = n.walk.hi[d];
     }
     out.push_back(b);
   }

@@ -138,17 +138,17 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
     nodes_.emplace_back();
     OctreeNode& root = nodes_.back();
     for (int d = 0; d < 3; ++d) root.com[d] = center[d];
-    root.half_side = 0.5 * side;
+    root.walk.side2 = float(side * side);
     root.begin = 0;
-    root.end = static_cast<uint32_t>(n);
-    root.leaf = 0;
+    root.walk.count = static_cast<uint32_t>(n);
+    root.walk.leaf = 0;
     for (uint32_t start = 0; start < n;) {
       uint32_t stop = start;
       while (stop < n && class_at(stop) == class_at(start)) ++stop;
       build_node(start, stop, 0, center, 0.5 * side);
       start = stop;
     }
-    nodes_[0].skip = static_cast<uint32_t>(nodes_.size());
+    nodes_[0].walk.skip = static_cast<uint32_t>(nodes_.size());
   }
   std::vector<std::pair<uint64_t, uint32_t>>().swap(keyed_);  // only the build reads them; 16 bytes a particle
   compute_moments();
@@ -189,12 +189,12 @@ uint32_t Octree::build_node(uint32_t begin, uint32_t end, int level, const doubl
     OctreeNode& nd = nodes_.back();
     // The cube's centre, until compute_moments puts the centre of mass there.
     for (int d = 0; d < 3; ++d) nd.com[d] = center[d];
-    nd.half_side = half;
+    nd.walk.side2 = float(4 * half * half);
     nd.begin = begin;
-    nd.end = end;
-    nd.leaf = is_leaf(begin, end, level) ? 1 : 0;
+    nd.walk.count = end - begin;
+    nd.walk.leaf = is_leaf(begin, end, level) ? 1 : 0;
   }
-  if (!nodes_[idx].leaf)
+  if (!nodes_[idx].walk.leaf)
     for_each_octant(begin, end, level, [&](uint32_t octant, uint32_t start, uint32_t stop) {
       double cc[3];
       for (int d = 0; d < 3; ++d) {
@@ -203,68 +203,94 @@ uint32_t Octree::build_node(uint32_t begin, uint32_t end, int level, const doubl
       }
       build_node(start, stop, level + 1, cc, 0.5 * half);
     });
-  nodes_[idx].skip = static_cast<uint32_t>(nodes_.size());
+  nodes_[idx].walk.skip = static_cast<uint32_t>(nodes_.size());
   return idx;
 }
 
 void Octree::compute_moments() {
-  // Children follow their parent in depth-first order, so a reverse sweep sees every
-  // child before its parent.
+  // Summed in double precision and stored in single. A node's double sums are needed until
+  // its parent is summed: children follow their parent in depth-first order, so in a
+  // reverse sweep a parent's children are the last nodes finished (the latest on the stack
+  // is the first child), and a stack of finished nodes holds what the parents read.
+  struct Sums {
+    double mass, quad[6], second_moment;
+  };
+  std::vector<Sums> finished;
+  for (int d = 0; d < 3; ++d) { root_lo_[d] = HUGE_VAL; root_hi_[d] = -HUGE_VAL; }
+  auto round_down = [](double v) { return std::nextafter(float(v), -HUGE_VALF); };
+  auto round_up = [](double v) { return std::nextafter(float(v), HUGE_VALF); };
   for (size_t ii = nodes_.size(); ii-- > 0;) {
     OctreeNode& nd = nodes_[ii];
-    double m = 0, cx = 0, cy = 0, cz = 0, hmax = 0, hmin = HUGE_VAL;
-    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    for (int k = 0; k < 6; ++k) nd.quad[k] = 0;
-    nd.second_moment = 0;
-    if (nd.leaf) {
-      for (uint32_t k = nd.begin; k < nd.end; ++k) {
-        m += m_[k];
+    WalkNode& w = nd.walk;
+    Sums s{};
+    size_t n_children = 0;
+    double cx = 0, cy = 0, cz = 0;
+    float hmax = 0, hmin = HUGE_VALF;
+    if (w.leaf) {
+      double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+      for (uint32_t k = nd.begin; k < nd.end(); ++k) {
+        s.mass += m_[k];
         cx += m_[k] * x_[k]; cy += m_[k] * y_[k]; cz += m_[k] * z_[k];
-        hmax = std::max(hmax, double(h_[k]));
-        hmin = std::min(hmin, double(h_[k]));
+        hmax = std::max(hmax, h_[k]);
+        hmin = std::min(hmin, h_[k]);
         const double p[3] = {x_[k], y_[k], z_[k]};
         for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], p[d]); hi[d] = std::max(hi[d], p[d]); }
       }
+      // Rounding is monotonic, so a parent's minimum of its children's rounded extremes is
+      // the rounding of its own exact extreme.
+      for (int d = 0; d < 3; ++d) {
+        w.lo[d] = round_down(lo[d]);
+        w.hi[d] = round_up(hi[d]);
+        root_lo_[d] = std::min(root_lo_[d], lo[d]);
+        root_hi_[d] = std::max(root_hi_[d], hi[d]);
+      }
     } else {
-      for (uint32_t c = ii + 1; c < nd.skip; c = nodes_[c].skip) {
+      for (int d = 0; d < 3; ++d) { w.lo[d] = HUGE_VALF; w.hi[d] = -HUGE_VALF; }
+      for (uint32_t c = ii + 1; c < w.skip; c = nodes_[c].walk.skip) {
         const OctreeNode& ch = nodes_[c];
-        m += ch.mass;
-        cx += ch.mass * ch.com[0]; cy += ch.mass * ch.com[1]; cz += ch.mass * ch.com[2];
-        hmax = std::max(hmax, ch.max_softening);
-        hmin = std::min(hmin, ch.min_softening);
-        for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], ch.lo[d]); hi[d] = std::max(hi[d], ch.hi[d]); }
+        const double m = finished[finished.size() - 1 - n_children++].mass;
+        s.mass += m;
+        cx += m * ch.com[0]; cy += m * ch.com[1]; cz += m * ch.com[2];
+        hmax = std::max(hmax, ch.walk.max_softening);
+        hmin = std::min(hmin, ch.walk.min_softening);
+        for (int d = 0; d < 3; ++d) { w.lo[d] = std::min(w.lo[d], ch.walk.lo[d]); w.hi[d] = std::max(w.hi[d], ch.walk.hi[d]); }
       }
     }
-    if (m > 0) { cx /= m; cy /= m; cz /= m; }
+    if (s.mass > 0) { cx /= s.mass; cy /= s.mass; cz /= s.mass; }
     else { cx = nd.com[0]; cy = nd.com[1]; cz = nd.com[2]; }  // massless: the cube's centre
-    nd.mass = m;
     nd.com[0] = cx; nd.com[1] = cy; nd.com[2] = cz;
-    nd.max_softening = hmax;
-    nd.min_softening = hmin;
+    for (int d = 0; d < 3; ++d) w.com[d] = float(nd.com[d]);
+    w.max_softening = hmax;
+    w.min_softening = hmin;
     nd.max_sph_support = 0;
-    nd.sph_count = 0;
-    for (int d = 0; d < 3; ++d) { nd.lo[d] = lo[d]; nd.hi[d] = hi[d]; }
-    auto add_point = [&](double w, double dx, double dy, double dz) {
+    w.has_sph = 0;
+    auto add_point = [&](double weight, double dx, double dy, double dz) {
       const double r2 = dx * dx + dy * dy + dz * dz;
-      nd.second_moment += w * r2;
-      nd.quad[0] += w * (3 * dx * dx - r2);
-      nd.quad[1] += w * (3 * dx * dy);
-      nd.quad[2] += w * (3 * dx * dz);
-      nd.quad[3] += w * (3 * dy * dy - r2);
-      nd.quad[4] += w * (3 * dy * dz);
-      nd.quad[5] += w * (3 * dz * dz - r2);
+      s.second_moment += weight * r2;
+      s.quad[0] += weight * (3 * dx * dx - r2);
+      s.quad[1] += weight * (3 * dx * dy);
+      s.quad[2] += weight * (3 * dx * dz);
+      s.quad[3] += weight * (3 * dy * dy - r2);
+      s.quad[4] += weight * (3 * dy * dz);
+      s.quad[5] += weight * (3 * dz * dz - r2);
     };
-    if (nd.leaf) {
-      for (uint32_t k = nd.begin; k < nd.end; ++k) add_point(m_[k], x_[k] - cx, y_[k] - cy, z_[k] - cz);
+    if (w.leaf) {
+      for (uint32_t k = nd.begin; k < nd.end(); ++k) add_point(m_[k], x_[k] - cx, y_[k] - cy, z_[k] - cz);
     } else {
       // Parallel-axis theorem: each child's own quadrupole plus its mass at its centre.
-      for (uint32_t c = ii + 1; c < nd.skip; c = nodes_[c].skip) {
-        const OctreeNode& ch = nodes_[c];
-        for (int k = 0; k < 6; ++k) nd.quad[k] += ch.quad[k];
-        nd.second_moment += ch.second_moment;
-        add_point(ch.mass, ch.com[0] - cx, ch.com[1] - cy, ch.com[2] - cz);
+      size_t j = 0;
+      for (uint32_t c = ii + 1; c < w.skip; c = nodes_[c].walk.skip) {
+        const Sums& ch = finished[finished.size() - 1 - j++];
+        for (int k = 0; k < 6; ++k) s.quad[k] += ch.quad[k];
+        s.second_moment += ch.second_moment;
+        add_point(ch.mass, nodes_[c].com[0] - cx, nodes_[c].com[1] - cy, nodes_[c].com[2] - cz);
       }
     }
+    w.mass = float(s.mass);
+    for (int k = 0; k < 6; ++k) nd.quad[k] = float(s.quad[k]);
+    nd.second_moment = float(s.second_moment);
+    finished.resize(finished.size() - n_children);
+    finished.push_back(s);
   }
 }
 
@@ -276,20 +302,21 @@ void Octree::set_sph_support(const std::vector<double>& support, size_t n_sph) {
   }
   for (size_t ii = nodes_.size(); ii-- > 0;) {
     OctreeNode& nd = nodes_[ii];
+    WalkNode& w = nd.walk;
     double hmax = 0;
-    uint32_t count = 0;
-    if (nd.leaf) {
-      for (uint32_t k = nd.begin; k < nd.end; ++k) {
-        count += sph_[k];
+    uint8_t any = 0;
+    if (w.leaf) {
+      for (uint32_t k = nd.begin; k < nd.end(); ++k) {
+        any |= sph_[k];
         hmax = std::max(hmax, hs_[k]);
       }
     } else {
-      for (uint32_t c = ii + 1; c < nd.skip; c = nodes_[c].skip) {
-        count += nodes_[c].sph_count;
+      for (uint32_t c = ii + 1; c < w.skip; c = nodes_[c].walk.skip) {
+        any |= nodes_[c].walk.has_sph;
         hmax = std::max(hmax, nodes_[c].max_sph_support);
       }
     }
-    nd.sph_count = count;
+    nd.walk.has_sph = any;
     nd.max_sph_support = hmax;
   }
 }
@@ -298,9 +325,9 @@ std::vector<uint32_t> Octree::groups(int max_particles) const {
   std::vector<uint32_t> out;
   for (uint32_t i = 0; i < nodes_.size();) {
     const OctreeNode& nd = nodes_[i];
-    if (nd.leaf || nd.end - nd.begin <= static_cast<uint32_t>(max_particles)) {
+    if (nd.walk.leaf || nd.walk.count <= static_cast<uint32_t>(max_particles)) {
       out.push_back(i);
-      i = nd.skip;
+      i = nd.walk.skip;
     } else {
       ++i;
     }

@@ -17,21 +17,34 @@
 
 namespace protogal {
 
-struct OctreeNode {
-  double half_side;   ///< half the cube side
-  double lo[3], hi[3];///< tight bounding box of the node's particles
-  double com[3];      ///< centre of mass (the cube's centre for a massless node)
-  double mass;
-  double quad[6];     ///< traceless quadrupole about com: sum m (3 d_i d_j - d^2 delta_ij), order xx xy xz yy yz zz
-  double second_moment;  ///< sum m d^2 about com: the trace the quadrupole drops, needed inside the softening
-  double max_softening;  ///< largest softening support radius of the node's particles
-  double min_softening;  ///< smallest softening support radius of the node's particles
-  double max_sph_support;///< largest SPH kernel support (2h) of the node's gas particles
-  uint32_t sph_count;    ///< number of SPH (gas) particles in the node
-  uint32_t begin, end;   ///< particle range in tree order
-  uint32_t skip;         ///< index of the first node after this subtree
-  uint32_t leaf;         ///< 1 for a leaf (its particles are in [begin, end))
+/// What the gravity walk reads at every node, in one cache line: the first of the node.
+struct WalkNode {
+  float com[3];        ///< centre of mass, rounded to single precision
+  float side2;         ///< (cube side)^2
+  float lo[3], hi[3];  ///< bounding box of the node's particles, rounded outward to single precision
+  float mass;
+  float max_softening, min_softening;  ///< largest and smallest softening support radius of its particles
+  uint32_t skip;       ///< index of the first node after this subtree
+  uint32_t count;      ///< number of particles
+  uint8_t leaf;        ///< 1 for a leaf (its particles are in [begin, end()))
+  uint8_t has_sph;     ///< whether it holds SPH (gas) particles
 };
+static_assert(sizeof(WalkNode) == 64, "one cache line");
+
+/// A node: the walk's line, then what gravity reads of an accepted node and the SPH walks
+/// read. What the walks compare in double precision is kept in double; what they read only
+/// in single precision (the multipoles) or only to prune (the boxes) in single: 128 bytes,
+/// where all double and a separate copy for the walk took 256.
+struct alignas(64) OctreeNode {
+  WalkNode walk;
+  double com[3];         ///< centre of mass (the cube's centre for a massless node)
+  double max_sph_support;///< largest SPH kernel support (2h) of the node's gas particles
+  float quad[6];         ///< traceless quadrupole about com: sum m (3 d_i d_j - d^2 delta_ij), order xx xy xz yy yz zz
+  float second_moment;   ///< sum m d^2 about com: the trace the quadrupole drops, needed inside the softening
+  uint32_t begin;        ///< first particle, in tree order
+  uint32_t end() const { return begin + walk.count; }
+};
+static_assert(sizeof(OctreeNode) == 128, "two cache lines a node");
 
 class Octree {
  public:
@@ -128,13 +141,13 @@ class Octree {
   double period_ = 0;
   double cube_centre_[3] = {0, 0, 0};
   double cube_side_ = 0;  ///< 0: the particles' bounding cube
+  double root_lo_[3] = {0, 0, 0}, root_hi_[3] = {0, 0, 0};  ///< the particles' exact bounding box
 };
 
 inline bool Octree::needs_images(const double lo[3], const double hi[3], double reach) const {
   if (!(period_ > 0) || nodes_.empty()) return false;
-  const OctreeNode& root = nodes_[0];
   for (int d = 0; d < 3; ++d)
-    if (!(root.lo[d] >= 0 && root.hi[d] < period_ && lo[d] - reach > 0 && hi[d] + reach < period_)) return true;
+    if (!(root_lo_[d] >= 0 && root_hi_[d] < period_ && lo[d] - reach > 0 && hi[d] + reach < period_)) return true;
   return false;
 }
 
@@ -160,23 +173,23 @@ void Octree::sph_walk(const double lo[3], const double hi[3], double radius, boo
   const uint32_t nn = static_cast<uint32_t>(nodes_.size());
   for (uint32_t i = 0; i < nn;) {
     const OctreeNode& nd = nodes_[i];
-    if (nd.sph_count == 0) {
-      i = nd.skip;
+    if (!nd.walk.has_sph) {
+      i = nd.walk.skip;
       continue;
     }
     double gap2 = 0;
     for (int d = 0; d < 3; ++d) {
       // Periodic: the gap to the node's nearest image, the smallest over all images.
-      const double g = kPeriodic ? std::max(0.0, std::fabs(nearest(0.5 * (nd.lo[d] + nd.hi[d]) - qc[d])) -
-                                                   0.5 * (nd.hi[d] - nd.lo[d]) - qh[d])
-                               : std::max({0.0, nd.lo[d] - hi[d], lo[d] - nd.hi[d]});
+      const double nlo = nd.walk.lo[d], nhi = nd.walk.hi[d];
+      const double g = kPeriodic ? std::max(0.0, std::fabs(nearest(0.5 * (nlo + nhi) - qc[d])) - 0.5 * (nhi - nlo) - qh[d])
+                                 : std::max({0.0, nlo - hi[d], lo[d] - nhi});
       gap2 += g * g;
     }
     const double reach = symmetric ? std::max(radius, nd.max_sph_support) : radius;
     if (gap2 >= reach * reach) {
-      i = nd.skip;
-    } else if (nd.leaf) {
-      for (uint32_t k = nd.begin; k < nd.end; ++k) {
+      i = nd.walk.skip;
+    } else if (nd.walk.leaf) {
+      for (uint32_t k = nd.begin; k < nd.end(); ++k) {
         if (!sph_[k]) continue;
         if constexpr (!kPeriodic) {
           f(k, x_[k], y_[k], z_[k]);
@@ -205,7 +218,7 @@ void Octree::sph_walk(const double lo[3], const double hi[3], double radius, boo
               if (g2 < reach * reach) f(k, im[0], im[1], im[2]);
             }
       }
-      i = nd.skip;
+      i = nd.walk.skip;
     } else {
       ++i;
     }

@@ -113,29 +113,6 @@ void Gravity::build_tree(Octree& tree, const ParticleStore& p, const Frame& fram
   build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void Gravity::make_walk_nodes(const Octree& tree) {
-  // A compact copy of what the walk reads at every node (one cache line per node), held
-  // only while compute() runs: the SPH passes between the walks need none of it.
-  const auto& nodes = tree.nodes();
-  walk_.resize(nodes.size());
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    const OctreeNode& nd = nodes[i];
-    WalkNode& w = walk_[i];
-    for (int d = 0; d < 3; ++d) {
-      w.com[d] = float(nd.com[d]);
-      w.lo[d] = std::nextafter(float(nd.lo[d]), -HUGE_VALF);
-      w.hi[d] = std::nextafter(float(nd.hi[d]), HUGE_VALF);
-    }
-    w.side2 = float(4 * nd.half_side * nd.half_side);
-    w.mass = float(nd.mass);
-    w.max_softening = float(nd.max_softening);
-    w.min_softening = float(nd.min_softening);
-    w.skip = nd.skip;
-    w.count = nd.end - nd.begin;
-    w.leaf = nd.leaf;
-  }
-}
-
 namespace {
 
 /// Parallel float columns sharing one count, so that appending needs one capacity check.
@@ -282,18 +259,18 @@ inline void push_node(const Node& nd, const WalkNode& w, bool newtonian, const G
   auto push_multipoles = [&](auto& cols) {
     const size_t k = cols.push();
     for (int d = 0; d < 3; ++d) cols[d][k] = per.wrap(float(nd.com[d] - g.c[d]));
-    cols[3][k] = float(nd.mass);
-    for (int q = 0; q < 6; ++q) cols[4 + q][k] = float(nd.quad[q]);
+    cols[3][k] = w.mass;
+    for (int q = 0; q < 6; ++q) cols[4 + q][k] = nd.quad[q];
     return k;
   };
   if (newtonian && per.box > 0) {
     const size_t k = push_multipoles(L.trunc);
-    L.trunc[10][k] = float(nd.second_moment);
+    L.trunc[10][k] = nd.second_moment;
   } else if (newtonian) {
     push_multipoles(L.nodes);
   } else {
     const size_t k = push_multipoles(L.soft);
-    L.soft[10][k] = float(nd.second_moment);
+    L.soft[10][k] = nd.second_moment;
     L.soft[11][k] = w.max_softening;
   }
 }
@@ -302,18 +279,18 @@ inline void push_node(const Node& nd, const WalkNode& w, bool newtonian, const G
 /// those of a plain loop).
 struct OwnTree {
   static constexpr bool kImported = false;
-  OwnTree(const Octree& tree, const std::vector<WalkNode>& walk)
-      : walk_nodes(walk.data()), nodes(tree.nodes().data()), n(static_cast<uint32_t>(walk.size())),
+  explicit OwnTree(const Octree& tree)
+      : nodes(tree.nodes().data()), n(static_cast<uint32_t>(tree.nodes().size())),
         X(tree.x().data()), Y(tree.y().data()), Z(tree.z().data()), M(tree.m().data()), H(tree.softening().data()) {}
-  const WalkNode* walk_nodes;
   const OctreeNode* nodes;
   uint32_t n;
   const double *X, *Y, *Z, *M;
   const float* H;
   uint32_t size() const { return n; }
-  const WalkNode& walk_node(uint32_t i) const { return walk_nodes[i]; }
+  const WalkNode& walk_node(uint32_t i) const { return nodes[i].walk; }
   const OctreeNode& node(uint32_t i) const { return nodes[i]; }
   bool pruned(uint32_t) const { return false; }
+  uint32_t end(uint32_t i) const { return nodes[i].end(); }
   double x(uint32_t p) const { return X[p]; }
   double y(uint32_t p) const { return Y[p]; }
   double z(uint32_t p) const { return Z[p]; }
@@ -349,7 +326,7 @@ template <class Tree>
       if (tree.pruned(i)) return false;
     if (w.leaf) {
       const auto& nd = tree.node(i);
-      for (uint32_t p = nd.begin; p < nd.end; ++p) {
+      for (uint32_t p = nd.begin; p < tree.end(i); ++p) {
         const float dx = per.wrap(float(tree.x(p) - g.c[0])), dy = per.wrap(float(tree.y(p) - g.c[1])),
                     dz = per.wrap(float(tree.z(p) - g.c[2]));
         if (newtonian) {
@@ -557,7 +534,6 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   const auto t0 = std::chrono::steady_clock::now();
   GravityStats s = walk_own(p, tree, active, use_old_acc, nullptr);
   static const ProcessGroup alone;
-  std::vector<WalkNode>().swap(walk_);
   add_long_range(p, active, alone);
   s.build_seconds = build_seconds_;
   s.walk_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -569,7 +545,6 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
   const size_t n = p.size();
   const auto& order = tree.order();
   if (tree.size() != n) throw std::logic_error("Gravity::compute: the tree is stale (built over other particles)");
-  make_walk_nodes(tree);
 
   // Active flags in tree order (through flags in store order: no inverse of the order).
   std::vector<uint8_t> is_active(n, 0);
@@ -583,7 +558,7 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
   std::vector<uint32_t> groups;
   for (uint32_t gi : tree.groups(params_.group_size)) {
     const auto& nd = nodes[gi];
-    for (uint32_t k = nd.begin; k < nd.end; ++k)
+    for (uint32_t k = nd.begin; k < nd.end(); ++k)
       if (is_active[k]) { groups.push_back(gi); break; }
   }
   const bool relative = params_.opening == OpeningCriterion::relative && use_old_acc;
@@ -597,7 +572,7 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
   targets.reserve(active.size());
   for (size_t gg = 0; gg < groups.size(); ++gg) {
     const OctreeNode& nd = nodes[groups[gg]];
-    for (uint32_t k = nd.begin; k < nd.end; ++k)
+    for (uint32_t k = nd.begin; k < nd.end(); ++k)
       if (is_active[k]) targets.push_back(k);
     target_begin[gg + 1] = uint32_t(targets.size());
   }
@@ -636,7 +611,7 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
     for (size_t gg = 0; gg < groups.size(); ++gg) {
       const GroupGeometry& g = geometry[gg];
       L.clear();
-      build_lists(OwnTree{tree, walk_}, g, params_, relative && g.amin > 0, per, L);
+      build_lists(OwnTree{tree}, g, params_, relative && g.amin > 0, per, L);
       for (uint32_t t = target_begin[gg]; t < target_begin[gg + 1]; ++t) {
         const uint32_t k = targets[t];
         double out[4];
@@ -713,7 +688,7 @@ struct ImportBox {
 struct ImportedNode {
   WalkNode walk;
   double com[3];
-  float mass, quad[6], second_moment;
+  float quad[6], second_moment;
   uint32_t begin, end;  ///< the imported particles of an opened leaf (else empty)
   uint32_t pruned;
 };
@@ -733,6 +708,7 @@ struct ImportedTree {
   const WalkNode& walk_node(uint32_t i) const { return nodes[i].walk; }
   const ImportedNode& node(uint32_t i) const { return nodes[i]; }
   bool pruned(uint32_t i) const { return nodes[i].pruned != 0; }
+  uint32_t end(uint32_t i) const { return nodes[i].end; }
   double x(uint32_t p) const { return particles[p].x[0]; }
   double y(uint32_t p) const { return particles[p].x[1]; }
   double z(uint32_t p) const { return particles[p].x[2]; }
@@ -772,10 +748,12 @@ bool closed_for_box(const WalkNode& w, const ImportBox& b, float theta2, float G
 /// The part of this process's tree that groups in `boxes` can open (their locally essential
 /// tree): every node all of whose ancestors some box opens, in the tree's order, and the
 /// particles of the leaves some box opens.
-void extract_import(const Octree& tree, const std::vector<WalkNode>& walk, const ImportBox* boxes, size_t n_boxes,
-                    float theta2, float GoverAlpha, const Periodic& per, std::vector<ImportedNode>& nodes_out,
+void extract_import(const Octree& tree, const ImportBox* boxes, size_t n_boxes, float theta2, float GoverAlpha,
+                    const Periodic& per, std::vector<ImportedNode>& nodes_out,
                     std::vector<ImportedParticle>& particles_out) {
-  const uint32_t nn = static_cast<uint32_t>(walk.size());
+  const auto& nodes = tree.nodes();
+  const uint32_t nn = static_cast<uint32_t>(nodes.size());
+  auto walk = [&](uint32_t i) -> const WalkNode& { return nodes[i].walk; };
   std::vector<uint8_t> open(nn, 0);
 #pragma omp parallel
   {
@@ -783,12 +761,12 @@ void extract_import(const Octree& tree, const std::vector<WalkNode>& walk, const
 #pragma omp for schedule(dynamic, 1) nowait
     for (size_t b = 0; b < n_boxes; ++b)
       for (uint32_t i = 0; i < nn;) {
-        if (closed_for_box(walk[i], boxes[b], theta2, GoverAlpha, per)) {
-          i = walk[i].skip;
+        if (closed_for_box(walk(i), boxes[b], theta2, GoverAlpha, per)) {
+          i = walk(i).skip;
           continue;
         }
         mine[i] = 1;
-        i = walk[i].leaf ? walk[i].skip : i + 1;
+        i = walk(i).leaf ? walk(i).skip : i + 1;
       }
 #pragma omp critical
     for (uint32_t i = 0; i < nn; ++i) open[i] |= mine[i];
@@ -796,25 +774,23 @@ void extract_import(const Octree& tree, const std::vector<WalkNode>& walk, const
   // A node's subtree ends where its skip points; that node is a later sibling of it or of an
   // ancestor, so it is taken whenever the node is.
   std::vector<uint32_t> renumbered(nn + 1, 0);
-  const auto& nodes = tree.nodes();
   for (uint32_t i = 0; i < nn;) {
     renumbered[i] = static_cast<uint32_t>(nodes_out.size());
     const OctreeNode& nd = nodes[i];
     ImportedNode& out = nodes_out.emplace_back();
-    out.walk = walk[i];
+    out.walk = nd.walk;
     for (int d = 0; d < 3; ++d) out.com[d] = nd.com[d];
-    out.mass = float(nd.mass);
-    for (int q = 0; q < 6; ++q) out.quad[q] = float(nd.quad[q]);
-    out.second_moment = float(nd.second_moment);
+    for (int q = 0; q < 6; ++q) out.quad[q] = nd.quad[q];
+    out.second_moment = nd.second_moment;
     out.pruned = !open[i];
     out.begin = out.end = static_cast<uint32_t>(particles_out.size());
-    if (open[i] && walk[i].leaf) {
-      for (uint32_t k = nd.begin; k < nd.end; ++k)
+    if (open[i] && nd.walk.leaf) {
+      for (uint32_t k = nd.begin; k < nd.end(); ++k)
         particles_out.push_back(
             ImportedParticle{{tree.x()[k], tree.y()[k], tree.z()[k]}, float(tree.m()[k]), float(tree.softening()[k])});
       out.end = static_cast<uint32_t>(particles_out.size());
     }
-    i = open[i] && !walk[i].leaf ? i + 1 : walk[i].skip;
+    i = open[i] && !nd.walk.leaf ? i + 1 : nd.walk.skip;
   }
   renumbered[nn] = static_cast<uint32_t>(nodes_out.size());
   for (ImportedNode& out : nodes_out) out.walk.skip = renumbered[out.walk.skip];
@@ -876,7 +852,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   std::vector<ImportBox> boxes(cells.size(), ImportBox{{HUGE_VALF, HUGE_VALF, HUGE_VALF},
                                                        {-HUGE_VALF, -HUGE_VALF, -HUGE_VALF}, 0, HUGE_VALF, HUGE_VALF, 0, 0});
   for (size_t gg = 0, c = 0; gg < n_groups; ++gg) {
-    while (nodes[cells[c]].skip <= own.node[gg]) ++c;
+    while (nodes[cells[c]].walk.skip <= own.node[gg]) ++c;
     const GroupGeometry& g = own.geometry[gg];
     ImportBox& b = boxes[c];
     const bool rel = relative && g.amin > 0;
@@ -903,7 +879,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   cpu_start = process_cpu_seconds();
   for (size_t r = 0, at = 0; r < size_t(R); at += boxes_from[r], ++r)
     if (int(r) != me && boxes_from[r] > 0 && !nodes.empty())
-      extract_import(tree, walk_, in_boxes.data() + at, boxes_from[r], theta2, GoverAlpha, per, export_nodes[r],
+      extract_import(tree, in_boxes.data() + at, boxes_from[r], theta2, GoverAlpha, per, export_nodes[r],
                      export_particles[r]);
   exchange_cpu += process_cpu_seconds() - cpu_start;
   std::vector<size_t> nodes_from, particles_from;
@@ -947,7 +923,6 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   if (left_out_opened > 0)
     throw std::logic_error("Gravity::compute: " + std::to_string(left_out_opened) +
                            " groups opened nodes that another process's import left out");
-  std::vector<WalkNode>().swap(walk_);
   add_long_range(p, active, processes);
   s.node_interactions += node_int;
   s.particle_interactions += part_int;

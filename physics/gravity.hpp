@@ -69,15 +69,6 @@ struct GravityStats {
 
 struct GravityTargets;
 
-/// What the tree walk reads at every node, in one cache line.
-struct WalkNode {
-  float com[3];
-  float side2;  ///< (node side)^2
-  float lo[3], hi[3];  ///< tight bounding box, rounded outward
-  float mass;
-  float max_softening, min_softening;
-  uint32_t skip, count, leaf;
-};
 
 class Gravity {
  public:
@@ -133,8 +124,6 @@ class Gravity {
   /// The walks of this process's active groups on its own tree; `keep` gets the groups.
   GravityStats walk_own(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc,
                         GravityTargets* keep);
-  /// Fills walk_ from the tree's nodes.
-  void make_walk_nodes(const Octree& tree);
   /// TreePM: the mesh's long-range part added to the active particles (of all processes).
   void add_long_range(ParticleStore& p, const std::vector<uint32_t>& active, const ProcessGroup& processes);
 
@@ -145,7 +134,6 @@ class Gravity {
   std::vector<double> long_pot_;
   std::vector<Vec3> long_change_;
   std::vector<uint32_t> cost_;
-  std::vector<WalkNode> walk_;
   double build_seconds_ = 0;
 };
 

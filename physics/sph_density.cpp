@@ -236,7 +236,7 @@ std::vector<std::vector<uint32_t>> sph_target_groups(const Octree& tree, const s
   for (uint32_t g : tree.groups(kSphGroup)) {
     const OctreeNode& nd = tree.nodes()[g];
     std::vector<uint32_t> members;
-    for (uint32_t k = nd.begin; k < nd.end; ++k)
+    for (uint32_t k = nd.begin; k < nd.end(); ++k)
       if (listed[order[k]]) members.push_back(order[k]);
     if (!members.empty()) groups.push_back(std::move(members));
   }

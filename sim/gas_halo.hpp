@@ -97,7 +97,7 @@ std::vector<GasTargetBox> gas_target_boxes(const ParticleStore& p, const Octree&
     const OctreeNode& nd = tree.nodes()[g];
     GasTargetBox b{{HUGE_VAL, HUGE_VAL, HUGE_VAL}, {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL}, 0};
     bool any = false;
-    for (uint32_t k = nd.begin; k < nd.end; ++k) {
+    for (uint32_t k = nd.begin; k < nd.end(); ++k) {
       const uint32_t i = order[k];
       if (i >= ng || !target[i]) continue;
       any = true;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 #include "gravity.hpp"
@@ -106,26 +107,36 @@ TEST(Octree, NodesPartitionParticlesAndCarryTheirMass) {
     std::vector<int> seen(p.size(), 0);
     size_t mixed = 0;
     for (const auto& nd : tree.nodes()) {
+      const WalkNode& w = nd.walk;
       double m = 0, second = 0;
-      for (uint32_t k = nd.begin; k < nd.end; ++k) {
+      for (uint32_t k = nd.begin; k < nd.end(); ++k) {
         m += tree.m()[k];
         const double q[3] = {tree.x()[k], tree.y()[k], tree.z()[k]};
         for (int d = 0; d < 3; ++d) {
-          EXPECT_TRUE(q[d] >= nd.lo[d] && q[d] <= nd.hi[d]);
+          EXPECT_TRUE(q[d] >= w.lo[d] && q[d] <= w.hi[d]);
           second += tree.m()[k] * (q[d] - nd.com[d]) * (q[d] - nd.com[d]);
         }
       }
-      for (int d = 0; d < 3; ++d) EXPECT_LE(nd.hi[d] - nd.lo[d], 2 * nd.half_side * (1 + 1e-12)) << "within its cube";
-      EXPECT_REL_NEAR(nd.mass, m, 1e-12);
-      EXPECT_NEAR(nd.second_moment, second, 1e-10 * std::max(second, 1e-300));
-      if (nd.min_softening != nd.max_softening) ++mixed;
-      if (nd.leaf)
-        for (uint32_t k = nd.begin; k < nd.end; ++k) seen[tree.order()[k]]++;
+      // The box and the moments are stored in single precision: the box is the exact one
+      // rounded outward by one unit of the last place (at most 2^-22 of a coordinate wider
+      // on each side), the cube's squared side and the moments the double values rounded
+      // (2^-24 of the value, or below FLT_MIN the spacing of single precision's denormals,
+      // plus the double sums' own 1e-10).
+      for (int d = 0; d < 3; ++d) {
+        const double slack = 0x1p-22 * std::max(std::fabs(double(w.lo[d])), std::fabs(double(w.hi[d])));
+        EXPECT_LE(double(w.hi[d]) - w.lo[d], std::sqrt(double(w.side2)) * (1 + 0x1p-24) + 2 * slack) << "within its cube";
+      }
+      constexpr double denormal = std::numeric_limits<float>::denorm_min();
+      EXPECT_NEAR(w.mass, m, (0x1p-24 + 1e-12) * m + denormal);
+      EXPECT_NEAR(nd.second_moment, second, (0x1p-24 + 1e-10) * second + denormal);
+      if (w.min_softening != w.max_softening) ++mixed;
+      if (w.leaf)
+        for (uint32_t k = nd.begin; k < nd.end(); ++k) seen[tree.order()[k]]++;
     }
     EXPECT_EQ(mixed, two_classes ? 1u : 0u) << "only the root holds both supports";
     EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
     size_t covered = 0;
-    for (uint32_t g : tree.groups(32)) covered += tree.nodes()[g].end - tree.nodes()[g].begin;
+    for (uint32_t g : tree.groups(32)) covered += tree.nodes()[g].walk.count;
     EXPECT_EQ(covered, p.size());
   }
 }
@@ -150,8 +161,8 @@ TEST(Octree, RebuildFromThePreviousOrderGivesTheFreshTree) {
     ASSERT_EQ(reused.nodes().size(), fresh.nodes().size()) << "move " << step;
     for (size_t n = 0; n < fresh.nodes().size(); ++n) {
       EXPECT_EQ(reused.nodes()[n].begin, fresh.nodes()[n].begin);
-      EXPECT_EQ(reused.nodes()[n].end, fresh.nodes()[n].end);
-      EXPECT_EQ(reused.nodes()[n].mass, fresh.nodes()[n].mass);
+      EXPECT_EQ(reused.nodes()[n].end(), fresh.nodes()[n].end());
+      EXPECT_EQ(reused.nodes()[n].walk.mass, fresh.nodes()[n].walk.mass);
     }
   }
   gsl_rng_free(rng);
