@@ -490,6 +490,7 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
     uint8_t used;
   };
   const PairingRound round = [&](std::vector<PairingUpdate>& updates, bool undecided) {
+    ++merge_rounds_;
     std::vector<Update> out;
     for (const PairingUpdate& u : updates)
       if (!own[u.candidate] ||

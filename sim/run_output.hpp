@@ -33,6 +33,7 @@ struct RunCounts {
   uint64_t imported_particles = 0;  ///< ... the particles of other processes' trees that gravity walked, all processes
   double exchange_cpu = 0;  ///< ... and the mean over processes of gravity's exchange_cpu_seconds
   uint64_t crossers_sent = 0;  ///< ... particles sent to the owner of the domain they drifted into
+  uint64_t merge_rounds = 0;   ///< ... the rounds of exchanges in which merging paired the gas
 };
 
 class RunOutputs {

@@ -515,7 +515,8 @@ RunCounts Simulation::counts() const {
           communication,
           processes_.sum(imported_particles_),
           exchange_cpu,
-          crossers_sent_};
+          crossers_sent_,
+          merge_rounds_};
 }
 
 int Simulation::run() {

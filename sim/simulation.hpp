@@ -210,6 +210,7 @@ class Simulation {
   bool checkpoint_per_process_ = false;  ///< Restart:file_per_process
   uint64_t rebalances_ = 0;
   uint64_t crossers_sent_ = 0;  ///< particles sent to the owner of the domain they drifted into
+  uint64_t merge_rounds_ = 0;   ///< rounds of merging's pairing between the processes
   Domain domain_;               ///< the last cut (its cube and keys)
   bool resumed_ = false;           ///< the state comes from a checkpoint (steps chosen)
   bool resumed_own_rows_ = false;  ///< ... and each process read the rows it wrote

@@ -103,6 +103,9 @@ def pairs(d):
 p1, p2 = pairs("boxmerge1"), pairs("boxmerge2")
 check(f"the box with all its gas let merge: on 2 processes the same {len(p2)} pairs as on one ({len(p1)})",
       len(p1) > 1000 and p1 == p2)
+rounds1, rounds2 = (table(d, "timing.csv")["merge_rounds"][-1] for d in ("boxmerge1", "boxmerge2"))
+check(f"timing.csv counts merging's rounds between the processes: {rounds2:.0f} on 2, {rounds1:.0f} on one",
+      rounds1 == 0 and rounds2 >= 1)
 
 import yt
 yt.set_log_level(50)
