@@ -217,8 +217,6 @@ void Octree::compute_moments() {
   };
   std::vector<Sums> finished;
   for (int d = 0; d < 3; ++d) { root_lo_[d] = HUGE_VAL; root_hi_[d] = -HUGE_VAL; }
-  auto round_down = [](double v) { return std::nextafter(float(v), -HUGE_VALF); };
-  auto round_up = [](double v) { return std::nextafter(float(v), HUGE_VALF); };
   for (size_t ii = nodes_.size(); ii-- > 0;) {
     OctreeNode& nd = nodes_[ii];
     WalkNode& w = nd.walk;
@@ -239,8 +237,8 @@ void Octree::compute_moments() {
       // Rounding is monotonic, so a parent's minimum of its children's rounded extremes is
       // the rounding of its own exact extreme.
       for (int d = 0; d < 3; ++d) {
-        w.lo[d] = round_down(lo[d]);
-        w.hi[d] = round_up(hi[d]);
+        w.lo[d] = float_below(lo[d]);
+        w.hi[d] = float_above(hi[d]);
         root_lo_[d] = std::min(root_lo_[d], lo[d]);
         root_hi_[d] = std::max(root_hi_[d], hi[d]);
       }

@@ -9,6 +9,8 @@
 #pragma once
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -16,6 +18,22 @@
 #include "periodic.hpp"
 
 namespace protogal {
+
+/// float(v) moved one unit in the last place down (or up): below (above) v whatever the
+/// rounding, for boxes that single precision must not shrink. The same as std::nextafter
+/// toward -inf (+inf), inline: the tree build rounds every leaf's box.
+inline float float_below(double v) {
+  const float f = float(v);
+  if (!(f > -std::numeric_limits<float>::infinity())) return f;  // -inf and NaN stay
+  if (f == 0) return -std::numeric_limits<float>::denorm_min();
+  uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  bits += f > 0 ? uint32_t(-1) : 1u;  // the magnitude down for positive f, up for negative
+  float out;
+  std::memcpy(&out, &bits, sizeof out);
+  return out;
+}
+inline float float_above(double v) { return -float_below(-v); }
 
 /// What the gravity walk reads at every node, in one cache line: the first of the node.
 struct WalkNode {

@@ -593,9 +593,9 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
       g.c[d] = 0.5 * (lo[d] + hi[d]);
       g.cf[d] = float(g.c[d]);
       // Round the box outward so that single precision never makes it smaller.
-      g.lo[d] = std::nextafter(float(lo[d]), -HUGE_VALF);
-      g.hi[d] = std::nextafter(float(hi[d]), HUGE_VALF);
-      g.ext[d] = std::nextafter(float(0.5 * (hi[d] - lo[d])), HUGE_VALF);
+      g.lo[d] = float_below(lo[d]);
+      g.hi[d] = float_above(hi[d]);
+      g.ext[d] = float_above(0.5 * (hi[d] - lo[d]));
     }
     g.hmax = float(hmax);
     g.hmin = float(hmin);

@@ -94,6 +94,19 @@ TEST(Softening, MultipoleTermsAreTheSplinesDerivatives) {
   }
 }
 
+TEST(Octree, OutwardRoundingIsNextafter) {
+  // The boxes' inline rounding gives std::nextafter's values, so that the walks' bits are
+  // those of any other way of rounding a box outward.
+  const double big = double(std::numeric_limits<float>::max());
+  for (double v : {0.0, -0.0, 1.0, -1.0, 0.1, -0.1, 1e-45, -1e-45, 1e-40, 3.0e38, -3.0e38, big, -big, 2 * big,
+                   -2 * big, 12345.678901234, -6.02e23, 1.0 + 1e-12}) {
+    EXPECT_EQ(float_below(v), std::nextafter(float(v), -HUGE_VALF)) << v;
+    EXPECT_EQ(float_above(v), std::nextafter(float(v), HUGE_VALF)) << v;
+    EXPECT_LT(float_below(v), v);
+    EXPECT_GT(float_above(v), v);
+  }
+}
+
 TEST(Octree, NodesPartitionParticlesAndCarryTheirMass) {
   // One softening support, and two (alternating particles): with two, each class has its
   // own subtree below the root, so every other node holds a single support.
