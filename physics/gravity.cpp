@@ -647,22 +647,19 @@ void Gravity::add_long_range(ParticleStore& p, const std::vector<uint32_t>& acti
   // particle is active (a synchronisation point, as GADGET's PM step) and held for the
   // steps in between, where the tree supplies the short-range part afresh. On several
   // processes, when every process's are.
-  long_change_.clear();
+  std::vector<Vec3>().swap(long_change_);
   bool renew = active.size() == n || long_acc_.size() != n;
   if (processes.size() > 1)
     renew = processes.sum(uint64_t(active.size())) == processes.sum(uint64_t(n)) || processes.any(long_acc_.size() != n);
   if (renew) {
-    std::vector<Vec3> held;
-    if (long_acc_.size() == n) held.swap(long_acc_);
+    // The held part becomes the change (new minus held, in place): no third array.
+    if (long_acc_.size() == n) long_change_.swap(long_acc_);
     long_acc_.assign(n, Vec3::Zero());
     long_pot_.assign(n, 0.0);
     std::vector<uint32_t> all(n);
     for (size_t i = 0; i < n; ++i) all[i] = static_cast<uint32_t>(i);
     pm_->add_long_range(p, all, long_acc_, long_pot_, processes);
-    if (!held.empty()) {
-      long_change_.resize(n);
-      for (size_t i = 0; i < n; ++i) long_change_[i] = long_acc_[i] - held[i];
-    }
+    for (size_t i = 0; i < long_change_.size(); ++i) long_change_[i] = long_acc_[i] - long_change_[i];
   }
   for (uint32_t i : active) {
     p.acc[i] += long_acc_[i];

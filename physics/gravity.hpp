@@ -116,6 +116,8 @@ class Gravity {
   /// long-range acceleration, for the integrator's correction of the steps that used the
   /// held one; empty after other computations, or when the particles changed in between.
   const std::vector<Vec3>& long_range_change() const { return long_change_; }
+  /// Frees the change once the integrator has applied it (24 bytes a particle).
+  void release_long_range_change() { std::vector<Vec3>().swap(long_change_); }
   /// After a compute() on several processes: each active particle's interactions on all
   /// processes' trees (0 for the others), the work the domains are balanced by.
   const std::vector<uint32_t>& cost() const { return cost_; }

@@ -301,13 +301,17 @@ void Simulation::correct_long_range_kicks(int64_t sync_tick) {
   // impulse is second order whatever the particle's step.
   const std::vector<Vec3>& change = gravity_.long_range_change();
   ParticleStore& p = snap_.particles;
-  if (change.size() != p.size()) return;
+  if (change.size() != p.size()) {
+    gravity_.release_long_range_change();
+    return;
+  }
   ScopedTimer t(timers_.integrate);
   const double t_mid = double(sync_tick) - 0.5 * double(bin_ticks(0));
   for (size_t i = 0; i < p.size(); ++i) {
     const double m = 0.5 * double(step_begin_[i] + step_end_[i]);
     if (m > t_mid) p.vel[i] += line_.kick_factors(t_mid, m).gravity * change[i];
   }
+  gravity_.release_long_range_change();
 }
 
 bool Simulation::do_step() {
