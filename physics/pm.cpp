@@ -20,7 +20,7 @@ struct ParticleMesh::Workspace {
   MeshSlab slab;
   std::vector<int> plane_owner;  ///< several processes: the process holding each plane
   std::vector<double> rho;
-  std::vector<std::complex<double>> modes, phi_k, work;
+  std::vector<std::complex<double>> modes, work;  ///< modes: the density's, then in place the potential's
   std::vector<std::vector<double>> grids;  ///< a_x, a_y, a_z and the potential
   std::vector<double> window;              ///< W per signed mode number m, at index m mod n
   fftw_plan r2c = nullptr;
@@ -52,7 +52,6 @@ ParticleMesh::Workspace& ParticleMesh::workspace(const ProcessGroup& processes) 
     w.slab = MeshSlab{0, n, size_t(n)};
     w.rho.assign(cells, 0.0);
     w.modes.assign(nk, 0.0);
-    w.phi_k.assign(nk, 0.0);
     w.work.assign(nk, 0.0);
     w.grids.assign(4, std::vector<double>(cells, 0.0));
     // FFTW_ESTIMATE plans without touching the arrays.
@@ -71,7 +70,6 @@ ParticleMesh::Workspace& ParticleMesh::workspace(const ProcessGroup& processes) 
   w.slab = MeshSlab{int(first), int(planes), size_t(2 * (n / 2 + 1))};
   w.rho.assign(2 * size_t(complex_cells), 0.0);
   w.modes.assign(size_t(complex_cells), 0.0);
-  w.phi_k.assign(size_t(complex_cells), 0.0);
   w.work.assign(size_t(complex_cells), 0.0);
   w.grids.assign(4, std::vector<double>(2 * size_t(complex_cells), 0.0));
   w.r2c = fftw_mpi_plan_dft_r2c_3d(n, n, n, w.rho.data(), reinterpret_cast<fftw_complex*>(w.modes.data()),
@@ -157,14 +155,13 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
         const double k2 = kf * kf * double(mi * mi + mj * mj + l * l);
         const size_t idx = (size_t(ii) * n + j) * (n / 2 + 1) + l;
         if (k2 == 0) {
-          w.phi_k[idx] = 0;
+          w.modes[idx] = 0;
           continue;
         }
         const double win = window(mi) * window(mj) * window(l);
-        w.phi_k[idx] = w.modes[idx] * (-4 * M_PI * G_ * mean_density * norm * std::exp(-k2 * split_ * split_) /
-                                       (k2 * win * win));
+        w.modes[idx] *= -4 * M_PI * G_ * mean_density * norm * std::exp(-k2 * split_ * split_) / (k2 * win * win);
       }
-  // The three components of -grad phi (i k phi_k, the Nyquist planes dropped as odd
+  // The three components of -grad phi (i k phi, the Nyquist planes dropped as odd
   // derivatives must) and the potential, each back to real space.
   for (int c = 0; c < 4; ++c) {
 #pragma omp parallel for schedule(static)
@@ -174,13 +171,13 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
           const int i = first_mode + ii;
           const size_t idx = (size_t(ii) * n + j) * (n / 2 + 1) + l;
           if (c == 3) {
-            w.work[idx] = w.phi_k[idx];
+            w.work[idx] = w.modes[idx];
             continue;
           }
           const int m = c == 0 ? i : c == 1 ? j : l;
           const int signed_m = (c == 2 || m <= n / 2) ? m : m - n;
           const double k = (m == n / 2) ? 0.0 : kf * signed_m;
-          w.work[idx] = std::complex<double>(0, -k) * w.phi_k[idx];  // a = -grad phi
+          w.work[idx] = std::complex<double>(0, -k) * w.modes[idx];  // a = -grad phi
         }
     fftw_execute(w.c2r[c]);
   }
