@@ -21,16 +21,14 @@ struct ParticleMesh::Workspace {
   std::vector<int> plane_owner;  ///< several processes: the process holding each plane
   std::vector<double> rho;
   std::vector<std::complex<double>> modes, work;  ///< modes: the density's, then in place the potential's
-  std::vector<std::vector<double>> grids;  ///< a_x, a_y, a_z and the potential
-  std::vector<double> window;              ///< W per signed mode number m, at index m mod n
-  fftw_plan r2c = nullptr;
-  std::array<fftw_plan, 4> c2r{};
+  std::vector<double> field;   ///< a_x, a_y, a_z and the potential in turn, each interpolated before the next
+  std::vector<double> window;  ///< W per signed mode number m, at index m mod n
+  fftw_plan r2c = nullptr, c2r = nullptr;
 };
 
 void ParticleMesh::WorkspaceDeleter::operator()(Workspace* w) const {
   if (w->r2c) fftw_destroy_plan(w->r2c);
-  for (fftw_plan p : w->c2r)
-    if (p) fftw_destroy_plan(p);
+  if (w->c2r) fftw_destroy_plan(w->c2r);
   delete w;
 }
 
@@ -53,12 +51,10 @@ ParticleMesh::Workspace& ParticleMesh::workspace(const ProcessGroup& processes) 
     w.rho.assign(cells, 0.0);
     w.modes.assign(nk, 0.0);
     w.work.assign(nk, 0.0);
-    w.grids.assign(4, std::vector<double>(cells, 0.0));
+    w.field.assign(cells, 0.0);
     // FFTW_ESTIMATE plans without touching the arrays.
     w.r2c = fftw_plan_dft_r2c_3d(n, n, n, w.rho.data(), reinterpret_cast<fftw_complex*>(w.modes.data()), FFTW_ESTIMATE);
-    for (int c = 0; c < 4; ++c)
-      w.c2r[c] = fftw_plan_dft_c2r_3d(n, n, n, reinterpret_cast<fftw_complex*>(w.work.data()), w.grids[c].data(),
-                                      FFTW_ESTIMATE);
+    w.c2r = fftw_plan_dft_c2r_3d(n, n, n, reinterpret_cast<fftw_complex*>(w.work.data()), w.field.data(), FFTW_ESTIMATE);
     return w;
   }
 #ifdef PROTOGAL_HAVE_MPI
@@ -71,12 +67,11 @@ ParticleMesh::Workspace& ParticleMesh::workspace(const ProcessGroup& processes) 
   w.rho.assign(2 * size_t(complex_cells), 0.0);
   w.modes.assign(size_t(complex_cells), 0.0);
   w.work.assign(size_t(complex_cells), 0.0);
-  w.grids.assign(4, std::vector<double>(2 * size_t(complex_cells), 0.0));
+  w.field.assign(2 * size_t(complex_cells), 0.0);
   w.r2c = fftw_mpi_plan_dft_r2c_3d(n, n, n, w.rho.data(), reinterpret_cast<fftw_complex*>(w.modes.data()),
                                    MPI_COMM_WORLD, FFTW_ESTIMATE);
-  for (int c = 0; c < 4; ++c)
-    w.c2r[c] = fftw_mpi_plan_dft_c2r_3d(n, n, n, reinterpret_cast<fftw_complex*>(w.work.data()), w.grids[c].data(),
-                                        MPI_COMM_WORLD, FFTW_ESTIMATE);
+  w.c2r = fftw_mpi_plan_dft_c2r_3d(n, n, n, reinterpret_cast<fftw_complex*>(w.work.data()), w.field.data(),
+                                   MPI_COMM_WORLD, FFTW_ESTIMATE);
   const std::vector<int64_t> firsts = processes.all_gather(std::vector<int64_t>{int64_t(first)});
   const std::vector<int64_t> counts = processes.all_gather(std::vector<int64_t>{int64_t(planes)});
   w.plane_owner.assign(size_t(n), 0);
@@ -162,7 +157,9 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
         w.modes[idx] *= -4 * M_PI * G_ * mean_density * norm * std::exp(-k2 * split_ * split_) / (k2 * win * win);
       }
   // The three components of -grad phi (i k phi, the Nyquist planes dropped as odd
-  // derivatives must) and the potential, each back to real space.
+  // derivatives must) and the potential, each back to real space and interpolated before
+  // the next: one field held, not four.
+  std::vector<MeshValues> parts(several ? arrived.size() : 0);  // several: what this process's planes give
   for (int c = 0; c < 4; ++c) {
 #pragma omp parallel for schedule(static)
     for (int ii = 0; ii < mode_planes; ++ii)
@@ -179,28 +176,28 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
           const double k = (m == n / 2) ? 0.0 : kf * signed_m;
           w.work[idx] = std::complex<double>(0, -k) * w.modes[idx];  // a = -grad phi
         }
-    fftw_execute(w.c2r[c]);
-  }
-  const double* fields[4] = {w.grids[0].data(), w.grids[1].data(), w.grids[2].data(), w.grids[3].data()};
-  if (!several) {
+    fftw_execute(w.c2r);
+    const double* field = w.field.data();
+    if (!several) {
 #pragma omp parallel for schedule(static)
-    for (size_t m = 0; m < which.size(); ++m) {
-      const uint32_t i = which[m];
-      double v[4];
-      interpolate_in_slab(mesh_stencil(p.pos[i], box_, n, scheme_), fields, 4, n, slab, v);
-      for (int d = 0; d < 3; ++d) acc[i][d] += v[d];
-      pot[i] += v[3];
+      for (size_t m = 0; m < which.size(); ++m) {
+        const uint32_t i = which[m];
+        double v;
+        interpolate_in_slab(mesh_stencil(p.pos[i], box_, n, scheme_), &field, 1, n, slab, &v);
+        (c < 3 ? acc[i][c] : pot[i]) += v;
+      }
+      continue;
     }
-    return;
-  }
-  // Each process's planes' part of the interpolation goes back to the particle's process,
-  // which adds the parts in rank order.
-  std::vector<MeshValues> parts(arrived.size());
+    // Each process's planes' part of the interpolation goes back to the particle's process,
+    // which adds the parts in rank order.
 #pragma omp parallel for schedule(static)
-  for (size_t k = 0; k < arrived.size(); ++k) {
-    const MeshMass& a = arrived[k];
-    interpolate_in_slab(mesh_stencil(Vec3(a.x[0], a.x[1], a.x[2]), box_, n, scheme_), fields, 4, n, slab, parts[k].v);
+    for (size_t k = 0; k < arrived.size(); ++k) {
+      const MeshMass& a = arrived[k];
+      interpolate_in_slab(mesh_stencil(Vec3(a.x[0], a.x[1], a.x[2]), box_, n, scheme_), &field, 1, n, slab,
+                          &parts[k].v[c]);
+    }
   }
+  if (!several) return;
   const std::vector<MeshValues> back = processes.all_to_all(parts, arrived_counts);
   std::vector<uint8_t> wanted(p.size(), 0);
   for (uint32_t i : which) wanted[i] = 1;
