@@ -69,7 +69,6 @@ struct GravityStats {
 
 struct GravityTargets;
 
-
 class Gravity {
  public:
   explicit Gravity(GravityParams params) : params_(std::move(params)) {}
