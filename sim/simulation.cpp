@@ -67,6 +67,7 @@ void Simulation::predict_gas() {
 void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old_acc) {
   ParticleStore& p = snap_.particles;
   frame_ = line_.frame();
+  std::vector<uint32_t>().swap(active_gas_);  // the limiter's list of the last computation; this one's replaces it
   {
     ScopedTimer t(timers_.tree);
     if (processes_.size() > 1) {
@@ -126,7 +127,7 @@ void Simulation::compute_forces(const std::vector<uint32_t>& which, bool use_old
     else
       sph_forces(p, tree_, gas, hydro_, frame_, now_, equation_of_state(now_, p, hydro_), nullptr,
                  frame_.comoving ? &hydro_acc_ : nullptr);
-    active_gas_ = gas;
+    active_gas_ = std::move(gas);
   }
 }
 
