@@ -1,7 +1,8 @@
 // Octree over particles sorted along a Morton (Z-order) curve.
 //
-// One tree serves every walk: gravity (multipoles, softening extents), and later SPH
-// neighbour searches and friends-of-friends (tight bounding boxes, particle ranges).
+// One tree serves every walk: gravity (multipoles, softening extents), SPH neighbour
+// searches and friends-of-friends (bounding boxes, rounded outward to single precision;
+// particle ranges).
 // Nodes are stored depth first, so a subtree is a contiguous index range and a walk
 // needs no stack: from node i, descend to i + 1 or jump past the subtree to skip[i].
 // Particles with different softening supports (a few classes, e.g. gas and dark matter)
