@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "frame.hpp"
@@ -110,6 +111,12 @@ class Gravity {
   void restore_long_range(std::vector<Vec3> acc, std::vector<double> pot) {
     long_acc_ = std::move(acc);
     long_pot_ = std::move(pot);
+  }
+  /// Hands the held part over without a copy (while particles change process; empty where
+  /// none is held); restore_long_range gives it back.
+  void take_long_range(std::vector<Vec3>& acc, std::vector<double>& pot) {
+    acc = std::exchange(long_acc_, {});
+    pot = std::exchange(long_pot_, {});
   }
   /// After a compute() that renewed the long-range part: each particle's new minus held
   /// long-range acceleration, for the integrator's correction of the steps that used the

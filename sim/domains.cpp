@@ -43,7 +43,15 @@ struct Beside {
   std::vector<double> long_pot;
 };
 
-ParticleRecord record_of(const ParticleStore& p, const Beside& side, size_t i, uint64_t origin, int64_t begin,
+/// The same arrays where they are held (the simulator's and gravity's), read in place: a
+/// copy would hold 24 bytes a gas particle and 32 a particle more while records are made.
+struct BesideView {
+  const std::vector<Vec3>& hydro_acc;
+  const std::vector<Vec3>& long_acc;
+  const std::vector<double>& long_pot;
+};
+
+ParticleRecord record_of(const ParticleStore& p, const BesideView& side, size_t i, uint64_t origin, int64_t begin,
                          int64_t end, int process, uint64_t work = 0) {
   ParticleRecord r{};
   r.work = work;
@@ -90,10 +98,6 @@ void put_record(const ParticleRecord& r, ParticleStore& p, size_t i) {
   if (r.type != type_gas) return;
   const auto gas = p.gas_arrays();
   for (size_t k = 0; k < gas.size(); ++k) (*gas[k])[i] = r.gas[k];
-}
-
-Beside beside_of(const std::vector<Vec3>& hydro_acc, const Gravity& gravity) {
-  return {hydro_acc, gravity.long_range_acc(), gravity.long_range_pot()};
 }
 
 /// A store and the step ticks from records sorted by origin (so gas first), and the arrays
@@ -203,23 +207,32 @@ void Simulation::send_crossers_to_owners() {
 }
 
 void Simulation::send_particles(std::vector<int> dest) {
-  // What the last force computation built over the old store (the tree, the ghosts and the
-  // predicted gas state) is made afresh over the new one; freed first, so that the rounds
-  // below, which gather the store's arrays anew, do not hold it too.
-  tree_ = Octree{};
-  halo_.release();
-  now_ = SphState{};
   // The leavers travel in rounds (Processes:records_per_round, by default an eighth of the
   // store a process), so that a cut that moves most particles, as the first does from the
   // file's equal shares, holds records of that many at once, not of every leaver.
   const int me = processes_.rank();
-  for (;;) {
-    const size_t n = snap_.particles.size();
-    const size_t leaving = size_t(std::count_if(dest.begin(), dest.end(), [me](int d) { return d != me; }));
-    if (!processes_.any(leaving > 0)) break;
-    send_particles_round(dest, records_per_round_ > 0 ? records_per_round_ : std::max<size_t>(4096, n / 8));
+  auto leavers = [&] { return size_t(std::count_if(dest.begin(), dest.end(), [me](int d) { return d != me; })); };
+  auto round_size = [&] {
+    return records_per_round_ > 0 ? records_per_round_ : std::max<size_t>(4096, snap_.particles.size() / 8);
+  };
+  // What the last force computation built over the old store (the tree, the ghosts and the
+  // predicted gas state) is made afresh over the new one. Where more than a 64th of the
+  // store leaves it is freed first, so that the records do not come on top of it (and the
+  // state does not keep the room of a larger share of gas); the few crossers of a step
+  // leave their arrays to the next force computation, which refills them without new pages.
+  if (leavers() > snap_.particles.size() / 64) {
+    tree_ = Octree{};
+    halo_.release();
+    now_ = SphState{};
   }
-  now_.resize(snap_.particles.count(type_gas));  // predict_gas fills it before it is read
+  for (;;) {
+    const size_t leaving = leavers();
+    if (!processes_.any(leaving > 0)) break;
+    send_particles_round(dest, round_size());
+  }
+  const size_t ng = snap_.particles.count(type_gas);
+  now_.reserve(ng);  // exactly: a growing resize alone may double every array
+  now_.resize(ng);   // predict_gas fills it before it is read
 }
 
 void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
@@ -228,12 +241,17 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
   const int me = processes_.rank();
   work_.resize(n, 0);
   if (line_.comoving()) hydro_acc_.resize(ng, Vec3::Zero());
-  Beside here = beside_of(hydro_acc_, gravity_);
-  const bool held = processes_.any(!here.long_acc.empty());
+  // The mesh's held part travels with its particles where any process holds one; it is
+  // gathered like the store's arrays and given back to gravity at the end.
+  std::vector<Vec3> long_acc;
+  std::vector<double> long_pot;
+  gravity_.take_long_range(long_acc, long_pot);
+  const bool held = processes_.any(!long_acc.empty());
   if (held) {
-    here.long_acc.resize(n, Vec3::Zero());
-    here.long_pot.resize(n, 0.0);
+    long_acc.resize(n, Vec3::Zero());
+    long_pot.resize(n, 0.0);
   }
+  const BesideView here{hydro_acc_, long_acc, long_pot};
   // Only the first `batch` leavers travel, as records; the others stay in their arrays,
   // the later leavers until a later round.
   std::vector<uint8_t> leaves(n, 0);
@@ -247,33 +265,44 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
     }
   std::vector<size_t> from;
   std::vector<ParticleRecord> in = send_to_owners(std::move(out), to, processes_, &from);
-  if (to.empty() && in.empty()) return;  // this process keeps its store as it is
+  if (to.empty() && in.empty()) {  // this process keeps its store as it is
+    gravity_.restore_long_range(std::move(long_acc), std::move(long_pot));
+    return;
+  }
   merge_runs(in, from, by_origin);
   ParticleStore arrived;
   Beside arrived_side;
   std::vector<int64_t> begin, end;
   std::vector<uint64_t> origin, work;
   store_from(in, line_.comoving(), held, arrived, arrived_side, begin, end, &origin, &work);
-  // The new store in origin order: source[j] >= 0 is a staying particle's old index,
-  // -1 - source[j] an arrival's. Gas comes first in both, so the gas is a prefix of it.
-  std::vector<int64_t> source;
-  source.reserve(n - to.size() + in.size());
+  // The new store in origin order, a bit for each of its places: an arrival's or a staying
+  // particle's (in their old order). Gas comes first in both, so the gas is a prefix of it.
+  std::vector<bool> arrives;
+  arrives.reserve(n - to.size() + in.size());
   size_t a = 0, gas = 0;
   for (size_t i = 0; i < n; ++i) {
     if (leaves[i]) continue;
-    while (a < in.size() && origin[a] < origin_[i]) source.push_back(-1 - int64_t(a++));
-    source.push_back(int64_t(i));
+    for (; a < in.size() && origin[a] < origin_[i]; ++a) arrives.push_back(true);
+    arrives.push_back(false);
   }
-  while (a < in.size()) source.push_back(-1 - int64_t(a++));
+  arrives.resize(arrives.size() + (in.size() - a), true);
   for (size_t i = 0; i < ng; ++i) gas += !leaves[i];
   gas += arrived.count(type_gas);
+  // Each array (its old length; `theirs` the arrivals within its first `count` places) in
+  // place, with no second copy: the staying entries closed up in their order, then the
+  // arrivals merged in from the back. A store that shrank by more than a fifth returns the
+  // room.
   auto gather = [&](auto& mine, const auto& theirs, size_t count) {
-    std::decay_t<decltype(mine)> v(count);
-    for (size_t j = 0; j < count; ++j)
-      v[j] = source[j] >= 0 ? mine[size_t(source[j])] : theirs[size_t(-1 - source[j])];
-    mine = std::move(v);
+    size_t kept = 0;
+    for (size_t i = 0; i < mine.size(); ++i)
+      if (!leaves[i]) mine[kept++] = mine[i];
+    if (count > mine.capacity()) mine.reserve(count);  // exactly: a growing resize alone may double it
+    mine.resize(count);
+    size_t arrival = theirs.size();
+    for (size_t j = count; j-- > 0;) mine[j] = arrives[j] ? theirs[--arrival] : mine[--kept];
+    if (mine.capacity() > count + count / 4) mine.shrink_to_fit();
   };
-  const size_t total = source.size();
+  const size_t total = arrives.size();
   p.zip_arrays(arrived, [&](auto& mine, const auto& theirs, bool gas_only) { gather(mine, theirs, gas_only ? gas : total); });
   gather(step_begin_, begin, total);
   gather(step_end_, end, total);
@@ -282,10 +311,10 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
   gather(dest, std::vector<int>(in.size(), me), total);  // the arrivals are home
   if (line_.comoving()) gather(hydro_acc_, arrived_side.hydro_acc, gas);
   if (held) {
-    gather(here.long_acc, arrived_side.long_acc, total);
-    gather(here.long_pot, arrived_side.long_pot, total);
-    gravity_.restore_long_range(std::move(here.long_acc), std::move(here.long_pot));
+    gather(long_acc, arrived_side.long_acc, total);
+    gather(long_pot, arrived_side.long_pot, total);
   }
+  gravity_.restore_long_range(std::move(long_acc), std::move(long_pot));
   p.check_consistent();
 }
 
@@ -420,7 +449,7 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
   // that the pairs are one process's (merge_candidates): only such gas takes part, and
   // ties go by the order of one process's store (origin), which the candidates keep.
   std::vector<ParticleRecord> mine;
-  const Beside here = beside_of(hydro_acc_, gravity_);
+  const BesideView here{hydro_acc_, gravity_.long_range_acc(), gravity_.long_range_pot()};
   auto temperature = [&](double u) { return cooling_.temperature(u); };
   std::vector<double> reach_box{HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL, 0.0};
   for (size_t i = 0; i < ng; ++i)
@@ -515,7 +544,8 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
     if (gone[k])
       absorbed[size_t(r.process)].push_back(r.origin);
     else if (c.mass[k] != r.mass)  // a survivor, with its partner's mass
-      survivors[size_t(r.process)].push_back(record_of(c, none, k, r.origin, r.step_begin, r.step_end, r.process));
+      survivors[size_t(r.process)].push_back(
+          record_of(c, {none.hydro_acc, none.long_acc, none.long_pot}, k, r.origin, r.step_begin, r.step_end, r.process));
   }
   auto local = [&](uint64_t o) { return size_t(std::lower_bound(origin_.begin(), origin_.end(), o) - origin_.begin()); };
   for (uint64_t o : processes_.all_to_all(absorbed)) drop[local(o)] = 1;

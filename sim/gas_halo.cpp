@@ -1,6 +1,7 @@
 #include "gas_halo.hpp"
 
 #include <algorithm>
+#include <numeric>
 
 namespace protogal {
 
@@ -75,25 +76,36 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
       if (gap2 < reach * reach) near[b].push_back(j);
     });
   }
-  sent_.assign(size_t(R), {});
+  sent_.resize(size_t(R));
+  for (auto& list : sent_) list.clear();
   for (size_t b = 0; b < boxes.size(); ++b) {
     auto& list = sent_[size_t(box_rank[b])];
     list.insert(list.end(), near[b].begin(), near[b].end());
   }
-  std::vector<std::vector<GhostRecord>> out(static_cast<size_t>(R));
+  // The records in one array by destination, made at their final size: no array of them
+  // grows or is packed again on its way out.
+  std::vector<size_t> send_counts(static_cast<size_t>(R), 0);
   for (int r = 0; r < R; ++r) {
     auto& list = sent_[size_t(r)];
     std::sort(list.begin(), list.end());
     list.erase(std::unique(list.begin(), list.end()), list.end());
-    for (uint32_t j : list) out[size_t(r)].push_back(ghost_record(p, state, j));
-    bytes_sent_ += list.size() * sizeof(GhostRecord);
+    send_counts[size_t(r)] = list.size();
   }
+  std::vector<GhostRecord> out;
+  out.reserve(std::accumulate(send_counts.begin(), send_counts.end(), size_t(0)));
+  for (const auto& list : sent_)
+    for (uint32_t j : list) out.push_back(ghost_record(p, state, j));
+  bytes_sent_ += out.size() * sizeof(GhostRecord);
   std::vector<size_t> from;
-  const std::vector<GhostRecord> got = processes.all_to_all(out, &from);
+  const std::vector<GhostRecord> got = processes.all_to_all(out, send_counts, &from);
+  std::vector<GhostRecord>().swap(out);
 
   own_ = ng;
   const size_t n_ghosts = got.size(), n = ng + n_ghosts;
-  state.reserve(n);  // the ghosts appended without doubling the arrays of the own gas
+  // The ghosts appended without doubling the arrays of the own gas, with room for half as
+  // many again: their number changes from one exchange to the next, and each time it
+  // outgrew the room every array of the own gas was copied.
+  if (n > state.rho.capacity()) state.reserve(n + n_ghosts / 2);
   state.resize(n);
   std::vector<Vec3> pos(n_ghosts);
   std::vector<double> mass(n_ghosts);
@@ -118,10 +130,11 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
       ghost_index_[k] = g.index;
       ghost_owner_[k] = r;
     }
-  tree = Octree{};
+  if (n_ghosts == 0) tree = Octree{};
   tree.set_period(own_tree.period());  // ghosts are found at their images near the targets, as own gas is
   if (n_ghosts == 0) return;
-  // Leaves as large as the own tree's; the tree keeps the positions and masses it needs.
+  // Leaves as large as the own tree's; the tree keeps the positions and masses it needs. It
+  // is built again in the arrays of the last exchange's.
   tree.build(pos, mass, std::vector<double>(n_ghosts, 0.0), own_tree.leaf_size());
   std::vector<double> ghost_support(n_ghosts);
   for (size_t g = 0; g < n_ghosts; ++g) ghost_support[g] = CubicSplineKernel::support * state.h[ng + g];
