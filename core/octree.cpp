@@ -129,7 +129,10 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
   }
   nodes_.clear();
   if (nodes_.capacity() > n_nodes + n_nodes / 4) std::vector<OctreeNode>().swap(nodes_);
-  nodes_.reserve(n_nodes);
+  // Room for an eighth more: the count grows a little from one build to the next as the
+  // particles cluster, and each time it outgrew the room every node was copied into new
+  // pages. Room never written takes no memory (glibc maps arrays this large on their own).
+  if (n_nodes > nodes_.capacity()) nodes_.reserve(n_nodes + n_nodes / 8);
   const double center[3] = {c[0], c[1], c[2]};
   if (class_at(0) == class_at(n - 1)) {
     build_node(0, static_cast<uint32_t>(n), 0, center, 0.5 * side);
