@@ -296,7 +296,10 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
     size_t kept = 0;
     for (size_t i = 0; i < mine.size(); ++i)
       if (!leaves[i]) mine[kept++] = mine[i];
-    if (count > mine.capacity()) mine.reserve(count);  // exactly: a growing resize alone may double it
+    // Room for a sixteenth more where it grows: a process that takes in a step's few
+    // crossers copied every array into new pages each time (a growing resize alone would
+    // double it). Room never written takes no memory (glibc maps arrays this large alone).
+    if (count > mine.capacity()) mine.reserve(count + count / 16);
     mine.resize(count);
     size_t arrival = theirs.size();
     for (size_t j = count; j-- > 0;) mine[j] = arrives[j] ? theirs[--arrival] : mine[--kept];
