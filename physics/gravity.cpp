@@ -744,7 +744,8 @@ bool closed_for_box(const WalkNode& w, const ImportBox& b, float theta2, float G
 
 /// The part of this process's tree that groups in `boxes` can open (their locally essential
 /// tree): every node all of whose ancestors some box opens, in the tree's order, and the
-/// particles of the leaves some box opens.
+/// particles of the leaves some box opens; appended to `nodes_out` and `particles_out`, its
+/// indices counted from where it starts in them.
 void extract_import(const Octree& tree, const ImportBox* boxes, size_t n_boxes, float theta2, float GoverAlpha,
                     const Periodic& per, std::vector<ImportedNode>& nodes_out,
                     std::vector<ImportedParticle>& particles_out) {
@@ -770,9 +771,18 @@ void extract_import(const Octree& tree, const ImportBox* boxes, size_t n_boxes, 
   }
   // A node's subtree ends where its skip points; that node is a later sibling of it or of an
   // ancestor, so it is taken whenever the node is.
+  auto next = [&](uint32_t i) { return open[i] && !walk(i).leaf ? i + 1 : walk(i).skip; };
+  size_t n_nodes = 0, n_particles = 0;  // counted first, so that the arrays never grow by copying
+  for (uint32_t i = 0; i < nn; i = next(i)) {
+    ++n_nodes;
+    if (open[i] && walk(i).leaf) n_particles += walk(i).count;
+  }
+  const size_t node_base = nodes_out.size(), particle_base = particles_out.size();
+  nodes_out.reserve(node_base + n_nodes);
+  particles_out.reserve(particle_base + n_particles);
   std::vector<uint32_t> renumbered(nn + 1, 0);
-  for (uint32_t i = 0; i < nn;) {
-    renumbered[i] = static_cast<uint32_t>(nodes_out.size());
+  for (uint32_t i = 0; i < nn; i = next(i)) {
+    renumbered[i] = static_cast<uint32_t>(nodes_out.size() - node_base);
     const OctreeNode& nd = nodes[i];
     ImportedNode& out = nodes_out.emplace_back();
     out.walk = nd.walk;
@@ -780,17 +790,16 @@ void extract_import(const Octree& tree, const ImportBox* boxes, size_t n_boxes, 
     for (int q = 0; q < 6; ++q) out.quad[q] = nd.quad[q];
     out.second_moment = nd.second_moment;
     out.pruned = !open[i];
-    out.begin = out.end = static_cast<uint32_t>(particles_out.size());
+    out.begin = out.end = static_cast<uint32_t>(particles_out.size() - particle_base);
     if (open[i] && nd.walk.leaf) {
       for (uint32_t k = nd.begin; k < nd.end(); ++k)
         particles_out.push_back(
             ImportedParticle{{tree.x()[k], tree.y()[k], tree.z()[k]}, float(tree.m()[k]), float(tree.softening()[k])});
-      out.end = static_cast<uint32_t>(particles_out.size());
+      out.end = static_cast<uint32_t>(particles_out.size() - particle_base);
     }
-    i = open[i] && !nd.walk.leaf ? i + 1 : nd.walk.skip;
   }
-  renumbered[nn] = static_cast<uint32_t>(nodes_out.size());
-  for (ImportedNode& out : nodes_out) out.walk.skip = renumbered[out.walk.skip];
+  renumbered[nn] = static_cast<uint32_t>(nodes_out.size() - node_base);
+  for (size_t k = node_base; k < nodes_out.size(); ++k) nodes_out[k].walk.skip = renumbered[nodes_out[k].walk.skip];
 }
 
 }  // namespace
@@ -870,24 +879,29 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   std::vector<size_t> boxes_from;
   const std::vector<ImportBox> in_boxes = processes.all_gather(used, &boxes_from);
 
-  // 2. For each other process's boxes, the part of this tree they can open.
-  std::vector<std::vector<ImportedNode>> export_nodes(static_cast<size_t>(R));
-  std::vector<std::vector<ImportedParticle>> export_particles(static_cast<size_t>(R));
+  // 2. For each other process's boxes, the part of this tree they can open, one after
+  //    another in rank order in one array of each kind (no packed copy on the way out).
+  std::vector<ImportedNode> export_nodes;
+  std::vector<ImportedParticle> export_particles;
+  std::vector<size_t> nodes_to(static_cast<size_t>(R), 0), particles_to(static_cast<size_t>(R), 0);
   cpu_start = process_cpu_seconds();
   for (size_t r = 0, at = 0; r < size_t(R); at += boxes_from[r], ++r)
-    if (int(r) != me && boxes_from[r] > 0 && !nodes.empty())
-      extract_import(tree, in_boxes.data() + at, boxes_from[r], theta2, GoverAlpha, per, export_nodes[r],
-                     export_particles[r]);
+    if (int(r) != me && boxes_from[r] > 0 && !nodes.empty()) {
+      const size_t n0 = export_nodes.size(), p0 = export_particles.size();
+      extract_import(tree, in_boxes.data() + at, boxes_from[r], theta2, GoverAlpha, per, export_nodes,
+                     export_particles);
+      nodes_to[r] = export_nodes.size() - n0;
+      particles_to[r] = export_particles.size() - p0;
+    }
   exchange_cpu += process_cpu_seconds() - cpu_start;
   std::vector<size_t> nodes_from, particles_from;
-  const std::vector<ImportedNode> imported_nodes = processes.all_to_all(export_nodes, &nodes_from);
-  const std::vector<ImportedParticle> imported_particles = processes.all_to_all(export_particles, &particles_from);
-  uint64_t bytes = used.size() * sizeof(ImportBox) * uint64_t(R - 1);
-  for (int r = 0; r < R; ++r)
-    bytes += export_nodes[size_t(r)].size() * sizeof(ImportedNode) +
-             export_particles[size_t(r)].size() * sizeof(ImportedParticle);
-  export_nodes.clear();
-  export_particles.clear();
+  const std::vector<ImportedNode> imported_nodes = processes.all_to_all(export_nodes, nodes_to, &nodes_from);
+  const std::vector<ImportedParticle> imported_particles =
+      processes.all_to_all(export_particles, particles_to, &particles_from);
+  const uint64_t bytes = used.size() * sizeof(ImportBox) * uint64_t(R - 1) +
+                         export_nodes.size() * sizeof(ImportedNode) + export_particles.size() * sizeof(ImportedParticle);
+  std::vector<ImportedNode>().swap(export_nodes);
+  std::vector<ImportedParticle>().swap(export_particles);
 
   // 3. Every group walks what was imported of each other process's tree, as it would walk
   //    the whole of it.
