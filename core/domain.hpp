@@ -74,8 +74,14 @@ std::vector<T> send_to_owners(std::vector<T> items, const std::vector<int>& dest
     return items;
   }
   // Ordered by destination, so that the items are held twice at most: a record of every
-  // particle is the largest array then.
+  // particle is the largest array then. Items in that order already (one destination, as
+  // on two processes) are sent as they are.
   std::vector<size_t> counts;
+  if (std::is_sorted(dest.begin(), dest.end())) {
+    counts.assign(size_t(processes.size()), 0);
+    for (int d : dest) ++counts[size_t(d)];
+    return processes.all_to_all(items, counts, from);
+  }
   const std::vector<size_t> place = places_by_destination(dest, processes.size(), counts);
   std::vector<T> by_destination(items.size());
   for (size_t i = 0; i < items.size(); ++i) by_destination[place[i]] = items[i];

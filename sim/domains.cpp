@@ -257,6 +257,9 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
   std::vector<uint8_t> leaves(n, 0);
   std::vector<ParticleRecord> out;
   std::vector<int> to;
+  const size_t leaving = std::min(batch, size_t(std::count_if(dest.begin(), dest.end(), [me](int d) { return d != me; })));
+  out.reserve(leaving);  // made at their size: records growing by copies were most of a round's time
+  to.reserve(leaving);
   for (size_t i = 0; i < n && to.size() < batch; ++i)
     if (dest[i] != me) {
       leaves[i] = 1;
