@@ -215,24 +215,26 @@ void Simulation::send_particles(std::vector<int> dest) {
   auto round_size = [&] {
     return records_per_round_ > 0 ? records_per_round_ : std::max<size_t>(4096, snap_.particles.size() / 8);
   };
-  // What the last force computation built over the old store (the tree, the ghosts and the
-  // predicted gas state) is made afresh over the new one. Where more than a 64th of the
-  // store leaves it is freed first, so that the records do not come on top of it (and the
-  // state does not keep the room of a larger share of gas); the few crossers of a step
-  // leave their arrays to the next force computation, which refills them without new pages.
-  if (leavers() > snap_.particles.size() / 64) {
-    tree_ = Octree{};
-    halo_.release();
-    now_ = SphState{};
-  }
+  // What the last force computation built over the old store is made afresh over the new
+  // one. Where more than a 64th of the store leaves it is freed first, so that the records
+  // do not come on top of it (and the state does not keep the room of a larger share of
+  // gas); the few crossers of a step leave its arrays to the next force computation, which
+  // refills them without new pages.
+  if (leavers() > snap_.particles.size() / 64) free_force_structures();
   for (;;) {
     const size_t leaving = leavers();
     if (!processes_.any(leaving > 0)) break;
-    send_particles_round(dest, round_size());
+    send_particles_round(dest, std::min(leaving, round_size()));
   }
   const size_t ng = snap_.particles.count(type_gas);
   now_.reserve(ng);  // exactly: a growing resize alone may double every array
   now_.resize(ng);   // predict_gas fills it before it is read
+}
+
+void Simulation::free_force_structures() {
+  tree_ = Octree{};
+  halo_.release();
+  now_ = SphState{};
 }
 
 void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
@@ -257,9 +259,8 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
   std::vector<uint8_t> leaves(n, 0);
   std::vector<ParticleRecord> out;
   std::vector<int> to;
-  const size_t leaving = std::min(batch, size_t(std::count_if(dest.begin(), dest.end(), [me](int d) { return d != me; })));
-  out.reserve(leaving);  // made at their size: records growing by copies were most of a round's time
-  to.reserve(leaving);
+  out.reserve(batch);  // made at their number: records growing by copies were most of a round's time
+  to.reserve(batch);
   for (size_t i = 0; i < n && to.size() < batch; ++i)
     if (dest[i] != me) {
       leaves[i] = 1;
@@ -293,9 +294,9 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
   gas += arrived.count(type_gas);
   // Each array (its old length; `theirs` the arrivals within its first `count` places) in
   // place, with no second copy: the staying entries closed up in their order, then the
-  // arrivals merged in from the back. A store that shrank by more than a fifth returns the
-  // room.
+  // arrivals merged in from the back.
   auto gather = [&](auto& mine, const auto& theirs, size_t count) {
+    const size_t before = mine.size();
     size_t kept = 0;
     for (size_t i = 0; i < mine.size(); ++i)
       if (!leaves[i]) mine[kept++] = mine[i];
@@ -306,9 +307,14 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
     mine.resize(count);
     size_t arrival = theirs.size();
     for (size_t j = count; j-- > 0;) mine[j] = arrives[j] ? theirs[--arrival] : mine[--kept];
-    if (mine.capacity() > count + count / 4) mine.shrink_to_fit();
+    // One that lost more than a 64th of its entries (a cut, not a step's crossers) gives
+    // back the pages it wrote and no longer uses.
+    if (count < before - before / 64) mine.shrink_to_fit();
   };
   const size_t total = arrives.size();
+  // A store that outgrows its room copies each array in turn; that copy is not to come on
+  // top of the tree and the gas state.
+  if (total > p.pos.capacity() || gas > p.internal_energy.capacity()) free_force_structures();
   p.zip_arrays(arrived, [&](auto& mine, const auto& theirs, bool gas_only) { gather(mine, theirs, gas_only ? gas : total); });
   gather(step_begin_, begin, total);
   gather(step_end_, end, total);

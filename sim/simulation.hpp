@@ -174,6 +174,10 @@ class Simulation {
   /// One round of it: the first `batch` particles of this process with dest[i] != rank,
   /// and `dest` updated to the new store.
   void send_particles_round(std::vector<int>& dest, size_t batch);
+  /// Frees what the last force computation built over the store (the tree, the ghosts, the
+  /// predicted gas state), which the next one makes afresh, before a send would hold more
+  /// than a step's crossers.
+  void free_force_structures();
   /// At a synchronisation point: redistributes when the work of the last top step was out
   /// of balance by more than Processes:imbalance (the particles' next bins chosen).
   void rebalance_if_needed();
