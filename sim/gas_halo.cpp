@@ -130,11 +130,12 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
       ghost_index_[k] = g.index;
       ghost_owner_[k] = r;
     }
-  if (n_ghosts == 0) tree = Octree{};
+  // Made afresh at each exchange: rebuilt in the last exchange's arrays it held 10 MB more a
+  // process at the peak of the 10^7 sphere on 2 processes.
+  tree = Octree{};
   tree.set_period(own_tree.period());  // ghosts are found at their images near the targets, as own gas is
   if (n_ghosts == 0) return;
-  // Leaves as large as the own tree's; the tree keeps the positions and masses it needs. It
-  // is built again in the arrays of the last exchange's.
+  // Leaves as large as the own tree's; the tree keeps the positions and masses it needs.
   tree.build(pos, mass, std::vector<double>(n_ghosts, 0.0), own_tree.leaf_size());
   std::vector<double> ghost_support(n_ghosts);
   for (size_t g = 0; g < n_ghosts; ++g) ghost_support[g] = CubicSplineKernel::support * state.h[ng + g];
