@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "filled_later.hpp"
 #include "frame.hpp"
 #include "octree.hpp"
 #include "params.hpp"
@@ -45,9 +46,10 @@ struct HydroParams : SphDensityParams {
 /// state (ideal gas) and the velocity derivatives: made just before a force pass and dropped
 /// after it, so that the rest of a step (the gravity walk among it) does not hold them.
 struct SphForceTerms {
-  std::vector<double> balsara;  ///< Balsara factor (1 when the switch is off)
-  std::vector<double> sound_speed;
-  std::vector<double> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2)
+  // Made at every force pass and filled at once by update_equation_of_state's threads.
+  FilledLater<double> balsara;  ///< Balsara factor (1 when the switch is off)
+  FilledLater<double> sound_speed;
+  FilledLater<double> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2)
   void resize(size_t n);
 };
 
