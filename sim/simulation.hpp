@@ -175,8 +175,8 @@ class Simulation {
   /// and `dest` updated to the new store.
   void send_particles_round(std::vector<int>& dest, size_t batch);
   /// Frees what the last force computation built over the store (the tree, the ghosts, the
-  /// predicted gas state), which the next one makes afresh, before a send would hold more
-  /// than a step's crossers.
+  /// predicted gas state), which the next one makes afresh: before a send of more than a
+  /// step's crossers, or one in which the store outgrows its room.
   void free_force_structures();
   /// At a synchronisation point: redistributes when the work of the last top step was out
   /// of balance by more than Processes:imbalance (the particles' next bins chosen).
