@@ -5,6 +5,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "clock.hpp"
 #include "morton.hpp"
 
 namespace protogal {
@@ -16,7 +17,8 @@ constexpr size_t kMaxSofteningClasses = 8;  // in 3 bits; more distinct supports
 
 /// Insertion sort that gives up (returning false, the range partly sorted) after
 /// `max_moves` element moves: linear on an almost sorted list, bounded otherwise.
-bool insertion_sort_within(std::vector<std::pair<uint64_t, uint32_t>>& v, size_t max_moves) {
+template <class T>
+bool insertion_sort_within(std::vector<T, FilledLaterAllocator<T>>& v, size_t max_moves) {
   size_t moves = 0;
   for (size_t k = 1; k < v.size(); ++k) {
     if (!(v[k] < v[k - 1])) continue;
@@ -28,6 +30,20 @@ bool insertion_sort_within(std::vector<std::pair<uint64_t, uint32_t>>& v, size_t
     if (moves > max_moves) return false;
   }
   return true;
+}
+
+/// The centre of child cell `octant` (bits x, y, z from the highest) of a cell of half side `half`.
+void child_center(const double center[3], double half, uint32_t octant, double out[3]) {
+  for (int d = 0; d < 3; ++d) out[d] = center[d] + (((octant >> (2 - d)) & 1) ? 0.5 : -0.5) * half;
+}
+
+/// A node's fields that the build sets (compute_moments sets the others), but its skip.
+void start_node(OctreeNode& nd, uint32_t begin, uint32_t end, const double center[3], double half, bool leaf) {
+  for (int d = 0; d < 3; ++d) nd.com[d] = center[d];  // the cube's centre, until compute_moments puts the centre of mass there
+  nd.walk.side2 = float(4 * half * half);
+  nd.begin = begin;
+  nd.walk.count = end - begin;
+  nd.walk.leaf = leaf ? 1 : 0;
 }
 
 }  // namespace
@@ -90,7 +106,7 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
   // Keys listed in the previous tree's order when there is one: between the steps of a
   // run the particles barely move, so that list is almost sorted already.
   const bool rebuild = order_.size() == n;
-  std::vector<std::pair<uint64_t, uint32_t>>& keyed = keyed_;
+  FilledLater<Keyed>& keyed = keyed_;
   keyed.resize(n);
 #pragma omp parallel for schedule(static)
   for (size_t k = 0; k < n; ++k) {
@@ -104,57 +120,92 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
   }
   // Ties broken by index: the same input always gives the same tree, whichever sort runs.
   if (!rebuild || !insertion_sort_within(keyed, 4 * n)) std::sort(keyed.begin(), keyed.end());
-  auto class_at = [&](size_t k) { return keyed[k].first >> (3 * kMortonBits); };
+  auto class_at = [&](size_t k) { return keyed[k].key >> (3 * kMortonBits); };
 
   order_.resize(n);
   x_.resize(n); y_.resize(n); z_.resize(n); m_.resize(n); h_.resize(n);
-  for (size_t k = 0; k < n; ++k) {
-    const uint32_t i = keyed[k].second;
-    order_[k] = i;
-    x_[k] = pos[i][0]; y_[k] = pos[i][1]; z_[k] = pos[i][2];
-    m_[k] = mass[i];
-    h_[k] = float(softening_support(i));
+  {
+    uint32_t* order = order_.data();
+    double *x = x_.data(), *y = y_.data(), *z = z_.data(), *m = m_.data();
+    float* h = h_.data();
+#pragma omp parallel for schedule(static)
+    for (size_t k = 0; k < n; ++k) {
+      const uint32_t i = keyed[k].index;
+      order[k] = i;
+      x[k] = pos[i][0]; y[k] = pos[i][1]; z[k] = pos[i][2];
+      m[k] = mass[i];
+      h[k] = float(softening_support(i));
+    }
   }
-
   hs_.assign(n, 0.0);
   sph_.assign(n, 0);
+
+  // The threads build pieces of at most a 32nd of a thread's share of the particles, below
+  // top nodes that one thread makes; every node's place is known before any is built, so the
+  // tree is the same for any number of threads (the pieces only share out the work).
+  const double center[3] = {c[0], c[1], c[2]};
+  const uint32_t piece_particles = std::max<uint32_t>(uint32_t(leaf_size_), uint32_t(n / (32 * size_t(thread_count()))));
+  pieces_.clear();
+  if (class_at(0) == class_at(n - 1)) {
+    plan_pieces(0, static_cast<uint32_t>(n), 0, center, 0.5 * side, piece_particles);
+  } else {
+    // A root over the whole cube whose children are one full-cube subtree per class.
+    pieces_.push_back({0, static_cast<uint32_t>(n), -1, {c[0], c[1], c[2]}, 0.5 * side, true});
+    for (uint32_t start = 0; start < n;) {
+      uint32_t stop = start;
+      while (stop < n && class_at(stop) == class_at(start)) ++stop;
+      plan_pieces(start, stop, 0, center, 0.5 * side, piece_particles);
+      start = stop;
+    }
+    pieces_[0].after = static_cast<uint32_t>(pieces_.size());
+  }
   // The nodes counted first: a vector left to grow would hold the old and the new copy at
   // once, in the largest array of the tree.
-  size_t n_nodes = class_at(0) == class_at(n - 1) ? 0 : 1;
-  for (uint32_t start = 0; start < n;) {
-    uint32_t stop = start;
-    while (stop < n && class_at(stop) == class_at(start)) ++stop;
-    n_nodes += count_nodes(start, stop, 0);
-    start = stop;
+#pragma omp parallel for schedule(dynamic, 4)
+  for (size_t q = 0; q < pieces_.size(); ++q) {
+    Piece& pc = pieces_[q];
+    pc.n_nodes = pc.top ? 1 : static_cast<uint32_t>(count_nodes(pc.begin, pc.end, pc.level));
+  }
+  size_t n_nodes = 0;
+  for (Piece& pc : pieces_) {
+    pc.first_node = static_cast<uint32_t>(n_nodes);
+    n_nodes += pc.n_nodes;
   }
   nodes_.clear();
-  if (nodes_.capacity() > n_nodes + n_nodes / 4) std::vector<OctreeNode>().swap(nodes_);
+  if (nodes_.capacity() > n_nodes + n_nodes / 4) FilledLater<OctreeNode>().swap(nodes_);
   // Room for an eighth more: the count grows a little from one build to the next as the
   // particles cluster, and each time it outgrew the room every node was copied into new
   // pages. Room never written takes no memory (glibc maps arrays this large on their own).
   if (n_nodes > nodes_.capacity()) nodes_.reserve(n_nodes + n_nodes / 8);
-  const double center[3] = {c[0], c[1], c[2]};
-  if (class_at(0) == class_at(n - 1)) {
-    build_node(0, static_cast<uint32_t>(n), 0, center, 0.5 * side);
-  } else {
-    // A root over the whole cube whose children are one full-cube subtree per class.
-    nodes_.emplace_back();
-    OctreeNode& root = nodes_.back();
-    for (int d = 0; d < 3; ++d) root.com[d] = center[d];
-    root.walk.side2 = float(side * side);
-    root.begin = 0;
-    root.walk.count = static_cast<uint32_t>(n);
-    root.walk.leaf = 0;
-    for (uint32_t start = 0; start < n;) {
-      uint32_t stop = start;
-      while (stop < n && class_at(stop) == class_at(start)) ++stop;
-      build_node(start, stop, 0, center, 0.5 * side);
-      start = stop;
+  nodes_.resize(n_nodes);
+#pragma omp parallel for schedule(dynamic, 4)
+  for (size_t q = 0; q < pieces_.size(); ++q) {
+    const Piece& pc = pieces_[q];
+    uint32_t next = pc.first_node;
+    if (!pc.top) {
+      build_node(pc.begin, pc.end, pc.level, pc.center, pc.half, next);
+      continue;
     }
-    nodes_[0].walk.skip = static_cast<uint32_t>(nodes_.size());
+    OctreeNode& nd = nodes_[next];
+    start_node(nd, pc.begin, pc.end, pc.center, pc.half, false);
+    nd.walk.skip = pc.after < pieces_.size() ? pieces_[pc.after].first_node : static_cast<uint32_t>(n_nodes);
   }
-  std::vector<std::pair<uint64_t, uint32_t>>().swap(keyed_);  // only the build reads them; 16 bytes a particle
+  FilledLater<Keyed>().swap(keyed_);  // only the build reads them; 16 bytes a particle
   compute_moments();
+}
+
+void Octree::plan_pieces(uint32_t begin, uint32_t end, int level, const double center[3], double half,
+                         uint32_t piece_particles) {
+  const bool top = !is_leaf(begin, end, level) && end - begin > piece_particles;
+  const size_t me = pieces_.size();
+  pieces_.push_back({begin, end, level, {center[0], center[1], center[2]}, half, top});
+  if (!top) return;
+  for_each_octant(begin, end, level, [&](uint32_t octant, uint32_t start, uint32_t stop) {
+    double cc[3];
+    child_center(center, half, octant, cc);
+    plan_pieces(start, stop, level + 1, cc, 0.5 * half, piece_particles);
+  });
+  pieces_[me].after = static_cast<uint32_t>(pieces_.size());
 }
 
 bool Octree::is_leaf(uint32_t begin, uint32_t end, int level) const {
@@ -169,7 +220,7 @@ void Octree::for_each_octant(uint32_t begin, uint32_t end, int level, F&& f) con
     // Keys are sorted, so the particles of each octant are one contiguous run.
     const uint32_t stop = static_cast<uint32_t>(
         std::partition_point(keyed_.begin() + start, keyed_.begin() + end,
-                             [&](const std::pair<uint64_t, uint32_t>& k) { return ((k.first >> shift) & 7u) <= octant; }) -
+                             [&](const Keyed& k) { return ((k.key >> shift) & 7u) <= octant; }) -
         keyed_.begin());
     if (stop > start) f(octant, start, stop);
     start = stop;
@@ -185,29 +236,16 @@ size_t Octree::count_nodes(uint32_t begin, uint32_t end, int level) const {
   return count;
 }
 
-uint32_t Octree::build_node(uint32_t begin, uint32_t end, int level, const double center[3], double half) {
-  const uint32_t idx = static_cast<uint32_t>(nodes_.size());
-  nodes_.emplace_back();
-  {
-    OctreeNode& nd = nodes_.back();
-    // The cube's centre, until compute_moments puts the centre of mass there.
-    for (int d = 0; d < 3; ++d) nd.com[d] = center[d];
-    nd.walk.side2 = float(4 * half * half);
-    nd.begin = begin;
-    nd.walk.count = end - begin;
-    nd.walk.leaf = is_leaf(begin, end, level) ? 1 : 0;
-  }
+void Octree::build_node(uint32_t begin, uint32_t end, int level, const double center[3], double half, uint32_t& next) {
+  const uint32_t idx = next++;
+  start_node(nodes_[idx], begin, end, center, half, is_leaf(begin, end, level));
   if (!nodes_[idx].walk.leaf)
     for_each_octant(begin, end, level, [&](uint32_t octant, uint32_t start, uint32_t stop) {
       double cc[3];
-      for (int d = 0; d < 3; ++d) {
-        const int bit = (octant >> (2 - d)) & 1;
-        cc[d] = center[d] + (bit ? 0.5 : -0.5) * half;
-      }
-      build_node(start, stop, level + 1, cc, 0.5 * half);
+      child_center(center, half, octant, cc);
+      build_node(start, stop, level + 1, cc, 0.5 * half, next);
     });
-  nodes_[idx].walk.skip = static_cast<uint32_t>(nodes_.size());
-  return idx;
+  nodes_[idx].walk.skip = next;
 }
 
 void Octree::compute_moments() {
@@ -215,12 +253,17 @@ void Octree::compute_moments() {
   // its parent is summed: children follow their parent in depth-first order, so in a
   // reverse sweep a parent's children are the last nodes finished (the latest on the stack
   // is the first child), and a stack of finished nodes holds what the parents read.
+  // Each thread sweeps whole pieces; the top nodes come last, with the pieces' sums pushed
+  // as the one sweep over all nodes would have left them, so the sums are the same.
   struct Sums {
     double mass, quad[6], second_moment;
   };
-  std::vector<Sums> finished;
-  for (int d = 0; d < 3; ++d) { root_lo_[d] = HUGE_VAL; root_hi_[d] = -HUGE_VAL; }
-  for (size_t ii = nodes_.size(); ii-- > 0;) {
+  struct Box {
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  };
+  // Inlined in both sweeps: called, it made the moments of BM_TreeBuild/100000 on one thread
+  // 1.55 ms against 1.31 for the one sweep before.
+  auto finish = [this](size_t ii, std::vector<Sums>& finished, Box& particles) __attribute__((always_inline)) {
     OctreeNode& nd = nodes_[ii];
     WalkNode& w = nd.walk;
     Sums s{};
@@ -242,8 +285,8 @@ void Octree::compute_moments() {
       for (int d = 0; d < 3; ++d) {
         w.lo[d] = float_below(lo[d]);
         w.hi[d] = float_above(hi[d]);
-        root_lo_[d] = std::min(root_lo_[d], lo[d]);
-        root_hi_[d] = std::max(root_hi_[d], hi[d]);
+        particles.lo[d] = std::min(particles.lo[d], lo[d]);
+        particles.hi[d] = std::max(particles.hi[d], hi[d]);
       }
     } else {
       for (int d = 0; d < 3; ++d) { w.lo[d] = HUGE_VALF; w.hi[d] = -HUGE_VALF; }
@@ -292,16 +335,48 @@ void Octree::compute_moments() {
     nd.second_moment = float(s.second_moment);
     finished.resize(finished.size() - n_children);
     finished.push_back(s);
+  };
+  std::vector<Sums> piece_sums(pieces_.size());
+  std::vector<Box> piece_boxes(pieces_.size());
+#pragma omp parallel
+  {
+    std::vector<Sums> finished;
+#pragma omp for schedule(dynamic, 4)
+    for (size_t q = 0; q < pieces_.size(); ++q) {
+      const Piece& pc = pieces_[q];
+      if (pc.top) continue;
+      finished.clear();
+      Box particles;  // the thread's own until the end (neighbouring pieces' boxes share cache lines)
+      for (size_t ii = pc.first_node + pc.n_nodes; ii-- > pc.first_node;) finish(ii, finished, particles);
+      piece_sums[q] = finished.back();
+      piece_boxes[q] = particles;
+    }
   }
+  std::vector<Sums> finished;
+  Box all;
+  for (size_t q = pieces_.size(); q-- > 0;) {
+    if (pieces_[q].top) {
+      finish(pieces_[q].first_node, finished, all);
+      continue;
+    }
+    finished.push_back(piece_sums[q]);
+    for (int d = 0; d < 3; ++d) {
+      all.lo[d] = std::min(all.lo[d], piece_boxes[q].lo[d]);
+      all.hi[d] = std::max(all.hi[d], piece_boxes[q].hi[d]);
+    }
+  }
+  for (int d = 0; d < 3; ++d) { root_lo_[d] = all.lo[d]; root_hi_[d] = all.hi[d]; }
 }
 
 void Octree::set_sph_support(const std::vector<double>& support, size_t n_sph) {
+#pragma omp parallel for schedule(static)
   for (size_t k = 0; k < order_.size(); ++k) {
     const uint32_t i = order_[k];
     sph_[k] = i < n_sph ? 1 : 0;
     hs_[k] = i < n_sph ? support[i] : 0.0;
   }
-  for (size_t ii = nodes_.size(); ii-- > 0;) {
+  // Children before parents: the pieces' nodes by their threads, then the top nodes.
+  auto finish = [this](size_t ii) {
     OctreeNode& nd = nodes_[ii];
     WalkNode& w = nd.walk;
     double hmax = 0;
@@ -319,7 +394,13 @@ void Octree::set_sph_support(const std::vector<double>& support, size_t n_sph) {
     }
     nd.walk.has_sph = any;
     nd.max_sph_support = hmax;
-  }
+  };
+#pragma omp parallel for schedule(dynamic, 4)
+  for (size_t q = 0; q < pieces_.size(); ++q)
+    if (!pieces_[q].top)
+      for (size_t ii = pieces_[q].first_node + pieces_[q].n_nodes; ii-- > pieces_[q].first_node;) finish(ii);
+  for (size_t q = pieces_.size(); q-- > 0;)
+    if (pieces_[q].top) finish(pieces_[q].first_node);
 }
 
 std::vector<uint32_t> Octree::groups(int max_particles) const {

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "filled_later.hpp"
 #include "particles.hpp"
 #include "periodic.hpp"
 
@@ -123,7 +124,7 @@ class Octree {
   /// the units of a grouped tree walk. Disjoint, and together they cover every particle.
   std::vector<uint32_t> groups(int max_particles) const;
 
-  const std::vector<OctreeNode>& nodes() const { return nodes_; }
+  const FilledLater<OctreeNode>& nodes() const { return nodes_; }
   /// Store index of the particle at tree position k.
   const std::vector<uint32_t>& order() const { return order_; }
   // Particle data in tree order (copies, for cache-friendly walks).
@@ -139,7 +140,27 @@ class Octree {
   template <class Support>
   void build_with(const std::vector<Vec3>& pos, const std::vector<double>& mass, Support softening_support,
                   int leaf_size);
-  uint32_t build_node(uint32_t begin, uint32_t end, int level, const double center[3], double half);
+  /// A sort entry of the build: a particle's key and store index, ordered by both.
+  struct Keyed {
+    uint64_t key;
+    uint32_t index;
+    bool operator<(const Keyed& o) const { return key < o.key || (key == o.key && index < o.index); }
+  };
+  /// What one thread builds: a subtree of at most a 32nd of a thread's share of the
+  /// particles (or a leaf), or one of the top nodes above those (a top node of level -1 is
+  /// the root over the softening classes). Listed depth first, as their nodes are stored.
+  struct Piece {
+    uint32_t begin, end;  ///< particles, in tree order
+    int level;
+    double center[3], half;
+    bool top;
+    uint32_t after = 0;  ///< a top node: the first piece after its subtree
+    uint32_t first_node = 0, n_nodes = 0;
+  };
+  void plan_pieces(uint32_t begin, uint32_t end, int level, const double center[3], double half,
+                   uint32_t piece_particles);
+  /// Builds the subtree of [begin, end) from node `next` on, leaving `next` after its last node.
+  void build_node(uint32_t begin, uint32_t end, int level, const double center[3], double half, uint32_t& next);
   /// Whether the cell of [begin, end) at `level` is a leaf, and the nodes below it and itself.
   bool is_leaf(uint32_t begin, uint32_t end, int level) const;
   size_t count_nodes(uint32_t begin, uint32_t end, int level) const;
@@ -150,9 +171,10 @@ class Octree {
   template <bool kPeriodic, class F>
   void sph_walk(const double lo[3], const double hi[3], double radius, bool symmetric, F& f) const;
 
-  std::vector<OctreeNode> nodes_;
+  FilledLater<OctreeNode> nodes_;  ///< unset when made: the build's threads write every node
   std::vector<uint32_t> order_;
-  std::vector<std::pair<uint64_t, uint32_t>> keyed_;  ///< during a build: the sorted (key, store index) pairs
+  FilledLater<Keyed> keyed_;  ///< during a build: the sorted keys, written by the key loop's threads
+  std::vector<Piece> pieces_;
   std::vector<double> x_, y_, z_, m_, hs_;
   std::vector<float> h_;
   std::vector<uint8_t> sph_;

@@ -3,8 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <limits>
 #include <numeric>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "gravity.hpp"
 #include "gravity_direct.hpp"
@@ -179,6 +184,54 @@ TEST(Octree, RebuildFromThePreviousOrderGivesTheFreshTree) {
     }
   }
   gsl_rng_free(rng);
+}
+
+TEST(Octree, BuildIsTheSameForAnyNumberOfThreads) {
+  // The threads build pieces of the tree whose places are fixed before any is built, and
+  // sum the top nodes' moments after the pieces': every node must come out bit for bit as
+  // one thread makes it, the root over two softening classes included.
+  ParticleStore p = king_particles(30000);
+  std::vector<double> support(p.size(), 0.01), sph(p.size());
+  for (size_t i = 0; i < p.size(); i += 3) support[i] = 0.03;
+  for (size_t i = 0; i < p.size(); ++i) sph[i] = 0.02 + 1e-3 * double(i % 7);
+  auto built_with = [&](int threads) {
+#ifdef _OPENMP
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(threads);
+#endif
+    Octree t;
+    t.build(p.pos, p.mass, support, 8);
+    t.set_sph_support(sph, p.size() / 2);
+#ifdef _OPENMP
+    omp_set_num_threads(before);
+#endif
+    return t;
+  };
+  const Octree one = built_with(1);
+  ASSERT_GT(one.nodes().size(), 1000u);
+  for (const int threads : {2, 3, 7}) {
+    const Octree many = built_with(threads);
+    EXPECT_EQ(many.order(), one.order());
+    EXPECT_EQ(many.x(), one.x());
+    EXPECT_EQ(many.sph_support(), one.sph_support());
+    ASSERT_EQ(many.nodes().size(), one.nodes().size()) << threads << " threads";
+    size_t differing = 0;
+    for (size_t n = 0; n < one.nodes().size(); ++n) {
+      const OctreeNode& a = many.nodes()[n];
+      const OctreeNode& b = one.nodes()[n];
+      const WalkNode& wa = a.walk;
+      const WalkNode& wb = b.walk;
+      const bool same =
+          std::memcmp(wa.com, wb.com, sizeof wa.com) == 0 && wa.side2 == wb.side2 &&
+          std::memcmp(wa.lo, wb.lo, sizeof wa.lo) == 0 && std::memcmp(wa.hi, wb.hi, sizeof wa.hi) == 0 &&
+          wa.mass == wb.mass && wa.max_softening == wb.max_softening && wa.min_softening == wb.min_softening &&
+          wa.skip == wb.skip && wa.count == wb.count && wa.leaf == wb.leaf && wa.has_sph == wb.has_sph &&
+          std::memcmp(a.com, b.com, sizeof a.com) == 0 && a.max_sph_support == b.max_sph_support &&
+          std::memcmp(a.quad, b.quad, sizeof a.quad) == 0 && a.second_moment == b.second_moment && a.begin == b.begin;
+      differing += !same;
+    }
+    EXPECT_EQ(differing, 0u) << threads << " threads";
+  }
 }
 
 TEST(Gravity, DirectSummationConservesMomentum) {
