@@ -15,12 +15,12 @@ namespace {
 constexpr int kMortonBits = 20;  // per dimension: 60-bit keys, the softening class above them
 constexpr size_t kMaxSofteningClasses = 8;  // in 3 bits; more distinct supports than this: one tree, no split
 
-/// Insertion sort that gives up (returning false, the range partly sorted) after
+/// Insertion sort of v[0, n) that gives up (returning false, the range partly sorted) after
 /// `max_moves` element moves: linear on an almost sorted list, bounded otherwise.
 template <class T>
-bool insertion_sort_within(std::vector<T, FilledLaterAllocator<T>>& v, size_t max_moves) {
+bool insertion_sort_within(T* v, size_t n, size_t max_moves) {
   size_t moves = 0;
-  for (size_t k = 1; k < v.size(); ++k) {
+  for (size_t k = 1; k < n; ++k) {
     if (!(v[k] < v[k - 1])) continue;
     const auto item = v[k];
     size_t m = k;
@@ -119,7 +119,18 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
     keyed[k] = {uint64_t(class_of(i)) << (3 * kMortonBits) | morton_key(cell), i};
   }
   // Ties broken by index: the same input always gives the same tree, whichever sort runs.
-  if (!rebuild || !insertion_sort_within(keyed, 4 * n)) std::sort(keyed.begin(), keyed.end());
+  // After renumber() the arrivals at the end are sorted apart and merged in from the back.
+  const size_t tail = rebuild ? std::min(renumbered_tail_, n) : 0;
+  if (!rebuild || !insertion_sort_within(keyed.data(), n - tail, 4 * n)) {
+    std::sort(keyed.begin(), keyed.end());
+  } else if (tail > 0) {
+    std::vector<Keyed> arrivals(keyed.end() - tail, keyed.end());
+    std::sort(arrivals.begin(), arrivals.end());
+    size_t from = n - tail, a = tail;
+    for (size_t to = n; a > 0; --to)
+      keyed[to - 1] = from > 0 && arrivals[a - 1] < keyed[from - 1] ? keyed[--from] : arrivals[--a];
+  }
+  renumbered_tail_ = 0;
   auto class_at = [&](size_t k) { return keyed[k].key >> (3 * kMortonBits); };
 
   order_.resize(n);
@@ -401,6 +412,31 @@ void Octree::set_sph_support(const std::vector<double>& support, size_t n_sph) {
       for (size_t ii = pieces_[q].first_node + pieces_[q].n_nodes; ii-- > pieces_[q].first_node;) finish(ii);
   for (size_t q = pieces_.size(); q-- > 0;)
     if (pieces_[q].top) finish(pieces_[q].first_node);
+}
+
+void Octree::renumber(const std::vector<uint32_t>& new_index, size_t n) {
+  if (new_index.size() != order_.size()) {  // not this tree's store: the next build sorts afresh
+    order_.clear();
+    return;
+  }
+  std::vector<uint8_t> kept(n, 0);
+  const size_t sorted = order_.size() - std::min(renumbered_tail_, order_.size());
+  size_t w = 0, sorted_kept = 0;
+  for (size_t k = 0; k < order_.size(); ++k) {
+    const uint32_t j = new_index[order_[k]];
+    if (j == UINT32_MAX) continue;
+    if (j >= n || kept[j]) {  // not a renumbering: the next build sorts afresh
+      order_.clear();
+      return;
+    }
+    order_[w++] = j;
+    kept[j] = 1;
+    sorted_kept += k < sorted;
+  }
+  order_.resize(n);
+  for (uint32_t j = 0; j < n; ++j)
+    if (!kept[j]) order_[w++] = j;
+  renumbered_tail_ = n - sorted_kept;
 }
 
 std::vector<uint32_t> Octree::groups(int max_particles) const {

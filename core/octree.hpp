@@ -80,6 +80,11 @@ class Octree {
   /// supports `sph_support[i]` (= 2h), and updates the node maxima. Call after build()
   /// and whenever smoothing lengths change; the topology is kept.
   void set_sph_support(const std::vector<double>& sph_support, size_t n_sph);
+  /// After the store changed places (on several processes, where particles left and
+  /// arrived): `new_index[i]` is old particle i's index among the `n` of the new store, or
+  /// UINT32_MAX where it left. The next build starts its sort from the old order, with the
+  /// arrivals sorted apart and merged in, as after a step, where it sorted every key afresh.
+  void renumber(const std::vector<uint32_t>& new_index, size_t n);
 
   /// A periodic box of this side (0: isolated) for the SPH walks: neighbours are found
   /// through the faces and handed over at their images. Kept across rebuilds.
@@ -173,6 +178,7 @@ class Octree {
 
   FilledLater<OctreeNode> nodes_;  ///< unset when made: the build's threads write every node
   std::vector<uint32_t> order_;
+  size_t renumbered_tail_ = 0;  ///< the last entries of order_, arrivals since the build, in no order
   FilledLater<Keyed> keyed_;  ///< during a build: the sorted keys, written by the key loop's threads
   std::vector<Piece> pieces_;
   std::vector<double> x_, y_, z_, m_, hs_;

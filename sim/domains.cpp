@@ -315,6 +315,16 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
   // A store that outgrows its room copies each array in turn; that copy is not to come on
   // top of the tree and the gas state.
   if (total > p.pos.capacity() || gas > p.internal_energy.capacity()) free_force_structures();
+  // A kept tree's order in the new places: the next build sorts from it, not every key afresh.
+  if (tree_.size() == n) {
+    std::vector<uint32_t> new_index(n, UINT32_MAX);
+    for (size_t j = 0, i = 0; j < total; ++j) {
+      if (arrives[j]) continue;
+      while (leaves[i]) ++i;
+      new_index[i++] = static_cast<uint32_t>(j);
+    }
+    tree_.renumber(new_index, total);
+  }
   p.zip_arrays(arrived, [&](auto& mine, const auto& theirs, bool gas_only) { gather(mine, theirs, gas_only ? gas : total); });
   gather(step_begin_, begin, total);
   gather(step_end_, end, total);

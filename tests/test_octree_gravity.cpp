@@ -186,6 +186,59 @@ TEST(Octree, RebuildFromThePreviousOrderGivesTheFreshTree) {
   gsl_rng_free(rng);
 }
 
+TEST(Octree, RenumberedRebuildGivesTheFreshTree) {
+  // Particles leave and arrive between two builds, in two rounds as on several processes;
+  // the build that starts from the renumbered order must give the tree of a fresh build.
+  ParticleStore p = king_particles(6000);
+  std::vector<double> support(p.size(), 0.01);
+  Octree reused;
+  reused.build(p.pos, p.mass, support, 8);
+  gsl_rng* rng = gsl_rng_alloc(gsl_rng_mt19937);
+  for (const size_t arrivals : {0, 1, 7, 300}) {
+    for (int round = 0; round < 2; ++round) {
+      // Every 50th particle leaves; `arrivals` new ones are put in at random places.
+      std::vector<Vec3> pos;
+      std::vector<double> mass;
+      const size_t n_old = p.pos.size();
+      std::vector<uint32_t> new_index(n_old, UINT32_MAX);
+      size_t left = arrivals;
+      for (size_t i = 0; i < n_old; ++i) {
+        if (left > 0 && gsl_rng_uniform(rng) < double(arrivals) / double(n_old)) {
+          pos.push_back(Vec3(gsl_rng_uniform(rng) - 0.5, gsl_rng_uniform(rng) - 0.5, gsl_rng_uniform(rng) - 0.5));
+          mass.push_back(p.mass[i]);
+          --left;
+        }
+        if (i % 50 == 7) continue;
+        new_index[i] = static_cast<uint32_t>(pos.size());
+        pos.push_back(p.pos[i]);
+        mass.push_back(p.mass[i]);
+      }
+      for (; left > 0; --left) {
+        pos.push_back(Vec3(gsl_rng_uniform(rng), 0.2, -0.3));
+        mass.push_back(p.mass[0]);
+      }
+      reused.renumber(new_index, pos.size());
+      ASSERT_EQ(reused.order().size(), pos.size()) << "renumbered, not left to a fresh sort";
+      p.pos = pos;
+      p.mass = mass;
+    }
+    for (auto& x : p.pos) x[0] += 1e-4 * (gsl_rng_uniform(rng) - 0.5);  // and a step's drift
+    support.assign(p.pos.size(), 0.01);
+    reused.build(p.pos, p.mass, support, 8);
+    Octree fresh;
+    fresh.build(p.pos, p.mass, support, 8);
+    EXPECT_EQ(reused.order(), fresh.order()) << arrivals << " arrivals";
+    ASSERT_EQ(reused.nodes().size(), fresh.nodes().size()) << arrivals << " arrivals";
+    size_t differing = 0;
+    for (size_t n = 0; n < fresh.nodes().size(); ++n)
+      differing += reused.nodes()[n].begin != fresh.nodes()[n].begin ||
+                   reused.nodes()[n].walk.count != fresh.nodes()[n].walk.count ||
+                   reused.nodes()[n].walk.mass != fresh.nodes()[n].walk.mass;
+    EXPECT_EQ(differing, 0u) << arrivals << " arrivals";
+  }
+  gsl_rng_free(rng);
+}
+
 TEST(Octree, BuildIsTheSameForAnyNumberOfThreads) {
   // The threads build pieces of the tree whose places are fixed before any is built, and
   // sum the top nodes' moments after the pieces': every node must come out bit for bit as
