@@ -119,16 +119,14 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
     keyed[k] = {uint64_t(class_of(i)) << (3 * kMortonBits) | morton_key(cell), i};
   }
   // Ties broken by index: the same input always gives the same tree, whichever sort runs.
-  // After renumber() the arrivals at the end are sorted apart and merged in from the back.
+  // After renumber() the arrivals at the end are sorted apart and merged in (with a buffer
+  // the size of the arrivals).
   const size_t tail = rebuild ? std::min(renumbered_tail_, n) : 0;
   if (!rebuild || !insertion_sort_within(keyed.data(), n - tail, 4 * n)) {
     std::sort(keyed.begin(), keyed.end());
   } else if (tail > 0) {
-    std::vector<Keyed> arrivals(keyed.end() - tail, keyed.end());
-    std::sort(arrivals.begin(), arrivals.end());
-    size_t from = n - tail, a = tail;
-    for (size_t to = n; a > 0; --to)
-      keyed[to - 1] = from > 0 && arrivals[a - 1] < keyed[from - 1] ? keyed[--from] : arrivals[--a];
+    std::sort(keyed.end() - tail, keyed.end());
+    std::inplace_merge(keyed.begin(), keyed.end() - tail, keyed.end());
   }
   renumbered_tail_ = 0;
   auto class_at = [&](size_t k) { return keyed[k].key >> (3 * kMortonBits); };
