@@ -7,6 +7,10 @@
 #    within 10% of one process's). Energies themselves differ there as much as they do on
 #    one process between theta = 0.7 and 0.65 (docs/physics.md#sph): the cooling collapse
 #    amplifies the tree's error;
+#  - that sphere without gravity, resumed on 1, 2 and 4 processes from one process's
+#    checkpoint after 355 steps (collapsed, its gas merging) for 65 steps: SPH, cooling,
+#    merging and the time-step limiter give one process's state to rounding, and the same
+#    merges;
 #  - a periodic box of gas and dark matter (TreePM; 2 x 16^3 in 50 Mpc/h, z = 49 to 15):
 #    without gravity 2 and 4 processes give one process's gas state to rounding; with it,
 #    and restarted 4 -> 2, the velocities and densities differ from one process's by less
@@ -27,6 +31,11 @@ cdm=(-q "$here/../pipelines/galaxy/sim.yml" -P InitialConditions:file=cdm.hdf5 -
 for np in 1 2 4; do mpi $np "$bin/protogal-sim" "${cdm[@]}" -P Output:directory=cdm$np; done
 mpi_stopped 4 500 cdm42 "${cdm[@]}"
 mpi 2 "$bin/protogal-sim" "${cdm[@]}" -P Output:directory=cdm42 --restart
+mpi_stopped 1 355 nograv_cdm "${cdm[@]}"
+for np in 1 2 4; do
+  cp -r nograv_cdm nograv_cdm$np
+  mpi_stopped $np 420 nograv_cdm$np "${cdm[@]}" -P Gravity:enabled=false --restart
+done
 for d in cdm1 cdm2 cdm4 cdm42; do
   "$bin/protogal-fof" -q $d/snap_0003.hdf5 -o $d/fof -P FoF:primary_types=0 -P FoF:overdensity=1000 -P FoF:b=0.1 \
     -P FoF:min_length=16
@@ -51,7 +60,7 @@ import sys
 import numpy as np
 sys.path.insert(0, sys.argv[1])
 from checks import check, finish
-from sim_outputs import by_id, table, worst_relative
+from sim_outputs import by_id, checkpoint_by_id, table, worst_relative
 
 def galaxy(d):
     return table(f"{d}/fof", "largest.csv")["mass"][-1]
@@ -69,6 +78,22 @@ for d in ("cdm2", "cdm4", "cdm42"):
     check(f"{d}: the galaxy's mass at z = 4 within 1% of one process ({m / m1 - 1:+.2%}), merges within 10% "
           f"({n}), E_tot + E_rad + E_LI drifting within 10% of one process's drift ({drift / drift1 - 1:+.1%})",
           abs(m / m1 - 1) <= 0.01 and abs(n / n1 - 1) <= 0.1 and abs(drift / drift1 - 1) <= 0.1)
+
+def merges_after(d, t):
+    m = table(d, "merges.csv")
+    return sorted((s, a) for s, a, when in zip(m["survivor_id"], m["absorbed_id"], m["time"]) if when > t)
+
+resumed_at = table("nograv_cdm", "timesteps.csv")["time"][-1]
+merges1 = merges_after("nograv_cdm1", resumed_at)
+for np_ in (2, 4):
+    d = f"nograv_cdm{np_}"
+    a, b = checkpoint_by_id("nograv_cdm1"), checkpoint_by_id(d)
+    worst = worst_relative({k: v for k, v in a.items() if k != "time_bin"}, {k: v for k, v in b.items() if k != "time_bin"})
+    same_bins = len(a["time_bin"]) == len(b["time_bin"]) and bool(np.all(a["time_bin"] == b["time_bin"]))
+    merges = merges_after(d, resumed_at)
+    check(f"{d}: the collapsed sphere without gravity, 65 steps resumed from one process's checkpoint: the state "
+          f"within 1e-12 of one process ({worst:.1e}), the same time bins and the same {len(merges)} merges",
+          worst <= 1e-12 and same_bins and len(merges1) > 0 and merges == merges1)
 
 def field(d, kind, name):
     return by_id(f"{d}/snap_0002.hdf5", kind, (name,))[name]

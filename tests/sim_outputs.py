@@ -21,6 +21,20 @@ def by_id(path, kind="PartType0", fields=GAS_FIELDS):
         return {k: g[k][()][order] for k in fields}
 
 
+def checkpoint_by_id(folder):
+    """A checkpoint's particles in ID order: positions, velocities, masses and time bins,
+    and the gas's specific internal energy, density and h (sim/checkpoint.cpp writes the
+    store's gas arrays as gas0, gas1, gas2 in that order)."""
+    with h5py.File(f"{folder}/restart/restart.hdf5", "r") as f:
+        p = f["Particles"]
+        ids, gas = p["id"][()], p["type"][()] == 0
+        order, gas_order = np.argsort(ids), np.argsort(ids[gas])
+        out = {k: p[k][()][order] for k in ("pos", "vel", "mass", "time_bin")}
+        for name, column in (("u", "gas0"), ("rho", "gas1"), ("h", "gas2")):
+            out[name] = p[column][()][gas_order]
+        return out
+
+
 def worst_relative(a, b, skip=()):
     """The largest |a - b| of any field relative to that field's largest |a|."""
     if any(len(a[k]) != len(b[k]) for k in a):
