@@ -11,7 +11,10 @@
 #    memory of each process in bytes per particle of the run (on two, to a checkpoint and
 #    resumed from it).
 # Prints wall times and ratios (medians of REPS runs, default 3), for protogal-sim also those
-# of the runs' own wall_s (without the processes' start); never asserts.
+# of the runs' own wall_s (without the processes' start), and for the Evrard run the 2 x 1
+# wall time again with OpenMPI's own shared-memory transports in place of UCX (which
+# Debian's OpenMPI 4.1 takes by default, and whose start costs about 0.2 s more); never
+# asserts.
 # Usage: [CDM_N=...] bench/processes_scaling.sh [N] [REPS]
 source "$(dirname "$0")/lib.sh"
 n=${1:-100000}
@@ -37,6 +40,7 @@ compare() {
   done
   local a b
   a=$(printf "%s\n" "${threads[@]}" | median); b=$(printf "%s\n" "${procs[@]}" | median)
+  threads_median=$a  # for a further 2 x 1 variant against the same 1 x 2 runs
   printf "%s: 1 process x 2 threads %.2f s, 2 processes x 1 thread %.2f s, ratio %.2f\n" \
     "$label" "$a" "$b" "$(awk -v a="$a" -v b="$b" 'BEGIN {print b / a}')"
   if [ "${#threads_in[@]}" -gt 0 ]; then
@@ -58,9 +62,18 @@ compare "protogal-sim King N = $n to t = 0.1" "-P Output:directory=%s" protogal-
   -P InitialConditions:file=king.hdf5 -P TimeIntegration:time_end=0.1 -P Gravity:theta=0.5 -P Output:delta_time=0.1
 sent
 "$bin/protogal-ics" evrard -q -o evrard.hdf5 -P Evrard:N="$n"
-compare "protogal-sim Evrard N = $n to t = 0.1" "-P Output:directory=%s" protogal-sim -q "$root/pipelines/evrard/sim.yml" \
-  -P InitialConditions:file=evrard.hdf5 -P TimeIntegration:time_end=0.1 -P Output:delta_time=0.1
+evrard_run=(protogal-sim -q "$root/pipelines/evrard/sim.yml" -P InitialConditions:file=evrard.hdf5
+  -P TimeIntegration:time_end=0.1 -P Output:delta_time=0.1)
+compare "protogal-sim Evrard N = $n to t = 0.1" "-P Output:directory=%s" "${evrard_run[@]}"
 sent
+shared_memory=()
+for r in $(seq "$reps"); do
+  shared_memory+=("$(timed mpirun --oversubscribe -np 2 --mca pml ob1 --mca btl self,vader -x OMP_NUM_THREADS=1 \
+    "$bin/${evrard_run[0]}" "${evrard_run[@]:1}" -P Output:directory=p2)")
+done
+b=$(printf "%s\n" "${shared_memory[@]}" | median)
+printf "  2 x 1 with OpenMPI's shared-memory transports (--mca pml ob1 --mca btl self,vader): %.2f s, ratio %.2f\n" \
+  "$b" "$(awk -v a="$threads_median" -v b="$b" 'BEGIN {print b / a}')"
 /usr/bin/python3 "$root/tests/make_gadget_fixture.py" big --pieces 4 --gas --scale 80
 compare "protogal-fof 1.84e6 particles" "-o %s" protogal-fof -q big.0.hdf5 -P FoF:secondary_types=0
 cdm_n=${CDM_N:-1000000}

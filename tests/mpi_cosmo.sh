@@ -6,7 +6,10 @@
 #    10% in number and E_tot + E_rad + E_LI kept as well as one process keeps it (its drift
 #    within 10% of one process's). Energies themselves differ there as much as they do on
 #    one process between theta = 0.7 and 0.65 (docs/physics.md#sph): the cooling collapse
-#    amplifies the tree's error;
+#    amplifies the tree's error. At this N the galaxy's mass at z = 4 itself has two
+#    outcomes, about 0 and -11% (one process at theta = 0.5 gives the second), and a change
+#    of the domains' cut can move a run from one to the other (docs/scaling.md, "What the
+#    domains are cut by");
 #  - that sphere without gravity, resumed on 1, 2 and 4 processes from one process's
 #    checkpoint after 355 steps (collapsed, its gas merging) for 65 steps: SPH, cooling,
 #    merging and the time-step limiter give one process's state to rounding, and the same
