@@ -8,7 +8,9 @@ checkpoint exists yet). The kills cycle through three kinds:
 A kill counts as inside a write when the temporary is still there after it. After every kill
 each snapshot, checkpoint and CSV under its final name must open and be complete, and a
 checkpoint must exist whenever one had been completed before. Once, the newest checkpoint
-is also truncated by hand, and the run must go on from the previous one (restart.hdf5.bak).
+is also truncated by hand, and the run must go on from the previous one (restart.hdf5.bak);
+where no kill left two checkpoints (its kills can all fall before a second one), one more
+run is killed once it has written one.
 At the end the last snapshot and the energy, merge and time-step CSVs must equal an
 uninterrupted run's bit for bit.
 
@@ -84,6 +86,22 @@ def start():
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
 
 
+def check_after_kill(label):
+    """Every file complete, the last completed checkpoint kept; once, the newest damaged."""
+    global had_checkpoint, truncated_once
+    bad = outputs_complete.problems("killed")
+    if had_checkpoint and not os.path.exists(checkpoint):
+        bad.append("the completed checkpoint is gone")
+    if bad:
+        sys.exit(f"FAIL after {label}: " + "; ".join(bad))
+    had_checkpoint = os.path.exists(checkpoint)
+    if not truncated_once and os.path.exists(checkpoint + ".bak"):
+        # A newest checkpoint damaged after it was written: the previous one must carry on.
+        with open(checkpoint, "r+b") as f:
+            f.truncate(os.path.getsize(checkpoint) // 2)
+        truncated_once = True
+
+
 kinds = ["step", "snapshot", "checkpoint"]
 landed = {k: 0 for k in kinds}
 tried = {k: 0 for k in kinds}
@@ -121,18 +139,27 @@ while survived < kills:
     tried[kind] += 1
     if kind == "step" or temporaries(kind):
         landed[kind] += 1
-    bad = outputs_complete.problems("killed")
-    if had_checkpoint and not os.path.exists(checkpoint):
-        bad.append("the completed checkpoint is gone")
-    if bad:
-        sys.exit(f"FAIL after kill {k + 1} ({kind}): " + "; ".join(bad))
-    had_checkpoint = os.path.exists(checkpoint)
-    if not truncated_once and os.path.exists(checkpoint + ".bak"):
-        # A newest checkpoint damaged after it was written: the previous one must carry on.
-        with open(checkpoint, "r+b") as f:
-            f.truncate(os.path.getsize(checkpoint) // 2)
-        truncated_once = True
+    check_after_kill(f"kill {k + 1} ({kind})")
     survived += 1
+
+starts = 0
+while not truncated_once:
+    starts += 1
+    if starts > 3:
+        sys.exit("FAIL no run wrote a second checkpoint, so the fall-back to the previous one went untried")
+    proc = start()
+    while proc.poll() is None and not os.path.exists(checkpoint + ".bak"):
+        time.sleep(0.001)
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        check_after_kill(f"kill {survived + 1} (after a second checkpoint)")
+        survived += 1
+        continue
+    if proc.wait() != 0:
+        sys.exit(f"FAIL the run stopped with status {proc.returncode}: {proc.stderr.read().decode()}")
+    subprocess.run(["rm", "-rf", "killed"], check=True)  # it finished first: start over
+    had_checkpoint = False
 
 proc = start()
 _, err = proc.communicate()
@@ -163,8 +190,6 @@ for csv in ("energy.csv", "merges.csv", "timesteps.csv"):
         mismatch.append(csv)
 if mismatch:
     sys.exit(f"FAIL the end differs from the uninterrupted run in {', '.join(mismatch)}")
-if not truncated_once:
-    sys.exit("FAIL no kill left two checkpoints, so the fall-back to the previous one went untried")
 inside = ", ".join(f"{landed[k]} of {tried[k]} {k}" for k in kinds[1:])
 print(f"ok   {case}: {survived} kills survived ({tried['step']} during a step; inside a write: {inside}); "
       f"every file complete after each, the damaged newest checkpoint replaced by the previous one, "
