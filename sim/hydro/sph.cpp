@@ -70,16 +70,15 @@ void update_equation_of_state(const SphState& now, size_t first, size_t n, const
     const size_t i = first + k;
     const double uu = std::max(now.u[i], 0.0);
     const double pressure = (prm.gamma - 1) * now.rho[i] * uu;
-    const double sound_speed = std::sqrt(prm.gamma * (prm.gamma - 1) * uu);
-    terms.sound_speed[i] = float(sound_speed);
-    terms.hinv[i] = float(1.0 / now.h[i]);
-    terms.p_over_rho2[i] = float(pressure / (now.omega[i] * now.rho[i] * now.rho[i]));
+    terms.sound_speed[i] = std::sqrt(prm.gamma * (prm.gamma - 1) * uu);
+    terms.hinv[i] = 1.0 / now.h[i];
+    terms.p_over_rho2[i] = pressure / (now.omega[i] * now.rho[i] * now.rho[i]);
     if (prm.balsara) {
       const double div = std::fabs(divergence[k]);
-      const double denom = div + curl[k] + 1e-4 * sound_speed / std::max(now.h[i], 1e-300);
-      terms.balsara[i] = float(denom > 0 ? div / denom : 1.0);
+      const double denom = div + curl[k] + 1e-4 * terms.sound_speed[i] / std::max(now.h[i], 1e-300);
+      terms.balsara[i] = denom > 0 ? div / denom : 1.0;
     } else {
-      terms.balsara[i] = 1.0f;
+      terms.balsara[i] = 1.0;
     }
   }
 }
@@ -153,9 +152,8 @@ HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::v
     for (size_t a = 0; a < active_gas.size(); ++a) slot[active_gas[a]] = static_cast<int32_t>(a);
   }
   const double* vel = packed_doubles(now.v);
-  const double *hsm = now.h.data(), *rho = now.rho.data();
-  const float *hinv = terms.hinv.data(), *sound = terms.sound_speed.data(), *balsara = terms.balsara.data(),
-              *p_over_rho2 = terms.p_over_rho2.data();
+  const double *hinv = terms.hinv.data(), *hsm = now.h.data(), *rho = now.rho.data(),
+               *sound = terms.sound_speed.data(), *balsara = terms.balsara.data(), *p_over_rho2 = terms.p_over_rho2.data();
   std::atomic<uint64_t> pairs{0};
   auto every_group = [](const std::vector<uint32_t>&, const SphCandidates&) { return false; };
   walk_pair_neighbours(p, trees, active_gas, now.h, every_group, [&](uint32_t i, const SphCandidates& candidates,
@@ -181,7 +179,7 @@ HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::v
       const double dx = c[0] - X[s], dy = c[1] - Y[s], dz = c[2] - Z[s];
       const double r2 = dx * dx + dy * dy + dz * dz;
       const double r = std::sqrt(r2), rinv = 1.0 / r;
-      const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, double(hinv[j]));
+      const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, hinv[j]);
       const double vx = vfac * (vix - vel[3 * j]) + hubble_flow * dx;
       const double vy = vfac * (viy - vel[3 * j + 1]) + hubble_flow * dy;
       const double vz = vfac * (viz - vel[3 * j + 2]) + hubble_flow * dz;

@@ -46,14 +46,10 @@ struct HydroParams : SphDensityParams {
 /// state (ideal gas) and the velocity derivatives: made just before a force pass and dropped
 /// after it, so that the rest of a step (the gravity walk among it) does not hold them.
 struct SphForceTerms {
-  // Made at every force pass and filled at once by update_equation_of_state's threads. In
-  // single precision, half the fresh pages at every pass: the Evrard sphere of 10^5 spent 8%
-  // less in its force passes (the pair loop alone, BM_SphForces, is as fast). Both partners
-  // of a pair read the same rounded values, so the pair terms stay antisymmetric and the
-  // sums, in double, conserve as before.
-  FilledLater<float> balsara;  ///< Balsara factor (1 when the switch is off)
-  FilledLater<float> sound_speed;
-  FilledLater<float> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2)
+  // Made at every force pass and filled at once by update_equation_of_state's threads.
+  FilledLater<double> balsara;  ///< Balsara factor (1 when the switch is off)
+  FilledLater<double> sound_speed;
+  FilledLater<double> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2)
   void resize(size_t n);
 };
 
