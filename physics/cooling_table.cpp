@@ -12,6 +12,7 @@ namespace protogal {
 
 namespace {
 constexpr double kHydrogenMass = 1.6735575e-24;  // g (m_H, as in the SD93 densities)
+constexpr double kLn10 = 2.302585092994045684;
 }
 
 CieAbundances kwh_abundances(double T, double y) {
@@ -128,6 +129,8 @@ void CoolingTable::finish() {
     L_[k] = std::pow(10.0, logL_[k]);
     u_[k] = internal_energy(T_[k]);
   }
+  ln_u_.resize(n);
+  for (size_t k = 0; k < n; ++k) ln_u_[k] = std::log(u_[k]);
   for (size_t k = 1; k < n; ++k)
     if (!(u_[k] > u_[k - 1])) throw InputError("cooling table: u(T) not increasing near log T = " + std::to_string(logT_[k]));
   alpha_.assign(n, 0.5);  // above the table: free-free, Lambda ~ T^1/2
@@ -179,16 +182,30 @@ double CoolingTable::internal_energy(double T) const {
 
 double CoolingTable::temperature(double u) const {
   if (!(u > 0)) return 0;
-  // u(T) is increasing, so bisect in log T; outside the table mu is constant and T ~ u.
+  // Outside the table mu is constant and T ~ u.
   if (u <= u_.front()) return T_.front() * u / u_.front();
   if (u >= u_.back()) return T_.back() * u / u_.back();
+  // On node k's segment mu is linear in x = log10 T, so
+  //   g(x) = ln u_k + (x - x_k) ln 10 - ln(mu(x) / mu_k) - ln u
+  // is smooth, and Newton's method from the secant in ln u reaches rounding in a few steps
+  // (bisection needed 60, each with a pow and a log). A step that leaves the bracket bisects it.
   const size_t k = segment(u);
-  double lo = logT_[k], hi = logT_[k + 1];
-  for (int it = 0; it < 60; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (internal_energy(std::pow(10.0, mid)) < u ? lo : hi) = mid;
+  const double x0 = logT_[k], dx = logT_[k + 1] - x0, dmu = (mu_[k + 1] - mu_[k]) / dx;
+  const double target = std::log(u), ln_u0 = ln_u_[k];
+  double lo = x0, hi = logT_[k + 1];
+  double x = x0 + dx * (target - ln_u0) / (ln_u_[k + 1] - ln_u0);
+  for (int it = 0; it < 50; ++it) {
+    const double mu = mu_[k] + (x - x0) * dmu;
+    const double g = ln_u0 + (x - x0) * kLn10 - std::log(mu / mu_[k]) - target;
+    (g < 0 ? lo : hi) = x;
+    const double next = x - g / (kLn10 - dmu / mu);
+    const double stepped = next > lo && next < hi ? next : 0.5 * (lo + hi);
+    const double tolerance = 1e-15 * (1 + std::fabs(x));
+    const bool converged = std::fabs(stepped - x) <= tolerance || hi - lo <= tolerance;
+    x = stepped;
+    if (converged) break;
   }
-  return std::pow(10.0, 0.5 * (lo + hi));
+  return std::pow(10.0, x);
 }
 
 size_t CoolingTable::segment(double u) const {

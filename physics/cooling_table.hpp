@@ -53,7 +53,8 @@ class CoolingTable {
   double electron_fraction(double T) const;
   /// u after dt [s] of Compton cooling (or heating) off the CMB at redshift z alone.
   double compton_relax(double u, double dt, double redshift) const;
-  /// T from u [erg/g] with mu(T) in equilibrium (solved by bisection; gamma = 5/3 unless set).
+  /// T from u [erg/g] with mu(T) in equilibrium (solved by Newton's method in log T on the
+  /// node's segment, where mu is linear in log T; gamma = 5/3 unless set).
   double temperature(double u) const;
   double internal_energy(double T) const;
 
@@ -86,7 +87,7 @@ class CoolingTable {
 
   double X_ = 0.76, gamma_ = 5.0 / 3.0;
   std::vector<double> logT_, logL_, T_, L_, mu_, xe_;
-  std::vector<double> u_, alpha_, Y_;  // u at the nodes, exponents of Lambda in u, Y at the nodes
+  std::vector<double> u_, ln_u_, alpha_, Y_;  // u and ln u at the nodes, exponents of Lambda in u, Y at the nodes
 };
 
 }  // namespace protogal

@@ -6,6 +6,7 @@
 #include <gsl/gsl_odeiv2.h>
 #include <gsl/gsl_rng.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -61,6 +62,28 @@ TEST(Cooling, SutherlandDopitaTablesReturnTheirNodes) {
   const CoolingTable m10 = CoolingTable::sutherland_dopita(dir + "/m-10.cie");
   EXPECT_NEAR(std::log10(m10.lambda(std::pow(10.0, 5.35))), -21.36, 0.005);
   EXPECT_NEAR(m10.mean_molecular_weight(1e4), 1.19, 0.01);
+}
+
+TEST(Cooling, TemperatureInvertsInternalEnergyToRounding) {
+  // T(u) solves u(T) = u on the node's segment (docs/physics.md#cooling): every table, from
+  // below its first node to above its last, inside segments and on the nodes themselves.
+  std::vector<CoolingTable> tables{CoolingTable::primordial(0.76)};
+  for (const char* name : {"mzero", "m-10", "m+05"})
+    tables.push_back(CoolingTable::sutherland_dopita(std::string(PROTOGAL_DATA_DIR) + "/sd93/" + name + ".cie"));
+  for (const CoolingTable& t : tables) {
+    std::vector<double> logT;
+    for (double x = 3.0; x <= 9.0; x += 0.0037) logT.push_back(x);
+    logT.insert(logT.end(), t.log_T().begin(), t.log_T().end());
+    double worst = 0, last_T = 0;
+    std::sort(logT.begin(), logT.end());
+    for (double x : logT) {
+      const double T = std::pow(10.0, x), u = t.internal_energy(T), back = t.temperature(u);
+      worst = std::max(worst, std::fabs(back / T - 1));
+      EXPECT_GE(back, last_T) << "log T = " << x;  // increasing with u
+      last_T = back;
+    }
+    EXPECT_LT(worst, 1e-13);
+  }
 }
 
 namespace {
