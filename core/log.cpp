@@ -6,7 +6,7 @@
 namespace protogal::log {
 
 namespace {
-Level g_level = Level::info;
+Level g_level = Level::info, g_cap = Level::debug;
 const char* prefix(Level l) {
   switch (l) {
     case Level::error: return "error: ";
@@ -17,7 +17,11 @@ const char* prefix(Level l) {
 }
 }  // namespace
 
-void set_level(Level level) { g_level = level; }
+void set_level(Level level) { g_level = static_cast<int>(level) < static_cast<int>(g_cap) ? level : g_cap; }
+void cap_level(Level most) {
+  g_cap = most;
+  set_level(g_level);
+}
 Level level() { return g_level; }
 
 void write(Level l, const std::string& message) {

@@ -9,6 +9,9 @@ enum class Level { error = 0, warn = 1, info = 2, debug = 3 };
 
 void set_level(Level level);
 Level level();
+/// The most that set_level may ask for from now on: the processes other than rank 0 report
+/// errors only, whatever -v or -q asks.
+void cap_level(Level most);
 void write(Level level, const std::string& message);
 
 inline void error(const std::string& m) { write(Level::error, m); }

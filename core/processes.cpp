@@ -51,7 +51,7 @@ ProcessGroup::ProcessGroup(int& argc, char**& argv) {
   entered_ = true;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
-  if (rank_ != 0) log::set_level(log::Level::error);
+  if (rank_ != 0) log::cap_level(log::Level::error);
 #else
   (void)argc;
   (void)argv;

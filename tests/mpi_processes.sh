@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The MPI build under mpirun with gas (issue 15): one process gives the same bits as a run
 # started without mpirun; fewer particles than processes, protogal-sim refuses with the
-# reason, status 2 and nothing written. (Several processes: mpi_sim.sh collisionless,
+# reason, status 2 and nothing written; warnings come from rank 0 alone. (Several processes: mpi_sim.sh collisionless,
 # mpi_gas.sh with SPH and periodic boxes; protogal-fof: mpi_fof.sh.)
 # Usage: mpi_processes.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
@@ -38,5 +38,15 @@ if [ "$rc" -eq 2 ] && [ "$said" -ge 1 ] && [ -z "$(ls -A four 2>/dev/null)" ]; t
   echo "ok   protogal-sim with 3 particles on 4 processes: status $rc, the reason named, nothing written"
 else
   echo "FAIL protogal-sim with 3 particles on 4 processes: status $rc, said $said times; $(cat err.txt)"; fail=1
+fi
+# Only rank 0 warns, with -q as without: here of an output time that the run never reaches.
+printf '0.1\n9\n' > late.txt
+mpi -np 2 "$bin/protogal-sim" -q "$here/../pipelines/evrard/sim.yml" -P InitialConditions:file=ics.hdf5 \
+  -P TimeIntegration:time_end=0.2 -P Output:output_list=late.txt -P Output:directory=late 2> late_err.txt
+warned=$(grep -c "output time 9 in 'late.txt' is outside the run" late_err.txt || true)
+if [ "$warned" -eq 1 ]; then
+  echo "ok   2 processes with -q: the warning of an output time outside the run is given once"
+else
+  echo "FAIL 2 processes with -q: the warning of an output time outside the run given $warned times"; fail=1
 fi
 exit $fail
