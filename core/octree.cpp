@@ -71,6 +71,7 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
   if (n == 0) throw std::invalid_argument("Octree::build: no particles");
   if (n >= UINT32_MAX) throw std::invalid_argument("Octree::build: too many particles");
   leaf_size_ = std::max(1, leaf_size);
+  threaded_ = n >= kThreadedBuildParticles;
 
   double c[3], side = cube_side_;
   if (cube_side_ > 0) {
@@ -108,7 +109,7 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
   const bool rebuild = order_.size() == n;
   FilledLater<Keyed>& keyed = keyed_;
   keyed.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (threaded_)
   for (size_t k = 0; k < n; ++k) {
     const uint32_t i = rebuild ? order_[k] : static_cast<uint32_t>(k);
     uint64_t cell[3];
@@ -137,7 +138,7 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
     uint32_t* order = order_.data();
     double *x = x_.data(), *y = y_.data(), *z = z_.data(), *m = m_.data();
     float* h = h_.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (threaded_)
     for (size_t k = 0; k < n; ++k) {
       const uint32_t i = keyed[k].index;
       order[k] = i;
@@ -170,7 +171,7 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
   }
   // The nodes counted first: a vector left to grow would hold the old and the new copy at
   // once, in the largest array of the tree.
-#pragma omp parallel for schedule(dynamic, 4)
+#pragma omp parallel for schedule(dynamic, 4) if (threaded_)
   for (size_t q = 0; q < pieces_.size(); ++q) {
     Piece& pc = pieces_[q];
     pc.n_nodes = pc.top ? 1 : static_cast<uint32_t>(count_nodes(pc.begin, pc.end, pc.level));
@@ -187,7 +188,7 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
   // pages. Room never written takes no memory (glibc maps arrays this large on their own).
   if (n_nodes > nodes_.capacity()) nodes_.reserve(n_nodes + n_nodes / 8);
   nodes_.resize(n_nodes);
-#pragma omp parallel for schedule(dynamic, 4)
+#pragma omp parallel for schedule(dynamic, 4) if (threaded_)
   for (size_t q = 0; q < pieces_.size(); ++q) {
     const Piece& pc = pieces_[q];
     uint32_t next = pc.first_node;
@@ -347,7 +348,7 @@ void Octree::compute_moments() {
   };
   std::vector<Sums> piece_sums(pieces_.size());
   std::vector<Box> piece_boxes(pieces_.size());
-#pragma omp parallel
+#pragma omp parallel if (threaded_)
   {
     std::vector<Sums> finished;
 #pragma omp for schedule(dynamic, 4)
@@ -378,7 +379,7 @@ void Octree::compute_moments() {
 }
 
 void Octree::set_sph_support(const std::vector<double>& support, size_t n_sph) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (threaded_)
   for (size_t k = 0; k < order_.size(); ++k) {
     const uint32_t i = order_[k];
     sph_[k] = i < n_sph ? 1 : 0;
@@ -404,7 +405,7 @@ void Octree::set_sph_support(const std::vector<double>& support, size_t n_sph) {
     nd.walk.has_sph = any;
     nd.max_sph_support = hmax;
   };
-#pragma omp parallel for schedule(dynamic, 4)
+#pragma omp parallel for schedule(dynamic, 4) if (threaded_)
   for (size_t q = 0; q < pieces_.size(); ++q)
     if (!pieces_[q].top)
       for (size_t ii = pieces_[q].first_node + pieces_[q].n_nodes; ii-- > pieces_[q].first_node;) finish(ii);
