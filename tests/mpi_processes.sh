@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The MPI build under mpirun with gas (issue 15): one process gives the same bits as a run
 # started without mpirun; fewer particles than processes, protogal-sim refuses with the
-# reason, status 2 and nothing written; warnings come from rank 0 alone. (Several processes: mpi_sim.sh collisionless,
-# mpi_gas.sh with SPH and periodic boxes; protogal-fof: mpi_fof.sh.)
+# reason, status 2 and nothing written; warnings come from rank 0 alone. (Several
+# processes: mpi_sim.sh collisionless, mpi_gas.sh with SPH and periodic boxes; protogal-fof:
+# mpi_fof.sh.)
 # Usage: mpi_processes.sh BIN_DIR
 source "$(dirname "$0")/script_setup.sh" "$1"
 cd "$work"
