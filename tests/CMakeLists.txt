@@ -49,12 +49,19 @@ if(PROTOGAL_MPI)
   # SPH on 1, 2 and 4 processes: a blast to rounding, the Evrard collapse, restarts.
   add_test(NAME mpi_gas COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_gas.sh ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(mpi_gas PROPERTIES TIMEOUT 600)
-  # A CDM sphere with cooling and merging and a periodic gas box (TreePM) on 1, 2 and 4 processes.
+  # A CDM sphere with cooling and merging on 1, 2 and 4 processes: the galaxy's mass, restarts.
+  add_test(NAME mpi_galaxy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_galaxy.sh ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(mpi_galaxy PROPERTIES TIMEOUT 600)
+  # A periodic gas box (TreePM) on 1, 2 and 4 processes.
   add_test(NAME mpi_cosmo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cosmo.sh ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(mpi_cosmo PROPERTIES TIMEOUT 600)
   # protogal-fof on 1, 2 and 4 processes: identical catalogues, the groups of brute force.
   add_test(NAME mpi_fof COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_fof.sh ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(mpi_fof PROPERTIES TIMEOUT 300)
+  # Processes that meet at every step wait a time slice at each meeting when another test
+  # holds a core: the galaxy's 2-process run took 8 s alone and 50 s beside two busy loops
+  # (its 4-process run 13 and 141 s). So the MPI tests take both of CI's cores.
+  set_tests_properties(mpi_processes mpi_unit mpi_sim mpi_gas mpi_galaxy mpi_cosmo mpi_fof PROPERTIES PROCESSORS 2)
 endif()
 add_test(NAME box_gas COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/box_gas.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(box_gas PROPERTIES TIMEOUT 300)
