@@ -163,6 +163,20 @@ void BM_TreeBuild(benchmark::State& state) {
                                                          benchmark::Counter::kIsRate);
 }
 
+/// The first build of a tree, or one after the domains were cut afresh: no earlier order to
+/// start the sort from, so the keys are sorted from scratch.
+void BM_TreeFirstBuild(benchmark::State& state) {
+  const ParticleStore& p = cached("king", static_cast<size_t>(state.range(0)));
+  const std::vector<double> h(p.size(), 0.028);
+  for (auto _ : state) {
+    Octree tree;
+    tree.build(p.pos, p.mass, h, 8);
+    benchmark::DoNotOptimize(tree);
+  }
+  state.counters["particles_per_s"] = benchmark::Counter(double(p.size()) * double(state.iterations()),
+                                                         benchmark::Counter::kIsRate);
+}
+
 /// 64^3 particles (and as many gas particles) of a 100 Mpc/h box displaced to z = 0 by the
 /// Zel'dovich approximation: shell-crossed and clustered.
 Snapshot clustered_box(bool gas) {
@@ -264,6 +278,7 @@ BENCHMARK(BM_ParticleMesh)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRea
 BENCHMARK(BM_TreePmGasBoxStep)->Args({64, 1})->Args({64, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_TreePmBox)->Args({64, 1})->Args({64, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_TreeBuild)->Arg(8000)->Arg(16000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TreeFirstBuild)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KingForce)
     ->ArgsProduct({{100000, 1000000}, {50, 70, 100}})
     ->Unit(benchmark::kMillisecond)

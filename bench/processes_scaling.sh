@@ -12,9 +12,9 @@
 #    resumed from it).
 # Prints wall times and ratios (medians of REPS runs, default 3), for protogal-sim also those
 # of the runs' own wall_s (without the processes' start), and for the Evrard run the 2 x 1
-# wall time again with `--mca pml ob1 --mca btl self,vader`: the same shared memory that
-# Debian's OpenMPI 4.1 ends up with by default on a machine without network fabrics, without
-# the default start's 0.2 s of probing them (docs/scaling.md); never asserts.
+# wall time again with `--mca pml ob1 --mca btl self,vader` (the shared memory that a plain
+# mpirun also ends up with on a machine without network fabrics, whose probing protogal
+# leaves out on one node: docs/scaling.md); never asserts.
 # Usage: [CDM_N=...] bench/processes_scaling.sh [N] [REPS]
 source "$(dirname "$0")/lib.sh"
 n=${1:-100000}
@@ -72,7 +72,7 @@ for r in $(seq "$reps"); do
     "$bin/${evrard_run[0]}" "${evrard_run[@]:1}" -P Output:directory=p2)")
 done
 b=$(printf "%s\n" "${shared_memory[@]}" | median)
-printf "  2 x 1 started without probing the network fabrics (--mca pml ob1 --mca btl self,vader): %.2f s, ratio %.2f\n" \
+printf "  2 x 1 with --mca pml ob1 --mca btl self,vader: %.2f s, ratio %.2f\n" \
   "$b" "$(awk -v a="$threads_median" -v b="$b" 'BEGIN {print b / a}')"
 /usr/bin/python3 "$root/tests/make_gadget_fixture.py" big --pieces 4 --gas --scale 80
 compare "protogal-fof 1.84e6 particles" "-o %s" protogal-fof -q big.0.hdf5 -P FoF:secondary_types=0

@@ -3,6 +3,7 @@
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 #include "clock.hpp"
@@ -42,9 +43,19 @@ struct ItemType {
 
 }  // namespace
 
+std::string pml_for_one_node(const std::function<const char*(const char*)>& lookup) {
+  const char* local = lookup("OMPI_COMM_WORLD_LOCAL_SIZE");
+  const char* all = lookup("OMPI_COMM_WORLD_SIZE");
+  if (!local || !all || std::strcmp(local, all) != 0) return "";
+  if (lookup("OMPI_MCA_pml") || lookup("OMPI_MCA_mtl")) return "";  // mpirun --mca and -x arrive as these
+  return "^cm";
+}
+
 ProcessGroup::ProcessGroup(int& argc, char**& argv) {
 #ifdef PROTOGAL_HAVE_MPI
   if (!started_by_launcher()) return;
+  if (const std::string pml = pml_for_one_node([](const char* name) { return std::getenv(name); }); !pml.empty())
+    setenv("OMPI_MCA_pml", pml.c_str(), 0);
   int provided = 0;
   // OpenMP threads inside each process; only the main thread calls MPI.
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);

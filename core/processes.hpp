@@ -16,6 +16,14 @@
 
 namespace protogal {
 
+/// The PML that OpenMPI is told to choose from before MPI_Init, given the environment
+/// (`lookup` returns a variable's value or nullptr): "^cm" where OpenMPI's launcher started
+/// every process on one node and the user chose neither a PML nor an MTL, otherwise "" (its
+/// own choice stands). A run on one node uses no network, and the cm PML spends 0.2 s of
+/// each start probing libfabric, PSM and PSM2 for one (docs/scaling.md); without cm OpenMPI
+/// still takes UCX where UCX works, else ob1 with shared memory.
+std::string pml_for_one_node(const std::function<const char*(const char*)>& lookup);
+
 class ProcessGroup {
  public:
   /// One process, without MPI (tests, and code that is handed no group).

@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <map>
+#include <string>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -47,6 +50,34 @@ std::vector<size_t> my_slice(size_t n, bool strided) {
 }
 
 }  // namespace
+
+TEST(Processes, OnOneNodeTheNetworkPmlIsLeftOutUnlessTheUserChose) {
+  std::map<std::string, std::string> env;
+  auto lookup = [&](const char* name) -> const char* {
+    const auto it = env.find(name);
+    return it == env.end() ? nullptr : it->second.c_str();
+  };
+  EXPECT_EQ(pml_for_one_node(lookup), "");  // not started by OpenMPI's launcher
+  env = {{"OMPI_COMM_WORLD_SIZE", "4"}, {"OMPI_COMM_WORLD_LOCAL_SIZE", "4"}};
+  EXPECT_EQ(pml_for_one_node(lookup), "^cm");
+  env["OMPI_COMM_WORLD_LOCAL_SIZE"] = "2";  // two nodes
+  EXPECT_EQ(pml_for_one_node(lookup), "");
+  env["OMPI_COMM_WORLD_LOCAL_SIZE"] = "4";
+  env["OMPI_MCA_mtl"] = "psm2";
+  EXPECT_EQ(pml_for_one_node(lookup), "");
+  env.erase("OMPI_MCA_mtl");
+  env["OMPI_MCA_pml"] = "ucx";
+  EXPECT_EQ(pml_for_one_node(lookup), "");
+}
+
+TEST(Processes, ThisRunsPmlIsTheOneExpected) {
+  // mpi_unit.sh says what this run should have: "^cm" under a plain mpirun on this machine,
+  // the user's choice where it passed one, none when started alone.
+  const char* expected = std::getenv("EXPECTED_OMPI_MCA_PML");
+  if (!expected) GTEST_SKIP() << "EXPECTED_OMPI_MCA_PML not set";
+  const char* pml = std::getenv("OMPI_MCA_pml");
+  EXPECT_EQ(std::string(pml ? pml : ""), std::string(expected));
+}
 
 TEST(Processes, InRankOrderHasTheBitsOfOneLoop) {
   std::mt19937_64 gen(3);
