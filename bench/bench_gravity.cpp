@@ -277,7 +277,7 @@ void BM_ParticleMesh(benchmark::State& state) {
 BENCHMARK(BM_ParticleMesh)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_TreePmGasBoxStep)->Args({64, 1})->Args({64, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_TreePmBox)->Args({64, 1})->Args({64, 0})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
-BENCHMARK(BM_TreeBuild)->Arg(8000)->Arg(16000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TreeBuild)->Arg(8000)->Arg(10000)->Arg(12000)->Arg(16000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TreeFirstBuild)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KingForce)
     ->ArgsProduct({{100000, 1000000}, {50, 70, 100}})

@@ -186,10 +186,11 @@ class Octree {
   std::vector<uint8_t> sph_;
   int leaf_size_ = 8;
   /// The build's loops run on the threads from this many particles on. Below it one thread
-  /// is faster, which the many short steps of a small galaxy run feel (the CDM sphere of
-  /// 1000 + 1000 to z = 4 on 2 threads: the builds 0.16-0.18 s on the threads, 0.09-0.11 s on
-  /// one; at 8000 particles either was ahead by turns, within this machine's spread).
-  static constexpr size_t kThreadedBuildParticles = 5000;
+  /// is faster, which the many short steps of a small galaxy run feel. BM_TreeBuild on 1 and
+  /// 2 threads: 0.25 against 0.32 ms at 8000, 0.38 either way at 10000, 0.50 against 0.45 ms
+  /// at 12000; the CDM sphere of 4000 + 4000 to z = 4 on 2 threads: 6.16-6.27 s against
+  /// 6.48-6.55 s with the threads from 5000 on (docs/scaling.md).
+  static constexpr size_t kThreadedBuildParticles = 10000;
   bool threaded_ = true;  ///< of the last build, for the passes over its nodes after it
   double period_ = 0;
   double cube_centre_[3] = {0, 0, 0};
