@@ -7,10 +7,10 @@
 #include <algorithm>
 #include <cstdlib>
 #include <map>
-#include <string>
 #include <numeric>
 #include <random>
 #include <stdexcept>
+#include <string>
 
 #include <unistd.h>
 
