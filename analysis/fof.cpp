@@ -51,11 +51,12 @@ class UnionFind {
 
 /// An octree whose every particle is an "SPH" particle of support l: its ball queries then
 /// return the neighbours within l, adaptively in clustered regions.
+/// The tree reads `pos` where it is: the caller keeps it, unchanged, while the tree is used.
 struct LinkTree {
+  std::vector<double> mass;  // read by the tree, so kept with it
   Octree tree;
-  LinkTree(const std::vector<Vec3>& pos, double l, double box) {
-    const std::vector<double> mass(pos.size(), 1.0), support(pos.size(), 0.0);
-    tree.build(pos, mass, support, 16);
+  LinkTree(const std::vector<Vec3>& pos, double l, double box) : mass(pos.size(), 1.0) {
+    tree.build(pos, mass, std::vector<double>(pos.size(), 0.0), 16);
     tree.set_sph_support(std::vector<double>(pos.size(), l), pos.size());
     tree.set_period(box);
   }

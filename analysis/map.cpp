@@ -133,7 +133,7 @@ std::vector<double> adaptive_smoothing(const ParticleStore& p, const std::vector
       const size_t b = k > half ? k - half : 0, e = std::min(n, b + 2 * half + 1);
       Vec3 lo = Vec3::Constant(HUGE_VAL), hi = Vec3::Constant(-HUGE_VAL);
       for (size_t m = b; m < e; ++m) {
-        const Vec3 x(tree.x()[m], tree.y()[m], tree.z()[m]);
+        const Vec3 x(tree.position(uint32_t(m)));
         lo = lo.cwiseMin(x);
         hi = hi.cwiseMax(x);
       }

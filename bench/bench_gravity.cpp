@@ -16,6 +16,7 @@
 #include <numeric>
 
 #include "box.hpp"
+#include "domain.hpp"
 #include "gravity.hpp"
 #include "gravity_direct.hpp"
 #include "hydro/sph.hpp"
@@ -32,9 +33,17 @@ namespace {
 // interactions per second (issue 2): the ceiling our interaction rate is quoted against.
 constexpr double kCeilingInteractionsPerSecond = 3.7e9;
 
+/// The stores in the order protogal-sim holds its particles (along the domains' curve): the
+/// tree reads positions and masses from the store, and a store in a random order (the King
+/// sampler's) makes the walk at 10^6 13% slower (docs/scaling.md).
+ParticleStore as_simulated(ParticleStore p) {
+  sort_along_curve(p, ProcessGroup{});
+  return p;
+}
+
 ParticleStore king_store(size_t n) {
   log::set_level(log::Level::warn);
-  return king_particles(n);
+  return as_simulated(king_particles(n));
 }
 
 /// Plummer sphere in Henon units: G = M = 1, scale radius 3 pi / 16, truncated at 99.9% of the mass.
@@ -56,7 +65,7 @@ ParticleStore plummer_store(size_t n) {
     p.pos[i] = r * Vec3(s * std::cos(phi), s * std::sin(phi), mu);
   }
   gsl_rng_free(rng);
-  return p;
+  return as_simulated(std::move(p));
 }
 
 struct Accuracy {
@@ -148,7 +157,7 @@ void register_snapshot_case() {
   std::stringstream ss(list);
   std::string item;
   for (int t = 0; t < num_types && std::getline(ss, item, ','); ++t) eps[t] = std::stod(item);
-  const ParticleStore p = read_snapshot(path).particles;
+  const ParticleStore p = as_simulated(read_snapshot(path).particles);
   benchmark::RegisterBenchmark("BM_SnapshotForce", [p, eps](benchmark::State& state) {
     run_force(state, p, eps, OpeningCriterion::barnes_hut);
   })->ArgsProduct({{int64_t(p.size())}, {50, 70, 85, 100}})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
@@ -198,7 +207,7 @@ Snapshot clustered_box(bool gas) {
 /// isolated tree (vacuum outside) as the baseline of the same run.
 void BM_TreePmBox(benchmark::State& state) {
   static const Snapshot box = clustered_box(false);
-  ParticleStore p = box.particles;
+  ParticleStore p = as_simulated(box.particles);
   GravityParams gp;
   gp.G = box.header.units.G;
   gp.theta = 0.5;
@@ -223,7 +232,7 @@ void BM_TreePmBox(benchmark::State& state) {
 /// (the tree alone, SPH without the faces), the baseline of the same run.
 void BM_TreePmGasBoxStep(benchmark::State& state) {
   static const Snapshot box = clustered_box(true);
-  ParticleStore p = box.particles;
+  ParticleStore p = as_simulated(box.particles);
   const size_t ng = p.count(type_gas);
   GravityParams gp;
   gp.G = box.header.units.G;

@@ -6,6 +6,7 @@
 
 #include <numeric>
 
+#include "domain.hpp"
 #include "evrard.hpp"
 #include "hydro/sph.hpp"
 #include "log.hpp"
@@ -31,6 +32,7 @@ Setup make(size_t n) {
   ic.resolve();
   Setup s;
   s.p = evrard_make(ic).particles;
+  sort_along_curve(s.p, ProcessGroup{});  // as protogal-sim holds it: the tree reads the store
   for (size_t i = 0; i < n; ++i) s.p.vel[i] = -0.3 * s.p.pos[i];  // a converging flow, so viscosity acts
   s.tree.build(s.p.pos, s.p.mass, std::vector<double>(n, 0.1), 16);
   s.now.resize(n);

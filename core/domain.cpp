@@ -48,6 +48,24 @@ KeyCube KeyCube::around(const std::vector<Vec3>& pos, double box, const ProcessG
   return c;
 }
 
+std::vector<uint32_t> curve_order(const ParticleStore& p, const KeyCube& cube) {
+  const size_t n = p.size();
+  if (n >= UINT32_MAX) throw std::invalid_argument("curve_order: too many particles");
+  std::vector<uint64_t> keys(n);
+  for (size_t i = 0; i < n; ++i) keys[i] = cube.key(p.pos[i]);
+  std::vector<uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    if (p.type[a] != p.type[b]) return p.type[a] < p.type[b];
+    return keys[a] != keys[b] ? keys[a] < keys[b] : a < b;
+  });
+  return order;
+}
+
+void sort_along_curve(ParticleStore& p, const ProcessGroup& processes) {
+  p.permute(curve_order(p, KeyCube::around(p.pos, 0, processes).doubled()));
+}
+
 Domain Domain::balanced(const KeyCube& cube, const std::vector<uint64_t>& keys, const std::vector<uint64_t>& weights,
                         const ProcessGroup& processes) {
   const size_t R = size_t(processes.size());

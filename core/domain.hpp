@@ -32,6 +32,16 @@ struct KeyCube {
   static KeyCube around(const std::vector<Vec3>& pos, double box, const ProcessGroup& processes);
 };
 
+/// The store's particles in the order of `cube`'s curve within each type (gas first), ties
+/// by their present place: the permutation for ParticleStore::permute. The tree reads
+/// positions and masses from the store through its own order, so a store in curve order
+/// gives its walks nearby memory for nearby particles, as GADGET-4 keeps its particles along
+/// its Peano-Hilbert curve.
+std::vector<uint32_t> curve_order(const ParticleStore& p, const KeyCube& cube);
+/// The store permuted into curve_order in the cube that the simulator cuts its domains in,
+/// around every process's particles: how protogal-sim holds its particles from the start.
+void sort_along_curve(ParticleStore& p, const ProcessGroup& processes);
+
 /// An axis-aligned box, [lo, hi] in every dimension.
 struct Box {
   double lo[3], hi[3];

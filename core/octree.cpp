@@ -133,17 +133,16 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
   auto class_at = [&](size_t k) { return keyed[k].key >> (3 * kMortonBits); };
 
   order_.resize(n);
-  x_.resize(n); y_.resize(n); z_.resize(n); m_.resize(n); h_.resize(n);
+  h_.resize(n);
+  pos_ = packed_doubles(pos);
+  mass_ = mass.data();
   {
     uint32_t* order = order_.data();
-    double *x = x_.data(), *y = y_.data(), *z = z_.data(), *m = m_.data();
     float* h = h_.data();
 #pragma omp parallel for schedule(static) if (threaded_)
     for (size_t k = 0; k < n; ++k) {
       const uint32_t i = keyed[k].index;
       order[k] = i;
-      x[k] = pos[i][0]; y[k] = pos[i][1]; z[k] = pos[i][2];
-      m[k] = mass[i];
       h[k] = float(softening_support(i));
     }
   }
@@ -283,11 +282,11 @@ void Octree::compute_moments() {
     if (w.leaf) {
       double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
       for (uint32_t k = nd.begin; k < nd.end(); ++k) {
-        s.mass += m_[k];
-        cx += m_[k] * x_[k]; cy += m_[k] * y_[k]; cz += m_[k] * z_[k];
+        const double m = mass(k), *p = position(k);
+        s.mass += m;
+        cx += m * p[0]; cy += m * p[1]; cz += m * p[2];
         hmax = std::max(hmax, h_[k]);
         hmin = std::min(hmin, h_[k]);
-        const double p[3] = {x_[k], y_[k], z_[k]};
         for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], p[d]); hi[d] = std::max(hi[d], p[d]); }
       }
       // Rounding is monotonic, so a parent's minimum of its children's rounded extremes is
@@ -329,7 +328,10 @@ void Octree::compute_moments() {
       s.quad[5] += weight * (3 * dz * dz - r2);
     };
     if (w.leaf) {
-      for (uint32_t k = nd.begin; k < nd.end(); ++k) add_point(m_[k], x_[k] - cx, y_[k] - cy, z_[k] - cz);
+      for (uint32_t k = nd.begin; k < nd.end(); ++k) {
+        const double* p = position(k);
+        add_point(mass(k), p[0] - cx, p[1] - cy, p[2] - cz);
+      }
     } else {
       // Parallel-axis theorem: each child's own quadrupole plus its mass at its centre.
       size_t j = 0;

@@ -69,7 +69,10 @@ static_assert(sizeof(OctreeNode) == 128, "two cache lines a node");
 class Octree {
  public:
   /// Builds the tree. `softening_support[i]` is particle i's softening support radius
-  /// (the distance beyond which its force is exactly Newtonian).
+  /// (the distance beyond which its force is exactly Newtonian). The tree reads `pos` and
+  /// `mass` where they are, through its order, and copies neither (32 bytes a particle):
+  /// both must stay in place, unchanged, while the tree is used, and a change of either
+  /// needs a new build.
   void build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
              const std::vector<double>& softening_support, int leaf_size = 8);
   /// The same with particle i's support class_support[softening_class[i]], which needs no
@@ -132,11 +135,14 @@ class Octree {
   const FilledLater<OctreeNode>& nodes() const { return nodes_; }
   /// Store index of the particle at tree position k.
   const std::vector<uint32_t>& order() const { return order_; }
-  // Particle data in tree order (copies, for cache-friendly walks).
-  const std::vector<double>& x() const { return x_; }
-  const std::vector<double>& y() const { return y_; }
-  const std::vector<double>& z() const { return z_; }
-  const std::vector<double>& m() const { return m_; }
+  /// Position (x, y, z) and mass of the particle at tree position k, read from the arrays
+  /// the tree was built over.
+  const double* position(uint32_t k) const { return pos_ + 3 * size_t(order_[k]); }
+  double mass(uint32_t k) const { return mass_[order_[k]]; }
+  /// Those arrays, in store order (packed x, y, z; masses), for walks that index them
+  /// through order() themselves.
+  const double* store_positions() const { return pos_; }
+  const double* store_masses() const { return mass_; }
   /// Softening support radius, in single precision: the gravity walk sums in it.
   const std::vector<float>& softening() const { return h_; }
   size_t size() const { return order_.size(); }
@@ -181,7 +187,9 @@ class Octree {
   size_t renumbered_tail_ = 0;  ///< the last entries of order_, arrivals since the build, in no order
   FilledLater<Keyed> keyed_;  ///< during a build: the sorted keys, written by the key loop's threads
   std::vector<Piece> pieces_;
-  std::vector<double> x_, y_, z_, m_, hs_;
+  const double* pos_ = nullptr;   ///< the build's positions, packed x, y, z in store order
+  const double* mass_ = nullptr;  ///< the build's masses, in store order
+  std::vector<double> hs_;
   std::vector<float> h_;
   std::vector<uint8_t> sph_;
   int leaf_size_ = 8;
@@ -245,11 +253,11 @@ void Octree::sph_walk(const double lo[3], const double hi[3], double radius, boo
     } else if (nd.walk.leaf) {
       for (uint32_t k = nd.begin; k < nd.end(); ++k) {
         if (!sph_[k]) continue;
+        const double* x = position(k);
         if constexpr (!kPeriodic) {
-          f(k, x_[k], y_[k], z_[k]);
+          f(k, x[0], x[1], x[2]);
           continue;
         }
-        const double x[3] = {x_[k], y_[k], z_[k]};
         double near[3];  // the image nearest the query's centre
         int extra[3];    // 1 where the images on both sides may also be in reach (a query near half the box)
         for (int d = 0; d < 3; ++d) {

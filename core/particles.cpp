@@ -1,6 +1,7 @@
 #include "particles.hpp"
 
 #include <stdexcept>
+#include <type_traits>
 
 namespace protogal {
 
@@ -68,6 +69,26 @@ void ParticleStore::remove_marked(const std::vector<uint8_t>& drop) {
   softening_class.resize(w);
   time_bin.resize(w);
   for (auto* a : gas_arrays()) a->resize(wg);
+}
+
+void ParticleStore::permute(const std::vector<uint32_t>& order) {
+  if (order.size() != size()) throw std::logic_error("ParticleStore::permute: the order is not one of this store");
+  // One array at a time: a second store would double the memory of the start-up's peak.
+  auto reorder = [&](auto& v) {
+    std::remove_reference_t<decltype(v)> out(v.size());
+    for (size_t k = 0; k < v.size(); ++k) out[k] = v[order[k]];
+    v.swap(out);
+  };
+  reorder(type);
+  reorder(id);
+  reorder(mass);
+  reorder(pos);
+  reorder(vel);
+  reorder(acc);
+  reorder(pot);
+  reorder(softening_class);
+  reorder(time_bin);
+  for (auto* a : gas_arrays()) reorder(*a);
 }
 
 double ParticleStore::total_mass() const {

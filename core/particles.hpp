@@ -80,6 +80,9 @@ struct ParticleStore {
   /// Removes the particles with drop[i] != 0, keeping the order of the others (and so the
   /// type order). The one place where the store shrinks (merging), between steps.
   void remove_marked(const std::vector<uint8_t>& drop);
+  /// Reorders the particles: the new particle k is the old `order[k]`, a permutation that
+  /// keeps the type order (the gas's places among the gas).
+  void permute(const std::vector<uint32_t>& order);
 };
 
 }  // namespace protogal

@@ -281,20 +281,21 @@ struct OwnTree {
   static constexpr bool kImported = false;
   explicit OwnTree(const Octree& tree)
       : nodes(tree.nodes().data()), n(static_cast<uint32_t>(tree.nodes().size())),
-        X(tree.x().data()), Y(tree.y().data()), Z(tree.z().data()), M(tree.m().data()), H(tree.softening().data()) {}
+        P(tree.store_positions()), M(tree.store_masses()), O(tree.order().data()), H(tree.softening().data()) {}
   const OctreeNode* nodes;
   uint32_t n;
-  const double *X, *Y, *Z, *M;
+  const double *P, *M;  // in store order, read through O
+  const uint32_t* O;
   const float* H;
   uint32_t size() const { return n; }
   const WalkNode& walk_node(uint32_t i) const { return nodes[i].walk; }
   const OctreeNode& node(uint32_t i) const { return nodes[i]; }
   bool pruned(uint32_t) const { return false; }
   uint32_t end(uint32_t i) const { return nodes[i].end(); }
-  double x(uint32_t p) const { return X[p]; }
-  double y(uint32_t p) const { return Y[p]; }
-  double z(uint32_t p) const { return Z[p]; }
-  double m(uint32_t p) const { return M[p]; }
+  double x(uint32_t p) const { return P[3 * size_t(O[p])]; }
+  double y(uint32_t p) const { return P[3 * size_t(O[p]) + 1]; }
+  double z(uint32_t p) const { return P[3 * size_t(O[p]) + 2]; }
+  double m(uint32_t p) const { return M[O[p]]; }
   double h(uint32_t p) const { return H[p]; }
 };
 
@@ -583,7 +584,7 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
     double hmax = 0, hmin = HUGE_VAL, amin = HUGE_VAL;
     for (uint32_t t = target_begin[gg]; t < target_begin[gg + 1]; ++t) {
       const uint32_t k = targets[t];
-      const double q[3] = {tree.x()[k], tree.y()[k], tree.z()[k]};
+      const double* q = tree.position(k);
       for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], q[d]); hi[d] = std::max(hi[d], q[d]); }
       hmax = std::max(hmax, double(tree.softening()[k]));
       hmin = std::min(hmin, double(tree.softening()[k]));
@@ -615,10 +616,10 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
       for (uint32_t t = target_begin[gg]; t < target_begin[gg + 1]; ++t) {
         const uint32_t k = targets[t];
         double out[4];
-        const float tx = float(tree.x()[k] - g.c[0]), ty = float(tree.y()[k] - g.c[1]),
-                    tz = float(tree.z()[k] - g.c[2]);
+        const double* q = tree.position(k);
+        const float tx = float(q[0] - g.c[0]), ty = float(q[1] - g.c[1]), tz = float(q[2] - g.c[2]);
         if (pm_)
-          sum_lists<true>(L, tx, ty, tz, float(tree.softening()[k]), k, float(tree.m()[k]), alpha, out);
+          sum_lists<true>(L, tx, ty, tz, float(tree.softening()[k]), k, float(tree.mass(k)), alpha, out);
         else
           sum_lists<false>(L, tx, ty, tz, float(tree.softening()[k]), k, 0.0f, 0.0f, out);
         const uint32_t i = order[k];
@@ -792,9 +793,10 @@ void extract_import(const Octree& tree, const ImportBox* boxes, size_t n_boxes, 
     out.pruned = !open[i];
     out.begin = out.end = static_cast<uint32_t>(particles_out.size() - particle_base);
     if (open[i] && nd.walk.leaf) {
-      for (uint32_t k = nd.begin; k < nd.end(); ++k)
-        particles_out.push_back(
-            ImportedParticle{{tree.x()[k], tree.y()[k], tree.z()[k]}, float(tree.m()[k]), float(tree.softening()[k])});
+      for (uint32_t k = nd.begin; k < nd.end(); ++k) {
+        const double* q = tree.position(k);
+        particles_out.push_back(ImportedParticle{{q[0], q[1], q[2]}, float(tree.mass(k)), float(tree.softening()[k])});
+      }
       out.end = static_cast<uint32_t>(particles_out.size() - particle_base);
     }
   }
@@ -826,7 +828,8 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   // terms are inlined as in the one-process walk (twice as fast).
   const bool periodic = bool(pm_);
   auto sum_for = [&](const Lists& L, const GroupGeometry& g, uint32_t k, double out[4]) __attribute__((flatten)) {
-    const float tx = float(tree.x()[k] - g.c[0]), ty = float(tree.y()[k] - g.c[1]), tz = float(tree.z()[k] - g.c[2]),
+    const double* q = tree.position(k);
+    const float tx = float(q[0] - g.c[0]), ty = float(q[1] - g.c[1]), tz = float(q[2] - g.c[2]),
                 th = float(tree.softening()[k]);
     if (periodic)
       sum_lists<true>(L, tx, ty, tz, th, UINT32_MAX, 0.0f, alpha, out);

@@ -78,9 +78,9 @@ class SphNeighbours {
   static void visit(const Octree& tree, uint32_t base, const double lo[3], const double hi[3], double radius,
                     bool symmetric, F& f) {
     const uint32_t* order = tree.order().data();
-    const double *m = tree.m().data(), *hs = tree.sph_support().data();
+    const double *m = tree.store_masses(), *hs = tree.sph_support().data();
     tree.for_each_sph_near_box(lo, hi, radius, symmetric, [&](uint32_t k, double x, double y, double z) {
-      f(base + order[k], x, y, z, m[k], hs[k]);
+      f(base + order[k], x, y, z, m[order[k]], hs[k]);
     });
   }
 

@@ -157,6 +157,32 @@ void Simulation::keep_own_domain() {
   now_.resize(p.count(type_gas));
 }
 
+void Simulation::order_store_along_curve() {
+  ParticleStore& p = snap_.particles;
+  const size_t n = p.size();
+  // In the cube the domains are cut in (redistribute's), so that one process's order is that
+  // of any number of processes' domains one after the other. Ties go by the present place:
+  // the file's order, or on several processes the whole store's.
+  sort_along_curve(p, processes_);
+  if (processes_.size() == 1) return;
+  // The domains are runs of the curve in rank order, and no key is split between two, so the
+  // whole store's order is by type, then rank, then this order: each particle's place there
+  // from every process's count of each type.
+  const std::array<uint64_t, num_types> mine = p.counts();
+  const std::vector<uint64_t> all = processes_.all_gather(std::vector<uint64_t>(mine.begin(), mine.end()));
+  const int R = processes_.size(), me = processes_.rank();
+  std::array<uint64_t, num_types> first{};  // the whole store's place of this process's first of each type
+  uint64_t before = 0;
+  for (int t = 0; t < num_types; ++t) {
+    first[size_t(t)] = before;
+    for (int r = 0; r < R; ++r) {
+      if (r < me) first[size_t(t)] += all[size_t(r) * num_types + size_t(t)];
+      before += all[size_t(r) * num_types + size_t(t)];
+    }
+  }
+  for (size_t i = 0; i < n; ++i) origin_[i] = first[p.type[i]]++;
+}
+
 void Simulation::redistribute() {
   if (processes_.size() == 1) return;
   ScopedTimer t(timers_.domains);

@@ -107,8 +107,10 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
   // outgrew the room every array of the own gas was copied.
   if (n > state.rho.capacity()) state.reserve(n + n_ghosts / 2);
   state.resize(n);
-  std::vector<Vec3> pos(n_ghosts);
-  std::vector<double> mass(n_ghosts);
+  std::vector<Vec3>& pos = ghost_pos_;
+  std::vector<double>& mass = ghost_mass_;
+  pos.resize(n_ghosts);
+  mass.resize(n_ghosts);
   divergence.resize(n_ghosts);
   curl.resize(n_ghosts);
   ghost_index_.resize(n_ghosts);
@@ -135,7 +137,7 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
   tree = Octree{};
   tree.set_period(own_tree.period());  // ghosts are found at their images near the targets, as own gas is
   if (n_ghosts == 0) return;
-  // Leaves as large as the own tree's; the tree keeps the positions and masses it needs.
+  // Leaves as large as the own tree's; the tree reads the positions and masses kept here.
   tree.build(pos, mass, std::vector<double>(n_ghosts, 0.0), own_tree.leaf_size());
   std::vector<double> ghost_support(n_ghosts);
   for (size_t g = 0; g < n_ghosts; ++g) ghost_support[g] = CubicSplineKernel::support * state.h[ng + g];

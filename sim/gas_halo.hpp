@@ -82,6 +82,8 @@ class GasHalo {
   std::vector<std::vector<uint32_t>> sent_;   ///< per process, the own gas sent, in order
   std::vector<uint32_t> ghost_index_;         ///< each ghost's index on its owner
   std::vector<int32_t> ghost_owner_;
+  std::vector<Vec3> ghost_pos_;     ///< the ghosts' positions and masses, which their tree reads
+  std::vector<double> ghost_mass_;
 };
 
 template <class H>

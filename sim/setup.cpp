@@ -184,6 +184,7 @@ void Simulation::start() {
   gravity_.check_softening(p);
   setup_hydro();
   keep_own_domain();
+  order_store_along_curve();
   const size_t ng = p.count(type_gas);
   for (size_t i = 0; i < ng; ++i)
     if (!(p.internal_energy[i] >= 0))

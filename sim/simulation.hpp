@@ -159,6 +159,12 @@ class Simulation {
   /// After reading a share of the initial conditions or of a checkpoint on each process
   /// (origin_ set), each keeps its domain's particles; a checkpoint's own rows stay.
   void keep_own_domain();
+  /// At the start of a run, once each process holds its domain: each process's store in the
+  /// order of the domains' curve (by type, gas first), and on several processes the
+  /// particles' places in the whole store (origin_) that order's, the same for any number
+  /// of processes. The tree reads positions and masses from the store, so its walks then
+  /// read nearby memory for nearby particles.
+  void order_store_along_curve();
   /// Cuts the domains afresh, in the cube of every particle now doubled about its centre,
   /// by each particle's work since the last cut (+1, so that none weighs nothing), and moves
   /// the particles to their owners. At a synchronisation point out of balance, or at any step

@@ -2,6 +2,8 @@
 # protogal-sim on several processes (issue 15): a King model (N = 2000, theta = 0.5,
 # individual steps) alone and on 1, 2 and 4 processes, and restarts across process counts.
 #  - one process under mpirun: the bits of the run without it;
+#  - the initial snapshot lists the particles in one order on 1, 2 and 4 processes: the
+#    order along the domains' curve that each process's store is sorted into at the start;
 #  - 2 and 4 processes: every row of energy.csv within 1e-4 of |E_tot| of one process, also
 #    with the domains cut afresh by measured work at every synchronisation point;
 #  - a run stopped and resumed on as many processes: the bits of the uninterrupted run;
@@ -95,6 +97,17 @@ def same_bits(a, b):
 t1, e1, k1 = energies("alone")
 scale = abs(e1[0])
 check("one process under mpirun: the bits of the run without it", same_bits("alone", "np1"))
+
+def ids(path):
+    with h5py.File(path, "r") as f:
+        return f["PartType1/ParticleIDs"][()]
+
+# The store is ordered along the domains' curve at the start, and the whole store's places
+# (which the snapshots through rank 0 follow) are that order on any number of processes.
+curve = ids("alone/snap_0000.hdf5")
+check("the initial snapshot's particles in one order on 1, 2 and 4 processes, the curve's, not the file's",
+      all(np.array_equal(ids(f"{d}/snap_0000.hdf5"), curve) for d in ("np2", "np4"))
+      and not np.array_equal(curve, ids("ics.hdf5")) and np.array_equal(np.sort(curve), np.sort(ids("ics.hdf5"))))
 print(f"     (one process alone: E_tot changes by {abs(e1[-1] - e1[0]) / scale:.1e} of |E_tot| from t = 0 to 0.5)")
 for d in ("np2", "np4", "recut4", "resume42", "resume24", "resume41"):
     t, e, k = energies(d)

@@ -128,11 +128,11 @@ TEST(Octree, NodesPartitionParticlesAndCarryTheirMass) {
       const WalkNode& w = nd.walk;
       double m = 0, second = 0;
       for (uint32_t k = nd.begin; k < nd.end(); ++k) {
-        m += tree.m()[k];
-        const double q[3] = {tree.x()[k], tree.y()[k], tree.z()[k]};
+        m += tree.mass(k);
+        const double* q = tree.position(k);
         for (int d = 0; d < 3; ++d) {
           EXPECT_TRUE(q[d] >= w.lo[d] && q[d] <= w.hi[d]);
-          second += tree.m()[k] * (q[d] - nd.com[d]) * (q[d] - nd.com[d]);
+          second += tree.mass(k) * (q[d] - nd.com[d]) * (q[d] - nd.com[d]);
         }
       }
       // The box and the moments are stored in single precision: the box is the exact one
@@ -265,7 +265,7 @@ TEST(Octree, BuildIsTheSameForAnyNumberOfThreads) {
   for (const int threads : {2, 3, 7}) {
     const Octree many = built_with(threads);
     EXPECT_EQ(many.order(), one.order());
-    EXPECT_EQ(many.x(), one.x());
+    EXPECT_EQ(many.softening(), one.softening());
     EXPECT_EQ(many.sph_support(), one.sph_support());
     ASSERT_EQ(many.nodes().size(), one.nodes().size()) << threads << " threads";
     size_t differing = 0;

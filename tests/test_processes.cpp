@@ -244,6 +244,55 @@ TEST(Domain, SentParticlesArriveAtTheirOwnersAndMergeInOrder) {
   EXPECT_EQ(group->sum(uint64_t(got.size())), n);
 }
 
+TEST(Domain, AStoreAlongTheCurveIsInTypeThenKeyOrderEachParticleWithAllItsFields) {
+  // Each process's slice of 3000 clustered points, a third of them gas (first, as in every
+  // store), each field a function of the particle's index in the whole set.
+  const size_t n = 3000;
+  const auto pos = global_points(n, 11);
+  std::vector<size_t> gas, dm;
+  for (size_t i : my_slice(n, true)) (i % 3 == 0 ? gas : dm).push_back(i);
+  ParticleStore p;
+  p.resize(gas.size() + dm.size(), gas.size());
+  size_t k = 0;
+  for (const auto* list : {&gas, &dm})
+    for (size_t i : *list) {
+      p.type[k] = list == &gas ? type_gas : type_dm;
+      p.softening_class[k] = p.type[k];
+      p.id[k] = i + 1;
+      p.mass[k] = 1.0 + double(i);
+      p.pos[k] = pos[i];
+      p.vel[k] = 2 * pos[i];
+      p.acc[k] = 3 * pos[i];
+      p.pot[k] = -double(i);
+      p.time_bin[k] = int8_t(i % 7);
+      if (list == &gas)
+        for (auto* a : p.gas_arrays()) (*a)[k] = 0.5 * double(i);
+      ++k;
+    }
+  sort_along_curve(p, *group);
+  p.check_consistent();
+  const KeyCube cube = KeyCube::around(p.pos, 0, *group).doubled();
+  size_t out_of_order = 0, changed = 0;
+  for (size_t j = 0; j < p.size(); ++j) {
+    const size_t i = p.id[j] - 1;
+    changed += p.mass[j] != 1.0 + double(i) || p.pos[j] != pos[i] || p.vel[j] != 2 * pos[i] ||
+               p.acc[j] != 3 * pos[i] || p.pot[j] != -double(i) || p.time_bin[j] != int8_t(i % 7) ||
+               p.softening_class[j] != p.type[j] || (p.type[j] == type_gas) != (i % 3 == 0);
+    if (p.type[j] == type_gas)
+      for (auto* a : p.gas_arrays()) changed += (*a)[j] != 0.5 * double(i);
+    // Type, then key, then the place before (here the index in the whole set).
+    if (j > 0) {
+      const uint64_t ka = cube.key(p.pos[j - 1]), kb = cube.key(p.pos[j]);
+      out_of_order += p.type[j - 1] != p.type[j] ? p.type[j - 1] > p.type[j]
+                                                  : ka != kb ? ka > kb : p.id[j - 1] > p.id[j];
+    }
+  }
+  EXPECT_EQ(changed, 0u);
+  EXPECT_EQ(out_of_order, 0u);
+  EXPECT_EQ(p.size(), gas.size() + dm.size());
+  EXPECT_THROW(p.permute(std::vector<uint32_t>(p.size() + 1)), std::logic_error);
+}
+
 int main(int argc, char** argv) {
   ProcessGroup processes(argc, argv);
   group = &processes;
