@@ -73,11 +73,17 @@ struct LinkTree {
 std::vector<uint32_t> link_components(const LinkTree& lt, const std::vector<Vec3>& pos, double l) {
   const size_t n = pos.size();
   UnionFind uf(n);
+  // Queried in the tree's order, so that one query's neighbours lie near the last one's in
+  // the tree and in memory (the tree reads the positions through its order). The roots do
+  // not depend on the order: union-find keeps each component's smallest index.
+  const uint32_t* order = lt.tree.order().data();
 #pragma omp parallel for schedule(dynamic, 256)
-  for (size_t i = 0; i < n; ++i)
+  for (size_t k = 0; k < n; ++k) {
+    const uint32_t i = order[k];
     lt.neighbours(pos[i], l, [&](uint32_t j, double) {
-      if (j > i) uf.unite(uint32_t(i), j);  // each pair is found from both ends; one is enough
+      if (j > i) uf.unite(i, j);  // each pair is found from both ends; one is enough
     });
+  }
   std::vector<uint32_t> root(n);
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) root[i] = uf.find(uint32_t(i));
