@@ -73,6 +73,9 @@ void ParticleStore::remove_marked(const std::vector<uint8_t>& drop) {
 
 void ParticleStore::permute(const std::vector<uint32_t>& order) {
   if (order.size() != size()) throw std::logic_error("ParticleStore::permute: the order is not one of this store");
+  const size_t ng = internal_energy.size();
+  for (size_t k = 0; k < ng; ++k)  // the gas arrays are read at order[k] for the first ng
+    if (order[k] >= ng) throw std::logic_error("ParticleStore::permute: the order moves gas out of the gas's places");
   // One array at a time: a second store would double the memory of the start-up's peak.
   auto reorder = [&](auto& v) {
     std::remove_reference_t<decltype(v)> out(v.size());

@@ -291,6 +291,12 @@ TEST(Domain, AStoreAlongTheCurveIsInTypeThenKeyOrderEachParticleWithAllItsFields
   EXPECT_EQ(out_of_order, 0u);
   EXPECT_EQ(p.size(), gas.size() + dm.size());
   EXPECT_THROW(p.permute(std::vector<uint32_t>(p.size() + 1)), std::logic_error);
+  if (!gas.empty() && !dm.empty()) {  // a dark-matter particle into the gas's places
+    std::vector<uint32_t> swapped(p.size());
+    std::iota(swapped.begin(), swapped.end(), 0u);
+    std::swap(swapped[0], swapped.back());
+    EXPECT_THROW(p.permute(swapped), std::logic_error);
+  }
 }
 
 int main(int argc, char** argv) {
