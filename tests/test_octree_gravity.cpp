@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -358,6 +359,23 @@ TEST(Gravity, ActiveSubsetGetsTheSameForces) {
   // A smaller group sees a stricter opening test, so forces agree to the tree accuracy.
   for (uint32_t i : some) EXPECT_LT((p.acc[i] - full[i]).norm() / full[i].norm(), 5e-3);
   EXPECT_EQ(p.acc[1], Vec3::Zero());
+}
+
+TEST(Gravity, ATreeBuiltOverOtherArraysIsRefused) {
+  // The tree reads positions and masses from the arrays it was built over: a copy of the
+  // store (the same particles, other arrays) or a store of another size is refused.
+  ParticleStore p = king_particles(1000);
+  Gravity g(params(0.5, 0.01));
+  Octree tree;
+  g.build_tree(tree, p, g.params().static_frame());
+  ParticleStore copy = p;
+  EXPECT_THROW(g.compute(copy, tree, all_of(copy), false), std::logic_error);
+  p.remove_marked(std::vector<uint8_t>(p.size(), 0));  // the same arrays, unchanged
+  EXPECT_NO_THROW(g.compute(p, tree, all_of(p), false));
+  std::vector<uint8_t> drop(p.size(), 0);
+  drop[7] = 1;
+  p.remove_marked(drop);
+  EXPECT_THROW(g.compute(p, tree, all_of(p), false), std::logic_error);
 }
 
 TEST(Gravity, SoftenedNodesMatchDirectSummationWithLargeSoftening) {
