@@ -4,7 +4,9 @@
 # the split cost), for
 #  - protogal-sim on a King model (default N = 1e5, theta = 0.5, individual steps, to
 #    t = 0.1), with the bytes sent between the processes per step;
-#  - protogal-sim on the Evrard collapse (default N = 1e5, to t = 0.1: gravity and SPH);
+#  - protogal-sim on the Evrard collapse (default N = 1e5, to t = 0.1: gravity and SPH),
+#    and through the collapse to t = 0.8 (EVRARD_COLLAPSE_T; 0 leaves it out), the run
+#    the issue's goal names, whose steps shorten to a hundredth of the first;
 #  - protogal-fof on a GADGET-style 4-piece set of 1.84e6 particles (clumps, gas attached);
 #  - protogal-sim on the CDM sphere of the galaxy run (CDM_N particles, default 1e6, half gas
 #    and half dark matter, z = 30 with cooling, 5 top steps to a = 0.035), with the peak
@@ -15,7 +17,7 @@
 # wall time again with `--mca pml ob1 --mca btl self,vader` (the shared memory that a plain
 # mpirun also ends up with on a machine without network fabrics, whose probing protogal
 # leaves out on one node: docs/scaling.md); never asserts.
-# Usage: [CDM_N=...] bench/processes_scaling.sh [N] [REPS]
+# Usage: [CDM_N=...] [EVRARD_COLLAPSE_T=...] bench/processes_scaling.sh [N] [REPS]
 source "$(dirname "$0")/lib.sh"
 n=${1:-100000}
 reps=${2:-3}
@@ -62,8 +64,8 @@ compare "protogal-sim King N = $n to t = 0.1" "-P Output:directory=%s" protogal-
   -P InitialConditions:file=king.hdf5 -P TimeIntegration:time_end=0.1 -P Gravity:theta=0.5 -P Output:delta_time=0.1
 sent
 "$bin/protogal-ics" evrard -q -o evrard.hdf5 -P Evrard:N="$n"
-evrard_run=(protogal-sim -q "$root/pipelines/evrard/sim.yml" -P InitialConditions:file=evrard.hdf5
-  -P TimeIntegration:time_end=0.1 -P Output:delta_time=0.1)
+evrard_sim=(protogal-sim -q "$root/pipelines/evrard/sim.yml" -P InitialConditions:file=evrard.hdf5)
+evrard_run=("${evrard_sim[@]}" -P TimeIntegration:time_end=0.1 -P Output:delta_time=0.1)
 compare "protogal-sim Evrard N = $n to t = 0.1" "-P Output:directory=%s" "${evrard_run[@]}"
 sent
 shared_memory=()
@@ -74,6 +76,12 @@ done
 b=$(printf "%s\n" "${shared_memory[@]}" | median)
 printf "  2 x 1 with --mca pml ob1 --mca btl self,vader: %.2f s, ratio %.2f\n" \
   "$b" "$(awk -v a="$threads_median" -v b="$b" 'BEGIN {print b / a}')"
+collapse_t=${EVRARD_COLLAPSE_T:-0.8}
+if [ "$collapse_t" != 0 ]; then
+  compare "protogal-sim Evrard N = $n to t = $collapse_t (through the collapse)" "-P Output:directory=%s" \
+    "${evrard_sim[@]}" -P TimeIntegration:time_end="$collapse_t" -P Output:delta_time="$collapse_t"
+  sent
+fi
 /usr/bin/python3 "$root/tests/make_gadget_fixture.py" big --pieces 4 --gas --scale 80
 compare "protogal-fof 1.84e6 particles" "-o %s" protogal-fof -q big.0.hdf5 -P FoF:secondary_types=0
 cdm_n=${CDM_N:-1000000}

@@ -61,12 +61,13 @@ void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass
 void Octree::build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
                    const std::vector<uint8_t>& softening_class, const std::vector<double>& class_support,
                    int leaf_size) {
-  build_with(pos, mass, [&](size_t i) { return class_support[softening_class[i]]; }, leaf_size);
+  build_with(pos, mass, [&](size_t i) { return class_support[softening_class[i]]; }, leaf_size,
+             softening_class.data(), &class_support);
 }
 
 template <class Support>
 void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>& mass, Support softening_support,
-                        int leaf_size) {
+                        int leaf_size, const uint8_t* softening_class, const std::vector<double>* class_support) {
   const size_t n = pos.size();
   if (n == 0) throw std::invalid_argument("Octree::build: no particles");
   if (n >= UINT32_MAX) throw std::invalid_argument("Octree::build: too many particles");
@@ -133,21 +134,25 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
   auto class_at = [&](size_t k) { return keyed[k].key >> (3 * kMortonBits); };
 
   order_.resize(n);
-  h_.resize(n);
   pos_ = packed_doubles(pos);
   mass_ = mass.data();
+  class_of_ = softening_class;
+  class_h_.clear();
+  if (class_support)
+    for (double s : *class_support) class_h_.push_back(float(s));
+  if (class_of_) std::vector<float>().swap(h_);  // read through the classes: 4 bytes a particle less
+  else h_.resize(n);
   {
     uint32_t* order = order_.data();
-    float* h = h_.data();
+    float* h = class_of_ ? nullptr : h_.data();
 #pragma omp parallel for schedule(static) if (threaded_)
     for (size_t k = 0; k < n; ++k) {
       const uint32_t i = keyed[k].index;
       order[k] = i;
-      h[k] = float(softening_support(i));
+      if (h) h[k] = float(softening_support(i));
     }
   }
-  hs_.assign(n, 0.0);
-  sph_.assign(n, 0);
+  n_sph_ = 0;
 
   // The threads build pieces of at most a 32nd of a thread's share of the particles, below
   // top nodes that one thread makes; every node's place is known before any is built, so the
@@ -285,8 +290,8 @@ void Octree::compute_moments() {
         const double m = mass(k), *p = position(k);
         s.mass += m;
         cx += m * p[0]; cy += m * p[1]; cz += m * p[2];
-        hmax = std::max(hmax, h_[k]);
-        hmin = std::min(hmin, h_[k]);
+        hmax = std::max(hmax, softening(k));
+        hmin = std::min(hmin, softening(k));
         for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], p[d]); hi[d] = std::max(hi[d], p[d]); }
       }
       // Rounding is monotonic, so a parent's minimum of its children's rounded extremes is
@@ -381,22 +386,19 @@ void Octree::compute_moments() {
 }
 
 void Octree::set_sph_support(const std::vector<double>& support, size_t n_sph) {
-#pragma omp parallel for schedule(static) if (threaded_)
-  for (size_t k = 0; k < order_.size(); ++k) {
-    const uint32_t i = order_[k];
-    sph_[k] = i < n_sph ? 1 : 0;
-    hs_[k] = i < n_sph ? support[i] : 0.0;
-  }
+  n_sph_ = n_sph;
   // Children before parents: the pieces' nodes by their threads, then the top nodes.
-  auto finish = [this](size_t ii) {
+  auto finish = [this, &support, n_sph](size_t ii) {
     OctreeNode& nd = nodes_[ii];
     WalkNode& w = nd.walk;
     double hmax = 0;
     uint8_t any = 0;
     if (w.leaf) {
       for (uint32_t k = nd.begin; k < nd.end(); ++k) {
-        any |= sph_[k];
-        hmax = std::max(hmax, hs_[k]);
+        const uint32_t i = order_[k];
+        if (i >= n_sph) continue;
+        any = 1;
+        hmax = std::max(hmax, support[i]);
       }
     } else {
       for (uint32_t c = ii + 1; c < w.skip; c = nodes_[c].walk.skip) {

@@ -76,12 +76,15 @@ class Octree {
   void build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
              const std::vector<double>& softening_support, int leaf_size = 8);
   /// The same with particle i's support class_support[softening_class[i]], which needs no
-  /// array of every particle's support.
+  /// array of every particle's support: the tree reads `softening_class` where it is, as it
+  /// reads the positions.
   void build(const std::vector<Vec3>& pos, const std::vector<double>& mass,
              const std::vector<uint8_t>& softening_class, const std::vector<double>& class_support, int leaf_size);
   /// Marks the first `n_sph` store particles (the gas) as SPH particles with kernel
   /// supports `sph_support[i]` (= 2h), and updates the node maxima. Call after build()
-  /// and whenever smoothing lengths change; the topology is kept.
+  /// and whenever smoothing lengths change; the topology is kept. Only the node maxima
+  /// are kept (9 bytes a particle less): a walk that needs a neighbour's own support
+  /// reads it where its caller keeps the smoothing lengths.
   void set_sph_support(const std::vector<double>& sph_support, size_t n_sph);
   /// After the store changed places (on several processes, where particles left and
   /// arrived): `new_index[i]` is old particle i's index among the `n` of the new store, or
@@ -125,8 +128,8 @@ class Octree {
   /// inside the box at once, so that one walk serves a whole group.
   template <class F>
   void for_each_sph_near_box(const double lo[3], const double hi[3], double radius, bool symmetric, F&& f) const;
-  /// SPH kernel support of the particle at tree position k (0 for non-SPH particles).
-  const std::vector<double>& sph_support() const { return hs_; }
+  /// Whether the particle at tree position k is an SPH particle (set_sph_support).
+  bool is_sph(uint32_t k) const { return order_[k] < n_sph_; }
 
   /// Nodes holding at most `max_particles` particles whose parent holds more (or the root):
   /// the units of a grouped tree walk. Disjoint, and together they cover every particle.
@@ -143,14 +146,20 @@ class Octree {
   /// through order() themselves.
   const double* store_positions() const { return pos_; }
   const double* store_masses() const { return mass_; }
-  /// Softening support radius, in single precision: the gravity walk sums in it.
-  const std::vector<float>& softening() const { return h_; }
+  /// Softening support radius of the particle at tree position k, in single precision: the
+  /// gravity walk sums in it. From its class's, where the tree was built with classes.
+  float softening(uint32_t k) const { return class_of_ ? class_h_[class_of_[order_[k]]] : h_[k]; }
+  /// How softening(k) is found, for walks that read it themselves: the store's classes (or
+  /// nullptr) and the classes' supports, else the supports in tree order.
+  const uint8_t* store_softening_classes() const { return class_of_; }
+  const float* class_softening() const { return class_h_.data(); }
+  const float* softening_in_tree_order() const { return h_.data(); }
   size_t size() const { return order_.size(); }
 
  private:
   template <class Support>
   void build_with(const std::vector<Vec3>& pos, const std::vector<double>& mass, Support softening_support,
-                  int leaf_size);
+                  int leaf_size, const uint8_t* softening_class = nullptr, const std::vector<double>* class_support = nullptr);
   /// A sort entry of the build: a particle's key and store index, ordered by both.
   struct Keyed {
     uint64_t key;
@@ -189,9 +198,10 @@ class Octree {
   std::vector<Piece> pieces_;
   const double* pos_ = nullptr;   ///< the build's positions, packed x, y, z in store order
   const double* mass_ = nullptr;  ///< the build's masses, in store order
-  std::vector<double> hs_;
-  std::vector<float> h_;
-  std::vector<uint8_t> sph_;
+  std::vector<float> h_;  ///< softening in tree order, where the build had no classes
+  const uint8_t* class_of_ = nullptr;  ///< the build's softening classes, in store order
+  std::vector<float> class_h_;         ///< ... and their supports
+  size_t n_sph_ = 0;  ///< the store's first n_sph_ particles are the SPH particles
   int leaf_size_ = 8;
   /// The build's loops run on the threads from this many particles on. Below it one thread
   /// is faster, which the many short steps of a small galaxy run feel. BM_TreeBuild on 1 and
@@ -252,7 +262,7 @@ void Octree::sph_walk(const double lo[3], const double hi[3], double radius, boo
       i = nd.walk.skip;
     } else if (nd.walk.leaf) {
       for (uint32_t k = nd.begin; k < nd.end(); ++k) {
-        if (!sph_[k]) continue;
+        if (!is_sph(k)) continue;
         const double* x = position(k);
         if constexpr (!kPeriodic) {
           f(k, x[0], x[1], x[2]);

@@ -281,12 +281,14 @@ struct OwnTree {
   static constexpr bool kImported = false;
   explicit OwnTree(const Octree& tree)
       : nodes(tree.nodes().data()), n(static_cast<uint32_t>(tree.nodes().size())),
-        P(tree.store_positions()), M(tree.store_masses()), O(tree.order().data()), H(tree.softening().data()) {}
+        P(tree.store_positions()), M(tree.store_masses()), O(tree.order().data()), C(tree.store_softening_classes()),
+        CH(tree.class_softening()), H(tree.softening_in_tree_order()) {}
   const OctreeNode* nodes;
   uint32_t n;
   const double *P, *M;  // in store order, read through O
   const uint32_t* O;
-  const float* H;
+  const uint8_t* C;  // the softening classes in store order (CH their supports), or nullptr and H in tree order
+  const float *CH, *H;
   uint32_t size() const { return n; }
   const WalkNode& walk_node(uint32_t i) const { return nodes[i].walk; }
   const OctreeNode& node(uint32_t i) const { return nodes[i]; }
@@ -296,7 +298,7 @@ struct OwnTree {
   double y(uint32_t p) const { return P[3 * size_t(O[p]) + 1]; }
   double z(uint32_t p) const { return P[3 * size_t(O[p]) + 2]; }
   double m(uint32_t p) const { return M[O[p]]; }
-  double h(uint32_t p) const { return H[p]; }
+  double h(uint32_t p) const { return C ? CH[C[O[p]]] : H[p]; }
 };
 
 /// The interaction lists of group g on a tree (OwnTree, or ImportedTree: the part of another
@@ -588,8 +590,8 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
       const uint32_t k = targets[t];
       const double* q = tree.position(k);
       for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], q[d]); hi[d] = std::max(hi[d], q[d]); }
-      hmax = std::max(hmax, double(tree.softening()[k]));
-      hmin = std::min(hmin, double(tree.softening()[k]));
+      hmax = std::max(hmax, double(tree.softening(k)));
+      hmin = std::min(hmin, double(tree.softening(k)));
       amin = std::min(amin, p.acc[order[k]].norm());
     }
     for (int d = 0; d < 3; ++d) {
@@ -621,9 +623,9 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
         const double* q = tree.position(k);
         const float tx = float(q[0] - g.c[0]), ty = float(q[1] - g.c[1]), tz = float(q[2] - g.c[2]);
         if (pm_)
-          sum_lists<true>(L, tx, ty, tz, float(tree.softening()[k]), k, float(tree.mass(k)), alpha, out);
+          sum_lists<true>(L, tx, ty, tz, tree.softening(k), k, float(tree.mass(k)), alpha, out);
         else
-          sum_lists<false>(L, tx, ty, tz, float(tree.softening()[k]), k, 0.0f, 0.0f, out);
+          sum_lists<false>(L, tx, ty, tz, tree.softening(k), k, 0.0f, 0.0f, out);
         const uint32_t i = order[k];
         p.acc[i] = Vec3(G * out[0], G * out[1], G * out[2]);
         p.pot[i] = G * out[3];
@@ -797,7 +799,7 @@ void extract_import(const Octree& tree, const ImportBox* boxes, size_t n_boxes, 
     if (open[i] && nd.walk.leaf) {
       for (uint32_t k = nd.begin; k < nd.end(); ++k) {
         const double* q = tree.position(k);
-        particles_out.push_back(ImportedParticle{{q[0], q[1], q[2]}, float(tree.mass(k)), float(tree.softening()[k])});
+        particles_out.push_back(ImportedParticle{{q[0], q[1], q[2]}, float(tree.mass(k)), tree.softening(k)});
       }
       out.end = static_cast<uint32_t>(particles_out.size() - particle_base);
     }
@@ -832,7 +834,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   auto sum_for = [&](const Lists& L, const GroupGeometry& g, uint32_t k, double out[4]) __attribute__((flatten)) {
     const double* q = tree.position(k);
     const float tx = float(q[0] - g.c[0]), ty = float(q[1] - g.c[1]), tz = float(q[2] - g.c[2]),
-                th = float(tree.softening()[k]);
+                th = tree.softening(k);
     if (periodic)
       sum_lists<true>(L, tx, ty, tz, th, UINT32_MAX, 0.0f, alpha, out);
     else

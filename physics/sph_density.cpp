@@ -226,24 +226,24 @@ void SphState::reserve(size_t n) {
   for (auto* a : scalars()) a->reserve(n);
 }
 
-std::vector<std::vector<uint32_t>> sph_target_groups(const Octree& tree, const std::vector<uint32_t>& active_gas) {
+SphTargetGroups sph_target_groups(const Octree& tree, const std::vector<uint32_t>& active_gas) {
   // Flags by store index: the tree's inverse order would cost 4 bytes a particle at the
   // peak of a step (the force pass).
   std::vector<uint8_t> listed(tree.size(), 0);
   for (uint32_t i : active_gas) listed[i] = 1;
   const auto& order = tree.order();
-  std::vector<std::vector<uint32_t>> groups;
+  SphTargetGroups groups;
+  groups.members.reserve(active_gas.size());
   for (uint32_t g : tree.groups(kSphGroup)) {
     const OctreeNode& nd = tree.nodes()[g];
-    std::vector<uint32_t> members;
     for (uint32_t k = nd.begin; k < nd.end(); ++k)
-      if (listed[order[k]]) members.push_back(order[k]);
-    if (!members.empty()) groups.push_back(std::move(members));
+      if (listed[order[k]]) groups.members.push_back(order[k]);
+    if (groups.members.size() > groups.start.back()) groups.start.push_back(uint32_t(groups.members.size()));
   }
   return groups;
 }
 
-void bounding_box(const ParticleStore& p, const std::vector<uint32_t>& members, double lo[3], double hi[3]) {
+void bounding_box(const ParticleStore& p, std::span<const uint32_t> members, double lo[3], double hi[3]) {
   for (int d = 0; d < 3; ++d) { lo[d] = HUGE_VAL; hi[d] = -HUGE_VAL; }
   for (uint32_t i : members)
     for (int d = 0; d < 3; ++d) {
@@ -272,7 +272,7 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
     NeighbourColumns nb;
 #pragma omp for schedule(dynamic, 2)
     for (size_t gi = 0; gi < groups.size(); ++gi) {
-      const auto& members = groups[gi];
+      const std::span<const uint32_t> members = groups[gi];
       double lo[3], hi[3], hmax = 0;
       bounding_box(p, members, lo, hi);
       for (uint32_t i : members) hmax = std::max(hmax, now.h[i] > 0 ? now.h[i] : h_start);
@@ -293,7 +293,6 @@ HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_
         p.velocity_curl[i] = d.curl;
         now.rho[i] = rho;
         now.h[i] = h;
-        now.omega[i] = omega;
       }
     }
   }

@@ -12,6 +12,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include "frame.hpp"
@@ -29,16 +30,17 @@ struct SphDensityParams {
 
 /// Gas state at the current time (predicted for particles between their steps), indexed
 /// like the store's gas particles. The integrator fills it before density and forces.
+/// grad-h Omega is not predicted, so it is read from the store (the ghosts' from the halo).
 struct SphState {
   std::vector<Vec3> v;        ///< velocity
   std::vector<double> u;      ///< specific internal energy
-  std::vector<double> rho, h, omega;
+  std::vector<double> rho, h;
   void resize(size_t n);
   /// Room for exactly n entries (a growing resize alone may double every array).
   void reserve(size_t n);
 
  private:
-  std::array<std::vector<double>*, 4> scalars() { return {&u, &rho, &h, &omega}; }
+  std::array<std::vector<double>*, 3> scalars() { return {&u, &rho, &h}; }
 };
 
 struct HydroStats {
@@ -47,10 +49,16 @@ struct HydroStats {
 };
 
 /// The listed gas particles (store indices), grouped by small tree nodes in tree order: the
-/// targets that share one walk.
-std::vector<std::vector<uint32_t>> sph_target_groups(const Octree& tree, const std::vector<uint32_t>& active_gas);
+/// targets that share one walk. One array holds every group's members, group g's in
+/// [start[g], start[g + 1]): a vector a group made millions of allocations a step.
+struct SphTargetGroups {
+  std::vector<uint32_t> members, start{0};
+  size_t size() const { return start.size() - 1; }
+  std::span<const uint32_t> operator[](size_t g) const { return {members.data() + start[g], start[g + 1] - start[g]}; }
+};
+SphTargetGroups sph_target_groups(const Octree& tree, const std::vector<uint32_t>& active_gas);
 /// The bounding box of a group of particles.
-void bounding_box(const ParticleStore& p, const std::vector<uint32_t>& members, double lo[3], double hi[3]);
+void bounding_box(const ParticleStore& p, std::span<const uint32_t> members, double lo[3], double hi[3]);
 
 /// A starting h for gas that has none: from the mean density of the bounding box of the
 /// first n_gas particles.
@@ -74,7 +82,7 @@ struct PairListVisitor {
   /// Optional: whether a group of listed particles (store indices) may go unvisited, given
   /// the indices of every particle that can be a neighbour of one of them (a
   /// superset of their lists); the lists themselves then need not be found.
-  std::function<bool(const std::vector<uint32_t>& members, const std::vector<uint32_t>& candidates)> skip_group;
+  std::function<bool(std::span<const uint32_t> members, const std::vector<uint32_t>& candidates)> skip_group;
 };
 /// Calls a visitor with the pair-neighbour lists of every active gas particle.
 using PairLists = std::function<void(const PairListVisitor& visit)>;

@@ -346,7 +346,9 @@ void Simulation::write_checkpoint_rows(const h5::Handle* g, const ProcessGroup& 
   put("time_bin", widen(p.time_bin), n);
   const std::vector<std::vector<double>*> gas = const_cast<ParticleStore&>(p).gas_arrays();
   for (size_t k = 0; k < gas.size(); ++k) put("gas" + std::to_string(k), *gas[k], ng);
-  put("step_begin", std::vector<uint64_t>(step_begin_.begin(), step_begin_.end()), n);
+  std::vector<uint64_t> begins(n);
+  for (size_t i = 0; i < n; ++i) begins[i] = uint64_t(step_begin(i));
+  put("step_begin", begins, n);
   put("step_end", std::vector<uint64_t>(step_end_.begin(), step_end_.end()), n);
   if (line_.comoving()) put("hydro_acc", hydro_acc_, ng);
   if (processes_.size() > 1) {  // where each particle stands in the order of one process, and its work
@@ -543,10 +545,20 @@ void Simulation::read_checkpoint_particles(const h5::Handle& group, const std::s
   place(p.time_bin, ints_of("time_bin"), false);
   const std::vector<std::vector<double>*> gas = p.gas_arrays();
   for (size_t k = 0; k < gas.size(); ++k) doubles("gas" + std::to_string(k), *gas[k], true);
-  step_begin_.resize(m);
+  std::vector<int64_t> begins(m);
   step_end_.resize(m);
-  place(step_begin_, rows_of("step_begin"), false);
+  step_span_.resize(m);
+  place(begins, rows_of("step_begin"), false);
   place(step_end_, rows_of("step_end"), false);
+  for (size_t s = 0; s < m; ++s) {
+    try {
+      step_span_[s] = step_span(begins[s], step_end_[s]);
+    } catch (const std::logic_error&) {
+      throw InputError(w + ": step_begin " + std::to_string(begins[s]) + " and step_end " + std::to_string(step_end_[s]) +
+                       " of a particle are no step of the block hierarchy (one beginning on a multiple of a power of "
+                       "two of ticks at least as long)");
+    }
+  }
   work_.assign(m, 0);
   if (source.has("work")) place(work_, rows_of("work"), false);
   origin_.clear();

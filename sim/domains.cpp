@@ -103,7 +103,7 @@ void put_record(const ParticleRecord& r, ParticleStore& p, size_t i) {
 /// A store and the step ticks from records sorted by origin (so gas first), and the arrays
 /// beside it: hydro_acc in comoving runs, the long-range part where the mesh has acted (`held`).
 void store_from(const std::vector<ParticleRecord>& recs, bool comoving, bool held, ParticleStore& p, Beside& side,
-                std::vector<int64_t>& begin, std::vector<int64_t>& end, std::vector<uint64_t>* origin,
+                std::vector<int8_t>& span, std::vector<int64_t>& end, std::vector<uint64_t>* origin,
                 std::vector<uint64_t>* work = nullptr) {
   size_t ng = 0;
   while (ng < recs.size() && recs[ng].type == type_gas) ++ng;
@@ -118,14 +118,14 @@ void store_from(const std::vector<ParticleRecord>& recs, bool comoving, bool hel
     side.long_acc[i] = Vec3(recs[i].long_acc[0], recs[i].long_acc[1], recs[i].long_acc[2]);
     side.long_pot[i] = recs[i].long_pot;
   }
-  begin.resize(recs.size());
+  span.resize(recs.size());
   end.resize(recs.size());
   if (origin) origin->resize(recs.size());
   if (work) work->resize(recs.size());
   for (size_t i = 0; i < recs.size(); ++i) {
     const ParticleRecord& r = recs[i];
     put_record(r, p, i);
-    begin[i] = r.step_begin;
+    span[i] = step_span(r.step_begin, r.step_end);
     end[i] = r.step_end;
     if (origin) (*origin)[i] = r.origin;
     if (work) (*work)[i] = r.work;
@@ -143,8 +143,7 @@ void Simulation::keep_own_domain() {
   if (total < size_t(processes_.size()))
     throw InputError(log::format("%zu particles cannot be shared by %d processes", total, processes_.size()));
   if (!resumed_) {  // initial conditions: the steps are chosen after the first forces
-    step_begin_.assign(p.size(), 0);
-    step_end_.assign(p.size(), 0);
+    empty_steps(p.size(), 0);
   }
   // A checkpoint's own rows are the domains it was written with, so a resumed run takes the
   // steps of an uninterrupted one; any other share moves to its owners, the domains cut by
@@ -290,7 +289,7 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
   for (size_t i = 0; i < n && to.size() < batch; ++i)
     if (dest[i] != me) {
       leaves[i] = 1;
-      out.push_back(record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], me, work_[i]));
+      out.push_back(record_of(p, here, i, origin_[i], step_begin(i), step_end_[i], me, work_[i]));
       to.push_back(dest[i]);
     }
   std::vector<size_t> from;
@@ -302,9 +301,10 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
   merge_runs(in, from, by_origin);
   ParticleStore arrived;
   Beside arrived_side;
-  std::vector<int64_t> begin, end;
+  std::vector<int8_t> span;
+  std::vector<int64_t> end;
   std::vector<uint64_t> origin, work;
-  store_from(in, line_.comoving(), held, arrived, arrived_side, begin, end, &origin, &work);
+  store_from(in, line_.comoving(), held, arrived, arrived_side, span, end, &origin, &work);
   // The new store in origin order, a bit for each of its places: an arrival's or a staying
   // particle's (in their old order). Gas comes first in both, so the gas is a prefix of it.
   std::vector<bool> arrives;
@@ -352,7 +352,7 @@ void Simulation::send_particles_round(std::vector<int>& dest, size_t batch) {
     tree_.renumber(new_index, total);
   }
   p.zip_arrays(arrived, [&](auto& mine, const auto& theirs, bool gas_only) { gather(mine, theirs, gas_only ? gas : total); });
-  gather(step_begin_, begin, total);
+  gather(step_span_, span, total);
   gather(step_end_, end, total);
   gather(origin_, origin, total);
   gather(work_, work, total);
@@ -433,8 +433,10 @@ void Simulation::forces_on_processes(const std::vector<uint32_t>& gas) {
   const size_t own = halo_.own();
   SphForceTerms terms;
   terms.resize(halo_.size());
-  update_equation_of_state(now_, 0, own, p.velocity_divergence.data(), p.velocity_curl.data(), hydro_, terms);
-  update_equation_of_state(now_, own, halo_.size() - own, halo_.divergence.data(), halo_.curl.data(), hydro_, terms);
+  update_equation_of_state(now_, 0, own, p.velocity_divergence.data(), p.velocity_curl.data(), p.grad_h_omega.data(),
+                           hydro_, terms);
+  update_equation_of_state(now_, own, halo_.size() - own, halo_.divergence.data(), halo_.curl.data(),
+                           halo_.omega.data(), hydro_, terms);
   std::vector<uint32_t> pairs;
   if (!gas.empty())
     sph_forces(p, halo_.neighbours(tree_), gas, hydro_, frame_, now_, terms, &pairs,
@@ -502,7 +504,7 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
   std::vector<double> reach_box{HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL, 0.0};
   for (size_t i = 0; i < ng; ++i)
     if (may_merge(p, i, merging_, frame_, st_.gas_reference_mass, temperature)) {
-      mine.push_back(record_of(p, here, i, origin_[i], step_begin_[i], step_end_[i], me));
+      mine.push_back(record_of(p, here, i, origin_[i], step_begin(i), step_end_[i], me));
       for (int d = 0; d < 3; ++d) {
         reach_box[size_t(d)] = std::min(reach_box[size_t(d)], p.pos[i][d]);
         reach_box[size_t(3 + d)] = std::max(reach_box[size_t(3 + d)], p.pos[i][d]);
@@ -542,8 +544,9 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
   merge_runs(all, from, by_origin);
   ParticleStore c;
   Beside none;
-  std::vector<int64_t> begin, end;
-  store_from(all, false, false, c, none, begin, end, nullptr);
+  std::vector<int8_t> span;
+  std::vector<int64_t> end;
+  store_from(all, false, false, c, none, span, end, nullptr);
   const size_t n = c.size();
   std::vector<uint8_t> own(n);
   std::vector<uint64_t> origin(n);

@@ -26,7 +26,7 @@ GhostRecord ghost_record(const ParticleStore& p, const SphState& state, uint32_t
   g.u = state.u[j];
   g.rho = state.rho[j];
   g.h = state.h[j];
-  g.omega = state.omega[j];
+  g.omega = p.grad_h_omega[j];
   g.divergence = p.velocity_divergence[j];
   g.curl = p.velocity_curl[j];
   return g;
@@ -113,6 +113,7 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
   mass.resize(n_ghosts);
   divergence.resize(n_ghosts);
   curl.resize(n_ghosts);
+  omega.resize(n_ghosts);
   ghost_index_.resize(n_ghosts);
   ghost_owner_.resize(n_ghosts);
   size_t k = 0;
@@ -128,7 +129,7 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
       state.u[i] = g.u;
       state.rho[i] = g.rho;
       state.h[i] = g.h;
-      state.omega[i] = g.omega;
+      omega[k] = g.omega;
       ghost_index_[k] = g.index;
       ghost_owner_[k] = r;
     }

@@ -49,8 +49,8 @@ class GasHalo {
 
   /// The ghosts' tree: its store index g is the halo index own() + g.
   Octree tree;
-  /// The ghosts' div v and |curl v| (their Balsara factors), by ghost.
-  std::vector<double> divergence, curl;
+  /// The ghosts' div v and |curl v| (their Balsara factors) and grad-h Omega, by ghost.
+  std::vector<double> divergence, curl, omega;
   /// The own gas, the halo indices [0, own()) (the store's gas); the ghosts follow.
   size_t own() const { return own_; }
   /// Own gas and ghosts.

@@ -200,8 +200,7 @@ void Simulation::start() {
 
   std::vector<uint32_t> all(p.size());
   for (size_t i = 0; i < p.size(); ++i) all[i] = static_cast<uint32_t>(i);
-  step_begin_.assign(p.size(), 0);
-  step_end_.assign(p.size(), 0);
+  empty_steps(p.size(), 0);
   compute_forces(all, false);
   for (auto& b : p.time_bin) b = 0;
   outputs_.open(units_, has_gas_ ? cooling_.description() : "none", merging_.enabled);

@@ -34,9 +34,9 @@ void Simulation::predict_gas() {
     std::vector<std::array<double, 3>> factors(ng);  // gravity and hydro kicks from mid-step, hydro from the step's start
     const TimeLine::Integrals now = line_.integrals_to(double(tick));
     for (size_t i = 0; i < ng; ++i) {
-      const TimeLine::Integrals& mid = line_.integrals_to(0.5 * double(step_begin_[i] + step_end_[i]));
-      factors[i] = {now.gravity - mid.gravity, now.hydro - mid.hydro,
-                    now.hydro - line_.integrals_to(double(step_begin_[i])).hydro};
+      const int64_t begin = step_begin(i);
+      const TimeLine::Integrals& mid = line_.integrals_to(0.5 * double(begin + step_end_[i]));
+      factors[i] = {now.gravity - mid.gravity, now.hydro - mid.hydro, now.hydro - line_.integrals_to(double(begin)).hydro};
     }
     const double t_now = double(tick) * dt_tick;
 #pragma omp parallel for schedule(static)
@@ -44,23 +44,22 @@ void Simulation::predict_gas() {
       const auto [kg, kh, kh_begin] = factors[i];
       now_.v[i] = p.vel[i] + kg * p.acc[i] + (kh - kg) * hydro_acc_[i];
       now_.u[i] = std::max(0.0, p.internal_energy[i] + kh * p.internal_energy_rate[i]);
-      const double div = p.velocity_divergence[i] * kh_begin - 3 * (t_now - double(step_begin_[i]) * dt_tick);
+      const double div = p.velocity_divergence[i] * kh_begin - 3 * (t_now - double(step_begin(i)) * dt_tick);
       now_.rho[i] = p.density[i] * std::exp(-div);
       now_.h[i] = p.smoothing_length[i] * std::exp(div / 3);
-      now_.omega[i] = p.grad_h_omega[i];
     }
     return;
   }
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < ng; ++i) {
-    const double since_mid = (double(tick) - 0.5 * double(step_begin_[i] + step_end_[i])) * dt_tick;
-    const double since_begin = double(tick - step_begin_[i]) * dt_tick;
+    const int64_t begin = step_begin(i);
+    const double since_mid = (double(tick) - 0.5 * double(begin + step_end_[i])) * dt_tick;
+    const double since_begin = double(tick - begin) * dt_tick;
     now_.v[i] = p.vel[i] + since_mid * p.acc[i];
     now_.u[i] = std::max(0.0, p.internal_energy[i] + since_mid * p.internal_energy_rate[i]);
     const double div = p.velocity_divergence[i] * since_begin;
     now_.rho[i] = p.density[i] * std::exp(-div);
     now_.h[i] = p.smoothing_length[i] * std::exp(div / 3);
-    now_.omega[i] = p.grad_h_omega[i];
   }
 }
 
@@ -164,8 +163,7 @@ void Simulation::open_steps(const std::vector<uint32_t>& which) {
   for (uint32_t i : which) {
     const int bin = aligned_bin(p.time_bin[i], tick);
     p.time_bin[i] = static_cast<int8_t>(bin);
-    step_begin_[i] = tick;
-    step_end_[i] = tick + bin_ticks(bin);
+    set_step(i, tick, tick + bin_ticks(bin));
   }
   kick_all(which, [&](uint32_t i) { return std::pair{double(tick), double(tick) + 0.5 * double(bin_ticks(p.time_bin[i]))}; });
 }
@@ -244,7 +242,7 @@ bool Simulation::merge_step(std::vector<uint32_t>& active) {
     size_t w = 0;
     for (size_t i = 0; i < drop.size(); ++i)
       if (!drop[i]) {
-        step_begin_[w] = step_begin_[i];
+        step_span_[w] = step_span_[i];
         step_end_[w] = step_end_[i];
         if (i < hydro_acc_.size()) hydro_acc_[w] = hydro_acc_[i];  // gas first, so w <= i there
         if (several) {
@@ -253,7 +251,7 @@ bool Simulation::merge_step(std::vector<uint32_t>& active) {
         }
         ++w;
       }
-    step_begin_.resize(w);
+    step_span_.resize(w);
     step_end_.resize(w);
     if (several) {
       origin_.resize(w);
@@ -285,9 +283,9 @@ void Simulation::limit_timesteps() {
                                   },
                                   step_end_, line_.tick(), hydro_.max_level_difference, p.count(type_gas));
   for (const Wakeup& w : woken) {
-    kick(w.particle, 0.5 * double(step_begin_[w.particle] + step_end_[w.particle]),
-         0.5 * double(step_begin_[w.particle] + w.step_end));
-    step_end_[w.particle] = w.step_end;
+    const int64_t begin = step_begin(w.particle);
+    kick(w.particle, 0.5 * double(begin + step_end_[w.particle]), 0.5 * double(begin + w.step_end));
+    set_step(w.particle, begin, w.step_end);
     p.time_bin[w.particle] = w.bin;
   }
   woken_ += processes_.sum(uint64_t(woken.size()));  // of all processes
@@ -309,7 +307,7 @@ void Simulation::correct_long_range_kicks(int64_t sync_tick) {
   ScopedTimer t(timers_.integrate);
   const double t_mid = double(sync_tick) - 0.5 * double(bin_ticks(0));
   for (size_t i = 0; i < p.size(); ++i) {
-    const double m = 0.5 * double(step_begin_[i] + step_end_[i]);
+    const double m = 0.5 * double(step_begin(i) + step_end_[i]);
     if (m > t_mid) p.vel[i] += line_.kick_factors(t_mid, m).gravity * change[i];
   }
   gravity_.release_long_range_change();
@@ -346,7 +344,7 @@ bool Simulation::do_step() {
   correct_long_range_kicks(next);
   {
     ScopedTimer t(timers_.integrate);
-    kick_all(active, [&](uint32_t i) { return std::pair{0.5 * double(step_begin_[i] + step_end_[i]), double(step_end_[i])}; });
+    kick_all(active, [&](uint32_t i) { return std::pair{0.5 * double(step_begin(i) + step_end_[i]), double(step_end_[i])}; });
   }
   if (processes_.size() == 1)
     outputs_.step(st_.step, time(), dt_step, active.size(), interactions_ - before, wall_seconds());
@@ -362,8 +360,7 @@ bool Simulation::do_step() {
     }
     // Every particle's state is now that of this tick, as of a step that begins here: so
     // predict_gas takes it as it is when merging recomputes the forces.
-    std::fill(step_begin_.begin(), step_begin_.end(), line_.tick());
-    std::fill(step_end_.begin(), step_end_.end(), line_.tick());
+    empty_steps(p.size(), line_.tick());
     if (merging_.enabled && has_gas_) merge_step(active);
   }
   {

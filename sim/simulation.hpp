@@ -238,7 +238,20 @@ class Simulation {
   SphState now_;  ///< gas state at the current tick (predicted between kicks); on several processes the halo's ghosts follow the own gas
   Snapshot snap_;
   RunState st_;
-  std::vector<int64_t> step_begin_, step_end_;  ///< each particle's current step, in ticks of the segment
+  /// Each particle's current step in ticks of the segment: its end, and its span, from
+  /// which step_begin() gives its beginning (timestep/step_span).
+  std::vector<int64_t> step_end_;
+  std::vector<int8_t> step_span_;
+  int64_t step_begin(size_t i) const { return step_begin_from(step_end_[i], step_span_[i]); }
+  void set_step(size_t i, int64_t begin, int64_t end) {
+    step_end_[i] = end;
+    step_span_[i] = step_span(begin, end);
+  }
+  /// Every particle's step empty, at `tick`.
+  void empty_steps(size_t n, int64_t tick) {
+    step_end_.assign(n, tick);
+    step_span_.assign(n, -1);
+  }
   std::string out_dir_, basename_;
   double stat_interval_ = 0;
   double checkpoint_interval_ = 0;

@@ -266,8 +266,12 @@ TEST(Octree, BuildIsTheSameForAnyNumberOfThreads) {
   for (const int threads : {2, 3, 7}) {
     const Octree many = built_with(threads);
     EXPECT_EQ(many.order(), one.order());
-    EXPECT_EQ(many.softening(), one.softening());
-    EXPECT_EQ(many.sph_support(), one.sph_support());
+    size_t softening_differing = 0;
+    for (uint32_t k = 0; k < one.size(); ++k) softening_differing += many.softening(k) != one.softening(k);
+    EXPECT_EQ(softening_differing, 0u);
+    size_t sph_differing = 0;
+    for (uint32_t k = 0; k < one.size(); ++k) sph_differing += many.is_sph(k) != one.is_sph(k);
+    EXPECT_EQ(sph_differing, 0u);
     ASSERT_EQ(many.nodes().size(), one.nodes().size()) << threads << " threads";
     size_t differing = 0;
     for (size_t n = 0; n < one.nodes().size(); ++n) {

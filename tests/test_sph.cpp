@@ -50,7 +50,6 @@ struct GasSetup {
       now.u[i] = p.internal_energy[i];
       now.rho[i] = p.density[i];
       now.h[i] = p.smoothing_length[i];
-      now.omega[i] = p.grad_h_omega[i];
     }
   }
   void density() {
@@ -360,7 +359,7 @@ TEST(Sph, PeriodicLatticeIsUniformThroughTheFaces) {
   EXPECT_LT(*hi / *lo - 1, 1e-9);
   EXPECT_REL_NEAR(g.p.density[0], 1.0, 0.01);
   g.forces();
-  const double pressure = g.terms.p_over_rho2[0] * g.now.omega[0] * g.now.rho[0] * g.now.rho[0];
+  const double pressure = g.terms.p_over_rho2[0] * g.p.grad_h_omega[0] * g.now.rho[0] * g.now.rho[0];
   const double scale = pressure / g.p.density[0] / (2 * g.p.smoothing_length[0]);  // P / (rho 2h)
   double worst = 0;
   for (const auto& a : g.p.acc) worst = std::max(worst, a.norm() / scale);

@@ -64,7 +64,7 @@ void SphForceTerms::resize(size_t n) {
 }
 
 void update_equation_of_state(const SphState& now, size_t first, size_t n, const double* divergence,
-                              const double* curl, const HydroParams& prm, SphForceTerms& terms) {
+                              const double* curl, const double* omega, const HydroParams& prm, SphForceTerms& terms) {
 #pragma omp parallel for schedule(static)
   for (size_t k = 0; k < n; ++k) {
     const size_t i = first + k;
@@ -72,7 +72,7 @@ void update_equation_of_state(const SphState& now, size_t first, size_t n, const
     const double pressure = (prm.gamma - 1) * now.rho[i] * uu;
     terms.sound_speed[i] = std::sqrt(prm.gamma * (prm.gamma - 1) * uu);
     terms.hinv[i] = 1.0 / now.h[i];
-    terms.p_over_rho2[i] = pressure / (now.omega[i] * now.rho[i] * now.rho[i]);
+    terms.p_over_rho2[i] = pressure / (omega[k] * now.rho[i] * now.rho[i]);
     if (prm.balsara) {
       const double div = std::fabs(divergence[k]);
       const double denom = div + curl[k] + 1e-4 * terms.sound_speed[i] / std::max(now.h[i], 1e-300);
@@ -86,7 +86,8 @@ void update_equation_of_state(const SphState& now, size_t first, size_t n, const
 SphForceTerms equation_of_state(const SphState& now, const ParticleStore& p, const HydroParams& prm) {
   SphForceTerms terms;
   terms.resize(now.rho.size());
-  update_equation_of_state(now, 0, now.rho.size(), p.velocity_divergence.data(), p.velocity_curl.data(), prm, terms);
+  update_equation_of_state(now, 0, now.rho.size(), p.velocity_divergence.data(), p.velocity_curl.data(),
+                           p.grad_h_omega.data(), prm, terms);
   return terms;
 }
 
@@ -108,12 +109,14 @@ void walk_pair_neighbours(const ParticleStore& p, const SphNeighbours& trees, co
     std::vector<uint32_t> partners;
 #pragma omp for schedule(dynamic, 2)
     for (size_t gi = 0; gi < groups.size(); ++gi) {
-      const auto& members = groups[gi];
+      const std::span<const uint32_t> members = groups[gi];
       double lo[3], hi[3], hmax = 0;
       bounding_box(p, members, lo, hi);
       for (uint32_t i : members) hmax = std::max(hmax, h[i]);
       trees.gather(lo, hi, Kernel::support * hmax, true, candidates);
       if (skip(members, candidates)) continue;
+      // The candidates' supports from their smoothing lengths (own gas, then ghosts).
+      for (size_t q = 0; q < candidates.n; ++q) candidates.support[q] = Kernel::support * h[candidates.index[q]];
       partners.resize(candidates.n);
       // Raw columns: the compiler cannot tell that the pair list does not alias them.
       const double *X = candidates.x.data(), *Y = candidates.y.data(), *Z = candidates.z.data(),
@@ -155,7 +158,7 @@ HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::v
   const double *hinv = terms.hinv.data(), *hsm = now.h.data(), *rho = now.rho.data(),
                *sound = terms.sound_speed.data(), *balsara = terms.balsara.data(), *p_over_rho2 = terms.p_over_rho2.data();
   std::atomic<uint64_t> pairs{0};
-  auto every_group = [](const std::vector<uint32_t>&, const SphCandidates&) { return false; };
+  auto every_group = [](std::span<const uint32_t>, const SphCandidates&) { return false; };
   walk_pair_neighbours(p, trees, active_gas, now.h, every_group, [&](uint32_t i, const SphCandidates& candidates,
                                                                      const std::vector<uint32_t>& partners,
                                                                      size_t n_pairs) {
@@ -216,7 +219,7 @@ HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::v
 
 void for_each_pair_list(const ParticleStore& p, const SphNeighbours& trees, const std::vector<uint32_t>& active_gas,
                         const std::vector<double>& h, const PairListVisitor& visitor) {
-  auto skip = [&](const std::vector<uint32_t>& members, const SphCandidates& candidates) {
+  auto skip = [&](std::span<const uint32_t> members, const SphCandidates& candidates) {
     if (!visitor.skip_group) return false;
     thread_local std::vector<uint32_t> indices;
     indices.assign(candidates.index.begin(), candidates.index.begin() + long(candidates.n));

@@ -54,10 +54,11 @@ struct SphForceTerms {
 };
 
 /// The terms of the state's entries [first, first + n) into `terms` (sized to the state),
-/// with their div v and |curl v| divergence[k] and curl[k] for entry first + k.
+/// with their div v, |curl v| and grad-h Omega divergence[k], curl[k] and omega[k] for entry
+/// first + k.
 void update_equation_of_state(const SphState& now, size_t first, size_t n, const double* divergence,
-                              const double* curl, const HydroParams& prm, SphForceTerms& terms);
-/// The terms of every entry of `now`, whose div v and |curl v| are the store's.
+                              const double* curl, const double* omega, const HydroParams& prm, SphForceTerms& terms);
+/// The terms of every entry of `now`, whose div v, |curl v| and Omega are the store's.
 SphForceTerms equation_of_state(const SphState& now, const ParticleStore& p, const HydroParams& prm);
 
 /// Adds the hydrodynamic acceleration to p.acc and sets du/dt and the signal velocity for

@@ -4,6 +4,9 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+
+#include "log.hpp"
 
 namespace protogal {
 
@@ -52,6 +55,16 @@ int aligned_bin(int wanted, int64_t tick) {
   return b;
 }
 
+int8_t step_span(int64_t begin, int64_t end) {
+  if (end == begin) return -1;
+  int8_t span = 0;
+  while (span < 62 && (int64_t(1) << span) < end - begin) ++span;
+  if (end < begin || step_begin_from(end, span) != begin)
+    throw std::logic_error(log::format("step [%lld, %lld) of ticks begins on no multiple of a power of two as long",
+                                       static_cast<long long>(begin), static_cast<long long>(end)));
+  return span;
+}
+
 double acceleration_timestep(double eta, double softening, double acc_norm) {
   if (!(acc_norm > 0)) return std::numeric_limits<double>::infinity();
   return eta * std::sqrt(softening / acc_norm);
@@ -70,7 +83,7 @@ std::vector<Wakeup> limit_neighbour_steps(std::vector<int8_t>& time_bin, const P
   // A group changes nothing when no candidate wants a step more than d levels shorter than
   // any member's, and none asleep has one more than d levels longer than the longest a
   // member can take: most groups, whose lists are then not found.
-  visitor.skip_group = [&](const std::vector<uint32_t>& members, const std::vector<uint32_t>& candidates) {
+  visitor.skip_group = [&](std::span<const uint32_t> members, const std::vector<uint32_t>& candidates) {
     int longest_member = kMaxBin, shortest_member = 0, shortest = 0, longest_asleep = kMaxBin;
     for (uint32_t i : members) {
       longest_member = std::min(longest_member, int(wanted[i]));

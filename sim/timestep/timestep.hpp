@@ -44,6 +44,15 @@ double acceleration_timestep(double eta, double softening, double acc_norm);
 /// The end of the step of `bin` a woken particle takes at `tick`: the next boundary of that length.
 inline int64_t next_boundary(int bin, int64_t tick) { return (tick / bin_ticks(bin) + 1) * bin_ticks(bin); }
 
+/// A step [begin, end) of ticks is kept as its end and one byte, 9 bytes where two ticks
+/// took 16: every step begins at a multiple of a power of two of ticks at least as long as
+/// itself (its bin's length, or after the limiter shortened it its old bin's), so the
+/// smallest such power 2^span gives the beginning back, begin = floor((end - 1) / 2^span)
+/// 2^span; span = -1 for an empty step (begin = end, at a synchronisation point). Throws
+/// std::logic_error for a step that begins on no such power.
+int8_t step_span(int64_t begin, int64_t end);
+inline int64_t step_begin_from(int64_t end, int8_t span) { return span < 0 ? end : ((end - 1) >> span) << span; }
+
 /// A sleeping particle whose step the limiter cuts: to end at `step_end`, in `bin`.
 struct Wakeup {
   uint32_t particle = 0;
