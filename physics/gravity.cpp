@@ -41,7 +41,9 @@ void GravityParams::declare(Parameters& p) {
                     "(GADGET's RCUT)",
              .min = 2.0, .max = 10.0});
   p.declare({.section = "Gravity", .key = "leaf_size", .type = ParamType::integer, .default_value = "16",
-             .doc = "maximum particles in a tree leaf", .min = 1.0, .max = 1024.0});
+             .doc = "maximum particles in a tree leaf (32: 14 bytes a particle less memory, about 3% more time on "
+                    "a CDM sphere of 10^6)",
+             .min = 1.0, .max = 1024.0});
   for (int t = 0; t < num_types; ++t)
     p.declare({.section = "Gravity", .key = "softening_type" + std::to_string(t), .type = ParamType::real,
                .default_value = "0", .unit = "internal length",
