@@ -549,8 +549,10 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
                                bool use_old_acc, GravityTargets* keep) {
   const size_t n = p.size();
   const auto& order = tree.order();
-  // The tree reads the store's positions and masses where they lie: built over these arrays.
-  if (tree.size() != n || tree.store_positions() != packed_doubles(p.pos) || tree.store_masses() != p.mass.data())
+  // The tree reads the store's positions, masses and softening classes where they lie: built
+  // over these arrays.
+  if (tree.size() != n || tree.store_positions() != packed_doubles(p.pos) || tree.store_masses() != p.mass.data() ||
+      (tree.store_softening_classes() && tree.store_softening_classes() != p.softening_class.data()))
     throw std::logic_error("Gravity::compute: the tree is stale (built over other particles)");
 
   // Active flags in tree order (through flags in store order: no inverse of the order).

@@ -366,8 +366,9 @@ TEST(Gravity, ActiveSubsetGetsTheSameForces) {
 }
 
 TEST(Gravity, ATreeBuiltOverOtherArraysIsRefused) {
-  // The tree reads positions and masses from the arrays it was built over: a copy of the
-  // store (the same particles, other arrays) or a store of another size is refused.
+  // The tree reads positions, masses and softening classes from the arrays it was built
+  // over: a copy of the store (the same particles, other arrays), one with only the classes
+  // elsewhere, or a store of another size is refused.
   ParticleStore p = king_particles(1000);
   Gravity g(params(0.5, 0.01));
   Octree tree;
@@ -376,6 +377,14 @@ TEST(Gravity, ATreeBuiltOverOtherArraysIsRefused) {
   EXPECT_THROW(g.compute(copy, tree, all_of(copy), false), std::logic_error);
   p.remove_marked(std::vector<uint8_t>(p.size(), 0));  // the same arrays, unchanged
   EXPECT_NO_THROW(g.compute(p, tree, all_of(p), false));
+  {  // only the softening classes, which it reads too, in other memory
+    ParticleStore moved = p;
+    std::swap(moved.pos, p.pos);  // the tree's positions and masses, beside copied classes
+    std::swap(moved.mass, p.mass);
+    EXPECT_THROW(g.compute(moved, tree, all_of(moved), false), std::logic_error);
+    std::swap(moved.pos, p.pos);
+    std::swap(moved.mass, p.mass);
+  }
   std::vector<uint8_t> drop(p.size(), 0);
   drop[7] = 1;
   p.remove_marked(drop);

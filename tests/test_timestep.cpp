@@ -59,6 +59,8 @@ TEST(Timestep, AStepComesBackFromItsEndAndSpan) {
   EXPECT_THROW(step_span(3, 5), std::logic_error);   // begins on no multiple of 2
   EXPECT_THROW(step_span(12, 20), std::logic_error); // 8 long, but 12 is no multiple of 8
   EXPECT_THROW(step_span(5, 4), std::logic_error);
+  EXPECT_THROW(step_span(INT64_MIN, INT64_MAX), std::logic_error);  // a corrupt checkpoint's pair
+  EXPECT_THROW(step_span(-8, 0), std::logic_error);
 }
 
 TEST(Timestep, AccelerationCriterion) {

@@ -56,10 +56,12 @@ int aligned_bin(int wanted, int64_t tick) {
 }
 
 int8_t step_span(int64_t begin, int64_t end) {
-  if (end == begin) return -1;
-  int8_t span = 0;
-  while (span < 62 && (int64_t(1) << span) < end - begin) ++span;
-  if (end < begin || step_begin_from(end, span) != begin)
+  int8_t span = -1;
+  if (begin >= 0 && end > begin) {  // ticks are never negative; so end - begin cannot overflow
+    span = 0;
+    while (span < 62 && (int64_t(1) << span) < end - begin) ++span;
+  }
+  if (end < begin || begin < 0 || step_begin_from(end, span) != begin)
     throw std::logic_error(log::format("step [%lld, %lld) of ticks begins on no multiple of a power of two as long",
                                        static_cast<long long>(begin), static_cast<long long>(end)));
   return span;
