@@ -180,5 +180,21 @@ else
   echo "FAIL SIGINT checkpoint/restart (status $rc)"; fail=$((fail + 1))
 fi
 
+# A checkpoint whose step ticks are no step of the block hierarchy (one particle's step ends
+# before it begins) is refused with the file's name, and the resumed run writes nothing.
+"$bin/protogal-sim" -q sig.yml -P TimeIntegration:time_end=30 -P Output:directory=out_ck \
+  -P Restart:stop_after_steps=3 > /dev/null 2>&1
+"$py" - <<'EOF'
+import h5py
+with h5py.File("out_ck/restart/restart.hdf5", "r+") as f:
+    begin = f["Particles/step_begin"]
+    b = begin[()]
+    b[5] = f["Particles/step_end"][5] + 1
+    begin[...] = b
+EOF
+expect_failure "checkpoint with a step that ends before it begins" out_ck/snap_0001.hdf5 \
+  "out_ck/restart/restart.hdf5': step_begin" -- \
+  "$bin/protogal-sim" -q sig.yml -P TimeIntegration:time_end=30 -P Output:directory=out_ck --restart
+
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]
