@@ -432,7 +432,7 @@ void Simulation::forces_on_processes(const std::vector<uint32_t>& gas) {
   bytes_sent_ += halo_.bytes_sent() - before;
   const size_t own = halo_.own();
   SphForceTerms terms;
-  terms.resize(halo_.size());
+  terms.resize(halo_.size(), hydro_.balsara);
   update_equation_of_state(now_, 0, own, p.velocity_divergence.data(), p.velocity_curl.data(), p.grad_h_omega.data(),
                            hydro_, terms);
   update_equation_of_state(now_, own, halo_.size() - own, halo_.divergence.data(), halo_.curl.data(),

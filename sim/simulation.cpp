@@ -19,6 +19,29 @@ std::atomic<int> g_checkpoint_signal{0};
 double Simulation::wall_seconds() const { return st_.wall_before + now_seconds() - wall_start_; }
 double Simulation::cpu_seconds() const { return st_.cpu_before + process_cpu_seconds() - cpu_start_; }
 
+std::vector<Simulation::StepFactors> Simulation::step_factors(size_t n) {
+  std::vector<StepFactors> steps;  // sorted by (begin, end)
+  int64_t last_begin = -1, last_end = -1;
+  for (size_t i = 0; i < n; ++i) {
+    const int64_t begin = step_begin(i), end = step_end_[i];
+    if (begin == last_begin && end == last_end) continue;  // neighbours along the curve mostly share a step
+    last_begin = begin;
+    last_end = end;
+    const auto at = std::lower_bound(steps.begin(), steps.end(), std::pair{begin, end}, StepFactors::before);
+    if (at == steps.end() || at->begin != begin || at->end != end) steps.insert(at, StepFactors{begin, end, {}});
+  }
+  const TimeLine::Integrals now = line_.integrals_to(double(line_.tick()));
+  for (StepFactors& s : steps) {
+    const TimeLine::Integrals& mid = line_.integrals_to(0.5 * double(s.begin + s.end));
+    s.kicks = {now.gravity - mid.gravity, now.hydro - mid.hydro, now.hydro - line_.integrals_to(double(s.begin)).hydro};
+  }
+  return steps;
+}
+
+const std::array<double, 3>& Simulation::factors_of(const std::vector<StepFactors>& steps, int64_t begin, int64_t end) {
+  return std::lower_bound(steps.begin(), steps.end(), std::pair{begin, end}, StepFactors::before)->kicks;
+}
+
 void Simulation::predict_gas() {
   // Gas state at the current tick: a particle between kicks moves on with its last
   // acceleration and du/dt from the middle of its step, and its density and h follow
@@ -30,18 +53,15 @@ void Simulation::predict_gas() {
   if (line_.comoving()) {
     // The same with the comoving factors; the comoving density also follows the expansion,
     // rho_c = a^3 rho: div (physical, Hubble flow included) minus 3 dln a.
-    // The factors serially (they fill the cache of integrals), the prediction in parallel.
-    std::vector<std::array<double, 3>> factors(ng);  // gravity and hydro kicks from mid-step, hydro from the step's start
-    const TimeLine::Integrals now = line_.integrals_to(double(tick));
-    for (size_t i = 0; i < ng; ++i) {
-      const int64_t begin = step_begin(i);
-      const TimeLine::Integrals& mid = line_.integrals_to(0.5 * double(begin + step_end_[i]));
-      factors[i] = {now.gravity - mid.gravity, now.hydro - mid.hydro, now.hydro - line_.integrals_to(double(begin)).hydro};
-    }
+    // The factors depend on the step alone, and the steps are few (one or two a bin): each
+    // step's are found once, serially (they fill the cache of integrals), and the threads
+    // look them up. Factors kept for every particle took 24 bytes a gas particle at the
+    // peak of a step's memory.
+    const std::vector<StepFactors> factors = step_factors(ng);
     const double t_now = double(tick) * dt_tick;
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < ng; ++i) {
-      const auto [kg, kh, kh_begin] = factors[i];
+      const auto [kg, kh, kh_begin] = factors_of(factors, step_begin(i), step_end_[i]);
       now_.v[i] = p.vel[i] + kg * p.acc[i] + (kh - kg) * hydro_acc_[i];
       now_.u[i] = std::max(0.0, p.internal_energy[i] + kh * p.internal_energy_rate[i]);
       const double div = p.velocity_divergence[i] * kh_begin - 3 * (t_now - double(step_begin(i)) * dt_tick);

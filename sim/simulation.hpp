@@ -10,10 +10,12 @@
 // region in vacuum: its comoving force is the particles' plus (Omega0 H0^2 / 2)(x - x_cm),
 // which removes the uniform background (docs/physics.md#comoving-runs).
 #pragma once
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cooling/cooling.hpp"
@@ -94,6 +96,18 @@ class Simulation {
   UnitSystem cooling_units(const Cosmology* cosmology) const;
   void setup_hydro();
   void predict_gas();
+  /// Comoving runs: a step's kick factors to the present tick, gravity and hydro from its
+  /// middle and hydro from its beginning, which predict_gas applies.
+  struct StepFactors {
+    int64_t begin, end;
+    std::array<double, 3> kicks;
+    static bool before(const StepFactors& s, std::pair<int64_t, int64_t> step) {
+      return std::pair{s.begin, s.end} < step;
+    }
+  };
+  /// The factors of every step among the first n particles', sorted by step.
+  std::vector<StepFactors> step_factors(size_t n);
+  static const std::array<double, 3>& factors_of(const std::vector<StepFactors>& steps, int64_t begin, int64_t end);
   int wanted_bin(uint32_t i) const;
   /// The next bins of the listed particles (their criteria, then the limiter).
   void choose_bins(const std::vector<uint32_t>& which);

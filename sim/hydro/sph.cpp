@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <type_traits>
 
 #include "error.hpp"
 #include "kernel.hpp"
@@ -59,33 +60,36 @@ HydroParams HydroParams::from(const Parameters& p) {
   return h;
 }
 
-void SphForceTerms::resize(size_t n) {
-  for (auto* a : {&balsara, &sound_speed, &hinv, &p_over_rho2}) a->resize(n);
+void SphForceTerms::resize(size_t n, bool balsara_switch) {
+  p_over_rho2.resize(n);
+  balsara.resize(balsara_switch ? n : 0);
 }
+
+namespace {
+/// c = sqrt(gamma P / rho) of an ideal gas, from gamma (gamma - 1) and u (negative u as 0);
+/// the one expression of the sound speed, so that the force pass and the terms agree bit for bit.
+inline double sound_speed(double gamma_gamma_minus_1, double u) { return std::sqrt(gamma_gamma_minus_1 * std::max(u, 0.0)); }
+}  // namespace
 
 void update_equation_of_state(const SphState& now, size_t first, size_t n, const double* divergence,
                               const double* curl, const double* omega, const HydroParams& prm, SphForceTerms& terms) {
+  const double ggm1 = prm.gamma * (prm.gamma - 1);
 #pragma omp parallel for schedule(static)
   for (size_t k = 0; k < n; ++k) {
     const size_t i = first + k;
-    const double uu = std::max(now.u[i], 0.0);
-    const double pressure = (prm.gamma - 1) * now.rho[i] * uu;
-    terms.sound_speed[i] = std::sqrt(prm.gamma * (prm.gamma - 1) * uu);
-    terms.hinv[i] = 1.0 / now.h[i];
+    const double pressure = (prm.gamma - 1) * now.rho[i] * std::max(now.u[i], 0.0);
     terms.p_over_rho2[i] = pressure / (omega[k] * now.rho[i] * now.rho[i]);
     if (prm.balsara) {
       const double div = std::fabs(divergence[k]);
-      const double denom = div + curl[k] + 1e-4 * terms.sound_speed[i] / std::max(now.h[i], 1e-300);
+      const double denom = div + curl[k] + 1e-4 * sound_speed(ggm1, now.u[i]) / std::max(now.h[i], 1e-300);
       terms.balsara[i] = denom > 0 ? div / denom : 1.0;
-    } else {
-      terms.balsara[i] = 1.0;
     }
   }
 }
 
 SphForceTerms equation_of_state(const SphState& now, const ParticleStore& p, const HydroParams& prm) {
   SphForceTerms terms;
-  terms.resize(now.rho.size());
+  terms.resize(now.rho.size(), prm.balsara);
   update_equation_of_state(now, 0, now.rho.size(), p.velocity_divergence.data(), p.velocity_curl.data(),
                            p.grad_h_omega.data(), prm, terms);
   return terms;
@@ -155,21 +159,23 @@ HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::v
     for (size_t a = 0; a < active_gas.size(); ++a) slot[active_gas[a]] = static_cast<int32_t>(a);
   }
   const double* vel = packed_doubles(now.v);
-  const double *hinv = terms.hinv.data(), *hsm = now.h.data(), *rho = now.rho.data(),
-               *sound = terms.sound_speed.data(), *balsara = terms.balsara.data(), *p_over_rho2 = terms.p_over_rho2.data();
+  const double *hsm = now.h.data(), *rho = now.rho.data(), *u = now.u.data(), *balsara = terms.balsara.data(),
+               *p_over_rho2 = terms.p_over_rho2.data();
+  const double ggm1 = prm.gamma * (prm.gamma - 1);
   std::atomic<uint64_t> pairs{0};
   auto every_group = [](std::span<const uint32_t>, const SphCandidates&) { return false; };
-  walk_pair_neighbours(p, trees, active_gas, now.h, every_group, [&](uint32_t i, const SphCandidates& candidates,
-                                                                     const std::vector<uint32_t>& partners,
-                                                                     size_t n_pairs) {
+  // The pair sums, compiled twice: with the Balsara factors and without (a factor of 1).
+  auto sum_pairs = [&](auto with_balsara, uint32_t i, const SphCandidates& candidates,
+                       const std::vector<uint32_t>& partners, size_t n_pairs) {
+    constexpr bool kBalsara = decltype(with_balsara)::value;
     const double *X = candidates.x.data(), *Y = candidates.y.data(), *Z = candidates.z.data(),
                  *mass = candidates.mass.data();
     const uint32_t* index = candidates.index.data();
     const double c[3] = {p.pos[i][0], p.pos[i][1], p.pos[i][2]};
-    const double hi_ = now.h[i], hinv_i = terms.hinv[i], rhoi = now.rho[i];
+    const double hi_ = now.h[i], hinv_i = 1.0 / hi_, rhoi = now.rho[i];
     const double Hi2 = (Kernel::support * hi_) * (Kernel::support * hi_);
     const double Pi_rho2 = terms.p_over_rho2[i];
-    const double ci = terms.sound_speed[i], bi = terms.balsara[i];
+    const double ci = sound_speed(ggm1, u[i]), bi = kBalsara ? terms.balsara[i] : 1.0;
     const double vix = now.v[i][0], viy = now.v[i][1], viz = now.v[i][2];
     const bool gather_vsig = prm.gather_signal_velocity;
     const double alpha = prm.alpha, beta = prm.beta, eta2 = prm.eta2;
@@ -182,17 +188,17 @@ HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::v
       const double dx = c[0] - X[s], dy = c[1] - Y[s], dz = c[2] - Z[s];
       const double r2 = dx * dx + dy * dy + dz * dz;
       const double r = std::sqrt(r2), rinv = 1.0 / r;
-      const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, hinv[j]);
+      const double dwi = kernel_dw_hinv<Kernel>(r, hinv_i), dwj = kernel_dw_hinv<Kernel>(r, 1.0 / hsm[j]);
       const double vx = vfac * (vix - vel[3 * j]) + hubble_flow * dx;
       const double vy = vfac * (viy - vel[3 * j + 1]) + hubble_flow * dy;
       const double vz = vfac * (viz - vel[3 * j + 2]) + hubble_flow * dz;
       const double vdotr = vx * dx + vy * dy + vz * dz;
-      const double cj = sound[j];
+      const double cj = sound_speed(ggm1, u[j]);
       // Viscosity only between approaching particles (mu = 0 otherwise).
       const double hbar = 0.5 * (hi_ + hsm[j]);
       const double mu = hbar * std::min(vdotr, 0.0) / (r2 + eta2 * hbar * hbar);
-      const double visc =
-          (-alpha * 0.5 * (ci + cj) * mu + beta * mu * mu) / (0.5 * (rhoi + rho[j])) * 0.5 * (bi + balsara[j]);
+      const double visc_unswitched = (-alpha * 0.5 * (ci + cj) * mu + beta * mu * mu) / (0.5 * (rhoi + rho[j]));
+      const double visc = kBalsara ? visc_unswitched * 0.5 * (bi + balsara[j]) : visc_unswitched;
       // Approaching pairs give v_sig = c_i + c_j - 3 v.r/r; with gather, only inside i's own kernel.
       const bool counts = !(vdotr < 0 && gather_vsig && r2 >= Hi2);
       vsig_max = std::max(vsig_max, counts ? ci + cj - 3 * std::min(vdotr, 0.0) * rinv : 0.0);
@@ -211,7 +217,15 @@ HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::v
     if (hydro_acc) (*hydro_acc)[i] = Vec3(ax, ay, az);
     p.internal_energy_rate[i] = dudt * vfac;
     p.signal_velocity[i] = vsig_max;
-  });
+  };
+  walk_pair_neighbours(p, trees, active_gas, now.h, every_group,
+                       [&](uint32_t i, const SphCandidates& candidates, const std::vector<uint32_t>& partners,
+                           size_t n_pairs) {
+                         if (prm.balsara)
+                           sum_pairs(std::true_type{}, i, candidates, partners, n_pairs);
+                         else
+                           sum_pairs(std::false_type{}, i, candidates, partners, n_pairs);
+                       });
   HydroStats st;
   st.neighbour_pairs = pairs.load();
   return st;

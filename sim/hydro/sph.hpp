@@ -45,12 +45,14 @@ struct HydroParams : SphDensityParams {
 /// What the force loop reads of each gas particle besides its state, from the equation of
 /// state (ideal gas) and the velocity derivatives: made just before a force pass and dropped
 /// after it, so that the rest of a step (the gravity walk among it) does not hold them.
+/// What the pair loop can find from the state at the cost of a division or a root (1/h, the
+/// sound speed) it computes there instead: the terms are held beside everything else at the
+/// peak of a step's memory, 8 bytes a gas particle each.
 struct SphForceTerms {
   // Made at every force pass and filled at once by update_equation_of_state's threads.
-  FilledLater<double> balsara;  ///< Balsara factor (1 when the switch is off)
-  FilledLater<double> sound_speed;
-  FilledLater<double> hinv, p_over_rho2;  ///< 1/h and P/(Omega rho^2)
-  void resize(size_t n);
+  FilledLater<double> p_over_rho2;  ///< P/(Omega rho^2)
+  FilledLater<double> balsara;      ///< Balsara factor; empty when the switch is off (a factor of 1)
+  void resize(size_t n, bool balsara_switch);
 };
 
 /// The terms of the state's entries [first, first + n) into `terms` (sized to the state),
