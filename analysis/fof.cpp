@@ -53,10 +53,14 @@ class UnionFind {
 /// return the neighbours within l, adaptively in clustered regions.
 /// The tree reads `pos` where it is: the caller keeps it, unchanged, while the tree is used.
 struct LinkTree {
-  std::vector<double> mass;  // read by the tree, so kept with it
+  // Read by the tree, so kept with it: unit masses, and one softening class (of no
+  // softening) for all, a byte a point where a support of its own took four.
+  std::vector<double> mass;
+  std::vector<uint8_t> softening_class;
+  std::vector<double> class_support{0.0};
   Octree tree;
-  LinkTree(const std::vector<Vec3>& pos, double l, double box) : mass(pos.size(), 1.0) {
-    tree.build(pos, mass, std::vector<double>(pos.size(), 0.0), 16);
+  LinkTree(const std::vector<Vec3>& pos, double l, double box) : mass(pos.size(), 1.0), softening_class(pos.size(), 0) {
+    tree.build(pos, mass, softening_class, class_support, 16);
     tree.set_sph_support(std::vector<double>(pos.size(), l), pos.size());
     tree.set_period(box);
   }
@@ -158,18 +162,19 @@ std::vector<Box> covering_boxes(const Octree& tree) {
   return out;
 }
 
-/// Measures the groups of particles `q` (group[k]: its group, or none), as one process
-/// would: members in store order, the centre of mass by the minimum image about the first.
-void measure_groups(const std::vector<FofParticle>& q, const std::vector<uint64_t>& group, size_t min_length,
-                    double box, std::vector<GroupSummary>& out, std::vector<uint64_t>& indices,
-                    std::vector<uint64_t>& ids) {
+/// Measures the groups of the n particles particle(k) (group_of(k): its group, or none), as
+/// one process would: members in store order, the centre of mass by the minimum image
+/// about the first.
+template <class Particle, class Group>
+void measure_groups(size_t n, Particle&& particle, Group&& group_of, size_t min_length, double box,
+                    std::vector<GroupSummary>& out, std::vector<uint64_t>& indices, std::vector<uint64_t>& ids) {
   struct Slot {
     uint64_t group, index;
     uint32_t k;
   };
   std::vector<Slot> m;
-  for (size_t k = 0; k < q.size(); ++k)
-    if (group[k] != kNoGroup) m.push_back(Slot{group[k], q[k].index, uint32_t(k)});
+  for (size_t k = 0; k < n; ++k)
+    if (const uint64_t g = group_of(k); g != kNoGroup) m.push_back(Slot{g, particle(k).index, uint32_t(k)});
   std::sort(m.begin(), m.end(),
             [](const Slot& a, const Slot& b) { return a.group != b.group ? a.group < b.group : a.index < b.index; });
   for (size_t a = 0, b = 0; a < m.size(); a = b) {
@@ -177,9 +182,9 @@ void measure_groups(const std::vector<FofParticle>& q, const std::vector<uint64_
     if (b - a < min_length) continue;
     GroupSummary g{};
     Vec3 pos = Vec3::Zero(), vel = Vec3::Zero();
-    const Vec3 ref = vec(q[m[a].k].pos);
+    const Vec3 ref = vec(particle(m[a].k).pos);
     for (size_t j = a; j < b; ++j) {
-      const FofParticle& x = q[m[j].k];
+      const FofParticle& x = particle(m[j].k);
       Vec3 d = vec(x.pos) - ref;
       for (int c = 0; c < 3; ++c) d[c] = nearest_image(d[c], box);
       g.len++;
@@ -201,203 +206,27 @@ void measure_groups(const std::vector<FofParticle>& q, const std::vector<uint64_
   }
 }
 
-std::array<bool, num_types> parse_types(const std::string& s, const char* key) {
-  std::array<bool, num_types> out{};
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
-    if (item.size() != 1 || item[0] < '0' || item[0] > '5')
-      throw InputError(std::string("FoF:") + key + ": expected particle types 0-5 separated by commas, got '" + s + "'");
-    out[item[0] - '0'] = true;
-  }
-  return out;
-}
-
-}  // namespace
-
-void FofOptions::declare(Parameters& p) {
-  p.declare({.section = "FoF", .key = "primary_types", .type = ParamType::string, .default_value = "auto",
-             .doc = "particle types linked, comma-separated, or auto: 1 (dark matter, GADGET's default) when the "
-                    "snapshot has it, else 0 (gas); the paper links gas, 0"});
-  p.declare({.section = "FoF", .key = "secondary_types", .type = ParamType::string, .default_value = "",
-             .doc = "types attached to their nearest linked particle within the linking length"});
-  p.declare({.section = "FoF", .key = "linking_length", .type = ParamType::real, .default_value = "0",
-             .unit = "internal length (comoving)", .doc = "absolute linking length (0: FoF:b times the mean separation)",
-             .min = 0.0});
-  p.declare({.section = "FoF", .key = "b", .type = ParamType::real, .default_value = "0.2",
-             .doc = "linking length in units of the primaries' mean interparticle separation (from the cosmic "
-                    "mean density, or the periodic box)", .min = 1e-6, .max = 1.0});
-  p.declare({.section = "FoF", .key = "overdensity", .type = ParamType::real, .default_value = "0",
-             .doc = "link only gas with SPH density above this times the cosmic mean gas density (the paper: 1000)",
-             .min = 0.0});
-  p.declare({.section = "FoF", .key = "density_min", .type = ParamType::real, .default_value = "0",
-             .unit = "internal density (comoving)", .doc = "link only gas with SPH density above this", .min = 0.0});
-  p.declare({.section = "FoF", .key = "min_length", .type = ParamType::integer, .default_value = "32",
-             .doc = "smallest group kept (GADGET's FOF_GROUP_MIN_LEN)", .min = 1.0});
-}
-
-FofOptions FofOptions::from(const Parameters& p) {
-  FofOptions opt;
-  const std::string primary = p.string("FoF", "primary_types");
-  opt.primary_auto = primary == "auto";
-  if (!opt.primary_auto) {
-    opt.primary = parse_types(primary, "primary_types");
-    if (std::count(opt.primary.begin(), opt.primary.end(), true) == 0)
-      throw InputError("FoF:primary_types names no particle type");
-  }
-  opt.secondary = parse_types(p.string("FoF", "secondary_types"), "secondary_types");
-  opt.linking_length = p.real("FoF", "linking_length");
-  opt.b = p.real("FoF", "b");
-  opt.overdensity = p.real("FoF", "overdensity");
-  opt.density_min = p.real("FoF", "density_min");
-  opt.min_length = size_t(p.integer("FoF", "min_length"));
-  return opt;
-}
-
-FofOptions FofOptions::for_snapshot(const std::array<uint64_t, num_types>& counts) const {
-  if (!primary_auto) return *this;
-  FofOptions o = *this;
-  o.primary = {};
-  o.primary[counts[type_dm] > 0 ? type_dm : type_gas] = true;
-  return o;
-}
-
-std::vector<uint32_t> fof_roots(const std::vector<Vec3>& pos_in, double l, double box) {
-  if (pos_in.empty()) return {};
-  if (!(l > 0)) throw InputError("friends-of-friends: the linking length must be > 0");
-  if (box > 0 && l >= 0.5 * box) throw InputError("friends-of-friends: the linking length must be below half the box");
-  const std::vector<Vec3> pos = wrapped(pos_in, box);
-  return link_components(LinkTree(pos, l, box), pos, l);
-}
-
-FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt) {
-  const ProcessGroup one;
-  return find_groups(SnapshotShare::whole(snap), opt, one);
-}
-
-FofCatalogue find_groups(const SnapshotShare& share, const FofOptions& opt, const ProcessGroup& processes) {
-  const ParticleStore& p = share.snap.particles;
-  const SnapshotHeader& h = share.snap.header;
-  const double box = h.box_size;
+/// Steps 2 to 5 of find_groups on one process of R: for each of its own particles (in store
+/// order; primary ones linked, secondaries attached) the group's label, the smallest
+/// whole-store index of its linked particles, or kNoGroup.
+std::vector<uint64_t> link_groups(const std::vector<FofParticle>& own, double l, double box,
+                                  const ProcessGroup& processes) {
   const int R = processes.size();
-  const bool density_cut = opt.overdensity > 0 || opt.density_min > 0;
-  FofCatalogue cat;
-  for (int t = 0; t < num_types; ++t)
-    if (opt.primary[t] && t != type_gas && density_cut)
-      throw InputError("FoF: the density selection uses the gas's SPH Density; link gas alone (FoF:primary_types 0) "
-                       "or drop FoF:overdensity and FoF:density_min");
-  // The cosmic mean density of the linked species (comoving, internal units), when known.
-  double species_density = 0;
-  if (h.has_cosmology && h.cosmology.omega0 > 0) {
-    UnitSystem u = h.units;
-    if (!(u.G > 0)) u.G = u.G_from_units();
-    const double rho_crit = 3 * std::pow(hubble_100_internal(u), 2) / (8 * M_PI * u.G);
-    const bool gas_only = opt.primary[type_gas] && std::count(opt.primary.begin(), opt.primary.end(), true) == 1;
-    const bool no_gas = !opt.primary[type_gas];
-    const double omega_b = h.cosmology.omega_baryon;
-    species_density = rho_crit * (gas_only ? omega_b : no_gas ? h.cosmology.omega0 - omega_b : h.cosmology.omega0);
-  }
-  std::vector<uint32_t> candidates, linked;
-  for (size_t i = 0; i < p.size(); ++i)
-    if (opt.primary[p.type[i]]) candidates.push_back(uint32_t(i));
-  const uint64_t n_candidates = processes.sum(uint64_t(candidates.size()));
-  if (n_candidates == 0) throw InputError("FoF: the snapshot holds no particles of the primary types");
-  // Summed in the order of the whole store (type by type, each through the processes in
-  // turn), so the linking length has the bits of a one-process run.
-  double mean_mass = 0;
-  for (int t = 0; t < num_types; ++t)
-    if (opt.primary[t] && share.total[t] > 0)
-      mean_mass = processes.in_rank_order(mean_mass, [&](double v) {
-        for (uint32_t i : candidates)
-          if (p.type[i] == t) v += p.mass[i] / double(n_candidates);
-        return v;
-      });
-  double rho_select = opt.density_min;
-  if (opt.overdensity > 0) {
-    if (!(species_density > 0))
-      throw InputError("FoF:overdensity needs the cosmology (Omega0, OmegaBaryon, HubbleParam) in the snapshot; "
-                       "this one has none: use FoF:density_min instead");
-    rho_select = std::max(rho_select, opt.overdensity * species_density);
-  }
-  const size_t ng = size_t(std::count(p.type.begin(), p.type.end(), uint8_t(type_gas)));
-  for (uint32_t i : candidates)
-    if (!density_cut || (i < ng && p.density[i] > rho_select)) linked.push_back(i);
-  // Linking length.
-  double l = opt.linking_length;
-  if (!(l > 0)) {
-    double sep = 0;
-    if (species_density > 0) sep = std::cbrt(mean_mass / species_density);
-    else if (box > 0) sep = box / std::cbrt(double(n_candidates));
-    else
-      throw InputError("FoF:b needs a mean interparticle separation, which an isolated run without a cosmology does "
-                       "not define: give FoF:linking_length");
-    l = opt.b * sep;
-  }
-  if (box > 0 && l >= 0.5 * box) throw InputError("friends-of-friends: the linking length must be below half the box");
-  cat.linking_length = l;
-  cat.linked = processes.sum(uint64_t(linked.size()));
-  std::string types;
-  for (int t = 0; t < num_types; ++t)
-    if (opt.primary[t]) {
-      if (!types.empty()) types += ',';
-      types += std::to_string(t);
-    }
-  cat.selection = log::format("types %s%s, linking length %g (internal length)", types.c_str(),
-                              density_cut ? log::format(", gas with density > %g", rho_select).c_str() : "", l);
-  if (cat.linked == 0) return cat;
-
-  // 1. Every linked particle and every secondary goes to the process that owns its place on
-  //    the curve; each process then holds its particles in store order.
-  std::vector<uint8_t> role(p.size(), 0);  // 1: linked, 2: secondary
-  for (uint32_t i : linked) role[i] = 1;
-  for (size_t i = 0; i < p.size(); ++i)
-    if (opt.secondary[p.type[i]] && !opt.primary[p.type[i]]) role[i] = 2;
-  std::vector<FofParticle> mine;
-  mine.reserve(p.size() - size_t(std::count(role.begin(), role.end(), uint8_t(0))));
-  for (size_t i = 0; i < p.size(); ++i) {  // in store order, so in whole-store order
-    if (!role[i]) continue;
-    FofParticle q{};
-    q.index = share.whole_index(i);
-    q.id = p.id[i];
-    q.mass = p.mass[i];
-    for (int d = 0; d < 3; ++d) {
-      q.pos[d] = p.pos[i][d];
-      q.vel[d] = p.vel[i][d];
-    }
-    q.type = p.type[i];
-    q.primary = role[i] == 1;
-    mine.push_back(q);
-  }
-  role = {};
-  std::vector<FofParticle> own;
-  {
-    std::vector<Vec3> wpos(mine.size());
-    for (size_t k = 0; k < mine.size(); ++k)
-      for (int d = 0; d < 3; ++d) wpos[k][d] = into_box(mine[k].pos[d], box);
-    const KeyCube cube = KeyCube::around(wpos, box, processes);
-    std::vector<uint64_t> keys(mine.size());
-    for (size_t k = 0; k < mine.size(); ++k) keys[k] = cube.key(wpos[k]);
-    const Domain domain = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), processes);
-    std::vector<int> dest(keys.size());
-    for (size_t k = 0; k < keys.size(); ++k) dest[k] = domain.owner(keys[k]);
-    std::vector<size_t> from;
-    own = send_to_owners(std::move(mine), dest, processes, &from);
-    merge_runs(own, from, [](const FofParticle& a, const FofParticle& b) { return a.index < b.index; });
-  }
-  std::vector<size_t> own_linked, own_secondary;
-  std::vector<Vec3> all_pos, own_all_pos;  // wrapped; all_pos: own linked, then the lent ones
-  std::vector<uint64_t> all_index;
-  for (size_t k = 0; k < own.size(); ++k) {
+  auto wrapped_pos = [&](size_t k) {
     Vec3 x;
     for (int d = 0; d < 3; ++d) x[d] = into_box(own[k].pos[d], box);
-    own_all_pos.push_back(x);
+    return x;
+  };
+  std::vector<uint32_t> own_linked, own_secondary;
+  std::vector<Vec3> all_pos;  // wrapped: the own linked particles, then the lent ones
+  std::vector<uint64_t> all_index;
+  for (size_t k = 0; k < own.size(); ++k) {
     if (own[k].primary) {
-      own_linked.push_back(k);
-      all_pos.push_back(x);
+      own_linked.push_back(uint32_t(k));
+      all_pos.push_back(wrapped_pos(k));
       all_index.push_back(own[k].index);
     } else {
-      own_secondary.push_back(k);
+      own_secondary.push_back(uint32_t(k));
     }
   }
   const size_t n_own = own_linked.size();
@@ -409,9 +238,12 @@ FofCatalogue find_groups(const SnapshotShare& share, const FofOptions& opt, cons
     std::vector<Box> mine_boxes;
     std::vector<int64_t> linked_slot(own.size(), -1);  // own particle -> its place in all_pos
     for (size_t k = 0; k < n_own; ++k) linked_slot[own_linked[k]] = int64_t(k);
+    std::vector<Vec3> own_pos;  // wrapped, every own particle: the boxes cover the secondaries too
     std::unique_ptr<LinkTree> own_tree;
     if (!own.empty()) {
-      own_tree = std::make_unique<LinkTree>(own_all_pos, l, box);
+      own_pos.resize(own.size());
+      for (size_t k = 0; k < own.size(); ++k) own_pos[k] = wrapped_pos(k);
+      own_tree = std::make_unique<LinkTree>(own_pos, l, box);
       mine_boxes = covering_boxes(own_tree->tree);
     }
     std::vector<size_t> box_counts;
@@ -493,7 +325,7 @@ FofCatalogue find_groups(const SnapshotShare& share, const FofOptions& opt, cons
   for (size_t s = 0; s < own_secondary.size(); ++s) {
     double best = HUGE_VAL;
     int64_t best_k = -1;
-    link_tree.neighbours(own_all_pos[own_secondary[s]], l, [&](uint32_t k, double r2) {
+    link_tree.neighbours(wrapped_pos(own_secondary[s]), l, [&](uint32_t k, double r2) {
       if (r2 < best || (r2 == best && all_index[k] < all_index[size_t(best_k)])) {
         best = r2;
         best_k = k;
@@ -501,27 +333,237 @@ FofCatalogue find_groups(const SnapshotShare& share, const FofOptions& opt, cons
     });
     if (best_k >= 0) group[own_secondary[s]] = label[root[size_t(best_k)]];
   }
-  if (R > 1) {
-    std::vector<Member> members;
-    std::vector<int> dest;
-    for (size_t k = 0; k < own.size(); ++k)
-      if (group[k] != kNoGroup) {
-        members.push_back(Member{group[k], own[k]});
-        dest.push_back(int(group[k] % uint64_t(R)));
-      }
-    own = {};
-    members = send_to_owners(std::move(members), dest, processes);
-    group.resize(members.size());
-    own.resize(members.size());
-    for (size_t k = 0; k < members.size(); ++k) {
-      group[k] = members[k].group;
-      own[k] = members[k].p;
-    }
+  return group;
+}
+
+std::array<bool, num_types> parse_types(const std::string& s, const char* key) {
+  std::array<bool, num_types> out{};
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    if (item.size() != 1 || item[0] < '0' || item[0] > '5')
+      throw InputError(std::string("FoF:") + key + ": expected particle types 0-5 separated by commas, got '" + s + "'");
+    out[item[0] - '0'] = true;
   }
+  return out;
+}
+
+}  // namespace
+
+void FofOptions::declare(Parameters& p) {
+  p.declare({.section = "FoF", .key = "primary_types", .type = ParamType::string, .default_value = "auto",
+             .doc = "particle types linked, comma-separated, or auto: 1 (dark matter, GADGET's default) when the "
+                    "snapshot has it, else 0 (gas); the paper links gas, 0"});
+  p.declare({.section = "FoF", .key = "secondary_types", .type = ParamType::string, .default_value = "",
+             .doc = "types attached to their nearest linked particle within the linking length"});
+  p.declare({.section = "FoF", .key = "linking_length", .type = ParamType::real, .default_value = "0",
+             .unit = "internal length (comoving)", .doc = "absolute linking length (0: FoF:b times the mean separation)",
+             .min = 0.0});
+  p.declare({.section = "FoF", .key = "b", .type = ParamType::real, .default_value = "0.2",
+             .doc = "linking length in units of the primaries' mean interparticle separation (from the cosmic "
+                    "mean density, or the periodic box)", .min = 1e-6, .max = 1.0});
+  p.declare({.section = "FoF", .key = "overdensity", .type = ParamType::real, .default_value = "0",
+             .doc = "link only gas with SPH density above this times the cosmic mean gas density (the paper: 1000)",
+             .min = 0.0});
+  p.declare({.section = "FoF", .key = "density_min", .type = ParamType::real, .default_value = "0",
+             .unit = "internal density (comoving)", .doc = "link only gas with SPH density above this", .min = 0.0});
+  p.declare({.section = "FoF", .key = "min_length", .type = ParamType::integer, .default_value = "32",
+             .doc = "smallest group kept (GADGET's FOF_GROUP_MIN_LEN)", .min = 1.0});
+}
+
+FofOptions FofOptions::from(const Parameters& p) {
+  FofOptions opt;
+  const std::string primary = p.string("FoF", "primary_types");
+  opt.primary_auto = primary == "auto";
+  if (!opt.primary_auto) {
+    opt.primary = parse_types(primary, "primary_types");
+    if (std::count(opt.primary.begin(), opt.primary.end(), true) == 0)
+      throw InputError("FoF:primary_types names no particle type");
+  }
+  opt.secondary = parse_types(p.string("FoF", "secondary_types"), "secondary_types");
+  opt.linking_length = p.real("FoF", "linking_length");
+  opt.b = p.real("FoF", "b");
+  opt.overdensity = p.real("FoF", "overdensity");
+  opt.density_min = p.real("FoF", "density_min");
+  opt.min_length = size_t(p.integer("FoF", "min_length"));
+  return opt;
+}
+
+FofOptions FofOptions::for_snapshot(const std::array<uint64_t, num_types>& counts) const {
+  if (!primary_auto) return *this;
+  FofOptions o = *this;
+  o.primary = {};
+  o.primary[counts[type_dm] > 0 ? type_dm : type_gas] = true;
+  return o;
+}
+
+std::vector<uint32_t> fof_roots(const std::vector<Vec3>& pos_in, double l, double box) {
+  if (pos_in.empty()) return {};
+  if (!(l > 0)) throw InputError("friends-of-friends: the linking length must be > 0");
+  if (box > 0 && l >= 0.5 * box) throw InputError("friends-of-friends: the linking length must be below half the box");
+  const std::vector<Vec3> pos = wrapped(pos_in, box);
+  return link_components(LinkTree(pos, l, box), pos, l);
+}
+
+FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt) {
+  const ProcessGroup one;
+  return find_groups(SnapshotShare::whole(snap), opt, one);
+}
+
+FofCatalogue find_groups(SnapshotShare share, const FofOptions& opt, const ProcessGroup& processes) {
+  const ParticleStore& p = share.snap.particles;  // emptied once FoF's own copy is made (step 1)
+  const SnapshotHeader& h = share.snap.header;
+  const double box = h.box_size;
+  const int R = processes.size();
+  const bool density_cut = opt.overdensity > 0 || opt.density_min > 0;
+  FofCatalogue cat;
+  for (int t = 0; t < num_types; ++t)
+    if (opt.primary[t] && t != type_gas && density_cut)
+      throw InputError("FoF: the density selection uses the gas's SPH Density; link gas alone (FoF:primary_types 0) "
+                       "or drop FoF:overdensity and FoF:density_min");
+  // The cosmic mean density of the linked species (comoving, internal units), when known.
+  double species_density = 0;
+  if (h.has_cosmology && h.cosmology.omega0 > 0) {
+    UnitSystem u = h.units;
+    if (!(u.G > 0)) u.G = u.G_from_units();
+    const double rho_crit = 3 * std::pow(hubble_100_internal(u), 2) / (8 * M_PI * u.G);
+    const bool gas_only = opt.primary[type_gas] && std::count(opt.primary.begin(), opt.primary.end(), true) == 1;
+    const bool no_gas = !opt.primary[type_gas];
+    const double omega_b = h.cosmology.omega_baryon;
+    species_density = rho_crit * (gas_only ? omega_b : no_gas ? h.cosmology.omega0 - omega_b : h.cosmology.omega0);
+  }
+  std::vector<uint32_t> candidates, linked;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (opt.primary[p.type[i]]) candidates.push_back(uint32_t(i));
+  const uint64_t n_candidates = processes.sum(uint64_t(candidates.size()));
+  if (n_candidates == 0) throw InputError("FoF: the snapshot holds no particles of the primary types");
+  // Summed in the order of the whole store (type by type, each through the processes in
+  // turn), so the linking length has the bits of a one-process run.
+  double mean_mass = 0;
+  for (int t = 0; t < num_types; ++t)
+    if (opt.primary[t] && share.total[t] > 0)
+      mean_mass = processes.in_rank_order(mean_mass, [&](double v) {
+        for (uint32_t i : candidates)
+          if (p.type[i] == t) v += p.mass[i] / double(n_candidates);
+        return v;
+      });
+  double rho_select = opt.density_min;
+  if (opt.overdensity > 0) {
+    if (!(species_density > 0))
+      throw InputError("FoF:overdensity needs the cosmology (Omega0, OmegaBaryon, HubbleParam) in the snapshot; "
+                       "this one has none: use FoF:density_min instead");
+    rho_select = std::max(rho_select, opt.overdensity * species_density);
+  }
+  const size_t ng = size_t(std::count(p.type.begin(), p.type.end(), uint8_t(type_gas)));
+  for (uint32_t i : candidates)
+    if (!density_cut || (i < ng && p.density[i] > rho_select)) linked.push_back(i);
+  // Linking length.
+  double l = opt.linking_length;
+  if (!(l > 0)) {
+    double sep = 0;
+    if (species_density > 0) sep = std::cbrt(mean_mass / species_density);
+    else if (box > 0) sep = box / std::cbrt(double(n_candidates));
+    else
+      throw InputError("FoF:b needs a mean interparticle separation, which an isolated run without a cosmology does "
+                       "not define: give FoF:linking_length");
+    l = opt.b * sep;
+  }
+  if (box > 0 && l >= 0.5 * box) throw InputError("friends-of-friends: the linking length must be below half the box");
+  cat.linking_length = l;
+  cat.linked = processes.sum(uint64_t(linked.size()));
+  std::string types;
+  for (int t = 0; t < num_types; ++t)
+    if (opt.primary[t]) {
+      if (!types.empty()) types += ',';
+      types += std::to_string(t);
+    }
+  cat.selection = log::format("types %s%s, linking length %g (internal length)", types.c_str(),
+                              density_cut ? log::format(", gas with density > %g", rho_select).c_str() : "", l);
+  if (cat.linked == 0) return cat;
+
+  // 1. Every linked particle and every secondary goes to the process that owns its place on
+  //    the curve; each process then holds its particles in store order. What is copied of
+  //    the snapshot is its IDs, masses, positions, velocities and types: its other fields
+  //    go first.
+  {
+    ParticleStore& store = share.snap.particles;
+    std::vector<Vec3>().swap(store.acc);
+    std::vector<double>().swap(store.pot);
+    std::vector<uint8_t>().swap(store.softening_class);
+    std::vector<int8_t>().swap(store.time_bin);
+    for (std::vector<double>* gas_field : store.gas_arrays()) std::vector<double>().swap(*gas_field);
+  }
+  std::vector<uint8_t> role(p.size(), 0);  // 1: linked, 2: secondary
+  for (uint32_t i : linked) role[i] = 1;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (opt.secondary[p.type[i]] && !opt.primary[p.type[i]]) role[i] = 2;
+  std::vector<FofParticle> mine;
+  mine.reserve(p.size() - size_t(std::count(role.begin(), role.end(), uint8_t(0))));
+  for (size_t i = 0; i < p.size(); ++i) {  // in store order, so in whole-store order
+    if (!role[i]) continue;
+    FofParticle q{};
+    q.index = share.whole_index(i);
+    q.id = p.id[i];
+    q.mass = p.mass[i];
+    for (int d = 0; d < 3; ++d) {
+      q.pos[d] = p.pos[i][d];
+      q.vel[d] = p.vel[i][d];
+    }
+    q.type = p.type[i];
+    q.primary = role[i] == 1;
+    mine.push_back(q);
+  }
+  // What is left is FoF's own copy: the snapshot's particles, with every field the file
+  // had, would be the largest array of the rest.
+  std::vector<uint8_t>().swap(role);
+  std::vector<uint32_t>().swap(candidates);
+  std::vector<uint32_t>().swap(linked);
+  share.snap.particles = ParticleStore{};
+  std::vector<double>().swap(share.snap.electron_abundance);
+  std::vector<FofParticle> own;
+  {
+    std::vector<Vec3> wpos(mine.size());
+    for (size_t k = 0; k < mine.size(); ++k)
+      for (int d = 0; d < 3; ++d) wpos[k][d] = into_box(mine[k].pos[d], box);
+    const KeyCube cube = KeyCube::around(wpos, box, processes);
+    std::vector<uint64_t> keys(mine.size());
+    for (size_t k = 0; k < mine.size(); ++k) keys[k] = cube.key(wpos[k]);
+    const Domain domain = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), processes);
+    std::vector<int> dest(keys.size());
+    for (size_t k = 0; k < keys.size(); ++k) dest[k] = domain.owner(keys[k]);
+    std::vector<size_t> from;
+    own = send_to_owners(std::move(mine), dest, processes, &from);
+    merge_runs(own, from, [](const FofParticle& a, const FofParticle& b) { return a.index < b.index; });
+  }
+  // 2.-5. Each own particle's group; the linking's arrays (the positions, the trees, the
+  // labels) are gone again before the groups are measured.
+  std::vector<uint64_t> group = link_groups(own, l, box, processes);
   std::vector<GroupSummary> summaries;
   std::vector<uint64_t> indices, ids;
-  measure_groups(own, group, opt.min_length, box, summaries, indices, ids);
-  own = {};
+  if (R > 1) {
+    // Made in the order of their destinations, at their number, and measured where they
+    // arrive: a copy grown member by member, sorted again for the send and copied back
+    // into `own` held the members three times at the peak of a run.
+    std::vector<size_t> counts(size_t(R), 0), next(size_t(R), 0);
+    for (uint64_t g : group)
+      if (g != kNoGroup) ++counts[g % uint64_t(R)];
+    for (size_t r = 1; r < size_t(R); ++r) next[r] = next[r - 1] + counts[r - 1];
+    std::vector<Member> members(next.back() + counts.back());
+    for (size_t k = 0; k < own.size(); ++k)
+      if (group[k] != kNoGroup) members[next[group[k] % uint64_t(R)]++] = Member{group[k], own[k]};
+    std::vector<FofParticle>().swap(own);
+    std::vector<uint64_t>().swap(group);
+    members = processes.all_to_all(members, counts);
+    measure_groups(
+        members.size(), [&](size_t k) -> const FofParticle& { return members[k].p; },
+        [&](size_t k) { return members[k].group; }, opt.min_length, box, summaries, indices, ids);
+  } else {
+    measure_groups(
+        own.size(), [&](size_t k) -> const FofParticle& { return own[k]; }, [&](size_t k) { return group[k]; },
+        opt.min_length, box, summaries, indices, ids);
+  }
+  std::vector<FofParticle>().swap(own);
 
   // 6. The catalogue on rank 0, ordered by decreasing length, then mass, then smallest member ID.
   const std::vector<GroupSummary> all_summaries = processes.gather(summaries);

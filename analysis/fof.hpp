@@ -64,8 +64,10 @@ FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt);
 /// their places on the curve (core/domain), link there with the linked particles near
 /// their boxes lent by the others, and group labels are settled between the copies. The
 /// catalogue, complete on rank 0 (elsewhere without groups), has the bits of a one-process
-/// run for any R.
-FofCatalogue find_groups(const SnapshotShare& share, const FofOptions& opt, const ProcessGroup& processes);
+/// run for any R. The share is taken by value and its particles are dropped as soon as
+/// what FoF needs of them is copied: a share moved in no longer holds the whole snapshot
+/// beside the linking.
+FofCatalogue find_groups(SnapshotShare share, const FofOptions& opt, const ProcessGroup& processes);
 
 
 }  // namespace protogal

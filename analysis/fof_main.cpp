@@ -4,6 +4,7 @@
 // its share of every snapshot and links its part of the volume (find_groups on a share);
 // rank 0 writes the files.
 #include <cstdio>
+#include <utility>
 
 #include "cli.hpp"
 #include "fof.hpp"
@@ -36,19 +37,22 @@ int main(int argc, char** argv) {
     cli_load_parameters(prm, param_file, common);
     const FofOptions options = FofOptions::from(prm);
     std::vector<std::vector<double>> largest;
-    SnapshotShare last;
+    Snapshot last;  // the header alone: the catalogue's files need no particles
     for (size_t k = 0; k < snaps.size(); ++k) {
-      last = read_snapshot_share(snaps[k], processes.rank(), processes.size());
-      const FofCatalogue cat = find_groups(last, options.for_snapshot(last.total), processes);
+      SnapshotShare share = read_snapshot_share(snaps[k], processes.rank(), processes.size());
+      const std::string described = describe_snapshot(snaps[k], share.snap);
+      last.header = share.snap.header;
+      const FofOptions for_this = options.for_snapshot(share.total);
+      // Moved in: find_groups drops the particles once it has copied what it links.
+      const FofCatalogue cat = find_groups(std::move(share), for_this, processes);
       if (!processes.is_root()) continue;
-      log::info(describe_snapshot(snaps[k], last.snap) +
-                (processes.size() > 1 ? log::format(" (rank 0's share of %d)", processes.size()) : ""));
-      largest.push_back(write_fof_outputs(out_dir, snaps[k], snapshot_number(snaps[k], k), last.snap, cat));
+      log::info(described + (processes.size() > 1 ? log::format(" (rank 0's share of %d)", processes.size()) : ""));
+      largest.push_back(write_fof_outputs(out_dir, snaps[k], snapshot_number(snaps[k], k), last, cat));
       log::info(log::format("%s: %zu groups (%s); largest %llu particles", snaps[k].c_str(), cat.groups.size(),
                             cat.selection.c_str(),
                             static_cast<unsigned long long>(cat.groups.empty() ? 0 : cat.groups.front().len)));
     }
-    if (processes.is_root()) write_csv(out_dir + "/largest.csv", largest_group_table(std::move(largest), last.snap));
+    if (processes.is_root()) write_csv(out_dir + "/largest.csv", largest_group_table(std::move(largest), last));
     return 0;
   }));
 }

@@ -7,7 +7,8 @@
 #  - protogal-sim on the Evrard collapse (default N = 1e5, to t = 0.1: gravity and SPH),
 #    and through the collapse to t = 0.8 (EVRARD_COLLAPSE_T; 0 leaves it out), the run
 #    the issue's goal names, whose steps shorten to a hundredth of the first;
-#  - protogal-fof on a GADGET-style 4-piece set of 1.84e6 particles (clumps, gas attached);
+#  - protogal-fof on a GADGET-style 4-piece set of 2.2e6 particles (clumps of dark matter,
+#    gas attached), with its peak memory per particle on 1, 2 and 4 processes;
 #  - protogal-sim on the CDM sphere of the galaxy run (CDM_N particles, default 1e6, half gas
 #    and half dark matter, z = 30 with cooling, 5 top steps to a = 0.035), with the peak
 #    memory of each process in bytes per particle of the run (on two, to a checkpoint and
@@ -83,7 +84,18 @@ if [ "$collapse_t" != 0 ]; then
   sent
 fi
 /usr/bin/python3 "$root/tests/make_gadget_fixture.py" big --pieces 4 --gas --scale 80
-compare "protogal-fof 1.84e6 particles" "-o %s" protogal-fof -q big.0.hdf5 -P FoF:secondary_types=0
+fof_n=$(/usr/bin/python3 -c "import h5py; print(sum(int(n) for n in h5py.File('big.0.hdf5')['Header'].attrs['NumPart_Total']))")
+fof_run=(protogal-fof -q big.0.hdf5 -P FoF:secondary_types=0)
+compare "protogal-fof $fof_n particles" "-o %s" "${fof_run[@]}"
+fof_memory() {  # PROCESSES: prints the peaks in bytes per particle of the snapshot, rank by rank
+  rm -f memf.txt
+  mpirun --oversubscribe -np "$1" -x OMP_NUM_THREADS=1 /usr/bin/time -a -f "%M" -o memf.txt "$bin/${fof_run[0]}" \
+    "${fof_run[@]:1}" -o f_mem >/dev/null 2>&1
+  grep -E '^[0-9]+$' memf.txt | sort -g | awk -v n="$fof_n" '{printf "%s%.0f", (NR > 1 ? " + " : ""), $1 * 1024 / n}'
+}
+OMP_NUM_THREADS=2 /usr/bin/time -f "%M" -o memf1.txt "$bin/${fof_run[0]}" "${fof_run[@]:1}" -o f_mem >/dev/null 2>&1
+printf "  peak memory per particle of the snapshot: 1 process %.0f bytes; 2 processes %s; 4 processes %s\n" \
+  "$(awk -v n="$fof_n" '{print $1 * 1024 / n}' memf1.txt)" "$(fof_memory 2)" "$(fof_memory 4)"
 cdm_n=${CDM_N:-1000000}
 "$bin/protogal-ics" cdm-sphere -q -o cdm.hdf5 -P CDM:N_gas=$((cdm_n / 2)) -P CDM:N_dm=$((cdm_n / 2))
 cdm_run=(protogal-sim -q "$root/pipelines/galaxy/sim.yml" -P InitialConditions:file=cdm.hdf5 -P Cooling:model=primordial

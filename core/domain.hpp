@@ -95,7 +95,7 @@ std::vector<T> send_to_owners(std::vector<T> items, const std::vector<int>& dest
   const std::vector<size_t> place = places_by_destination(dest, processes.size(), counts);
   std::vector<T> by_destination(items.size());
   for (size_t i = 0; i < items.size(); ++i) by_destination[place[i]] = items[i];
-  items = {};
+  std::vector<T>().swap(items);  // (`items = {}` would keep its capacity)
   return processes.all_to_all(by_destination, counts, from);
 }
 

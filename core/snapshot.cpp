@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <type_traits>
+#include <utility>
 
 #include "error.hpp"
 #include "log.hpp"
@@ -34,32 +36,51 @@ void check_particles(const std::string& path, const ParticleStore& p) {
 }
 
 
-/// Fills the store from per-type data (types in order, gas first).
-void assemble(const std::array<TypeData, num_types>& data, const std::array<uint64_t, num_types>& total,
-              Snapshot& snap) {
-  const size_t n = std::accumulate(total.begin(), total.end(), uint64_t(0));
+/// Fills the store from per-type data (types in order, gas first), one array at a time:
+/// each array of the store is made when its columns are copied in, and each column is
+/// dropped as soon as it is, so the columns and the store are not held whole at once
+/// (together they were 1.7 times the store, the peak of a tool that reads a snapshot).
+/// The arrays that no file fills are made last.
+void assemble(std::array<TypeData, num_types>&& data, const std::array<uint64_t, num_types>& total, Snapshot& snap) {
+  const size_t n = std::accumulate(total.begin(), total.end(), uint64_t(0)), n_gas = total[type_gas];
   ParticleStore& p = snap.particles;
-  p.resize(n, total[type_gas]);
-  size_t i = 0;
-  for (int t = 0; t < num_types; ++t) {
-    const TypeData& d = data[t];
-    for (size_t k = 0; k < total[t]; ++k, ++i) {
-      p.type[i] = static_cast<uint8_t>(t);
-      p.id[i] = d.id[k];
-      p.mass[i] = d.mass[k];
-      p.pos[i] = Vec3(d.pos[3 * k], d.pos[3 * k + 1], d.pos[3 * k + 2]);
-      p.vel[i] = Vec3(d.vel[3 * k], d.vel[3 * k + 1], d.vel[3 * k + 2]);
-      if (d.has_pot) p.pot[i] = d.pot[k];
-      if (d.has_acc) p.acc[i] = Vec3(d.acc[3 * k], d.acc[3 * k + 1], d.acc[3 * k + 2]);
-      p.softening_class[i] = static_cast<uint8_t>(t);
-      if (t == type_gas) {
-        p.internal_energy[k] = d.u[k];
-        p.density[k] = d.rho.empty() ? 0.0 : d.rho[k];
-        p.smoothing_length[k] = d.hsml.empty() ? 0.0 : d.hsml[k];
-      }
-    }
+  p = ParticleStore{};
+  auto release = [](auto& column) { std::decay_t<decltype(column)>().swap(column); };
+  // copy(i, d, k, t) for store index i of row k of type t, type by type.
+  auto each_row = [&](auto&& copy) {
+    for (size_t t = 0, i = 0; t < size_t(num_types); ++t)
+      for (size_t k = 0; k < total[t]; ++k, ++i) copy(i, data[t], k, t);
+  };
+  auto vec3 = [](const std::vector<double>& v, size_t k) { return Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]); };
+  p.type.resize(n);
+  p.softening_class.resize(n);
+  each_row([&](size_t i, TypeData&, size_t, size_t t) { p.type[i] = p.softening_class[i] = uint8_t(t); });
+  p.id.resize(n);
+  each_row([&](size_t i, TypeData& d, size_t k, size_t) { p.id[i] = d.id[k]; });
+  for (TypeData& d : data) release(d.id);
+  p.mass.resize(n);
+  each_row([&](size_t i, TypeData& d, size_t k, size_t) { p.mass[i] = d.mass[k]; });
+  for (TypeData& d : data) release(d.mass);
+  p.pos.resize(n);
+  each_row([&](size_t i, TypeData& d, size_t k, size_t) { p.pos[i] = vec3(d.pos, k); });
+  for (TypeData& d : data) release(d.pos);
+  p.vel.resize(n);
+  each_row([&](size_t i, TypeData& d, size_t k, size_t) { p.vel[i] = vec3(d.vel, k); });
+  for (TypeData& d : data) release(d.vel);
+  p.pot.resize(n);
+  each_row([&](size_t i, TypeData& d, size_t k, size_t) { p.pot[i] = d.has_pot ? d.pot[k] : 0.0; });
+  for (TypeData& d : data) release(d.pot);
+  p.acc.resize(n);
+  each_row([&](size_t i, TypeData& d, size_t k, size_t) { p.acc[i] = d.has_acc ? vec3(d.acc, k) : Vec3::Zero(); });
+  for (TypeData& d : data) release(d.acc);
+  TypeData& gas = data[type_gas];
+  for (auto [store, column] : {std::pair{&p.internal_energy, &gas.u}, std::pair{&p.density, &gas.rho},
+                               std::pair{&p.smoothing_length, &gas.hsml}}) {
+    column->resize(n_gas, 0.0);  // a file without the field: zero
+    *store = std::move(*column);
   }
-  if (data[type_gas].has_ne) snap.electron_abundance = data[type_gas].ne;
+  if (gas.has_ne) snap.electron_abundance = std::move(gas.ne);
+  p.resize(n, n_gas);  // the rest, which no file fills: steps unset, derivatives zero
 }
 
 }  // namespace snapshot_detail

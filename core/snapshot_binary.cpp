@@ -227,7 +227,7 @@ Snapshot read_gadget_binary(const std::string& path) {
   }
   if (std::accumulate(total.begin(), total.end(), uint64_t(0)) == 0)
     throw InputError("'" + path + "': the snapshot holds no particles");
-  assemble(data, total, snap);
+  assemble(std::move(data), total, snap);
   check_particles(path, snap.particles);
   return snap;
 }

@@ -18,8 +18,8 @@ struct TypeData {
   bool has_pot = false, has_acc = false, has_ne = false;
 };
 
-/// Fills the store from per-type data (types in order, gas first).
-void assemble(const std::array<TypeData, num_types>& data, const std::array<uint64_t, num_types>& total,
+/// Fills the store from per-type data (types in order, gas first), dropping the data as it goes.
+void assemble(std::array<TypeData, num_types>&& data, const std::array<uint64_t, num_types>& total,
               Snapshot& snap);
 /// Validation shared by every format: finite masses, positions and velocities; unique IDs.
 void check_particles(const std::string& path, const ParticleStore& p);

@@ -254,7 +254,7 @@ Snapshot read_hdf5_snapshot(const std::string& path, const TypeRows* rows) {
   for (size_t k = 0; k < pieces.size(); ++k) read_piece(pieces[k], data, total, snap.header, k == 0, rows, seen);
   if (!rows && std::accumulate(total.begin(), total.end(), uint64_t(0)) == 0)
     throw InputError("'" + path + "': the snapshot holds no particles");
-  assemble(data, total, snap);
+  assemble(std::move(data), total, snap);
   if (snap.header.format == "SWIFT") swift_to_gadget(snap);
   check_particles(path, snap.particles);
   return snap;
