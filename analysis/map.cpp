@@ -104,22 +104,30 @@ std::vector<double> surface_density(const ParticleStore& p, const std::vector<ui
 
 std::vector<double> adaptive_smoothing(const ParticleStore& p, const std::vector<uint32_t>& which, double neighbours) {
   // The listed particles become the gas of a scratch store, so the simulator's own solver
-  // (with its safeguards) finds h with (4 pi/3)(2h)^3 rho = N m.
+  // (with its safeguards) finds h with (4 pi/3)(2h)^3 rho = N m. The store holds only the
+  // arrays sph_density reads and writes: a whole one took 163 bytes a particle beside the
+  // snapshot's store.
+  if (which.empty()) return {};
+  if (double(which.size()) < neighbours)
+    throw InputError("map: fewer particles than the smoothing neighbour number");
+  const size_t n = which.size();
   ParticleStore q;
-  q.resize(which.size(), which.size());
-  for (size_t k = 0; k < which.size(); ++k) {
-    q.type[k] = type_gas;
+  q.type.assign(n, type_gas);
+  q.id.resize(n);
+  q.mass.resize(n);
+  q.pos.resize(n);
+  for (size_t k = 0; k < n; ++k) {
     q.id[k] = k + 1;
     q.mass[k] = p.mass[which[k]];
     q.pos[k] = p.pos[which[k]];
   }
-  if (which.empty()) return {};
-  if (double(which.size()) < neighbours)
-    throw InputError("map: fewer particles than the smoothing neighbour number");
+  for (auto* written : {&q.density, &q.smoothing_length, &q.grad_h_omega, &q.velocity_divergence, &q.velocity_curl})
+    written->resize(n);
   SphDensityParams prm;
   prm.neighbours = neighbours;
+  const std::vector<uint8_t> one_class(n, 0);  // no softening: the tree only finds neighbours
   Octree tree;
-  tree.build(q.pos, q.mass, std::vector<double>(q.size(), 0.0), 8);
+  tree.build(q.pos, q.mass, one_class, {0.0}, 8);
   SphState now;
   now.resize(q.size());
   for (auto& v : now.v) v = Vec3::Zero();
@@ -128,7 +136,7 @@ std::vector<double> adaptive_smoothing(const ParticleStore& p, const std::vector
   // answer even for very clustered sets.
   {
     const auto& order = tree.order();
-    const size_t n = q.size(), half = size_t(neighbours / 2);
+    const size_t half = size_t(neighbours / 2);
     for (size_t k = 0; k < n; ++k) {
       const size_t b = k > half ? k - half : 0, e = std::min(n, b + 2 * half + 1);
       Vec3 lo = Vec3::Constant(HUGE_VAL), hi = Vec3::Constant(-HUGE_VAL);

@@ -68,7 +68,9 @@ double starting_smoothing_length(const ParticleStore& p, size_t n_gas, double ne
 /// current positions; sets density, smoothing_length, grad-h Omega, div v and |curl v|
 /// in the store and in `now`. `now.h` of other particles is used for their supports. On
 /// several processes `ghosts` is the tree of the other processes' gas near the targets,
-/// whose state follows p's gas in `now` (SphNeighbours); it is not changed.
+/// whose state follows p's gas in `now` (SphNeighbours); it is not changed. Of the store
+/// it reads only the types, positions and masses and writes only those five gas arrays
+/// (protogal-map runs it on a store of just these).
 HydroStats sph_density(ParticleStore& p, Octree& tree, const std::vector<uint32_t>& active_gas,
                        const SphDensityParams& prm, const Frame& frame, SphState& now,
                        const Octree* ghosts = nullptr);
