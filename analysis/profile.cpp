@@ -31,7 +31,7 @@ std::vector<ProfileBin> gas_radial_profile(const Snapshot& s, const Vec3& centre
     const int b = std::min(bins - 1, static_cast<int>((std::log(r) - lr0) / dl));
     const double m = p.mass[i], u = p.internal_energy[i], rho = p.density[i];
     const double vr = r > 0 ? p.vel[i].dot(d) / r : 0.0;
-    const double c = std::sqrt(gamma * (gamma - 1) * std::max(u, 0.0));
+    const double c = ideal_gas_sound_speed(gamma * (gamma - 1), u);
     ProfileBin& bin = out[b];
     bin.n++;
     mass[b] += m;

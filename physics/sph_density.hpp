@@ -9,7 +9,9 @@
 // Comoving frames: positions, h and rho are comoving, the velocities w = a^2 dx/dt, and
 // pairs use the physical relative velocity (w_i - w_j)/a + a H (x_i - x_j).
 #pragma once
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -42,6 +44,13 @@ struct SphState {
  private:
   std::array<std::vector<double>*, 3> scalars() { return {&u, &rho, &h}; }
 };
+
+/// c = sqrt(gamma P / rho) of an ideal gas of specific energy u (a negative u counts as 0),
+/// from gamma (gamma - 1), which loops hoist: the one expression of the sound speed, so that
+/// the SPH passes agree bit for bit.
+inline double ideal_gas_sound_speed(double gamma_gamma_minus_1, double u) {
+  return std::sqrt(gamma_gamma_minus_1 * std::max(u, 0.0));
+}
 
 struct HydroStats {
   uint64_t density_iterations = 0, neighbour_pairs = 0;

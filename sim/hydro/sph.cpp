@@ -65,12 +65,6 @@ void SphForceTerms::resize(size_t n, bool balsara_switch) {
   balsara.resize(balsara_switch ? n : 0);
 }
 
-namespace {
-/// c = sqrt(gamma P / rho) of an ideal gas, from gamma (gamma - 1) and u (negative u as 0);
-/// the one expression of the sound speed, so that the force pass and the terms agree bit for bit.
-inline double sound_speed(double gamma_gamma_minus_1, double u) { return std::sqrt(gamma_gamma_minus_1 * std::max(u, 0.0)); }
-}  // namespace
-
 void update_equation_of_state(const SphState& now, size_t first, size_t n, const double* divergence,
                               const double* curl, const double* omega, const HydroParams& prm, SphForceTerms& terms) {
   const double ggm1 = prm.gamma * (prm.gamma - 1);
@@ -81,7 +75,7 @@ void update_equation_of_state(const SphState& now, size_t first, size_t n, const
     terms.p_over_rho2[i] = pressure / (omega[k] * now.rho[i] * now.rho[i]);
     if (prm.balsara) {
       const double div = std::fabs(divergence[k]);
-      const double denom = div + curl[k] + 1e-4 * sound_speed(ggm1, now.u[i]) / std::max(now.h[i], 1e-300);
+      const double denom = div + curl[k] + 1e-4 * ideal_gas_sound_speed(ggm1, now.u[i]) / std::max(now.h[i], 1e-300);
       terms.balsara[i] = denom > 0 ? div / denom : 1.0;
     }
   }
@@ -175,7 +169,7 @@ HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::v
     const double hi_ = now.h[i], hinv_i = 1.0 / hi_, rhoi = now.rho[i];
     const double Hi2 = (Kernel::support * hi_) * (Kernel::support * hi_);
     const double Pi_rho2 = terms.p_over_rho2[i];
-    const double ci = sound_speed(ggm1, u[i]), bi = kBalsara ? terms.balsara[i] : 1.0;
+    const double ci = ideal_gas_sound_speed(ggm1, u[i]), bi = kBalsara ? terms.balsara[i] : 1.0;
     const double vix = now.v[i][0], viy = now.v[i][1], viz = now.v[i][2];
     const bool gather_vsig = prm.gather_signal_velocity;
     const double alpha = prm.alpha, beta = prm.beta, eta2 = prm.eta2;
@@ -193,7 +187,7 @@ HydroStats sph_forces(ParticleStore& p, const SphNeighbours& trees, const std::v
       const double vy = vfac * (viy - vel[3 * j + 1]) + hubble_flow * dy;
       const double vz = vfac * (viz - vel[3 * j + 2]) + hubble_flow * dz;
       const double vdotr = vx * dx + vy * dy + vz * dz;
-      const double cj = sound_speed(ggm1, u[j]);
+      const double cj = ideal_gas_sound_speed(ggm1, u[j]);
       // Viscosity only between approaching particles (mu = 0 otherwise).
       const double hbar = 0.5 * (hi_ + hsm[j]);
       const double mu = hbar * std::min(vdotr, 0.0) / (r2 + eta2 * hbar * hbar);
