@@ -22,7 +22,21 @@ Per process and force computation with every particle active, on R processes of 
 
 Efficiency E = T(N, 1) / (R T(N, R)). Prints the fits, the model against the measured times
 of 2 processes, and the predictions for 64 and 512 processes; never asserts.
-Usage: processes_model.py measured.csv [--bandwidth B/s] [--latency s]
+
+With --sph (the Evrard spheres of bench/processes_model.sh), the SPH passes of a run whose
+particles are all gas add, per process and computation,
+
+    T_sph(N, R) = t_sph N / R  +  x_h(N, R)  +  b_h(N, R) / B  +  6 (R - 1) lambda
+
+- t_sph: seconds per gas particle of the density and force passes, on one process; the
+  passes gather over each target's neighbours, own or ghost, so a split adds no pairs;
+- x_h: CPU seconds of the halo exchange's own work (the own gas near the others' boxes, the
+  records, the ghosts' tree), fitted as h1 n^(2/3) + h2 (R - 1);
+- b_h: bytes the halo sends (boxes to every other process, ghosts, bins), fitted as
+  eta_s n^(2/3) + eta_r (R - 1);
+- 6 exchanges with R - 1 partners: the boxes and the ghosts of the density and of the force
+  pass, and the limiter's bins both ways.
+Usage: processes_model.py measured.csv [--sph measured_sph.csv] [--bandwidth B/s] [--latency s]
 """
 import argparse
 import csv
@@ -37,11 +51,9 @@ def main():
     ap.add_argument("--bandwidth", type=float, default=3e9,
                     help="bytes per second per process (default 3e9: a 100 Gb/s link shared by 4 processes)")
     ap.add_argument("--latency", type=float, default=2e-6, help="seconds per message (default 2e-6)")
+    ap.add_argument("--sph", help="the Evrard spheres' table: the SPH halo's terms")
     a = ap.parse_args()
-    rows = []
-    with open(a.table) as f:
-        for r in csv.DictReader(f):
-            rows.append({k: float(v) for k, v in r.items()})
+    rows = read_table(a.table)
     sizes = sorted({r["N"] for r in rows})
     one = {r["N"]: r for r in rows if r["R"] == 1}
     several = [r for r in rows if r["R"] > 1]
@@ -65,7 +77,7 @@ def main():
     Ab = np.array([[n_of(r) ** (2 / 3), r["R"] - 1] for r in several])
     beta, *_ = np.linalg.lstsq(Ab, b, rcond=None)
 
-    x = np.array([r["exchange_cpu_s"] / r["R"] / r["computations"] for r in several])
+    x = np.array([r["exchange_cpu_s"] / r["computations"] for r in several])
     Ax = np.array([[n_of(r) * (r["R"] - 1), r["R"] - 1] for r in several])
     k, *_ = np.linalg.lstsq(Ax, x, rcond=None)
 
@@ -119,6 +131,91 @@ def main():
                 n_total, R, n_total / R, c, exchange_cpu(n_total, R), m, efficiency(n_total, R)))
         below = next((R for R in (2 ** k for k in range(1, 17)) if efficiency(n_total, R) < 0.8), None)
         print("  N = %.3g: efficiency falls below 0.8 at R = %s" % (n_total, below if below else "> 65536"))
+    if a.sph:
+        sph_model(read_table(a.sph), T, a)
+
+
+def read_table(path):
+    with open(path) as f:
+        return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def least_squares(rows, columns, value):
+    """The fit of value(r) to the columns(r) terms, and its rms residual over the mean."""
+    A = np.array([columns(r) for r in rows])
+    y = np.array([value(r) for r in rows])
+    c, *_ = np.linalg.lstsq(A, y, rcond=None)
+    return c, float(np.sqrt(np.mean((A @ c - y) ** 2)) / np.mean(y))
+
+
+def sph_model(rows, T_gravity, a):
+    """The SPH halo's terms, and the predictions for runs whose particles are all gas."""
+    sizes = sorted({r["N"] for r in rows})
+    one = {r["N"]: r for r in rows if r["R"] == 1}
+    several = [r for r in rows if r["R"] > 1]
+    per = lambda r, key: r[key] / r["R"] / r["computations"]  # per process and computation
+    n_of = lambda r: r["N"] / r["R"]
+    t_per = {n: one[n]["sph_s"] / one[n]["computations"] / n for n in sizes}
+    t_sph = float(np.mean(list(t_per.values())))
+    surface = lambda r: [n_of(r) ** (2 / 3), r["R"] - 1]
+    eta, eta_rms = least_squares(several, surface, lambda r: per(r, "sph_bytes_sent"))
+    # The CPU column is already the mean over processes.
+    h, h_rms = least_squares(several, surface, lambda r: r["sph_exchange_cpu_s"] / r["computations"])
+    gamma, gamma_rms = least_squares(several, lambda r: [n_of(r) ** (2 / 3)], lambda r: per(r, "ghosts_received"))
+
+    def halo(n_total, R):
+        if R == 1:
+            return 0.0, 0.0
+        n = n_total / R
+        x = max(0.0, h[0] * n ** (2 / 3) + h[1] * (R - 1))
+        b = max(0.0, eta[0] * n ** (2 / 3) + eta[1] * (R - 1))
+        return x, b
+
+    def T(n_total, R):
+        x, b = halo(n_total, R)
+        return t_sph * n_total / R + x, b / a.bandwidth + 6 * (R - 1) * a.latency
+
+    print()
+    print("SPH halo, measured per process and computation (Evrard spheres, every particle gas and active):")
+    print("  N        R   halo bytes   ghosts   ghosts/own   halo exchange CPU s   communication s")
+    for r in several:
+        print("  %-8.3g %-3d %-12.3g %-8.3g %-12.3f %-21.3g %.3g" % (
+            r["N"], r["R"], per(r, "sph_bytes_sent"), per(r, "ghosts_received"),
+            per(r, "ghosts_received") / n_of(r) / 2,  # per exchange: two a computation, density and forces
+            r["sph_exchange_cpu_s"] / r["computations"], r["communication_s"] / r["computations"]))
+    print("fits: t_sph = %.3g s per gas particle (%s)" % (
+        t_sph, ", ".join("%.3g at N = %.3g" % (t_per[n], n) for n in sizes)))
+    print("      halo bytes b_h = %.3g n^(2/3) + %.3g (R - 1) (residual rms %.2g of the mean)" % (eta[0], eta[1], eta_rms))
+    print("      ghosts = %.3g n^(2/3) per computation (residual rms %.2g of the mean)" % (gamma[0], gamma_rms))
+    print("      halo exchange CPU x_h = %.3g n^(2/3) + %.3g (R - 1) s (residual rms %.2g of the mean)" % (
+        h[0], h[1], h_rms))
+    for r in several:
+        if r["R"] == 2:
+            c, m = T(r["N"], 2)
+            print("check, 2 processes, N = %.3g: model %.3f s of SPH per computation (network as assumed), "
+                  "measured %.3f s (rank 0's SPH passes)" % (r["N"], c + m, r["sph_s"] / r["computations"]))
+    print("predicted for runs of gas only (gravity and SPH; bandwidth %.3g B/s per process, latency %.3g s):" % (
+        a.bandwidth, a.latency))
+    print("  N        R     particles/process  compute s  halo exchange s  network s  efficiency  without SPH")
+
+    def both(n_total, R):
+        cg, mg = T_gravity(n_total, R)
+        cs, ms = T(n_total, R)
+        return cg + cs, mg + ms
+
+    def efficiency(n_total, R, model):
+        c1, m1 = model(n_total, 1)
+        c, m = model(n_total, R)
+        return (c1 + m1) / (R * (c + m))
+
+    for n_total in (1e6, 1e7, 1e8):
+        for R in (2, 8, 64, 512):
+            c, m = both(n_total, R)
+            print("  %-8.3g %-5d %-18.3g %-10.3g %-16.3g %-10.3g %-11.2f %.2f" % (
+                n_total, R, n_total / R, c, halo(n_total, R)[0], m, efficiency(n_total, R, both),
+                efficiency(n_total, R, T_gravity)))
+        below = next((R for R in (2 ** k for k in range(1, 17)) if efficiency(n_total, R, both) < 0.8), None)
+        print("  N = %.3g, gas: efficiency falls below 0.8 at R = %s" % (n_total, below if below else "> 65536"))
 
 
 if __name__ == "__main__":

@@ -11,28 +11,49 @@
 # seconds of the exchange's own work. The time per interaction comes from the one-process run. Prints the measured table, then the model.
 # STEP (default 0.01) is the constant step: the particles drift across the domains' boundaries
 # between cuts, which adds work (docs/scaling.md); STEP=1e-6 measures the split without it.
-# Usage: [STEP=...] bench/processes_model.sh [N1] [N2] [MAX_PROCESSES]
+# The SPH halo's terms come from Evrard spheres of G1 and G2 gas particles (default 10^5 and
+# 10^6; self-gravitating, a constant step, every particle active) on the same processes: the
+# bytes the halo sends, the ghosts it copies and the CPU seconds of its exchange, and the SPH
+# passes' time per particle on one process.
+# Usage: [STEP=...] bench/processes_model.sh [N1] [N2] [MAX_PROCESSES] [G1] [G2]
 source "$(dirname "$0")/lib.sh"
 n1=${1:-250000}
 n2=${2:-1000000}
 max_r=${3:-16}
+g1=${4:-100000}
+g2=${5:-1000000}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
 computations=3  # the first forces and two steps
 step=${STEP:-0.01}
+# Two steps of STEP with every particle active on R processes: run_steps R PARAMS.yml ICS DIR [-P ...]
+run_steps() {
+  local r=$1 yml=$2 ics=$3 dir=$4
+  shift 4
+  mpirun --oversubscribe -np "$r" "$bin/protogal-sim" -q "$yml" -P InitialConditions:file="$ics" \
+    -P TimeIntegration:individual_steps=false -P TimeIntegration:max_step="$step" \
+    -P TimeIntegration:time_end="$(awk -v s="$step" 'BEGIN {print 2 * s}')" -P Output:delta_time=1 \
+    -P Output:directory="$dir" "$@" > /dev/null
+}
+processes=$(for r in 1 2 4 8 16; do [ "$r" -gt "$max_r" ] || echo "$r"; done)
 echo "N,R,computations,gravity_walk_s,communication_s,bytes_sent,imported_particles,interactions,exchange_cpu_s" > measured.csv
 for n in "$n1" "$n2"; do
   "$bin/protogal-ics" king -q -o "king_$n.hdf5" -P King:N="$n"
-  for r in 1 2 4 8 16; do
-    [ "$r" -le "$max_r" ] || continue
-    mpirun --oversubscribe -np "$r" "$bin/protogal-sim" -q "$root/pipelines/king/sim.yml" \
-      -P InitialConditions:file="king_$n.hdf5" -P Gravity:theta=0.5 -P TimeIntegration:individual_steps=false \
-      -P TimeIntegration:max_step="$step" -P TimeIntegration:time_end="$(awk -v s="$step" 'BEGIN {print 2 * s}')" \
-      -P Output:delta_time=1 \
-      -P Output:directory="run_${n}_$r" > /dev/null
+  for r in $processes; do
+    run_steps "$r" "$root/pipelines/king/sim.yml" "king_$n.hdf5" "run_${n}_$r" -P Gravity:theta=0.5
     t=run_${n}_$r/timing.csv
     interactions=$(sed -n 's/^# interactions[^:]*: //p' "$t")
     echo "$n,$r,$computations,$(col "$t" gravity_walk_s),$(col "$t" communication_s),$(col "$t" bytes_sent),$(col "$t" imported_particles),$interactions,$(col "$t" gravity_exchange_cpu_s)" >> measured.csv
   done
 done
-cat measured.csv
-/usr/bin/python3 "$root/bench/processes_model.py" measured.csv
+echo "N,R,computations,sph_s,communication_s,sph_bytes_sent,ghosts_received,sph_exchange_cpu_s" > measured_sph.csv
+for n in "$g1" "$g2"; do
+  "$bin/protogal-ics" evrard -q -o "evrard_$n.hdf5" -P Evrard:N="$n"
+  for r in $processes; do
+    run_steps "$r" "$root/pipelines/evrard/sim.yml" "evrard_$n.hdf5" "gas_${n}_$r"
+    t=gas_${n}_$r/timing.csv
+    sph=$(awk -v a="$(col "$t" sph_density_s)" -v b="$(col "$t" sph_force_s)" 'BEGIN {print a + b}')
+    echo "$n,$r,$(( $(col "$t" steps) + 1 )),$sph,$(col "$t" communication_s),$(col "$t" sph_bytes_sent),$(col "$t" ghosts_received),$(col "$t" sph_exchange_cpu_s)" >> measured_sph.csv
+  done
+done
+cat measured.csv measured_sph.csv
+/usr/bin/python3 "$root/bench/processes_model.py" measured.csv --sph measured_sph.csv

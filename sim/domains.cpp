@@ -425,11 +425,9 @@ HydroStats Simulation::density_on_processes(const std::vector<uint32_t>& gas) {
 
 void Simulation::forces_on_processes(const std::vector<uint32_t>& gas) {
   ParticleStore& p = snap_.particles;
-  const uint64_t before = halo_.bytes_sent();
   const std::vector<GasTargetBox> boxes =
       gas_target_boxes(p, tree_, gas, halo_box_particles(p.size()), 1.0, [&](uint32_t i) { return now_.h[i]; });
   halo_.exchange(p, now_, tree_, boxes, true, processes_);
-  bytes_sent_ += halo_.bytes_sent() - before;
   const size_t own = halo_.own();
   SphForceTerms terms;
   terms.resize(halo_.size(), hydro_.balsara);

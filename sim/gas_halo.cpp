@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <numeric>
 
+#include "clock.hpp"
+#include "periodic.hpp"
+
 namespace protogal {
 
 namespace {
@@ -14,6 +17,7 @@ struct GhostRecord {
   double pos[3], mass, v[3];
   double u, rho, h, omega, divergence, curl;
 };
+static_assert(sizeof(GhostRecord) == 112, "tests/mpi_gas.sh counts the halo's bytes with it");
 
 GhostRecord ghost_record(const ParticleStore& p, const SphState& state, uint32_t j) {
   GhostRecord g{};
@@ -32,6 +36,53 @@ GhostRecord ghost_record(const ParticleStore& p, const SphState& state, uint32_t
   return g;
 }
 
+/// Where a process's gas lies and how far its kernels reach: its tree's root box (every
+/// particle inside it) and the largest support of its gas. The root is the first node any
+/// SPH walk over that tree tests, so a box that fails the root's test finds none of its gas.
+struct GasExtent {
+  double lo[3], hi[3];
+  double support;
+  uint8_t has_gas;
+};
+
+GasExtent gas_extent(const Octree& tree) {
+  GasExtent e{{0, 0, 0}, {0, 0, 0}, 0, 0};
+  if (tree.nodes().empty() || !tree.nodes()[0].walk.has_sph) return e;
+  const OctreeNode& root = tree.nodes()[0];
+  for (int d = 0; d < 3; ++d) {
+    e.lo[d] = root.walk.lo[d];
+    e.hi[d] = root.walk.hi[d];
+  }
+  e.support = root.max_sph_support;
+  e.has_gas = 1;
+  return e;
+}
+
+/// Whether the walks over another process's tree (of gas in `e`) for box `b` can find any of
+/// its gas: the walk's first test, made on its root, in both its direct and (with a period)
+/// nearest-image forms and on the root widened by 10^-9 of the coordinates, so that it errs
+/// only towards true: a box it refuses would have found nothing.
+bool box_may_reach(const GasTargetBox& b, const GasExtent& e, bool symmetric, double period) {
+  if (!e.has_gas) return false;
+  double scale = period;
+  for (int d = 0; d < 3; ++d)
+    scale = std::max({scale, std::fabs(b.lo[d]), std::fabs(b.hi[d]), std::fabs(e.lo[d]), std::fabs(e.hi[d])});
+  const double slack = 1e-9 * scale;
+  double gap2 = 0;
+  for (int d = 0; d < 3; ++d) {
+    const double lo = e.lo[d] - slack, hi = e.hi[d] + slack;
+    double g = std::max({0.0, lo - b.hi[d], b.lo[d] - hi});
+    if (period > 0) {
+      const double across = std::fabs(nearest_image(0.5 * (lo + hi) - 0.5 * (b.lo[d] + b.hi[d]), period)) -
+                            0.5 * (hi - lo) - 0.5 * (b.hi[d] - b.lo[d]);
+      g = std::min(g, std::max(0.0, across));
+    }
+    gap2 += g * g;
+  }
+  const double reach = symmetric ? std::max(b.radius, e.support) : b.radius;
+  return gap2 < reach * reach;
+}
+
 struct BinRecord {
   int64_t step_end;
   int8_t bin;
@@ -46,6 +97,7 @@ struct WantedBin {
 
 void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree,
                        const std::vector<GasTargetBox>& mine, bool symmetric, const ProcessGroup& processes) {
+  double cpu_start = process_cpu_seconds();
   const size_t ng = p.count(type_gas);
   state.resize(ng);  // the ghosts of the last halo off
   const int R = processes.size(), me = processes.rank();
@@ -53,8 +105,20 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
   for (size_t i = 0; i < ng; ++i) support[i] = CubicSplineKernel::support * state.h[i];
   own_tree.set_sph_support(support, ng);
 
+  // Each box goes only to the processes whose gas it may reach: sent to every other, the
+  // boxes' bytes and the walks they start grew as R - 1 (docs/scaling.md, the SPH halo).
+  const std::vector<GasExtent> extents = processes.all_gather(std::vector<GasExtent>{gas_extent(own_tree)});
+  std::vector<std::vector<GasTargetBox>> boxes_to(static_cast<size_t>(R));
+  for (int r = 0; r < R; ++r)
+    if (r != me)
+      for (const GasTargetBox& b : mine)
+        if (box_may_reach(b, extents[size_t(r)], symmetric, own_tree.period())) boxes_to[size_t(r)].push_back(b);
+  counts_.bytes_sent += sizeof(GasExtent) * uint64_t(R - 1);
+  for (const auto& list : boxes_to) counts_.bytes_sent += list.size() * sizeof(GasTargetBox);
+  counts_.exchange_cpu_seconds += process_cpu_seconds() - cpu_start;
   std::vector<size_t> counts;
-  const std::vector<GasTargetBox> boxes = processes.all_gather(mine, &counts);
+  const std::vector<GasTargetBox> boxes = processes.all_to_all(boxes_to, &counts);
+  cpu_start = process_cpu_seconds();
   std::vector<int> box_rank;
   for (int r = 0; r < R; ++r) box_rank.insert(box_rank.end(), counts[size_t(r)], r);
   // Each other process's box: this process's gas within its radius (or its own support).
@@ -95,10 +159,13 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
   out.reserve(std::accumulate(send_counts.begin(), send_counts.end(), size_t(0)));
   for (const auto& list : sent_)
     for (uint32_t j : list) out.push_back(ghost_record(p, state, j));
-  bytes_sent_ += out.size() * sizeof(GhostRecord);
+  counts_.bytes_sent += out.size() * sizeof(GhostRecord);
+  counts_.exchange_cpu_seconds += process_cpu_seconds() - cpu_start;
   std::vector<size_t> from;
   const std::vector<GhostRecord> got = processes.all_to_all(out, send_counts, &from);
   std::vector<GhostRecord>().swap(out);
+  counts_.ghosts_received += got.size();
+  cpu_start = process_cpu_seconds();
 
   own_ = ng;
   const size_t n_ghosts = got.size(), n = ng + n_ghosts;
@@ -137,12 +204,14 @@ void GasHalo::exchange(const ParticleStore& p, SphState& state, Octree& own_tree
   // process at the peak of the 10^7 sphere on 2 processes.
   tree = Octree{};
   tree.set_period(own_tree.period());  // ghosts are found at their images near the targets, as own gas is
-  if (n_ghosts == 0) return;
-  // Leaves as large as the own tree's; the tree reads the positions and masses kept here.
-  tree.build(pos, mass, std::vector<double>(n_ghosts, 0.0), own_tree.leaf_size());
-  std::vector<double> ghost_support(n_ghosts);
-  for (size_t g = 0; g < n_ghosts; ++g) ghost_support[g] = CubicSplineKernel::support * state.h[ng + g];
-  tree.set_sph_support(ghost_support, n_ghosts);
+  if (n_ghosts > 0) {
+    // Leaves as large as the own tree's; the tree reads the positions and masses kept here.
+    tree.build(pos, mass, std::vector<double>(n_ghosts, 0.0), own_tree.leaf_size());
+    std::vector<double> ghost_support(n_ghosts);
+    for (size_t g = 0; g < n_ghosts; ++g) ghost_support[g] = CubicSplineKernel::support * state.h[ng + g];
+    tree.set_sph_support(ghost_support, n_ghosts);
+  }
+  counts_.exchange_cpu_seconds += process_cpu_seconds() - cpu_start;
 }
 
 void GasHalo::bins_of_ghosts(const std::vector<int8_t>& time_bin, const std::vector<int64_t>& step_end,
@@ -151,6 +220,7 @@ void GasHalo::bins_of_ghosts(const std::vector<int8_t>& time_bin, const std::vec
   std::vector<std::vector<BinRecord>> out(sent_.size());
   for (size_t r = 0; r < sent_.size(); ++r)
     for (uint32_t j : sent_[r]) out[r].push_back({step_end[j], time_bin[j]});
+  for (const auto& list : out) counts_.bytes_sent += list.size() * sizeof(BinRecord);
   const std::vector<BinRecord> got = processes.all_to_all(out);
   halo_bin.assign(time_bin.begin(), time_bin.begin() + long(own_));
   halo_end.assign(step_end.begin(), step_end.begin() + long(own_));
@@ -165,6 +235,7 @@ std::vector<std::pair<uint32_t, int8_t>> GasHalo::to_owners(const std::vector<st
   std::vector<std::vector<WantedBin>> out(size_t(processes.size()));
   for (const auto& [h, bin] : wanted)
     out[size_t(ghost_owner_[h - own_])].push_back({ghost_index_[h - own_], bin});
+  counts_.bytes_sent += wanted.size() * sizeof(WantedBin);
   std::vector<std::pair<uint32_t, int8_t>> mine;
   for (const WantedBin& w : processes.all_to_all(out)) mine.emplace_back(w.index, w.bin);
   return mine;

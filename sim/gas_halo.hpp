@@ -57,13 +57,20 @@ class GasHalo {
   size_t size() const { return own_ + ghost_index_.size(); }
   /// Where the SPH passes find neighbours: the own tree (over p) and the ghosts'.
   SphNeighbours neighbours(const Octree& own_tree) const { return {own_tree, &tree, uint32_t(own_)}; }
-  uint64_t bytes_sent() const { return bytes_sent_; }
+  /// What this process's exchanges of the halo cost so far (this run, not checkpointed):
+  /// the scaling model's SPH terms (bench/processes_model.py).
+  struct Counts {
+    uint64_t bytes_sent = 0;          ///< the boxes, ghost records, bins and wanted bins it sent
+    uint64_t ghosts_received = 0;     ///< ghost records it received, all exchanges
+    double exchange_cpu_seconds = 0;  ///< CPU seconds of the exchange's own work, the calls to the others left out
+  };
+  const Counts& counts() const { return counts_; }
   /// Frees the ghosts (their tree, state terms and lists) until the next exchange; the
-  /// count of bytes sent is kept.
+  /// counts are kept.
   void release() {
-    const uint64_t sent = bytes_sent_;
+    const Counts kept = counts_;
     *this = GasHalo{};
-    bytes_sent_ = sent;
+    counts_ = kept;
   }
 
   /// The bins of the ghosts from their owners (`time_bin`, `step_end` of this process's gas
@@ -78,7 +85,7 @@ class GasHalo {
 
  private:
   size_t own_ = 0;
-  uint64_t bytes_sent_ = 0;
+  Counts counts_;
   std::vector<std::vector<uint32_t>> sent_;   ///< per process, the own gas sent, in order
   std::vector<uint32_t> ghost_index_;         ///< each ghost's index on its owner
   std::vector<int32_t> ghost_owner_;

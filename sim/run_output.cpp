@@ -67,16 +67,19 @@ void RunOutputs::timing(const Timers& tm, double wall, double cpu, const RunCoun
                 "imported_particles: the particles of other processes' trees that gravity's walks imported, all processes and steps; "
                 "gravity_exchange_cpu_s: CPU seconds of gravity's exchange work (the groups' boxes, imports cut out for "
                 "others), the mean over processes; merge_rounds: the rounds of exchanges in which the processes paired the gas "
-                "that may merge (0 on one process)",
+                "that may merge (0 on one process); sph_bytes_sent: the part of bytes_sent that the SPH halo sent (boxes, "
+                "ghosts, bins); ghosts_received: the other processes' gas copied into the halos, all processes and "
+                "exchanges; sph_exchange_cpu_s: CPU seconds of the halo exchange's own work (the gas near the others' "
+                "boxes, the ghosts' tree), the mean over processes",
                 log::format("interactions (gravity's, all processes): %llu", static_cast<unsigned long long>(n.interactions))};
   t.columns = {"wall_s", "cpu_s", "tree_s", "gravity_walk_s", "sph_density_s", "sph_force_s", "integrate_s",
                "statistics_s", "io_s", "steps", "woken", "merging_s", "merges", "kicks_cooling_s", "processes",
                "bytes_sent", "rebalances", "communication_s", "imported_particles", "gravity_exchange_cpu_s",
-               "crossers_sent", "domains_s", "merge_rounds"};
+               "crossers_sent", "domains_s", "merge_rounds", "sph_bytes_sent", "ghosts_received", "sph_exchange_cpu_s"};
   t.rows = {{wall, cpu, tm.tree, tm.walk, tm.density, tm.hydro, tm.integrate, tm.stats, tm.io, double(n.steps),
              double(n.woken), tm.merging, double(n.merges), tm.kicks, double(n.processes), double(n.bytes_sent), double(n.rebalances),
              n.communication, double(n.imported_particles), n.exchange_cpu, double(n.crossers_sent), tm.domains,
-             double(n.merge_rounds)}};
+             double(n.merge_rounds), double(n.sph_bytes_sent), double(n.ghosts_received), n.sph_exchange_cpu}};
   write_csv(dir_ + "/timing.csv", t);
   log::info(log::format("wall %.2f s, cpu %.2f s: tree %.1f%%, gravity walk %.1f%%, SPH density %.1f%%, "
                         "SPH forces %.1f%%, integration %.1f%% (kicks and cooling %.1f%%), merging %.1f%%, I/O %.1f%%",

@@ -34,6 +34,9 @@ struct RunCounts {
   double exchange_cpu = 0;  ///< ... and the mean over processes of gravity's exchange_cpu_seconds
   uint64_t crossers_sent = 0;  ///< ... particles sent to the owner of the domain they drifted into
   uint64_t merge_rounds = 0;   ///< ... the rounds of exchanges in which merging paired the gas
+  uint64_t sph_bytes_sent = 0;   ///< ... of bytes_sent, what the SPH halo sent (GasHalo::Counts)
+  uint64_t ghosts_received = 0;  ///< ... the other processes' gas copied into the halos, all processes and exchanges
+  double sph_exchange_cpu = 0;   ///< ... the mean over processes of the halo exchange's CPU seconds
 };
 
 class RunOutputs {

@@ -523,22 +523,25 @@ int Simulation::stop_on_fault() {
 }
 
 RunCounts Simulation::counts() const {
-  const auto nanoseconds = uint64_t(1e9 * processes_.communication_seconds());
-  const double communication = 1e-9 * double(processes_.sum(nanoseconds)) / processes_.size();
-  const double exchange_cpu =
-      1e-9 * double(processes_.sum(uint64_t(1e9 * exchange_cpu_seconds_))) / processes_.size();
+  auto mean_seconds = [&](double s) { return 1e-9 * double(processes_.sum(uint64_t(1e9 * s))) / processes_.size(); };
+  const double communication = mean_seconds(processes_.communication_seconds());
+  const GasHalo::Counts& halo = halo_.counts();
+  const uint64_t sph_bytes = processes_.sum(halo.bytes_sent);
   return {st_.step,
           woken_,
           st_.merges,
           processes_.sum(interactions_),
           processes_.size(),
-          processes_.sum(bytes_sent_),
+          processes_.sum(bytes_sent_) + sph_bytes,
           rebalances_,
           communication,
           processes_.sum(imported_particles_),
-          exchange_cpu,
+          mean_seconds(exchange_cpu_seconds_),
           crossers_sent_,
-          merge_rounds_};
+          merge_rounds_,
+          sph_bytes,
+          processes_.sum(halo.ghosts_received),
+          mean_seconds(halo.exchange_cpu_seconds)};
 }
 
 int Simulation::run() {

@@ -272,7 +272,7 @@ class Simulation {
   int64_t stop_after_steps_ = 0;
   double wall_start_ = 0, cpu_start_ = 0, last_checkpoint_wall_ = 0;
   uint64_t interactions_ = 0;
-  uint64_t bytes_sent_ = 0;  ///< this process's gravity exchange so far (this run, not checkpointed)
+  uint64_t bytes_sent_ = 0;  ///< what this process's gravity exchange sent so far (this run, not checkpointed); the halo counts its own
   uint64_t imported_particles_ = 0;  ///< ... the other processes' particles its gravity walks imported
   double exchange_cpu_seconds_ = 0;  ///< ... and the CPU seconds of gravity's exchange work
   size_t last_active_ = 0;

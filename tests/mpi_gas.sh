@@ -63,6 +63,17 @@ for d in ("blast2", "blast4"):
           f"({worst:.1e}), {woken:.0f} particles woken by the limiter as on one process", worst <= 1e-12 and
           woken == woken1 and woken > 100)
 
+# The halo's counts: nothing on one process; on several, what its exchanges sent is part of bytes_sent
+# and at least a record of 112 bytes (GhostRecord) for each ghost received.
+t1 = table("blast1", "timing.csv")
+ok = t1["sph_bytes_sent"][0] == 0 and t1["ghosts_received"][0] == 0
+for d in ("blast2", "blast4", "np4"):  # the blast without gravity: the halo sends everything
+    t = table(d, "timing.csv")
+    sph, ghosts, total = t["sph_bytes_sent"][0], t["ghosts_received"][0], t["bytes_sent"][0]
+    print(f"     ({d}: {ghosts:.0f} ghosts received, the halo sent {sph:.3g} of {total:.3g} bytes)")
+    ok = ok and ghosts > 0 and 112 * ghosts <= sph and (sph == total if d.startswith("blast") else sph < total)
+check("the SPH halo's bytes and ghosts in timing.csv: none on one process, on 2 and 4 part of bytes_sent", ok)
+
 pairs1 = sorted(zip(table("merge1", "merges.csv")["survivor_id"], table("merge1", "merges.csv")["absorbed_id"]))
 for d in ("merge2", "merge4"):
     m = table(d, "merges.csv")
