@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 
 #include "clock.hpp"
 #include "error.hpp"
@@ -751,13 +752,10 @@ bool closed_for_box(const WalkNode& w, const ImportBox& b, float theta2, float G
   return accept && (newtonian || (one_support && gap2 > 0));
 }
 
-/// The part of this process's tree that groups in `boxes` can open (their locally essential
-/// tree): every node all of whose ancestors some box opens, in the tree's order, and the
-/// particles of the leaves some box opens; appended to `nodes_out` and `particles_out`, its
-/// indices counted from where it starts in them.
-void extract_import(const Octree& tree, const ImportBox* boxes, size_t n_boxes, float theta2, float GoverAlpha,
-                    const Periodic& per, std::vector<ImportedNode>& nodes_out,
-                    std::vector<ImportedParticle>& particles_out) {
+/// The nodes of this process's tree that groups in `boxes` open, in the tree's order: those
+/// that some box opens and all of whose ancestors it opened.
+std::vector<uint32_t> nodes_opened(const Octree& tree, const ImportBox* boxes, size_t n_boxes, float theta2,
+                                   float GoverAlpha, const Periodic& per) {
   const auto& nodes = tree.nodes();
   const uint32_t nn = static_cast<uint32_t>(nodes.size());
   auto walk = [&](uint32_t i) -> const WalkNode& { return nodes[i].walk; };
@@ -778,29 +776,60 @@ void extract_import(const Octree& tree, const ImportBox* boxes, size_t n_boxes, 
 #pragma omp critical
     for (uint32_t i = 0; i < nn; ++i) open[i] |= mine[i];
   }
+  std::vector<uint32_t> opened;
+  for (uint32_t i = 0; i < nn; ++i)
+    if (open[i]) opened.push_back(i);
+  return opened;
+}
+
+/// The part of this process's tree that another process's groups can open (their locally
+/// essential tree), given the nodes they open: every node all of whose ancestors they open,
+/// in the tree's order (`nodes`), and the particles of the leaves they open.
+struct TreeImport {
+  std::vector<uint32_t> opened, nodes;
+  size_t particles = 0;
+};
+
+TreeImport tree_import(const Octree& tree, std::vector<uint32_t> opened) {
+  TreeImport im;
+  im.opened = std::move(opened);
+  const auto& nodes = tree.nodes();
+  const uint32_t nn = static_cast<uint32_t>(nodes.size());
   // A node's subtree ends where its skip points; that node is a later sibling of it or of an
   // ancestor, so it is taken whenever the node is.
-  auto next = [&](uint32_t i) { return open[i] && !walk(i).leaf ? i + 1 : walk(i).skip; };
-  size_t n_nodes = 0, n_particles = 0;  // counted first, so that the arrays never grow by copying
-  for (uint32_t i = 0; i < nn; i = next(i)) {
-    ++n_nodes;
-    if (open[i] && walk(i).leaf) n_particles += walk(i).count;
+  for (uint32_t i = 0, p = 0; i < nn;) {
+    while (p < im.opened.size() && im.opened[p] < i) ++p;
+    const bool open = p < im.opened.size() && im.opened[p] == i;
+    im.nodes.push_back(i);
+    if (open && nodes[i].walk.leaf) im.particles += nodes[i].walk.count;
+    i = open && !nodes[i].walk.leaf ? i + 1 : nodes[i].walk.skip;
   }
-  const size_t node_base = nodes_out.size(), particle_base = particles_out.size();
-  nodes_out.reserve(node_base + n_nodes);
-  particles_out.reserve(particle_base + n_particles);
-  std::vector<uint32_t> renumbered(nn + 1, 0);
-  for (uint32_t i = 0; i < nn; i = next(i)) {
-    renumbered[i] = static_cast<uint32_t>(nodes_out.size() - node_base);
-    const OctreeNode& nd = nodes[i];
+  return im;
+}
+
+/// Appends an import to `nodes_out` and `particles_out`, its indices counted from where it
+/// starts in them.
+void write_import(const Octree& tree, const TreeImport& im, std::vector<ImportedNode>& nodes_out,
+                  std::vector<ImportedParticle>& particles_out) {
+  const size_t particle_base = particles_out.size();
+  // A skip points past the subtree to a node the import holds, or past the tree's end.
+  auto renumbered = [&](uint32_t i) {
+    return static_cast<uint32_t>(std::lower_bound(im.nodes.begin(), im.nodes.end(), i) - im.nodes.begin());
+  };
+  size_t p = 0;
+  for (uint32_t i : im.nodes) {
+    while (p < im.opened.size() && im.opened[p] < i) ++p;
+    const bool open = p < im.opened.size() && im.opened[p] == i;
+    const OctreeNode& nd = tree.nodes()[i];
     ImportedNode& out = nodes_out.emplace_back();
     out.walk = nd.walk;
+    out.walk.skip = renumbered(nd.walk.skip);
     for (int d = 0; d < 3; ++d) out.com[d] = nd.com[d];
     for (int q = 0; q < 6; ++q) out.quad[q] = nd.quad[q];
     out.second_moment = nd.second_moment;
-    out.pruned = !open[i];
+    out.pruned = !open;
     out.begin = out.end = static_cast<uint32_t>(particles_out.size() - particle_base);
-    if (open[i] && nd.walk.leaf) {
+    if (open && nd.walk.leaf) {
       for (uint32_t k = nd.begin; k < nd.end(); ++k) {
         const double* q = tree.position(k);
         particles_out.push_back(ImportedParticle{{q[0], q[1], q[2]}, float(tree.mass(k)), tree.softening(k)});
@@ -808,8 +837,6 @@ void extract_import(const Octree& tree, const ImportBox* boxes, size_t n_boxes, 
       out.end = static_cast<uint32_t>(particles_out.size() - particle_base);
     }
   }
-  renumbered[nn] = static_cast<uint32_t>(nodes_out.size() - node_base);
-  for (size_t k = node_base; k < nodes_out.size(); ++k) nodes_out[k].walk.skip = renumbered[nodes_out[k].walk.skip];
 }
 
 }  // namespace
@@ -896,14 +923,19 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   std::vector<ImportedParticle> export_particles;
   std::vector<size_t> nodes_to(static_cast<size_t>(R), 0), particles_to(static_cast<size_t>(R), 0);
   cpu_start = process_cpu_seconds();
+  // Every import counted before any is written, so that the arrays are made once at their
+  // size: grown for each process in turn, they were copied into fresh pages R - 1 times.
+  std::vector<TreeImport> imports(static_cast<size_t>(R));
   for (size_t r = 0, at = 0; r < size_t(R); at += boxes_from[r], ++r)
     if (int(r) != me && boxes_from[r] > 0 && !nodes.empty()) {
-      const size_t n0 = export_nodes.size(), p0 = export_particles.size();
-      extract_import(tree, in_boxes.data() + at, boxes_from[r], theta2, GoverAlpha, per, export_nodes,
-                     export_particles);
-      nodes_to[r] = export_nodes.size() - n0;
-      particles_to[r] = export_particles.size() - p0;
+      imports[r] = tree_import(tree, nodes_opened(tree, in_boxes.data() + at, boxes_from[r], theta2, GoverAlpha, per));
+      nodes_to[r] = imports[r].nodes.size();
+      particles_to[r] = imports[r].particles;
     }
+  export_nodes.reserve(std::accumulate(nodes_to.begin(), nodes_to.end(), size_t(0)));
+  export_particles.reserve(std::accumulate(particles_to.begin(), particles_to.end(), size_t(0)));
+  for (const TreeImport& im : imports) write_import(tree, im, export_nodes, export_particles);
+  std::vector<TreeImport>().swap(imports);
   exchange_cpu += process_cpu_seconds() - cpu_start;
   std::vector<size_t> nodes_from, particles_from;
   const std::vector<ImportedNode> imported_nodes = processes.all_to_all(export_nodes, nodes_to, &nodes_from);
