@@ -10,6 +10,7 @@
 
 int main(int argc, char** argv) {
   using namespace protogal;
+  restart_with_huge_pages(argv);
   CLI::App app{"protogal-energy: energy diffusion (S, mean, D, log-log slope) from a series of snapshots,\n"
                "and maximum deviations of conserved quantities from a statistics file.",
                "protogal-energy"};

@@ -14,6 +14,7 @@
 
 int main(int argc, char** argv) {
   using namespace protogal;
+  restart_with_huge_pages(argv);
   const ProcessGroup processes(argc, argv);
   CLI::App app{"protogal-fof: friends-of-friends group catalogues (GADGET-4 fof_tab format) for snapshots,\n"
                "and the most massive group against time and redshift.",

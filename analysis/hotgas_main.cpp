@@ -12,6 +12,7 @@
 
 int main(int argc, char** argv) {
   using namespace protogal;
+  restart_with_huge_pages(argv);
   CLI::App app{"protogal-hotgas: hot-gas mass fraction against time (or redshift) for a series of snapshots.",
                "protogal-hotgas"};
   CommonOptions common;

@@ -11,6 +11,7 @@
 
 int main(int argc, char** argv) {
   using namespace protogal;
+  restart_with_huge_pages(argv);
   CLI::App app{"protogal-map: gas and dark-matter surface density in three orthogonal views (FITS, M_sun/kpc^2).",
                "protogal-map"};
   CommonOptions common;

@@ -11,6 +11,7 @@
 
 int main(int argc, char** argv) {
   using namespace protogal;
+  restart_with_huge_pages(argv);
   CLI::App app{"protogal-profile: mass-weighted radial profiles of the gas in logarithmic shells.\n"
                "With Profile:reference (a ppm1oaf-format 1-D solution) it also reports the mean\n"
                "|log10(rho/rho_ref)| of the particles between Profile:compare_rmin and compare_rmax.",

@@ -7,6 +7,7 @@
 
 int main(int argc, char** argv) {
   using namespace protogal;
+  restart_with_huge_pages(argv);
   return cli_run_file_tool(
       argc, argv,
       {.name = "protogal-sampling",

@@ -78,7 +78,7 @@ def main():
     beta, *_ = np.linalg.lstsq(Ab, b, rcond=None)
 
     x = np.array([r["exchange_cpu_s"] / r["computations"] for r in several])
-    Ax = np.array([[n_of(r) * (r["R"] - 1), r["R"] - 1] for r in several])
+    Ax = np.array([[n_of(r) ** (2 / 3), r["R"] - 1] for r in several])
     k, *_ = np.linalg.lstsq(Ax, x, rcond=None)
 
     def extra(n_total, R):  # the fit, never below 0 (the split itself does not save work)
@@ -86,7 +86,7 @@ def main():
         return max(0.0, g[0] * n ** (-1 / 3) + g[1] * (R - 1)) if R > 1 else 0.0
 
     def exchange_cpu(n_total, R):
-        return max(0.0, k[0] * n_total / R * (R - 1) + k[1] * (R - 1)) if R > 1 else 0.0
+        return max(0.0, k[0] * (n_total / R) ** (2 / 3) + k[1] * (R - 1)) if R > 1 else 0.0
 
     def bytes_sent(n_total, R):
         return beta[0] * (n_total / R) ** (2 / 3) + beta[1] * (R - 1) if R > 1 else 0.0
@@ -114,7 +114,7 @@ def main():
         g[0], g[1], float(np.sqrt(np.mean((A @ g - w) ** 2)))))
     print("      bytes b = %.3g n^(2/3) + %.3g (R - 1) (residual rms %.2g of the mean)" % (
         beta[0], beta[1], float(np.sqrt(np.mean((Ab @ beta - b) ** 2)) / np.mean(b))))
-    print("      exchange CPU x = %.3g n (R - 1) + %.3g (R - 1) s (residual rms %.2g of the mean)" % (
+    print("      exchange CPU x = %.3g n^(2/3) + %.3g (R - 1) s (residual rms %.2g of the mean)" % (
         k[0], k[1], float(np.sqrt(np.mean((Ax @ k - x) ** 2)) / np.mean(x))))
     for r in several:
         if r["R"] == 2:

@@ -2,6 +2,11 @@
 
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
+#if defined(__linux__)
+#include <unistd.h>
+#endif
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -10,6 +15,22 @@
 #include "log.hpp"
 
 namespace protogal {
+
+void restart_with_huge_pages(char** argv) {
+#if defined(__linux__) && defined(__GLIBC__)
+  const char* choice = std::getenv("PROTOGAL_HUGE_PAGES");
+  if (choice && std::string(choice) == "0") return;
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  const std::string now = tunables ? tunables : "";
+  if (now.find("glibc.malloc.hugetlb") != std::string::npos) return;  // set already, or by the user
+  const std::string wanted = now.empty() ? "glibc.malloc.hugetlb=1" : now + ":glibc.malloc.hugetlb=1";
+  if (setenv("GLIBC_TUNABLES", wanted.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  // Only where the program cannot be started again: it goes on with the ordinary pages.
+#else
+  (void)argv;
+#endif
+}
 
 void cli_add_common_options(CLI::App& app, CommonOptions& opts) {
   app.add_option("-P,--param", opts.overrides,
@@ -24,6 +45,10 @@ void cli_add_common_options(CLI::App& app, CommonOptions& opts) {
 void cli_apply_log_level(const CommonOptions& opts) {
   if (opts.verbose) log::set_level(log::Level::debug);
   if (opts.quiet) log::set_level(log::Level::warn);
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  log::debug(tunables && std::string(tunables).find("glibc.malloc.hugetlb=1") != std::string::npos
+                 ? std::string("large arrays on transparent huge pages (GLIBC_TUNABLES=") + tunables + ")"
+                 : std::string("large arrays on ordinary pages"));
 }
 
 void cli_load_parameters(Parameters& params, const std::string& file, const CommonOptions& opts) {

@@ -12,6 +12,14 @@
 
 namespace protogal {
 
+/// The first call of every executable's main, before MPI starts: where glibc's malloc does
+/// not yet put large arrays on transparent huge pages (GLIBC_TUNABLES glibc.malloc.hugetlb=1),
+/// starts the program again, the same process with the same arguments, with it set. A fresh
+/// page of 4 kB costs as much as writing 200 kB once it is there on the machines measured, and
+/// the runs make arrays afresh every step (docs/scaling.md, "Fresh pages"). PROTOGAL_HUGE_PAGES=0
+/// in the environment keeps the ordinary pages.
+void restart_with_huge_pages(char** argv);
+
 struct CommonOptions {
   std::vector<std::string> overrides;
   bool verbose = false;

@@ -9,6 +9,7 @@
 
 int main(int argc, char** argv) {
   using namespace protogal;
+  restart_with_huge_pages(argv);
   std::string models_help;
   for (const auto& m : ic_models()) models_help += "\n  " + m.name + ": " + m.description;
   CLI::App app{"protogal-ics: initial conditions as GADGET-style HDF5.\nModels:" + models_help, "protogal-ics"};

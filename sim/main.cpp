@@ -17,6 +17,7 @@ void on_checkpoint_signal(int) { protogal::g_checkpoint_signal.store(1); }
 
 int main(int argc, char** argv) {
   using namespace protogal;
+  restart_with_huge_pages(argv);
   const ProcessGroup processes(argc, argv);
   CLI::App app{"protogal-sim: TreeSPH simulator (Barnes-Hut gravity, individual time steps).\n"
                "Reads PARAMS.yml; writes snapshots, energy.csv, timesteps.csv, timing.csv and\n"

@@ -21,6 +21,7 @@ add_test(NAME data_checksums COMMAND sh -c "cd sd93 && sha1sum -c --quiet coolin
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py ${CMAKE_SOURCE_DIR})
 
 add_test(NAME cli_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_help.sh ${CMAKE_BINARY_DIR}/bin)
+add_test(NAME huge_pages COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/huge_pages.sh ${CMAKE_BINARY_DIR}/bin)
 
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 300)
