@@ -12,7 +12,8 @@ Per process and force computation with every particle active, on R processes of 
   few far nodes of every other process's tree;
 - x(N, R): CPU seconds of the exchange's own work (testing the groups against every other
   process's boxes of groups, cutting out what the others import), measured as CPU time
-  so that it holds on the shared cores too, fitted as k1 n (R - 1) + k2 (R - 1);
+  so that it holds on the shared cores too, fitted as k1 n^(2/3) + k2 (R - 1): the imports
+  near this domain grow with its surface, and every other process takes the top of its tree;
 - b(N, R): bytes one process sends, fitted as beta_s n^(2/3) + beta_r (R - 1): the imports
   grow with a domain's surface, and every other process gets this one's boxes and the few
   nodes of this tree its far groups open;
