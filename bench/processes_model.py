@@ -31,10 +31,12 @@ particles are all gas add, per process and computation,
 
 - t_sph: seconds per gas particle of the density and force passes, on one process; the
   passes gather over each target's neighbours, own or ghost, so a split adds no pairs;
+- g: the ghosts a process receives per computation, fitted as gamma n^(2/3) where other
+  domains surround it (R >= 4): a domain's surface;
 - x_h: CPU seconds of the halo exchange's own work (the own gas near the others' boxes, the
-  records, the ghosts' tree), fitted as h1 n^(2/3) + h2 (R - 1);
-- b_h: bytes the halo sends (boxes to every other process, ghosts, bins), fitted as
-  eta_s n^(2/3) + eta_r (R - 1);
+  records, the ghosts' tree), fitted as h g;
+- b_h: bytes the halo sends (its boxes to the processes they may reach, ghosts, bins),
+  fitted as eta g;
 - 6 exchanges with R - 1 partners: the boxes and the ghosts of the density and of the force
   pass, and the limiter's bins both ways.
 Usage: processes_model.py measured.csv [--sph measured_sph.csv] [--bandwidth B/s] [--latency s]
@@ -55,9 +57,10 @@ def main():
     ap.add_argument("--sph", help="the Evrard spheres' table: the SPH halo's terms")
     a = ap.parse_args()
     rows = read_table(a.table)
-    sizes = sorted({r["N"] for r in rows})
     one = {r["N"]: r for r in rows if r["R"] == 1}
+    sizes = sorted(one)
     several = [r for r in rows if r["R"] > 1]
+    split = [r for r in several if r["N"] in one]  # the sizes also run on one process
 
     # Time per interaction (one process, one thread).
     t_int = {n: one[n]["gravity_walk_s"] / one[n]["interactions"] for n in sizes}
@@ -71,8 +74,8 @@ def main():
 
     # Extra work of the split and bytes per process: linear least squares.
     n_of = lambda r: r["N"] / r["R"]
-    w = np.array([r["interactions"] / one[r["N"]]["interactions"] - 1 for r in several])
-    A = np.array([[n_of(r) ** (-1 / 3), r["R"] - 1] for r in several])
+    w = np.array([r["interactions"] / one[r["N"]]["interactions"] - 1 for r in split])
+    A = np.array([[n_of(r) ** (-1 / 3), r["R"] - 1] for r in split])
     g, *_ = np.linalg.lstsq(A, w, rcond=None)
     b = np.array([r["bytes_sent"] / r["R"] / r["computations"] for r in several])
     Ab = np.array([[n_of(r) ** (2 / 3), r["R"] - 1] for r in several])
@@ -104,11 +107,11 @@ def main():
     print("measured, per process and force computation (every particle active):")
     print("  N        R   bytes sent   imported particles   extra interactions   exchange CPU s   communication s")
     for r in several:
-        print("  %-8.3g %-3d %-12.3g %-20.3g %-20.3f %-16.3g %.3g" % (
+        extra_work = "%.3f" % (r["interactions"] / one[r["N"]]["interactions"] - 1) if r["N"] in one else "-"
+        print("  %-8.3g %-3d %-12.3g %-20.3g %-20s %-16.3g %.3g" % (
             r["N"], r["R"], r["bytes_sent"] / r["R"] / r["computations"],
-            r["imported_particles"] / r["R"] / r["computations"],
-            r["interactions"] / one[r["N"]]["interactions"] - 1, r["exchange_cpu_s"] / r["computations"],
-            r["communication_s"] / r["computations"]))
+            r["imported_particles"] / r["R"] / r["computations"], extra_work,
+            r["exchange_cpu_s"] / r["computations"], r["communication_s"] / r["computations"]))
     print("fits: t_int = %.3g s per interaction (%s); interactions per particle %.0f + %.0f ln(N / %.3g)" % (
         t, ", ".join("%.3g at N = %.3g" % (t_int[n], n) for n in sizes), per_particle[-1], slope, sizes[-1]))
     print("      extra work w = %.3g n^(-1/3) + %.3g (R - 1) (residual rms %.3f)" % (
@@ -117,7 +120,7 @@ def main():
         beta[0], beta[1], float(np.sqrt(np.mean((Ab @ beta - b) ** 2)) / np.mean(b))))
     print("      exchange CPU x = %.3g n^(2/3) + %.3g (R - 1) s (residual rms %.2g of the mean)" % (
         k[0], k[1], float(np.sqrt(np.mean((Ax @ k - x) ** 2)) / np.mean(x))))
-    for r in several:
+    for r in split:
         if r["R"] == 2:
             c, m = T(r["N"], 2)
             print("check, 2 processes, N = %.3g: model %.2f s per computation (network as assumed), measured %.2f s "
@@ -151,26 +154,27 @@ def least_squares(rows, columns, value):
 
 def sph_model(rows, T_gravity, a):
     """The SPH halo's terms, and the predictions for runs whose particles are all gas."""
-    sizes = sorted({r["N"] for r in rows})
     one = {r["N"]: r for r in rows if r["R"] == 1}
+    sizes = sorted(one)
     several = [r for r in rows if r["R"] > 1]
     per = lambda r, key: r[key] / r["R"] / r["computations"]  # per process and computation
     n_of = lambda r: r["N"] / r["R"]
     t_per = {n: one[n]["sph_s"] / one[n]["computations"] / n for n in sizes}
     t_sph = float(np.mean(list(t_per.values())))
-    surface = lambda r: [n_of(r) ** (2 / 3), r["R"] - 1]
-    eta, eta_rms = least_squares(several, surface, lambda r: per(r, "sph_bytes_sent"))
+    # The halo's bytes and CPU go with its ghosts (the boxes go only to the processes they may
+    # reach), and the ghosts with a domain's surface once other domains surround it (R >= 4).
+    ghosts = lambda r: per(r, "ghosts_received")
+    eta, eta_rms = least_squares(several, lambda r: [ghosts(r)], lambda r: per(r, "sph_bytes_sent"))
     # The CPU column is already the mean over processes.
-    h, h_rms = least_squares(several, surface, lambda r: r["sph_exchange_cpu_s"] / r["computations"])
-    gamma, gamma_rms = least_squares(several, lambda r: [n_of(r) ** (2 / 3)], lambda r: per(r, "ghosts_received"))
+    h, h_rms = least_squares(several, lambda r: [ghosts(r)], lambda r: r["sph_exchange_cpu_s"] / r["computations"])
+    surrounded = [r for r in several if r["R"] >= 4]
+    gamma, gamma_rms = least_squares(surrounded, lambda r: [n_of(r) ** (2 / 3)], ghosts)
 
     def halo(n_total, R):
         if R == 1:
             return 0.0, 0.0
-        n = n_total / R
-        x = max(0.0, h[0] * n ** (2 / 3) + h[1] * (R - 1))
-        b = max(0.0, eta[0] * n ** (2 / 3) + eta[1] * (R - 1))
-        return x, b
+        g = gamma[0] * (n_total / R) ** (2 / 3)
+        return h[0] * g, eta[0] * g
 
     def T(n_total, R):
         x, b = halo(n_total, R)
@@ -186,12 +190,11 @@ def sph_model(rows, T_gravity, a):
             r["sph_exchange_cpu_s"] / r["computations"], r["communication_s"] / r["computations"]))
     print("fits: t_sph = %.3g s per gas particle (%s)" % (
         t_sph, ", ".join("%.3g at N = %.3g" % (t_per[n], n) for n in sizes)))
-    print("      halo bytes b_h = %.3g n^(2/3) + %.3g (R - 1) (residual rms %.2g of the mean)" % (eta[0], eta[1], eta_rms))
-    print("      ghosts = %.3g n^(2/3) per computation (residual rms %.2g of the mean)" % (gamma[0], gamma_rms))
-    print("      halo exchange CPU x_h = %.3g n^(2/3) + %.3g (R - 1) s (residual rms %.2g of the mean)" % (
-        h[0], h[1], h_rms))
+    print("      ghosts g = %.3g n^(2/3) per computation, R >= 4 (residual rms %.2g of the mean)" % (gamma[0], gamma_rms))
+    print("      halo bytes b_h = %.3g g (residual rms %.2g of the mean)" % (eta[0], eta_rms))
+    print("      halo exchange CPU x_h = %.3g g s (residual rms %.2g of the mean)" % (h[0], h_rms))
     for r in several:
-        if r["R"] == 2:
+        if r["R"] == 2 and r["N"] in one:
             c, m = T(r["N"], 2)
             print("check, 2 processes, N = %.3g: model %.3f s of SPH per computation (network as assumed), "
                   "measured %.3f s (rank 0's SPH passes)" % (r["N"], c + m, r["sph_s"] / r["computations"]))

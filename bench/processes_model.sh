@@ -15,7 +15,9 @@
 # 10^6; self-gravitating, a constant step, every particle active) on the same processes: the
 # bytes the halo sends, the ghosts it copies and the CPU seconds of its exchange, and the SPH
 # passes' time per particle on one process.
-# Usage: [STEP=...] bench/processes_model.sh [N1] [N2] [MAX_PROCESSES] [G1] [G2]
+# A third series of each keeps WEAK particles a process (default 25000; N = WEAK R, no
+# one-process run): what grows with R there is what every other process costs.
+# Usage: [STEP=...] [WEAK=...] bench/processes_model.sh [N1] [N2] [MAX_PROCESSES] [G1] [G2]
 source "$(dirname "$0")/lib.sh"
 n1=${1:-250000}
 n2=${2:-1000000}
@@ -32,28 +34,34 @@ run_steps() {
   mpirun --oversubscribe -np "$r" "$bin/protogal-sim" -q "$yml" -P InitialConditions:file="$ics" \
     -P TimeIntegration:individual_steps=false -P TimeIntegration:max_step="$step" \
     -P TimeIntegration:time_end="$(awk -v s="$step" 'BEGIN {print 2 * s}')" -P Output:delta_time=1 \
-    -P Output:directory="$dir" "$@" > /dev/null
+    -P Output:directory="$dir" "$@" > /dev/null < /dev/null  # not the series the loop reads
 }
 processes=$(for r in 1 2 4 8 16; do [ "$r" -gt "$max_r" ] || echo "$r"; done)
+weak=${WEAK:-25000}
+# Each series: "N R" pairs, the two sizes on every R, then WEAK particles a process.
+series=$(for n in "$n1" "$n2"; do for r in $processes; do echo "$n $r"; done; done
+  for r in $processes; do [ "$r" -eq 1 ] || echo "$((weak * r)) $r"; done)
+gas_series=$(for n in "$g1" "$g2"; do for r in $processes; do echo "$n $r"; done; done
+  for r in $processes; do [ "$r" -eq 1 ] || echo "$((weak * r)) $r"; done)
 echo "N,R,computations,gravity_walk_s,communication_s,bytes_sent,imported_particles,interactions,exchange_cpu_s" > measured.csv
-for n in "$n1" "$n2"; do
-  "$bin/protogal-ics" king -q -o "king_$n.hdf5" -P King:N="$n"
-  for r in $processes; do
+while read -r n r; do
+  [ -f "king_$n.hdf5" ] || "$bin/protogal-ics" king -q -o "king_$n.hdf5" -P King:N="$n"
+  {
     run_steps "$r" "$root/pipelines/king/sim.yml" "king_$n.hdf5" "run_${n}_$r" -P Gravity:theta=0.5
     t=run_${n}_$r/timing.csv
     interactions=$(sed -n 's/^# interactions[^:]*: //p' "$t")
     echo "$n,$r,$computations,$(col "$t" gravity_walk_s),$(col "$t" communication_s),$(col "$t" bytes_sent),$(col "$t" imported_particles),$interactions,$(col "$t" gravity_exchange_cpu_s)" >> measured.csv
-  done
-done
+  }
+done <<<"$series"
 echo "N,R,computations,sph_s,communication_s,sph_bytes_sent,ghosts_received,sph_exchange_cpu_s" > measured_sph.csv
-for n in "$g1" "$g2"; do
-  "$bin/protogal-ics" evrard -q -o "evrard_$n.hdf5" -P Evrard:N="$n"
-  for r in $processes; do
+while read -r n r; do
+  [ -f "evrard_$n.hdf5" ] || "$bin/protogal-ics" evrard -q -o "evrard_$n.hdf5" -P Evrard:N="$n"
+  {
     run_steps "$r" "$root/pipelines/evrard/sim.yml" "evrard_$n.hdf5" "gas_${n}_$r"
     t=gas_${n}_$r/timing.csv
     sph=$(awk -v a="$(col "$t" sph_density_s)" -v b="$(col "$t" sph_force_s)" 'BEGIN {print a + b}')
     echo "$n,$r,$(( $(col "$t" steps) + 1 )),$sph,$(col "$t" communication_s),$(col "$t" sph_bytes_sent),$(col "$t" ghosts_received),$(col "$t" sph_exchange_cpu_s)" >> measured_sph.csv
-  done
-done
+  }
+done <<<"$gas_series"
 cat measured.csv measured_sph.csv
 /usr/bin/python3 "$root/bench/processes_model.py" measured.csv --sph measured_sph.csv
