@@ -26,7 +26,12 @@ void restart_with_huge_pages(char** argv) {
   const std::string wanted = now.empty() ? "glibc.malloc.hugetlb=1" : now + ":glibc.malloc.hugetlb=1";
   if (setenv("GLIBC_TUNABLES", wanted.c_str(), 1) != 0) return;
   execv("/proc/self/exe", argv);
-  // Only where the program cannot be started again: it goes on with the ordinary pages.
+  // Only where the program cannot be started again: it goes on with the ordinary pages, and
+  // the environment says so to what -v logs and to the programs it starts.
+  if (tunables)
+    setenv("GLIBC_TUNABLES", now.c_str(), 1);
+  else
+    unsetenv("GLIBC_TUNABLES");
 #else
   (void)argv;
 #endif

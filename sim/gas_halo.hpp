@@ -2,8 +2,9 @@
 // own gas, in its store and tree, and copies ("ghosts") of the other processes' gas near its
 // targets, in a tree of their own, their state appended to the own gas's: the SPH modules
 // (sph_density, sph_forces) find neighbours in both trees (SphNeighbours). Each
-// process publishes boxes around its active gas, each with the distance within which it
-// needs the others' particles; every process sends the gas of its own that lies that near
+// process sends boxes around its active gas, each with the distance within which it needs
+// the others' particles, to the processes whose tree's root they may reach; each of those
+// sends the gas of its own that lies that near
 // (for the force pass also the gas whose own kernel reaches a box, as the pair criterion is
 // r < max(2 h_i, 2 h_j)). The time-step limiter's bins go both ways along the same lists.
 #pragma once
