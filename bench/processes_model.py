@@ -74,16 +74,12 @@ def main():
 
     # Extra work of the split and bytes per process: linear least squares.
     n_of = lambda r: r["N"] / r["R"]
-    w = np.array([r["interactions"] / one[r["N"]]["interactions"] - 1 for r in split])
-    A = np.array([[n_of(r) ** (-1 / 3), r["R"] - 1] for r in split])
-    g, *_ = np.linalg.lstsq(A, w, rcond=None)
-    b = np.array([r["bytes_sent"] / r["R"] / r["computations"] for r in several])
-    Ab = np.array([[n_of(r) ** (2 / 3), r["R"] - 1] for r in several])
-    beta, *_ = np.linalg.lstsq(Ab, b, rcond=None)
-
-    x = np.array([r["exchange_cpu_s"] / r["computations"] for r in several])
-    Ax = np.array([[n_of(r) ** (2 / 3), r["R"] - 1] for r in several])
-    k, *_ = np.linalg.lstsq(Ax, x, rcond=None)
+    g, g_rms = least_squares(split, lambda r: [n_of(r) ** (-1 / 3), r["R"] - 1],
+                             lambda r: r["interactions"] / one[r["N"]]["interactions"] - 1, relative=False)
+    surface = lambda r: [n_of(r) ** (2 / 3), r["R"] - 1]
+    beta, beta_rms = least_squares(several, surface, lambda r: r["bytes_sent"] / r["R"] / r["computations"])
+    # The CPU column is already the mean over processes.
+    k, k_rms = least_squares(several, surface, lambda r: r["exchange_cpu_s"] / r["computations"])
 
     def extra(n_total, R):  # the fit, never below 0 (the split itself does not save work)
         n = n_total / R
@@ -115,11 +111,11 @@ def main():
     print("fits: t_int = %.3g s per interaction (%s); interactions per particle %.0f + %.0f ln(N / %.3g)" % (
         t, ", ".join("%.3g at N = %.3g" % (t_int[n], n) for n in sizes), per_particle[-1], slope, sizes[-1]))
     print("      extra work w = %.3g n^(-1/3) + %.3g (R - 1) (residual rms %.3f)" % (
-        g[0], g[1], float(np.sqrt(np.mean((A @ g - w) ** 2)))))
+        g[0], g[1], g_rms))
     print("      bytes b = %.3g n^(2/3) + %.3g (R - 1) (residual rms %.2g of the mean)" % (
-        beta[0], beta[1], float(np.sqrt(np.mean((Ab @ beta - b) ** 2)) / np.mean(b))))
+        beta[0], beta[1], beta_rms))
     print("      exchange CPU x = %.3g n^(2/3) + %.3g (R - 1) s (residual rms %.2g of the mean)" % (
-        k[0], k[1], float(np.sqrt(np.mean((Ax @ k - x) ** 2)) / np.mean(x))))
+        k[0], k[1], k_rms))
     for r in split:
         if r["R"] == 2:
             c, m = T(r["N"], 2)
@@ -144,12 +140,13 @@ def read_table(path):
         return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
 
 
-def least_squares(rows, columns, value):
-    """The fit of value(r) to the columns(r) terms, and its rms residual over the mean."""
+def least_squares(rows, columns, value, relative=True):
+    """The fit of value(r) to the columns(r) terms, and its rms residual (over the mean)."""
     A = np.array([columns(r) for r in rows])
     y = np.array([value(r) for r in rows])
     c, *_ = np.linalg.lstsq(A, y, rcond=None)
-    return c, float(np.sqrt(np.mean((A @ c - y) ** 2)) / np.mean(y))
+    rms = float(np.sqrt(np.mean((A @ c - y) ** 2)))
+    return c, rms / np.mean(y) if relative else rms
 
 
 def sph_model(rows, T_gravity, a):
