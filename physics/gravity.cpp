@@ -784,23 +784,24 @@ std::vector<uint32_t> nodes_opened(const Octree& tree, const ImportBox* boxes, s
 
 /// The part of this process's tree that another process's groups can open (their locally
 /// essential tree), given the nodes they open: every node all of whose ancestors they open,
-/// in the tree's order (`nodes`), and the particles of the leaves they open.
+/// in the tree's order, whether they open it, and the particles of the leaves they open.
 struct TreeImport {
-  std::vector<uint32_t> opened, nodes;
+  std::vector<uint32_t> nodes;
+  std::vector<uint8_t> open;  ///< by entry of `nodes`
   size_t particles = 0;
 };
 
-TreeImport tree_import(const Octree& tree, std::vector<uint32_t> opened) {
+TreeImport tree_import(const Octree& tree, const std::vector<uint32_t>& opened) {
   TreeImport im;
-  im.opened = std::move(opened);
   const auto& nodes = tree.nodes();
   const uint32_t nn = static_cast<uint32_t>(nodes.size());
   // A node's subtree ends where its skip points; that node is a later sibling of it or of an
-  // ancestor, so it is taken whenever the node is.
+  // ancestor, so it is taken whenever the node is. The walk goes forward, as `opened` does.
   for (uint32_t i = 0, p = 0; i < nn;) {
-    while (p < im.opened.size() && im.opened[p] < i) ++p;
-    const bool open = p < im.opened.size() && im.opened[p] == i;
+    while (p < opened.size() && opened[p] < i) ++p;
+    const bool open = p < opened.size() && opened[p] == i;
     im.nodes.push_back(i);
+    im.open.push_back(open);
     if (open && nodes[i].walk.leaf) im.particles += nodes[i].walk.count;
     i = open && !nodes[i].walk.leaf ? i + 1 : nodes[i].walk.skip;
   }
@@ -816,20 +817,17 @@ void write_import(const Octree& tree, const TreeImport& im, std::vector<Imported
   auto renumbered = [&](uint32_t i) {
     return static_cast<uint32_t>(std::lower_bound(im.nodes.begin(), im.nodes.end(), i) - im.nodes.begin());
   };
-  size_t p = 0;
-  for (uint32_t i : im.nodes) {
-    while (p < im.opened.size() && im.opened[p] < i) ++p;
-    const bool open = p < im.opened.size() && im.opened[p] == i;
-    const OctreeNode& nd = tree.nodes()[i];
+  for (size_t e = 0; e < im.nodes.size(); ++e) {
+    const OctreeNode& nd = tree.nodes()[im.nodes[e]];
     ImportedNode& out = nodes_out.emplace_back();
     out.walk = nd.walk;
     out.walk.skip = renumbered(nd.walk.skip);
     for (int d = 0; d < 3; ++d) out.com[d] = nd.com[d];
     for (int q = 0; q < 6; ++q) out.quad[q] = nd.quad[q];
     out.second_moment = nd.second_moment;
-    out.pruned = !open;
+    out.pruned = !im.open[e];
     out.begin = out.end = static_cast<uint32_t>(particles_out.size() - particle_base);
-    if (open && nd.walk.leaf) {
+    if (im.open[e] && nd.walk.leaf) {
       for (uint32_t k = nd.begin; k < nd.end(); ++k) {
         const double* q = tree.position(k);
         particles_out.push_back(ImportedParticle{{q[0], q[1], q[2]}, float(tree.mass(k)), tree.softening(k)});
