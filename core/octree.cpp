@@ -12,7 +12,7 @@ namespace protogal {
 
 namespace {
 
-constexpr int kMortonBits = 20;  // per dimension: 60-bit keys, the softening class above them
+constexpr int kMortonBits = Octree::cell_bits;  // per dimension: 60-bit keys, the softening class above them
 constexpr size_t kMaxSofteningClasses = 8;  // in 3 bits; more distinct supports than this: one tree, no split
 
 /// Insertion sort of v[0, n) that gives up (returning false, the range partly sorted) after
@@ -85,8 +85,9 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
     }
     bounding_cube(lo.data(), hi.data(), c, side);
   }
-  const double root_lo[3] = {c[0] - 0.5 * side, c[1] - 0.5 * side, c[2] - 0.5 * side};
-  const double scale = double(1u << kMortonBits) / side;
+  for (int d = 0; d < 3; ++d) cube_lo_[d] = c[d] - 0.5 * side;
+  root_side_ = side;
+  key_scale_ = double(1u << kMortonBits) / side;
 
   // Particles of different softening supports (gas and dark matter in a cosmological run)
   // go to separate subtrees below the root: every other node then holds one support, so a
@@ -113,12 +114,7 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
 #pragma omp parallel for schedule(static) if (threaded_)
   for (size_t k = 0; k < n; ++k) {
     const uint32_t i = rebuild ? order_[k] : static_cast<uint32_t>(k);
-    uint64_t cell[3];
-    for (int d = 0; d < 3; ++d) {
-      const double s = (pos[i][d] - root_lo[d]) * scale;
-      cell[d] = std::min<uint64_t>((1u << kMortonBits) - 1, static_cast<uint64_t>(std::max(0.0, s)));
-    }
-    keyed[k] = {uint64_t(class_of(i)) << (3 * kMortonBits) | morton_key(cell), i};
+    keyed[k] = {uint64_t(class_of(i)) << (3 * kMortonBits) | cell_key(pos[i].data()), i};
   }
   // Ties broken by index: the same input always gives the same tree, whichever sort runs.
   // After renumber() the arrivals at the end are sorted apart and merged in (with a buffer
@@ -160,7 +156,8 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
   const double center[3] = {c[0], c[1], c[2]};
   const uint32_t piece_particles = std::max<uint32_t>(uint32_t(leaf_size_), uint32_t(n / (32 * size_t(thread_count()))));
   pieces_.clear();
-  if (class_at(0) == class_at(n - 1)) {
+  split_by_class_ = class_at(0) != class_at(n - 1);
+  if (!split_by_class_) {
     plan_pieces(0, static_cast<uint32_t>(n), 0, center, 0.5 * side, piece_particles);
   } else {
     // A root over the whole cube whose children are one full-cube subtree per class.

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "filled_later.hpp"
+#include "morton.hpp"
 #include "particles.hpp"
 #include "periodic.hpp"
 
@@ -135,6 +136,26 @@ class Octree {
   /// the units of a grouped tree walk. Disjoint, and together they cover every particle.
   std::vector<uint32_t> groups(int max_particles) const;
 
+  /// Bits a dimension of the cells' keys: a cell of level L (the root cube 0) is the run of
+  /// keys that agree above their last 3 (cell_bits - L) bits.
+  static constexpr int cell_bits = 20;
+  /// The key the last build sorted a position by, without its softening class: the Morton
+  /// key of its finest cell in the root cube. (Several processes' trees in one cube share
+  /// their cells, so their keys say which cells they share: physics/gravity's top tree.)
+  uint64_t cell_key(const double x[3]) const {
+    uint64_t cell[3];
+    for (int d = 0; d < 3; ++d) {
+      const double s = (x[d] - cube_lo_[d]) * key_scale_;
+      cell[d] = std::min<uint64_t>((uint64_t(1) << cell_bits) - 1, static_cast<uint64_t>(std::max(0.0, s)));
+    }
+    return morton_key(cell);
+  }
+  /// The side of the last build's root cube.
+  double root_side() const { return root_side_; }
+  /// Whether the root's children are one subtree over the whole cube for each softening
+  /// class (each a root of level 0), rather than the root being the cube's only node of level 0.
+  bool split_by_class() const { return split_by_class_; }
+
   const FilledLater<OctreeNode>& nodes() const { return nodes_; }
   /// Store index of the particle at tree position k.
   const std::vector<uint32_t>& order() const { return order_; }
@@ -213,6 +234,10 @@ class Octree {
   double period_ = 0;
   double cube_centre_[3] = {0, 0, 0};
   double cube_side_ = 0;  ///< 0: the particles' bounding cube
+  double cube_lo_[3] = {0, 0, 0};  ///< the last build's root cube: its lowest corner,
+  double root_side_ = 0;           ///< side
+  double key_scale_ = 0;           ///< and finest cells a unit length
+  bool split_by_class_ = false;
   double root_lo_[3] = {0, 0, 0}, root_hi_[3] = {0, 0, 0};  ///< the particles' exact bounding box
 };
 

@@ -304,18 +304,18 @@ struct OwnTree {
   double h(uint32_t p) const { return C ? CH[C[O[p]]] : H[p]; }
 };
 
-/// The interaction lists of group g on a tree (OwnTree, or ImportedTree: the part of another
-/// process's tree that this process's groups open). Returns false if the walk had to open a
-/// node the import left out, which the import's conservative test rules out. Not inlined,
+/// The interaction lists of group g on nodes [first, last) of a tree, a subtree or the whole
+/// (OwnTree, or ImportedTree: the part of another process's tree that this process's groups
+/// open), appended to L. Returns false if the walk had to open a node the import left out,
+/// which the import's conservative test rules out. Not inlined,
 /// as it was before it served two kinds of tree: inlined, it changed how the walks' sums
 /// compile, their bits and their speed (half as fast on one process).
 template <class Tree>
-[[gnu::noinline]] bool build_lists(const Tree& tree, const GroupGeometry& g, const GravityParams& prm, bool relative,
-                 const Periodic& per, Lists& L) {
+[[gnu::noinline]] bool build_lists(const Tree& tree, uint32_t first, uint32_t last, const GroupGeometry& g,
+                                   const GravityParams& prm, bool relative, const Periodic& per, Lists& L) {
   const float theta2 = float(prm.theta * prm.theta);
   const float GoverAlpha = float(prm.G / prm.force_tolerance);
-  const uint32_t nn = tree.size();
-  for (uint32_t i = 0; i < nn;) {
+  for (uint32_t i = first; i < last;) {
     const WalkNode& w = tree.walk_node(i);
     const Verdict v = judge(w, g, theta2, GoverAlpha, relative, per);
     if (v.beyond_cutoff) {
@@ -342,7 +342,7 @@ template <class Tree>
           const size_t k = L.near.push();
           L.near[0][k] = dx; L.near[1][k] = dy; L.near[2][k] = dz; L.near[3][k] = float(tree.m(p));
           L.near[4][k] = float(tree.h(p));
-          L.near_index.push_back(p);
+          L.near_index.push_back(Tree::kImported ? UINT32_MAX : p);  // another process's: never a target
         }
       }
       i = w.skip;
@@ -535,10 +535,64 @@ template <bool kPeriodic>
 
 }  // namespace
 
+template <class Build>
+GravityStats Gravity::sum_groups(ParticleStore& p, const Octree& tree, GravityTargets& own, Build&& build) const {
+  const double G = params_.G;
+  float alpha = 0;
+  short_range(pm_, box_, params_.pm_cutoff, alpha);
+  const auto& order = tree.order();
+  const size_t n_groups = own.geometry.size();
+  uint64_t node_int = 0, part_int = 0, incomplete = 0;
+  own.list_length.assign(n_groups, 0);
+#pragma omp parallel reduction(+ : node_int, part_int, incomplete)
+  {
+    Lists L;
+#pragma omp for schedule(dynamic, 4)
+    for (size_t gg = 0; gg < n_groups; ++gg) {
+      const GroupGeometry& g = own.geometry[gg];
+      L.clear();
+      if (!build(g, L)) ++incomplete;
+      for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
+        const uint32_t k = own.targets[t];
+        double out[4];
+        const double* q = tree.position(k);
+        const float tx = float(q[0] - g.c[0]), ty = float(q[1] - g.c[1]), tz = float(q[2] - g.c[2]);
+        if (pm_)
+          sum_lists<true>(L, tx, ty, tz, tree.softening(k), k, float(tree.mass(k)), alpha, out);
+        else
+          sum_lists<false>(L, tx, ty, tz, tree.softening(k), k, 0.0f, 0.0f, out);
+        const uint32_t i = order[k];
+        p.acc[i] = Vec3(G * out[0], G * out[1], G * out[2]);
+        p.pot[i] = G * out[3];
+      }
+      const size_t nt = own.begin[gg + 1] - own.begin[gg];
+      node_int += (L.nodes.n + L.trunc.n + L.soft.n) * nt;
+      part_int += (L.far.n + L.near.n) * nt - nt;
+      own.list_length[gg] = uint32_t(L.nodes.n + L.trunc.n + L.soft.n + L.far.n + L.near.n);
+    }
+  }
+  if (incomplete > 0)
+    throw std::logic_error("Gravity::compute: " + std::to_string(incomplete) +
+                           " groups opened nodes that another process's import left out");
+  GravityStats s;
+  s.node_interactions = node_int;
+  s.particle_interactions = part_int;
+  return s;
+}
+
+
 GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active,
                               bool use_old_acc) {
   const auto t0 = std::chrono::steady_clock::now();
-  GravityStats s = walk_own(p, tree, active, use_old_acc, nullptr);
+  GravityTargets own = groups_of(p, tree, active);
+  const bool relative = params_.opening == OpeningCriterion::relative && use_old_acc;
+  float alpha = 0;
+  const Periodic per = short_range(pm_, box_, params_.pm_cutoff, alpha);
+  const OwnTree whole{tree};
+  GravityStats s = sum_groups(p, tree, own, [&](const GroupGeometry& g, Lists& L) {
+    return build_lists(whole, 0, whole.size(), g, params_, relative && g.amin > 0, per, L);
+  });
+  s.active = active.size();
   static const ProcessGroup alone;
   add_long_range(p, active, alone);
   s.build_seconds = build_seconds_;
@@ -546,8 +600,8 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   return s;
 }
 
-GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active,
-                               bool use_old_acc, GravityTargets* keep) {
+GravityTargets Gravity::groups_of(const ParticleStore& p, const Octree& tree,
+                                  const std::vector<uint32_t>& active) const {
   const size_t n = p.size();
   const auto& order = tree.order();
   // The tree reads the store's positions, masses and softening classes where they lie: built
@@ -565,34 +619,29 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
   }
 
   const auto& nodes = tree.nodes();
-  std::vector<uint32_t> groups;
+  GravityTargets own;
   for (uint32_t gi : tree.groups(params_.group_size)) {
     const auto& nd = nodes[gi];
     for (uint32_t k = nd.begin; k < nd.end(); ++k)
-      if (is_active[k]) { groups.push_back(gi); break; }
+      if (is_active[k]) { own.node.push_back(gi); break; }
   }
-  const bool relative = params_.opening == OpeningCriterion::relative && use_old_acc;
-  const double G = params_.G;
-  float alpha = 0;
-  const Periodic per = short_range(pm_, box_, params_.pm_cutoff, alpha);
-
-  // The groups' geometry and targets first (other processes need them too), then the walks.
-  std::vector<GroupGeometry> geometry(groups.size());
-  std::vector<uint32_t> target_begin(groups.size() + 1, 0), targets;
-  targets.reserve(active.size());
-  for (size_t gg = 0; gg < groups.size(); ++gg) {
-    const OctreeNode& nd = nodes[groups[gg]];
+  const size_t n_groups = own.node.size();
+  own.geometry.resize(n_groups);
+  own.begin.assign(n_groups + 1, 0);
+  own.targets.reserve(active.size());
+  for (size_t gg = 0; gg < n_groups; ++gg) {
+    const OctreeNode& nd = nodes[own.node[gg]];
     for (uint32_t k = nd.begin; k < nd.end(); ++k)
-      if (is_active[k]) targets.push_back(k);
-    target_begin[gg + 1] = uint32_t(targets.size());
+      if (is_active[k]) own.targets.push_back(k);
+    own.begin[gg + 1] = uint32_t(own.targets.size());
   }
 #pragma omp parallel for schedule(static)
-  for (size_t gg = 0; gg < groups.size(); ++gg) {
-    GroupGeometry& g = geometry[gg];
+  for (size_t gg = 0; gg < n_groups; ++gg) {
+    GroupGeometry& g = own.geometry[gg];
     double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
     double hmax = 0, hmin = HUGE_VAL, amin = HUGE_VAL;
-    for (uint32_t t = target_begin[gg]; t < target_begin[gg + 1]; ++t) {
-      const uint32_t k = targets[t];
+    for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
+      const uint32_t k = own.targets[t];
       const double* q = tree.position(k);
       for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], q[d]); hi[d] = std::max(hi[d], q[d]); }
       hmax = std::max(hmax, double(tree.softening(k)));
@@ -611,43 +660,7 @@ GravityStats Gravity::walk_own(ParticleStore& p, const Octree& tree, const std::
     g.hmin = float(hmin);
     g.amin = float(amin);
   }
-
-  uint64_t node_int = 0, part_int = 0;
-  std::vector<uint32_t> list_length(groups.size());
-#pragma omp parallel reduction(+ : node_int, part_int)
-  {
-    Lists L;
-#pragma omp for schedule(dynamic, 4)
-    for (size_t gg = 0; gg < groups.size(); ++gg) {
-      const GroupGeometry& g = geometry[gg];
-      L.clear();
-      build_lists(OwnTree{tree}, g, params_, relative && g.amin > 0, per, L);
-      for (uint32_t t = target_begin[gg]; t < target_begin[gg + 1]; ++t) {
-        const uint32_t k = targets[t];
-        double out[4];
-        const double* q = tree.position(k);
-        const float tx = float(q[0] - g.c[0]), ty = float(q[1] - g.c[1]), tz = float(q[2] - g.c[2]);
-        if (pm_)
-          sum_lists<true>(L, tx, ty, tz, tree.softening(k), k, float(tree.mass(k)), alpha, out);
-        else
-          sum_lists<false>(L, tx, ty, tz, tree.softening(k), k, 0.0f, 0.0f, out);
-        const uint32_t i = order[k];
-        p.acc[i] = Vec3(G * out[0], G * out[1], G * out[2]);
-        p.pot[i] = G * out[3];
-      }
-      const size_t nt = target_begin[gg + 1] - target_begin[gg];
-      node_int += (L.nodes.n + L.trunc.n + L.soft.n) * nt;
-      part_int += (L.far.n + L.near.n) * nt - nt;
-      list_length[gg] = uint32_t(L.nodes.n + L.trunc.n + L.soft.n + L.far.n + L.near.n);
-    }
-  }
-  if (keep)
-    *keep = GravityTargets{std::move(groups), std::move(geometry), std::move(target_begin), std::move(targets), std::move(list_length)};
-  GravityStats s;
-  s.node_interactions = node_int;
-  s.particle_interactions = part_int;
-  s.active = active.size();
-  return s;
+  return own;
 }
 
 void Gravity::add_long_range(ParticleStore& p, const std::vector<uint32_t>& active, const ProcessGroup& processes) {
@@ -752,79 +765,82 @@ bool closed_for_box(const WalkNode& w, const ImportBox& b, float theta2, float G
   return accept && (newtonian || (one_support && gap2 > 0));
 }
 
-/// The nodes of this process's tree that groups in `boxes` open, in the tree's order: those
-/// that some box opens and all of whose ancestors it opened.
-std::vector<uint32_t> nodes_opened(const Octree& tree, const ImportBox* boxes, size_t n_boxes, float theta2,
-                                   float GoverAlpha, const Periodic& per) {
+/// The nodes of this process's subtree at `root` that groups in `boxes` open, in the tree's
+/// order: those that some box opens and all of whose ancestors below the root it opened.
+std::vector<uint32_t> nodes_opened(const Octree& tree, uint32_t root, const ImportBox* boxes, size_t n_boxes,
+                                   float theta2, float GoverAlpha, const Periodic& per) {
   const auto& nodes = tree.nodes();
-  const uint32_t nn = static_cast<uint32_t>(nodes.size());
+  const uint32_t end = nodes[root].walk.skip;
   auto walk = [&](uint32_t i) -> const WalkNode& { return nodes[i].walk; };
-  std::vector<uint8_t> open(nn, 0);
-#pragma omp parallel
-  {
-    std::vector<uint8_t> mine(nn, 0);
-#pragma omp for schedule(dynamic, 1) nowait
-    for (size_t b = 0; b < n_boxes; ++b)
-      for (uint32_t i = 0; i < nn;) {
-        if (closed_for_box(walk(i), boxes[b], theta2, GoverAlpha, per)) {
-          i = walk(i).skip;
-          continue;
-        }
-        mine[i] = 1;
-        i = walk(i).leaf ? walk(i).skip : i + 1;
+  std::vector<uint8_t> open(end - root, 0);
+  for (size_t b = 0; b < n_boxes; ++b)
+    for (uint32_t i = root; i < end;) {
+      if (closed_for_box(walk(i), boxes[b], theta2, GoverAlpha, per)) {
+        i = walk(i).skip;
+        continue;
       }
-#pragma omp critical
-    for (uint32_t i = 0; i < nn; ++i) open[i] |= mine[i];
-  }
+      open[i - root] = 1;
+      i = walk(i).leaf ? walk(i).skip : i + 1;
+    }
   std::vector<uint32_t> opened;
-  for (uint32_t i = 0; i < nn; ++i)
-    if (open[i]) opened.push_back(i);
+  for (uint32_t i = root; i < end; ++i)
+    if (open[i - root]) opened.push_back(i);
   return opened;
 }
 
 /// The part of this process's tree that another process's groups can open (their locally
-/// essential tree), given the nodes they open: every node all of whose ancestors they open,
-/// in the tree's order, whether they open it, and the particles of the leaves they open.
+/// essential tree) below the roots they asked for, given the nodes they open: every node
+/// all of whose ancestors below its root they open, in the tree's order, whether they open
+/// it, and the particles of the leaves they open.
 struct TreeImport {
   std::vector<uint32_t> nodes;
   std::vector<uint8_t> open;  ///< by entry of `nodes`
   size_t particles = 0;
 };
 
-TreeImport tree_import(const Octree& tree, const std::vector<uint32_t>& opened) {
+/// `roots` ascending, none inside another's subtree; `opened` ascending.
+TreeImport tree_import(const Octree& tree, const std::vector<uint32_t>& roots, const std::vector<uint32_t>& opened) {
   TreeImport im;
   const auto& nodes = tree.nodes();
-  const uint32_t nn = static_cast<uint32_t>(nodes.size());
   // A node's subtree ends where its skip points; that node is a later sibling of it or of an
   // ancestor, so it is taken whenever the node is. The walk goes forward, as `opened` does.
-  for (uint32_t i = 0, p = 0; i < nn;) {
-    while (p < opened.size() && opened[p] < i) ++p;
-    const bool open = p < opened.size() && opened[p] == i;
-    im.nodes.push_back(i);
-    im.open.push_back(open);
-    if (open && nodes[i].walk.leaf) im.particles += nodes[i].walk.count;
-    i = open && !nodes[i].walk.leaf ? i + 1 : nodes[i].walk.skip;
-  }
+  size_t p = 0;
+  for (uint32_t root : roots)
+    for (uint32_t i = root, end = nodes[root].walk.skip; i < end;) {
+      while (p < opened.size() && opened[p] < i) ++p;
+      const bool open = p < opened.size() && opened[p] == i;
+      im.nodes.push_back(i);
+      im.open.push_back(open);
+      if (open && nodes[i].walk.leaf) im.particles += nodes[i].walk.count;
+      i = open && !nodes[i].walk.leaf ? i + 1 : nodes[i].walk.skip;
+    }
   return im;
 }
 
+/// What the walks read of a node (walk line and multipoles), with no particles.
+ImportedNode imported_copy(const OctreeNode& nd) {
+  ImportedNode out{};
+  out.walk = nd.walk;
+  for (int d = 0; d < 3; ++d) out.com[d] = nd.com[d];
+  for (int q = 0; q < 6; ++q) out.quad[q] = nd.quad[q];
+  out.second_moment = nd.second_moment;
+  return out;
+}
+
 /// Appends an import to `nodes_out` and `particles_out`, its indices counted from where it
-/// starts in them.
+/// starts in them. Each root's subtree ends at its root's skip.
 void write_import(const Octree& tree, const TreeImport& im, std::vector<ImportedNode>& nodes_out,
                   std::vector<ImportedParticle>& particles_out) {
   const size_t particle_base = particles_out.size();
-  // A skip points past the subtree to a node the import holds, or past the tree's end.
+  // A skip points past the subtree to a node the import holds, or past the root's subtree
+  // (the next root, or the end).
   auto renumbered = [&](uint32_t i) {
     return static_cast<uint32_t>(std::lower_bound(im.nodes.begin(), im.nodes.end(), i) - im.nodes.begin());
   };
   for (size_t e = 0; e < im.nodes.size(); ++e) {
     const OctreeNode& nd = tree.nodes()[im.nodes[e]];
-    ImportedNode& out = nodes_out.emplace_back();
-    out.walk = nd.walk;
+    ImportedNode& out = nodes_out.emplace_back(imported_copy(nd));
     out.walk.skip = renumbered(nd.walk.skip);
-    for (int d = 0; d < 3; ++d) out.com[d] = nd.com[d];
-    for (int q = 0; q < 6; ++q) out.quad[q] = nd.quad[q];
-    out.second_moment = nd.second_moment;
     out.pruned = !im.open[e];
     out.begin = out.end = static_cast<uint32_t>(particles_out.size() - particle_base);
     if (im.open[e] && nd.walk.leaf) {
@@ -837,60 +853,230 @@ void write_import(const Octree& tree, const TreeImport& im, std::vector<Imported
   }
 }
 
+/// A node of a process's tree that is a leaf of the top tree every process holds: a cell
+/// that holds only this process's particles of its softening class, or a leaf of its tree
+/// (at most leaf_size particles) whose cell other processes' particles may share.
+struct TopLeaf {
+  ImportedNode node;    ///< what the walks read of it (skip, begin, end and pruned unused)
+  uint64_t first_key;   ///< the cell's first key (Octree::cell_key)
+  float support_class;  ///< the one softening support of its class's subtree, or -1 for several
+  int32_t level;        ///< 0: the root cube
+  int32_t owner;
+  uint32_t owner_node;  ///< its index in the owner's tree
+};
+
+/// This process's top leaves, in its tree's order.
+std::vector<TopLeaf> top_leaves(const Octree& tree, int me) {
+  std::vector<TopLeaf> out;
+  const auto& nodes = tree.nodes();
+  if (nodes.empty()) return out;
+  constexpr int bits = Octree::cell_bits;
+  auto key_at = [&](uint32_t k) { return tree.cell_key(tree.position(k)); };
+  // In one class's subtree, whose keys run from lo to hi, a cell strictly inside (lo, hi)
+  // holds no other process's particles of the class (each process's particles are a run
+  // of the curve): a top leaf whole. A cell holding lo or hi may be shared: opened, down to
+  // the leaf that holds the end.
+  auto visit = [&](auto& self, uint32_t i, int level, float cls, uint64_t lo, uint64_t hi) -> void {
+    const OctreeNode& nd = nodes[i];
+    const int shift = 3 * (bits - level);
+    const uint64_t first = key_at(nd.begin) >> shift << shift, last = first + ((uint64_t(1) << shift) - 1);
+    if ((lo < first && last < hi) || nd.walk.leaf) {
+      out.push_back(TopLeaf{imported_copy(nd), first, cls, level, me, i});
+      return;
+    }
+    for (uint32_t ch = i + 1; ch < nd.walk.skip; ch = nodes[ch].walk.skip) self(self, ch, level + 1, cls, lo, hi);
+  };
+  auto class_subtree = [&](uint32_t i) {
+    const WalkNode& w = nodes[i].walk;
+    const float cls = w.min_softening == w.max_softening ? w.max_softening : -1.0f;
+    visit(visit, i, 0, cls, key_at(nodes[i].begin), key_at(nodes[i].end() - 1));
+  };
+  if (tree.split_by_class())
+    for (uint32_t ch = 1; ch < nodes[0].walk.skip; ch = nodes[ch].walk.skip) class_subtree(ch);
+  else
+    class_subtree(0);
+  return out;
+}
+
+/// A node of the top tree: a cell above the processes' top leaves, its moments summed from
+/// theirs, or one of the leaves.
+struct TopNode {
+  ImportedNode node;  ///< walk.skip in the top tree; walk.leaf: a process's top leaf
+  int32_t owner = -1;
+  uint32_t owner_node = 0;
+};
+
+/// Top node i's moments from its children's, as the tree sums a node's (parallel axes).
+void sum_children(std::vector<TopNode>& t, uint32_t i, float side2) {
+  ImportedNode& nd = t[i].node;
+  WalkNode& w = nd.walk;
+  double mass = 0, c[3] = {0, 0, 0}, quad[6] = {0, 0, 0, 0, 0, 0}, second = 0;
+  w.count = 0;
+  w.has_sph = 0;
+  w.max_softening = 0;
+  w.min_softening = HUGE_VALF;
+  for (int d = 0; d < 3; ++d) { w.lo[d] = HUGE_VALF; w.hi[d] = -HUGE_VALF; }
+  for (uint32_t ch = i + 1; ch < w.skip; ch = t[ch].node.walk.skip) {
+    const ImportedNode& cn = t[ch].node;
+    const double m = cn.walk.mass;
+    mass += m;
+    for (int d = 0; d < 3; ++d) {
+      c[d] += m * cn.com[d];
+      w.lo[d] = std::min(w.lo[d], cn.walk.lo[d]);
+      w.hi[d] = std::max(w.hi[d], cn.walk.hi[d]);
+    }
+    w.count += cn.walk.count;
+    w.has_sph |= cn.walk.has_sph;
+    w.max_softening = std::max(w.max_softening, cn.walk.max_softening);
+    w.min_softening = std::min(w.min_softening, cn.walk.min_softening);
+  }
+  for (int d = 0; d < 3; ++d) c[d] = mass > 0 ? c[d] / mass : 0.5 * (double(w.lo[d]) + w.hi[d]);
+  for (uint32_t ch = i + 1; ch < w.skip; ch = t[ch].node.walk.skip) {
+    const ImportedNode& cn = t[ch].node;
+    const double m = cn.walk.mass, dx = cn.com[0] - c[0], dy = cn.com[1] - c[1], dz = cn.com[2] - c[2];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    for (int q = 0; q < 6; ++q) quad[q] += cn.quad[q];
+    second += cn.second_moment + m * r2;
+    quad[0] += m * (3 * dx * dx - r2);
+    quad[1] += m * (3 * dx * dy);
+    quad[2] += m * (3 * dx * dz);
+    quad[3] += m * (3 * dy * dy - r2);
+    quad[4] += m * (3 * dy * dz);
+    quad[5] += m * (3 * dz * dz - r2);
+  }
+  for (int d = 0; d < 3; ++d) {
+    nd.com[d] = c[d];
+    w.com[d] = float(c[d]);
+  }
+  for (int q = 0; q < 6; ++q) nd.quad[q] = float(quad[q]);
+  nd.second_moment = float(second);
+  w.mass = float(mass);
+  w.side2 = side2;
+  w.leaf = 0;
+  nd.begin = nd.end = nd.pruned = 0;
+}
+
+/// The top tree's nodes of the cell of `level` whose keys start at `first` (a cube of half
+/// side `half`), over the leaves l[0, n) inside it, sorted by first key and then level:
+/// the leaves of the cell itself (several processes' may share one), then a node for each
+/// child cell that holds leaves. A cell with one child cell and no leaf of its own is
+/// left out: that child holds the same particles in a smaller cube.
+void build_cell(const TopLeaf* l, size_t n, int level, uint64_t first, double half, std::vector<TopNode>& t) {
+  constexpr int bits = Octree::cell_bits;
+  size_t here = 0;
+  while (here < n && l[here].level == level) ++here;
+  auto push_leaf = [&](const TopLeaf& f) {
+    TopNode& tn = t.emplace_back();
+    tn.node = f.node;
+    tn.node.walk.skip = uint32_t(t.size());
+    tn.node.walk.leaf = 1;  // of the top tree (the owner's node may have children)
+    tn.owner = f.owner;
+    tn.owner_node = f.owner_node;
+  };
+  if (n == 1 && here == 1) {
+    push_leaf(l[0]);
+    return;
+  }
+  // The child cells' runs of leaves.
+  std::array<size_t, 9> run{};
+  run.fill(n);
+  run[0] = here;
+  if (level < bits) {
+    const int shift = 3 * (bits - level - 1);
+    for (uint64_t o = 1, e = here; o < 8; ++o) {
+      while (e < n && l[e].first_key < first + (o << shift)) ++e;
+      run[o] = e;
+    }
+    size_t nonempty = 0;
+    for (int o = 0; o < 8; ++o) nonempty += run[o + 1] > run[o];
+    if (here == 0 && nonempty == 1)
+      for (int o = 0; o < 8; ++o)
+        if (run[o + 1] > run[o]) return build_cell(l, n, level + 1, first + (uint64_t(o) << shift), 0.5 * half, t);
+  }
+  const uint32_t me = uint32_t(t.size());
+  t.emplace_back();
+  for (size_t k = 0; k < here; ++k) push_leaf(l[k]);
+  if (level < bits) {
+    const int shift = 3 * (bits - level - 1);
+    for (int o = 0; o < 8; ++o)
+      if (run[o + 1] > run[o])
+        build_cell(l + run[o], run[o + 1] - run[o], level + 1, first + (uint64_t(o) << shift), 0.5 * half, t);
+  }
+  t[me].node.walk.skip = uint32_t(t.size());
+  sum_children(t, me, float(4 * half * half));
+}
+
+/// The top tree over every process's top leaves, the same on each: one subtree over the
+/// root cube (of side `root_side`) for each softening class, below a root over them when
+/// there are several.
+std::vector<TopNode> top_tree(std::vector<TopLeaf> leaves, double root_side) {
+  std::sort(leaves.begin(), leaves.end(), [](const TopLeaf& a, const TopLeaf& b) {
+    if (a.support_class != b.support_class) return a.support_class < b.support_class;
+    if (a.first_key != b.first_key) return a.first_key < b.first_key;
+    if (a.level != b.level) return a.level < b.level;
+    if (a.owner != b.owner) return a.owner < b.owner;
+    return a.owner_node < b.owner_node;
+  });
+  std::vector<TopNode> t;
+  if (leaves.empty()) return t;
+  const bool several = leaves.front().support_class != leaves.back().support_class;
+  if (several) t.emplace_back();
+  for (size_t b = 0; b < leaves.size();) {
+    size_t e = b;
+    while (e < leaves.size() && leaves[e].support_class == leaves[b].support_class) ++e;
+    build_cell(leaves.data() + b, e - b, 0, 0, 0.5 * root_side, t);
+    b = e;
+  }
+  if (several) {
+    t[0].node.walk.skip = uint32_t(t.size());
+    sum_children(t, 0, float(root_side * root_side));
+  }
+  return t;
+}
+
+/// What a process asks of another's tree: the subtree below one of that process's top
+/// leaves, for the groups inside one of the boxes it sent that may open it.
+struct SubtreeRequest {
+  uint32_t node;  ///< the top leaf, in the tree that is asked
+  uint32_t box;   ///< of the boxes the asking process sent it
+};
+
 }  // namespace
 
-// GCC 12 reports the lists' columns, inlined into the flattened sums below, as indexed out
-// of bounds (-Warray-bounds); they are not: a false positive of that inlining.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Warray-bounds"
 GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active,
                               bool use_old_acc, const ProcessGroup& processes) {
   if (processes.size() == 1) return compute(p, tree, active, use_old_acc);
   const auto t0 = std::chrono::steady_clock::now();
   const int R = processes.size(), me = processes.rank();
-  GravityTargets own;
-  GravityStats s = walk_own(p, tree, active, use_old_acc, &own);
+  GravityTargets own = groups_of(p, tree, active);
   const size_t n_groups = own.geometry.size();
   const bool relative = params_.opening == OpeningCriterion::relative && use_old_acc;
   const float theta2 = float(params_.theta * params_.theta);
   const float GoverAlpha = float(params_.G / params_.force_tolerance);
   float alpha = 0;
   const Periodic per = short_range(pm_, box_, params_.pm_cutoff, alpha);
-  // The sums of lists built on another process's tree for the target at tree position k: no
-  // self term; in a periodic box TreePM's short-range kernel. Flattened, so that the spline
-  // terms are inlined as in the one-process walk (twice as fast).
-  const bool periodic = bool(pm_);
-  auto sum_for = [&](const Lists& L, const GroupGeometry& g, uint32_t k, double out[4]) __attribute__((flatten)) {
-    const double* q = tree.position(k);
-    const float tx = float(q[0] - g.c[0]), ty = float(q[1] - g.c[1]), tz = float(q[2] - g.c[2]),
-                th = tree.softening(k);
-    if (periodic)
-      sum_lists<true>(L, tx, ty, tz, th, UINT32_MAX, 0.0f, alpha, out);
-    else
-      sum_lists<false>(L, tx, ty, tz, th, UINT32_MAX, 0.0f, 0.0f, out);
-  };
-
-  // Each other process's part of a target's force is added to it as soon as it is summed,
-  // in rank order. A target's cost is its interactions on all trees, which the domains are
-  // balanced by.
-  cost_.assign(p.size(), 0);
-  for (size_t gg = 0; gg < n_groups; ++gg)
-    for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) cost_[tree.order()[own.targets[t]]] = own.list_length[gg];
-  auto add = [&](uint32_t target, const double out[4], double interactions) {
-    const uint32_t i = tree.order()[target];
-    p.acc[i] += Vec3(params_.G * out[0], params_.G * out[1], params_.G * out[2]);
-    p.pot[i] += params_.G * out[3];
-    cost_[i] += uint32_t(interactions);
-  };
-
-  // 1. The boxes of the groups in each cell of this tree (a node of at most 1/64 of its
-  //    particles, and at least a group) go to every other process, which returns what they
-  //    can open of its tree: of a far process's, only its top.
-  double cpu_start = process_cpu_seconds();
   const auto& nodes = tree.nodes();
+
+  // 1. Every process's top leaves to every process, and the top tree over them.
+  double cpu_start = process_cpu_seconds();
+  const std::vector<TopLeaf> mine = top_leaves(tree, me);
+  double exchange_cpu = process_cpu_seconds() - cpu_start;
+  std::vector<double> largest_side{nodes.empty() ? 0.0 : tree.root_side()};
+  processes.max(largest_side);
+  const double root_side = largest_side[0];
+  if (!nodes.empty() && tree.root_side() != root_side)
+    throw std::logic_error("Gravity::compute: the processes' trees are not built in one cube");
+  std::vector<TopLeaf> all_leaves = processes.all_gather(mine);
+  cpu_start = process_cpu_seconds();
+  const std::vector<TopNode> top = top_tree(std::move(all_leaves), root_side);
+  const uint32_t n_top = uint32_t(top.size());
+
+  // 2. The groups in each cell of this tree (a node of at most 1/64 of its particles, and at
+  //    least a group), a box around them (bounds on everything judge() reads of them), and
+  //    the other processes' top leaves that the box does not close: every leaf that one of
+  //    its groups opens, since the test is conservative.
   const std::vector<uint32_t> cells =
       nodes.empty() ? std::vector<uint32_t>{} : tree.groups(std::max(params_.group_size, int(tree.size() / 64)));
-  // Each cell's box starts empty; a cell without active groups keeps neither criterion.
   std::vector<ImportBox> boxes(cells.size(), ImportBox{{HUGE_VALF, HUGE_VALF, HUGE_VALF},
                                                        {-HUGE_VALF, -HUGE_VALF, -HUGE_VALF}, 0, HUGE_VALF, HUGE_VALF, 0, 0});
   for (size_t gg = 0, c = 0; gg < n_groups; ++gg) {
@@ -908,28 +1094,94 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
     b.geometric |= uint8_t(!rel);
     b.relative |= uint8_t(rel);
   }
-  std::vector<ImportBox> used;
-  for (const ImportBox& b : boxes)
-    if (b.geometric || b.relative) used.push_back(b);
-  double exchange_cpu = process_cpu_seconds() - cpu_start;
-  std::vector<size_t> boxes_from;
-  const std::vector<ImportBox> in_boxes = processes.all_gather(used, &boxes_from);
+  std::vector<std::pair<uint32_t, uint32_t>> opened_leaves;  // (top leaf, cell)
+  for (uint32_t c = 0; c < uint32_t(cells.size()); ++c) {
+    if (!boxes[c].geometric && !boxes[c].relative) continue;  // no active group
+    for (uint32_t i = 0; i < n_top;) {
+      const WalkNode& w = top[i].node.walk;
+      if (closed_for_box(w, boxes[c], theta2, GoverAlpha, per)) {
+        i = w.skip;
+        continue;
+      }
+      if (w.leaf && top[i].owner != me) opened_leaves.emplace_back(i, c);
+      i = w.leaf ? w.skip : i + 1;
+    }
+  }
+  // The requests, by the process asked, then by its leaf's node.
+  std::sort(opened_leaves.begin(), opened_leaves.end(), [&](const auto& a, const auto& b) {
+    const TopNode &x = top[a.first], &y = top[b.first];
+    if (x.owner != y.owner) return x.owner < y.owner;
+    if (x.owner_node != y.owner_node) return x.owner_node < y.owner_node;
+    return a.second < b.second;
+  });
+  // To each process asked: the boxes that ask it anything, in the cells' order, and for each
+  // of its leaves asked for (in its tree's order) the boxes that ask for it.
+  std::vector<std::vector<ImportBox>> boxes_to(static_cast<size_t>(R));
+  std::vector<std::vector<SubtreeRequest>> requests_to(static_cast<size_t>(R));
+  for (size_t a = 0; a < opened_leaves.size();) {
+    const int r = top[opened_leaves[a].first].owner;
+    size_t b = a;
+    std::vector<uint32_t> asking;
+    for (; b < opened_leaves.size() && top[opened_leaves[b].first].owner == r; ++b) asking.push_back(opened_leaves[b].second);
+    std::sort(asking.begin(), asking.end());
+    asking.erase(std::unique(asking.begin(), asking.end()), asking.end());
+    for (uint32_t cell : asking) boxes_to[size_t(r)].push_back(boxes[cell]);
+    for (; a < b; ++a) {
+      const uint32_t box = uint32_t(std::lower_bound(asking.begin(), asking.end(), opened_leaves[a].second) - asking.begin());
+      requests_to[size_t(r)].push_back(SubtreeRequest{top[opened_leaves[a].first].owner_node, box});
+    }
+  }
+  uint64_t request_bytes = 0;
+  for (size_t r = 0; r < size_t(R); ++r)
+    request_bytes += boxes_to[r].size() * sizeof(ImportBox) + requests_to[r].size() * sizeof(SubtreeRequest);
+  exchange_cpu += process_cpu_seconds() - cpu_start;
+  std::vector<size_t> boxes_from, requests_from;
+  const std::vector<ImportBox> asking_boxes = processes.all_to_all(boxes_to, &boxes_from);
+  const std::vector<SubtreeRequest> asked = processes.all_to_all(requests_to, &requests_from);
 
-  // 2. For each other process's boxes, the part of this tree they can open, one after
-  //    another in rank order in one array of each kind (no packed copy on the way out).
-  std::vector<ImportedNode> export_nodes;
-  std::vector<ImportedParticle> export_particles;
-  std::vector<size_t> nodes_to(static_cast<size_t>(R), 0), particles_to(static_cast<size_t>(R), 0);
+  // 3. For each other process's requests, the part of the subtrees it asked for that its
+  //    boxes can open, one process after another in rank order in one array of each kind.
   cpu_start = process_cpu_seconds();
+  struct Task {
+    size_t first, last;  // its requests in `asked`, all for one node
+    const ImportBox* boxes;  // the asking process's
+    std::vector<uint32_t> opened;
+  };
+  std::vector<Task> tasks;
+  std::vector<size_t> tasks_of(size_t(R) + 1, 0);
+  for (size_t r = 0, at = 0, box_at = 0; r < size_t(R); at += requests_from[r], box_at += boxes_from[r], ++r) {
+    for (size_t a = at; a < at + requests_from[r];) {
+      size_t b = a;
+      while (b < at + requests_from[r] && asked[b].node == asked[a].node) ++b;
+      tasks.push_back(Task{a, b, asking_boxes.data() + box_at, {}});
+      a = b;
+    }
+    tasks_of[r + 1] = tasks.size();
+  }
+#pragma omp parallel for schedule(dynamic, 1)
+  for (size_t k = 0; k < tasks.size(); ++k) {
+    std::vector<ImportBox> bx;
+    for (size_t a = tasks[k].first; a < tasks[k].last; ++a) bx.push_back(tasks[k].boxes[asked[a].box]);
+    tasks[k].opened = nodes_opened(tree, asked[tasks[k].first].node, bx.data(), bx.size(), theta2, GoverAlpha, per);
+  }
   // Every import counted before any is written, so that the arrays are made once at their
   // size: grown for each process in turn, they were copied into fresh pages R - 1 times.
   std::vector<TreeImport> imports(static_cast<size_t>(R));
-  for (size_t r = 0, at = 0; r < size_t(R); at += boxes_from[r], ++r)
-    if (int(r) != me && boxes_from[r] > 0 && !nodes.empty()) {
-      imports[r] = tree_import(tree, nodes_opened(tree, in_boxes.data() + at, boxes_from[r], theta2, GoverAlpha, per));
-      nodes_to[r] = imports[r].nodes.size();
-      particles_to[r] = imports[r].particles;
+  std::vector<size_t> nodes_to(static_cast<size_t>(R), 0), particles_to(static_cast<size_t>(R), 0);
+  for (size_t r = 0; r < size_t(R); ++r) {
+    std::vector<uint32_t> roots, opened;
+    for (size_t k = tasks_of[r]; k < tasks_of[r + 1]; ++k) {
+      roots.push_back(asked[tasks[k].first].node);
+      opened.insert(opened.end(), tasks[k].opened.begin(), tasks[k].opened.end());
     }
+    if (roots.empty()) continue;
+    imports[r] = tree_import(tree, roots, opened);
+    nodes_to[r] = imports[r].nodes.size();
+    particles_to[r] = imports[r].particles;
+  }
+  std::vector<Task>().swap(tasks);
+  std::vector<ImportedNode> export_nodes;
+  std::vector<ImportedParticle> export_particles;
   export_nodes.reserve(std::accumulate(nodes_to.begin(), nodes_to.end(), size_t(0)));
   export_particles.reserve(std::accumulate(particles_to.begin(), particles_to.end(), size_t(0)));
   for (const TreeImport& im : imports) write_import(tree, im, export_nodes, export_particles);
@@ -939,45 +1191,76 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   const std::vector<ImportedNode> imported_nodes = processes.all_to_all(export_nodes, nodes_to, &nodes_from);
   const std::vector<ImportedParticle> imported_particles =
       processes.all_to_all(export_particles, particles_to, &particles_from);
-  const uint64_t bytes = used.size() * sizeof(ImportBox) * uint64_t(R - 1) +
+  const uint64_t bytes = mine.size() * sizeof(TopLeaf) * uint64_t(R - 1) + request_bytes +
                          export_nodes.size() * sizeof(ImportedNode) + export_particles.size() * sizeof(ImportedParticle);
   std::vector<ImportedNode>().swap(export_nodes);
   std::vector<ImportedParticle>().swap(export_particles);
 
-  // 3. Every group walks what was imported of each other process's tree, as it would walk
-  //    the whole of it.
-  uint64_t node_int = 0, part_int = 0, left_out_opened = 0;
+  // Where each opened leaf's subtree starts in what its process sent: the subtrees in the
+  // order of the requests' nodes, each ending at its root's skip.
+  std::vector<ImportedTree> remote(static_cast<size_t>(R));
   for (size_t r = 0, node_at = 0, particle_at = 0; r < size_t(R);
-       node_at += nodes_from[r], particle_at += particles_from[r], ++r) {
-    if (nodes_from[r] == 0) continue;
-    const ImportedTree remote{imported_nodes.data() + node_at, uint32_t(nodes_from[r]),
-                              imported_particles.data() + particle_at};
-#pragma omp parallel reduction(+ : node_int, part_int, left_out_opened)
-    {
-      Lists L;
-#pragma omp for schedule(dynamic, 4)
-      for (size_t gg = 0; gg < n_groups; ++gg) {
-        const GroupGeometry& g = own.geometry[gg];
-        L.clear();
-        if (!build_lists(remote, g, params_, relative && g.amin > 0, per, L)) ++left_out_opened;
-        const double interactions = double(L.nodes.n + L.trunc.n + L.soft.n + L.far.n + L.near.n);
-        for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) {
-          double out[4];
-          sum_for(L, g, own.targets[t], out);
-          add(own.targets[t], out, interactions);
-        }
-        const size_t nt = own.begin[gg + 1] - own.begin[gg];
-        node_int += (L.nodes.n + L.trunc.n + L.soft.n) * nt;
-        part_int += (L.far.n + L.near.n) * nt;
-      }
+       node_at += nodes_from[r], particle_at += particles_from[r], ++r)
+    remote[r] = ImportedTree{imported_nodes.data() + node_at, uint32_t(nodes_from[r]),
+                             imported_particles.data() + particle_at};
+  std::vector<uint32_t> import_root(n_top, UINT32_MAX);
+  {
+    std::vector<uint32_t> leaves;  // in the order of the requests
+    for (const auto& [i, c] : opened_leaves)
+      if (leaves.empty() || leaves.back() != i) leaves.push_back(i);
+    std::vector<uint32_t> at(size_t(R), 0);
+    for (uint32_t i : leaves) {
+      const ImportedTree& t = remote[size_t(top[i].owner)];
+      uint32_t& pos = at[size_t(top[i].owner)];
+      if (pos >= t.size()) throw std::logic_error("Gravity::compute: another process sent fewer subtrees than asked");
+      import_root[i] = pos;
+      pos = t.nodes[pos].walk.skip;
     }
+    for (size_t r = 0; r < size_t(R); ++r)
+      if (at[r] != remote[r].size())
+        throw std::logic_error("Gravity::compute: another process sent more than was asked");
   }
-  if (left_out_opened > 0)
-    throw std::logic_error("Gravity::compute: " + std::to_string(left_out_opened) +
-                           " groups opened nodes that another process's import left out");
+
+  // 4. Every group walks the top tree as the one tree; where it opens a top leaf, it walks
+  //    the leaf's subtree, in its own tree or in what the leaf's process sent.
+  const OwnTree whole{tree};
+  GravityStats s = sum_groups(p, tree, own, [&](const GroupGeometry& g, Lists& L) {
+    const bool rel = relative && g.amin > 0;
+    bool complete = true;
+    for (uint32_t i = 0; i < n_top;) {
+      const ImportedNode& nd = top[i].node;
+      const WalkNode& w = nd.walk;
+      const Verdict v = judge(w, g, theta2, GoverAlpha, rel, per);
+      if (v.beyond_cutoff) {
+        i = w.skip;
+        continue;
+      }
+      if (v.accept) {
+        push_node(nd, w, v.newtonian, g, per, L);
+        i = w.skip;
+        continue;
+      }
+      if (!w.leaf) {
+        ++i;
+        continue;
+      }
+      const uint32_t at = top[i].owner_node;
+      if (top[i].owner == me) {
+        complete &= build_lists(whole, at, nodes[at].walk.skip, g, params_, rel, per, L);
+      } else {
+        const ImportedTree& t = remote[size_t(top[i].owner)];
+        const uint32_t root = import_root[i];
+        complete &= root != UINT32_MAX && build_lists(t, root, t.nodes[root].walk.skip, g, params_, rel, per, L);
+      }
+      i = w.skip;
+    }
+    return complete;
+  });
+  s.active = active.size();
+  cost_.assign(p.size(), 0);
+  for (size_t gg = 0; gg < n_groups; ++gg)
+    for (uint32_t t = own.begin[gg]; t < own.begin[gg + 1]; ++t) cost_[tree.order()[own.targets[t]]] = own.list_length[gg];
   add_long_range(p, active, processes);
-  s.node_interactions += node_int;
-  s.particle_interactions += part_int;
   s.imported_particles = imported_particles.size();
   s.bytes_sent = bytes;
   s.exchange_cpu_seconds = exchange_cpu;
@@ -985,6 +1268,5 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   s.walk_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }
-#pragma GCC diagnostic pop
 
 }  // namespace protogal

@@ -63,8 +63,8 @@ struct GravityStats {
   uint64_t imported_particles = 0;  ///< several processes: particles of the others' trees this process walked
   uint64_t bytes_sent = 0;          ///< what this process sent: boxes of its groups, and parts of its tree
   /// CPU seconds (all threads) of the exchange's own work, which one process does not do:
-  /// the groups' boxes, cutting out the parts of this tree the others import (the walks of
-  /// imported trees are interactions)
+  /// the top leaves and the top tree, the groups' boxes and the leaves they ask for, cutting
+  /// out the parts of this tree the others import (the walks are interactions)
   double exchange_cpu_seconds = 0;
 };
 
@@ -87,14 +87,17 @@ class Gravity {
   /// these particles.
   /// `use_old_acc` enables the relative criterion (it needs the previous accelerations).
   GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc);
-  /// The same on R processes, each with its own particles and a tree over them (issue 15).
-  /// A target's force is its own tree's sum plus, for every other process, the group's walk
-  /// of the part of that process's tree it can open, which that process sends for boxes
-  /// around the groups (a locally essential tree, imported). The opening test
-  /// and softening are those of one process, and a group's lists are those it would build on
-  /// the whole remote tree; the parts are added in rank order, so the bits depend on R but
-  /// not on timing. In a periodic box the remote sums are TreePM's short-range part, and the
-  /// mesh takes every process's particles.
+  /// The same on R processes, each with its own particles and a tree over them in one cube
+  /// (their cells are the one-process tree's), each process's particles a run of the cube's
+  /// curve (issue 15). Every process holds the top tree: the cells above the processes'
+  /// top leaves (cells of one process's tree that hold only its particles of their
+  /// softening class, or its leaves that may share their cell), with their moments summed
+  /// from the leaves'. A group walks it as the one tree; where it opens another process's
+  /// leaf, it walks what that process sent of the subtree for boxes around the groups that
+  /// open it (a locally essential tree, imported), and where it opens its own, its own
+  /// tree. One list a group, summed once, so the bits depend on R but not on timing. The
+  /// opening test and softening are those of one process. In a periodic box the walk is
+  /// TreePM's short-range part, and the mesh takes every process's particles.
   GravityStats compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc,
                        const ProcessGroup& processes);
   const GravityParams& params() const { return params_; }
@@ -129,9 +132,12 @@ class Gravity {
   const std::vector<uint32_t>& cost() const { return cost_; }
 
  private:
-  /// The walks of this process's active groups on its own tree; `keep` gets the groups.
-  GravityStats walk_own(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active, bool use_old_acc,
-                        GravityTargets* keep);
+  /// This process's active groups: their targets and geometry, which the walks read.
+  GravityTargets groups_of(const ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active) const;
+  /// Sets acc and pot of the groups' targets from the lists build(g, L) makes for each group
+  /// (false: it had to open a node an import left out), and keeps each group's list length.
+  template <class Build>
+  GravityStats sum_groups(ParticleStore& p, const Octree& tree, GravityTargets& own, Build&& build) const;
   /// TreePM: the mesh's long-range part added to the active particles (of all processes).
   void add_long_range(ParticleStore& p, const std::vector<uint32_t>& active, const ProcessGroup& processes);
 

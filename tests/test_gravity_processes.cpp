@@ -3,7 +3,8 @@
 // theta = 0.5, on a King model (a dense core in a wide halo), with every particle active and
 // with 30%, Barnes-Hut and the relative criterion, and in a periodic box with TreePM (the
 // King model in a uniform background), and TreePM's mesh in slabs against one process's
-// whole mesh; and on one process the bits of the one-process walk. Run by mpi_unit.sh alone and on 2, 3 and 4 processes.
+// whole mesh; on several processes as many interactions as one process's walk (the top
+// tree's); and on one process the bits of the one-process walk. Run by mpi_unit.sh alone and on 2, 3 and 4 processes.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -70,6 +71,7 @@ struct Comparison {
   double potential_energy_1 = 0, potential_energy_R = 0;
   bool identical = true;
   double imported = 0;  ///< the particles of other processes' trees each imported, over all of theirs
+  double interactions = 0;  ///< all processes' interactions over one process's
 };
 
 /// One process's forces on every particle of `all`, then the R processes' on theirs; the
@@ -87,7 +89,7 @@ Comparison compare(ParticleStore all, const GravityParams& gp, double active_fra
   std::iota(every.begin(), every.end(), 0u);
   one.compute(all, tree, every, false);
   const ParticleStore before = all;
-  one.compute(all, tree, active_all, true);
+  const GravityStats one_stats = one.compute(all, tree, active_all, true);
 
   std::vector<size_t> index;
   KeyCube cube;
@@ -125,9 +127,12 @@ Comparison compare(ParticleStore all, const GravityParams& gp, double active_fra
   });
   if (group->size() > 1)
     c.imported = double(group->sum(stats.imported_particles)) / double((group->size() - 1) * all.size());
+  c.interactions = double(group->sum(stats.node_interactions + stats.particle_interactions)) /
+                   double(one_stats.node_interactions + one_stats.particle_interactions);
   if (group->is_root())
-    std::printf("%d processes, %zu active: p99 |a_R - a_1| / |a_1| = %.2e, max %.2e; imported %.3f of the others' particles\n",
-                group->size(), active_all.size(), c.p99, c.max, c.imported);
+    std::printf("%d processes, %zu active: p99 |a_R - a_1| / |a_1| = %.2e, max %.2e; imported %.3f of the others' particles; "
+                "interactions %.4f of one process's\n",
+                group->size(), active_all.size(), c.p99, c.max, c.imported, c.interactions);
   return c;
 }
 
@@ -141,6 +146,9 @@ TEST(GravityProcesses, KingModelForcesAsOneProcessWithinTheTreeError) {
     // What the groups can open of the others' trees: 0.36-0.59 of their particles at this N
     // (20 000) and theta; a walk that imported the whole of them would give 1.
     EXPECT_LT(c.imported, 0.7);
+    // The top tree makes the walk that of the one tree: 1.000-1.011 of one process's
+    // interactions on 2 to 4 processes.
+    EXPECT_NEAR(c.interactions, 1.0, 0.03);
     if (group->size() == 1) {
       EXPECT_TRUE(c.identical) << "one process: the bits of the one-process walk";
     }
@@ -151,6 +159,7 @@ TEST(GravityProcesses, RelativeCriterionAsOneProcessWithinTheTreeError) {
   const Comparison c = compare(king_particles(20000), params(0.5, OpeningCriterion::relative), 1.0);
   EXPECT_LE(c.p99, 1e-3) << "max " << c.max;
   EXPECT_NEAR(c.potential_energy_R, c.potential_energy_1, 1e-4 * std::fabs(c.potential_energy_1));
+  EXPECT_NEAR(c.interactions, 1.0, 0.03);
 }
 
 namespace {
@@ -185,6 +194,7 @@ TEST(GravityProcesses, TreePmInAPeriodicBoxAsOneProcessWithinTheTreeError) {
     const Comparison c = compare(all, params(0.5, OpeningCriterion::barnes_hut), fraction, box);
     EXPECT_LE(c.p99, 1e-3) << "active fraction " << fraction << " (max " << c.max << ")";
     EXPECT_NEAR(c.potential_energy_R, c.potential_energy_1, 1e-4 * std::fabs(c.potential_energy_1));
+    EXPECT_NEAR(c.interactions, 1.0, 0.03);
     if (group->size() == 1) {
       EXPECT_TRUE(c.identical) << "one process: the bits of the one-process walk";
     }
