@@ -85,9 +85,11 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
     }
     bounding_cube(lo.data(), hi.data(), c, side);
   }
-  for (int d = 0; d < 3; ++d) cube_lo_[d] = c[d] - 0.5 * side;
+  const double root_lo[3] = {c[0] - 0.5 * side, c[1] - 0.5 * side, c[2] - 0.5 * side};
+  const double scale = double(1u << kMortonBits) / side;  // locals: the key loop's stores may not alias them
+  for (int d = 0; d < 3; ++d) cube_lo_[d] = root_lo[d];
   root_side_ = side;
-  key_scale_ = double(1u << kMortonBits) / side;
+  key_scale_ = scale;
 
   // Particles of different softening supports (gas and dark matter in a cosmological run)
   // go to separate subtrees below the root: every other node then holds one support, so a
@@ -114,7 +116,7 @@ void Octree::build_with(const std::vector<Vec3>& pos, const std::vector<double>&
 #pragma omp parallel for schedule(static) if (threaded_)
   for (size_t k = 0; k < n; ++k) {
     const uint32_t i = rebuild ? order_[k] : static_cast<uint32_t>(k);
-    keyed[k] = {uint64_t(class_of(i)) << (3 * kMortonBits) | cell_key(pos[i].data()), i};
+    keyed[k] = {uint64_t(class_of(i)) << (3 * kMortonBits) | cell_key_in(pos[i].data(), root_lo, scale), i};
   }
   // Ties broken by index: the same input always gives the same tree, whichever sort runs.
   // After renumber() the arrivals at the end are sorted apart and merged in (with a buffer

@@ -142,10 +142,12 @@ class Octree {
   /// The key the last build sorted a position by, without its softening class: the Morton
   /// key of its finest cell in the root cube. (Several processes' trees in one cube share
   /// their cells, so their keys say which cells they share: physics/gravity's top tree.)
-  uint64_t cell_key(const double x[3]) const {
+  uint64_t cell_key(const double x[3]) const { return cell_key_in(x, cube_lo_, key_scale_); }
+  /// The same in the cube with lowest corner `lo` and `scale` finest cells a unit length.
+  static uint64_t cell_key_in(const double x[3], const double lo[3], double scale) {
     uint64_t cell[3];
     for (int d = 0; d < 3; ++d) {
-      const double s = (x[d] - cube_lo_[d]) * key_scale_;
+      const double s = (x[d] - lo[d]) * scale;
       cell[d] = std::min<uint64_t>((uint64_t(1) << cell_bits) - 1, static_cast<uint64_t>(std::max(0.0, s)));
     }
     return morton_key(cell);

@@ -858,6 +858,7 @@ void write_import(const Octree& tree, const TreeImport& im, std::vector<Imported
 /// (at most leaf_size particles) whose cell other processes' particles may share.
 struct TopLeaf {
   ImportedNode node;    ///< what the walks read of it (skip, begin, end and pruned unused)
+  double root_side;     ///< of the owner's tree's cube, which every process's must share
   uint64_t first_key;   ///< the cell's first key (Octree::cell_key)
   float support_class;  ///< the one softening support of its class's subtree, or -1 for several
   int32_t level;        ///< 0: the root cube
@@ -881,7 +882,7 @@ std::vector<TopLeaf> top_leaves(const Octree& tree, int me) {
     const int shift = 3 * (bits - level);
     const uint64_t first = key_at(nd.begin) >> shift << shift, last = first + ((uint64_t(1) << shift) - 1);
     if ((lo < first && last < hi) || nd.walk.leaf) {
-      out.push_back(TopLeaf{imported_copy(nd), first, cls, level, me, i});
+      out.push_back(TopLeaf{imported_copy(nd), tree.root_side(), first, cls, level, me, i});
       return;
     }
     for (uint32_t ch = i + 1; ch < nd.walk.skip; ch = nodes[ch].walk.skip) self(self, ch, level + 1, cls, lo, hi);
@@ -902,8 +903,8 @@ std::vector<TopLeaf> top_leaves(const Octree& tree, int me) {
 /// theirs, or one of the leaves.
 struct TopNode {
   ImportedNode node;  ///< walk.skip in the top tree; walk.leaf: a process's top leaf
-  int32_t owner = -1;
-  uint32_t owner_node = 0;
+  int32_t owner = -1;  ///< the process of every leaf in its subtree, or -1 where they are several
+  uint32_t owner_node = 0;  ///< a leaf's node in its owner's tree
 };
 
 /// Top node i's moments from its children's, as the tree sums a node's (parallel axes).
@@ -916,8 +917,10 @@ void sum_children(std::vector<TopNode>& t, uint32_t i, float side2) {
   w.max_softening = 0;
   w.min_softening = HUGE_VALF;
   for (int d = 0; d < 3; ++d) { w.lo[d] = HUGE_VALF; w.hi[d] = -HUGE_VALF; }
+  t[i].owner = t[i + 1].owner;
   for (uint32_t ch = i + 1; ch < w.skip; ch = t[ch].node.walk.skip) {
     const ImportedNode& cn = t[ch].node;
+    if (t[ch].owner != t[i].owner) t[i].owner = -1;
     const double m = cn.walk.mass;
     mass += m;
     for (int d = 0; d < 3; ++d) {
@@ -1007,9 +1010,12 @@ void build_cell(const TopLeaf* l, size_t n, int level, uint64_t first, double ha
 }
 
 /// The top tree over every process's top leaves, the same on each: one subtree over the
-/// root cube (of side `root_side`) for each softening class, below a root over them when
-/// there are several.
-std::vector<TopNode> top_tree(std::vector<TopLeaf> leaves, double root_side) {
+/// root cube for each softening class, below a root over them when there are several.
+std::vector<TopNode> top_tree(std::vector<TopLeaf> leaves) {
+  for (const TopLeaf& l : leaves)
+    if (l.root_side != leaves.front().root_side)
+      throw std::logic_error("Gravity::compute: the processes' trees are not built in one cube");
+  const double root_side = leaves.empty() ? 0.0 : leaves.front().root_side;
   std::sort(leaves.begin(), leaves.end(), [](const TopLeaf& a, const TopLeaf& b) {
     if (a.support_class != b.support_class) return a.support_class < b.support_class;
     if (a.first_key != b.first_key) return a.first_key < b.first_key;
@@ -1034,13 +1040,6 @@ std::vector<TopNode> top_tree(std::vector<TopLeaf> leaves, double root_side) {
   return t;
 }
 
-/// What a process asks of another's tree: the subtree below one of that process's top
-/// leaves, for the groups inside one of the boxes it sent that may open it.
-struct SubtreeRequest {
-  uint32_t node;  ///< the top leaf, in the tree that is asked
-  uint32_t box;   ///< of the boxes the asking process sent it
-};
-
 }  // namespace
 
 GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active,
@@ -1061,14 +1060,9 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   double cpu_start = process_cpu_seconds();
   const std::vector<TopLeaf> mine = top_leaves(tree, me);
   double exchange_cpu = process_cpu_seconds() - cpu_start;
-  std::vector<double> largest_side{nodes.empty() ? 0.0 : tree.root_side()};
-  processes.max(largest_side);
-  const double root_side = largest_side[0];
-  if (!nodes.empty() && tree.root_side() != root_side)
-    throw std::logic_error("Gravity::compute: the processes' trees are not built in one cube");
   std::vector<TopLeaf> all_leaves = processes.all_gather(mine);
   cpu_start = process_cpu_seconds();
-  const std::vector<TopNode> top = top_tree(std::move(all_leaves), root_side);
+  const std::vector<TopNode> top = top_tree(std::move(all_leaves));
   const uint32_t n_top = uint32_t(top.size());
 
   // 2. The groups in each cell of this tree (a node of at most 1/64 of its particles, and at
@@ -1099,7 +1093,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
     if (!boxes[c].geometric && !boxes[c].relative) continue;  // no active group
     for (uint32_t i = 0; i < n_top;) {
       const WalkNode& w = top[i].node.walk;
-      if (closed_for_box(w, boxes[c], theta2, GoverAlpha, per)) {
+      if (top[i].owner == me || closed_for_box(w, boxes[c], theta2, GoverAlpha, per)) {
         i = w.skip;
         continue;
       }
@@ -1107,63 +1101,66 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
       i = w.leaf ? w.skip : i + 1;
     }
   }
-  // The requests, by the process asked, then by its leaf's node.
+  // The leaves asked of each process, by its leaf's node, and to each process the boxes that
+  // ask it anything, in the cells' order. The process asked finds which of its leaves each
+  // box asks for by the same tests on the same top tree, so the leaves are not sent.
   std::sort(opened_leaves.begin(), opened_leaves.end(), [&](const auto& a, const auto& b) {
     const TopNode &x = top[a.first], &y = top[b.first];
     if (x.owner != y.owner) return x.owner < y.owner;
     if (x.owner_node != y.owner_node) return x.owner_node < y.owner_node;
     return a.second < b.second;
   });
-  // To each process asked: the boxes that ask it anything, in the cells' order, and for each
-  // of its leaves asked for (in its tree's order) the boxes that ask for it.
   std::vector<std::vector<ImportBox>> boxes_to(static_cast<size_t>(R));
-  std::vector<std::vector<SubtreeRequest>> requests_to(static_cast<size_t>(R));
-  for (size_t a = 0; a < opened_leaves.size();) {
-    const int r = top[opened_leaves[a].first].owner;
-    size_t b = a;
-    std::vector<uint32_t> asking;
-    for (; b < opened_leaves.size() && top[opened_leaves[b].first].owner == r; ++b) asking.push_back(opened_leaves[b].second);
-    std::sort(asking.begin(), asking.end());
-    asking.erase(std::unique(asking.begin(), asking.end()), asking.end());
-    for (uint32_t cell : asking) boxes_to[size_t(r)].push_back(boxes[cell]);
-    for (; a < b; ++a) {
-      const uint32_t box = uint32_t(std::lower_bound(asking.begin(), asking.end(), opened_leaves[a].second) - asking.begin());
-      requests_to[size_t(r)].push_back(SubtreeRequest{top[opened_leaves[a].first].owner_node, box});
+  {
+    std::vector<std::vector<uint32_t>> asking(static_cast<size_t>(R));
+    for (const auto& [i, c] : opened_leaves) asking[size_t(top[i].owner)].push_back(c);
+    for (size_t r = 0; r < size_t(R); ++r) {
+      std::sort(asking[r].begin(), asking[r].end());
+      asking[r].erase(std::unique(asking[r].begin(), asking[r].end()), asking[r].end());
+      for (uint32_t c : asking[r]) boxes_to[r].push_back(boxes[c]);
     }
   }
   uint64_t request_bytes = 0;
-  for (size_t r = 0; r < size_t(R); ++r)
-    request_bytes += boxes_to[r].size() * sizeof(ImportBox) + requests_to[r].size() * sizeof(SubtreeRequest);
+  for (const auto& b : boxes_to) request_bytes += b.size() * sizeof(ImportBox);
   exchange_cpu += process_cpu_seconds() - cpu_start;
-  std::vector<size_t> boxes_from, requests_from;
+  std::vector<size_t> boxes_from;
   const std::vector<ImportBox> asking_boxes = processes.all_to_all(boxes_to, &boxes_from);
-  const std::vector<SubtreeRequest> asked = processes.all_to_all(requests_to, &requests_from);
 
-  // 3. For each other process's requests, the part of the subtrees it asked for that its
-  //    boxes can open, one process after another in rank order in one array of each kind.
+  // 3. For each other process's boxes, the part of the subtrees below this process's leaves
+  //    they do not close that they can open, one process after another in rank order in one
+  //    array of each kind.
   cpu_start = process_cpu_seconds();
   struct Task {
-    size_t first, last;  // its requests in `asked`, all for one node
-    const ImportBox* boxes;  // the asking process's
+    uint32_t node;                 // a top leaf of this process, in its tree
+    std::vector<ImportBox> boxes;  // the asking process's boxes that do not close it
     std::vector<uint32_t> opened;
   };
   std::vector<Task> tasks;
   std::vector<size_t> tasks_of(size_t(R) + 1, 0);
-  for (size_t r = 0, at = 0, box_at = 0; r < size_t(R); at += requests_from[r], box_at += boxes_from[r], ++r) {
-    for (size_t a = at; a < at + requests_from[r];) {
-      size_t b = a;
-      while (b < at + requests_from[r] && asked[b].node == asked[a].node) ++b;
-      tasks.push_back(Task{a, b, asking_boxes.data() + box_at, {}});
-      a = b;
+  for (size_t r = 0, at = 0; r < size_t(R); at += boxes_from[r], ++r) {
+    std::vector<std::pair<uint32_t, uint32_t>> asked;  // (node, box)
+    for (uint32_t b = 0; b < boxes_from[r]; ++b)
+      for (uint32_t i = 0; i < n_top;) {
+        const WalkNode& w = top[i].node.walk;
+        if ((top[i].owner != me && top[i].owner != -1) || closed_for_box(w, asking_boxes[at + b], theta2, GoverAlpha, per)) {
+          i = w.skip;
+          continue;
+        }
+        if (w.leaf && top[i].owner == me) asked.emplace_back(top[i].owner_node, b);
+        i = w.leaf ? w.skip : i + 1;
+      }
+    std::sort(asked.begin(), asked.end());
+    for (size_t a = 0; a < asked.size();) {
+      Task& t = tasks.emplace_back();
+      t.node = asked[a].first;
+      for (; a < asked.size() && asked[a].first == t.node; ++a) t.boxes.push_back(asking_boxes[at + asked[a].second]);
     }
     tasks_of[r + 1] = tasks.size();
   }
 #pragma omp parallel for schedule(dynamic, 1)
-  for (size_t k = 0; k < tasks.size(); ++k) {
-    std::vector<ImportBox> bx;
-    for (size_t a = tasks[k].first; a < tasks[k].last; ++a) bx.push_back(tasks[k].boxes[asked[a].box]);
-    tasks[k].opened = nodes_opened(tree, asked[tasks[k].first].node, bx.data(), bx.size(), theta2, GoverAlpha, per);
-  }
+  for (size_t k = 0; k < tasks.size(); ++k)
+    tasks[k].opened = nodes_opened(tree, tasks[k].node, tasks[k].boxes.data(), tasks[k].boxes.size(), theta2,
+                                   GoverAlpha, per);
   // Every import counted before any is written, so that the arrays are made once at their
   // size: grown for each process in turn, they were copied into fresh pages R - 1 times.
   std::vector<TreeImport> imports(static_cast<size_t>(R));
@@ -1171,7 +1168,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   for (size_t r = 0; r < size_t(R); ++r) {
     std::vector<uint32_t> roots, opened;
     for (size_t k = tasks_of[r]; k < tasks_of[r + 1]; ++k) {
-      roots.push_back(asked[tasks[k].first].node);
+      roots.push_back(tasks[k].node);
       opened.insert(opened.end(), tasks[k].opened.begin(), tasks[k].opened.end());
     }
     if (roots.empty()) continue;
