@@ -6,6 +6,8 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <tuple>
 #include <numeric>
 
 #include "clock.hpp"
@@ -1101,59 +1103,63 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
       i = w.leaf ? w.skip : i + 1;
     }
   }
-  // The leaves asked of each process, by its leaf's node, and to each process the boxes that
-  // ask it anything, in the cells' order. The process asked finds which of its leaves each
-  // box asks for by the same tests on the same top tree, so the leaves are not sent.
+  // The leaves asked of each process, by its leaf's node. To each process, for each box that
+  // asks it anything (in the cells' order), the box and the nodes of the leaves it asks for,
+  // in one message of words: [box][count][nodes...].
   std::sort(opened_leaves.begin(), opened_leaves.end(), [&](const auto& a, const auto& b) {
     const TopNode &x = top[a.first], &y = top[b.first];
     if (x.owner != y.owner) return x.owner < y.owner;
     if (x.owner_node != y.owner_node) return x.owner_node < y.owner_node;
     return a.second < b.second;
   });
-  std::vector<std::vector<ImportBox>> boxes_to(static_cast<size_t>(R));
+  constexpr size_t box_words = sizeof(ImportBox) / sizeof(uint32_t);
+  static_assert(sizeof(ImportBox) % sizeof(uint32_t) == 0, "a box is whole words");
+  std::vector<std::vector<uint32_t>> requests_to(static_cast<size_t>(R));
   {
-    std::vector<std::vector<uint32_t>> asking(static_cast<size_t>(R));
-    for (const auto& [i, c] : opened_leaves) asking[size_t(top[i].owner)].push_back(c);
-    for (size_t r = 0; r < size_t(R); ++r) {
-      std::sort(asking[r].begin(), asking[r].end());
-      asking[r].erase(std::unique(asking[r].begin(), asking[r].end()), asking[r].end());
-      for (uint32_t c : asking[r]) boxes_to[r].push_back(boxes[c]);
+    std::vector<std::tuple<int, uint32_t, uint32_t>> by_box;  // (owner, cell, node)
+    for (const auto& [i, c] : opened_leaves) by_box.emplace_back(top[i].owner, c, top[i].owner_node);
+    std::sort(by_box.begin(), by_box.end());
+    for (size_t e = 0; e < by_box.size();) {
+      const auto [r, cell, node] = by_box[e];
+      std::vector<uint32_t>& out = requests_to[size_t(r)];
+      const size_t at = out.size();
+      out.resize(at + box_words + 1);
+      std::memcpy(out.data() + at, &boxes[cell], sizeof(ImportBox));
+      for (; e < by_box.size() && std::get<0>(by_box[e]) == r && std::get<1>(by_box[e]) == cell; ++e)
+        out.push_back(std::get<2>(by_box[e]));
+      out[at + box_words] = uint32_t(out.size() - at - box_words - 1);
     }
   }
   uint64_t request_bytes = 0;
-  for (const auto& b : boxes_to) request_bytes += b.size() * sizeof(ImportBox);
+  for (const auto& words : requests_to) request_bytes += words.size() * sizeof(uint32_t);
   exchange_cpu += process_cpu_seconds() - cpu_start;
-  std::vector<size_t> boxes_from;
-  const std::vector<ImportBox> asking_boxes = processes.all_to_all(boxes_to, &boxes_from);
+  std::vector<size_t> requests_from;
+  const std::vector<uint32_t> asked = processes.all_to_all(requests_to, &requests_from);
 
-  // 3. For each other process's boxes, the part of the subtrees below this process's leaves
-  //    they do not close that they can open, one process after another in rank order in one
-  //    array of each kind.
+  // 3. For each other process's requests, the part of the subtrees it asked for that its
+  //    boxes can open, one process after another in rank order in one array of each kind.
   cpu_start = process_cpu_seconds();
   struct Task {
     uint32_t node;                 // a top leaf of this process, in its tree
-    std::vector<ImportBox> boxes;  // the asking process's boxes that do not close it
+    std::vector<ImportBox> boxes;  // the asking process's boxes that ask for it
     std::vector<uint32_t> opened;
   };
   std::vector<Task> tasks;
   std::vector<size_t> tasks_of(size_t(R) + 1, 0);
-  for (size_t r = 0, at = 0; r < size_t(R); at += boxes_from[r], ++r) {
-    std::vector<std::pair<uint32_t, uint32_t>> asked;  // (node, box)
-    for (uint32_t b = 0; b < boxes_from[r]; ++b)
-      for (uint32_t i = 0; i < n_top;) {
-        const WalkNode& w = top[i].node.walk;
-        if ((top[i].owner != me && top[i].owner != -1) || closed_for_box(w, asking_boxes[at + b], theta2, GoverAlpha, per)) {
-          i = w.skip;
-          continue;
-        }
-        if (w.leaf && top[i].owner == me) asked.emplace_back(top[i].owner_node, b);
-        i = w.leaf ? w.skip : i + 1;
-      }
-    std::sort(asked.begin(), asked.end());
-    for (size_t a = 0; a < asked.size();) {
+  for (size_t r = 0, at = 0; r < size_t(R); at += requests_from[r], ++r) {
+    std::vector<std::pair<uint32_t, ImportBox>> pairs;  // (node, box)
+    for (size_t w = at; w < at + requests_from[r];) {
+      ImportBox box;
+      std::memcpy(&box, asked.data() + w, sizeof(ImportBox));
+      const uint32_t count = asked[w + box_words];
+      for (uint32_t k = 0; k < count; ++k) pairs.emplace_back(asked[w + box_words + 1 + k], box);
+      w += box_words + 1 + count;
+    }
+    std::stable_sort(pairs.begin(), pairs.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (size_t a = 0; a < pairs.size();) {
       Task& t = tasks.emplace_back();
-      t.node = asked[a].first;
-      for (; a < asked.size() && asked[a].first == t.node; ++a) t.boxes.push_back(asking_boxes[at + asked[a].second]);
+      t.node = pairs[a].first;
+      for (; a < pairs.size() && pairs[a].first == t.node; ++a) t.boxes.push_back(pairs[a].second);
     }
     tasks_of[r + 1] = tasks.size();
   }
