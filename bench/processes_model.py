@@ -3,23 +3,27 @@
 
 Per process and force computation with every particle active, on R processes of N/R particles:
 
-    T(N, R) = t_int * I(N, R) / R  +  x(N, R)  +  b(N, R) / B  +  3 (R - 1) lambda
+    T(N, R) = t_int * I(N, R) / R  +  x(N, R)  +  b(N, R) / B  +  5 (R - 1) lambda
 
 - t_int: seconds per interaction, measured on one process (one thread);
 - I(N, R): the interactions of all processes, I(N, 1) (1 + w(N, R)); w is the split's extra
-  work, fitted as w = g1 n^(-1/3) + g2 (R - 1), n = N / R: near a domain's surface a
-  cell shared by several domains is a node on each of their trees, and every group walks the
-  few far nodes of every other process's tree;
-- x(N, R): CPU seconds of the exchange's own work (testing the groups against every other
-  process's boxes of groups, cutting out what the others import), measured as CPU time
-  so that it holds on the shared cores too, fitted as k1 n^(2/3) + k2 (R - 1): the imports
-  near this domain grow with its surface, and every other process takes the top of its tree;
+  work, fitted as w = g1 n^(-1/3) + g2 (R - 1), n = N / R (with the top tree every process
+  holds, a group's walk is that of the one tree: w is within 0.1% of 0);
+- x(N, R): CPU seconds of the exchange's own work (the top leaves and the top tree, the boxes
+  of the groups and the leaves they ask for, cutting out what the others asked for),
+  measured as CPU time so that it holds on the shared cores too, fitted as
+  k1 n^(2/3) + k2 (R - 1): the imports near this domain grow with its surface, and every
+  other process adds its top leaves;
 - b(N, R): bytes one process sends, fitted as beta_s n^(2/3) + beta_r (R - 1): the imports
-  grow with a domain's surface, and every other process gets this one's boxes and the few
-  nodes of this tree its far groups open;
+  grow with a domain's surface, and every other process gets this one's top leaves;
+  the (R - 1) terms are fitted over the uniform cubes of WEAK particles a process on 8 or
+  more processes, whose domains keep their shape as R grows (a King model's do not: its
+  halo's become shells), where they also take up what is left of the growth of a domain's
+  shared surface, so they bound what a far process costs from above; the n^(2/3) terms
+  then over the King models, whose domains share more surface for their particles;
 - B, lambda: the network's bandwidth per process and latency (assumed, not measured here:
-  this machine has no network); 3 exchanges per computation (boxes, nodes, particles), each
-  with R - 1 partners.
+  this machine has no network); 5 exchanges per computation (the top leaves, the boxes and
+  the leaves asked for, the nodes and the particles sent back), each with R - 1 partners.
 
 Efficiency E = T(N, 1) / (R T(N, R)). Prints the fits, the model against the measured times
 of 2 processes, and the predictions for 64 and 512 processes; never asserts.
@@ -57,10 +61,11 @@ def main():
     ap.add_argument("--sph", help="the Evrard spheres' table: the SPH halo's terms")
     a = ap.parse_args()
     rows = read_table(a.table)
-    one = {r["N"]: r for r in rows if r["R"] == 1}
+    king = [r for r in rows if r.get("model", "king") == "king"]
+    one = {r["N"]: r for r in king if r["R"] == 1}
     sizes = sorted(one)
     several = [r for r in rows if r["R"] > 1]
-    split = [r for r in several if r["N"] in one]  # the sizes also run on one process
+    split = [r for r in king if r["R"] > 1 and r["N"] in one]  # the sizes also run on one process
 
     # Time per interaction (one process, one thread).
     t_int = {n: one[n]["gravity_walk_s"] / one[n]["interactions"] for n in sizes}
@@ -76,10 +81,23 @@ def main():
     n_of = lambda r: r["N"] / r["R"]
     g, g_rms = least_squares(split, lambda r: [n_of(r) ** (-1 / 3), r["R"] - 1],
                              lambda r: r["interactions"] / one[r["N"]]["interactions"] - 1, relative=False)
+    # Bytes and exchange CPU per process: what each other process adds, from the uniform cubes
+    # where other domains surround a domain (R >= 8), whose domains keep their shape (the King
+    # models' change it with R: the halo's domains become shells, which a fit would read as a
+    # cost of each other process); then the surface term from the King models, whose domains
+    # share more surface than a cube's for their particles.
+    surrounded = [r for r in several if r.get("model") == "cube" and r["R"] >= 8] or several
+    king_several = [r for r in several if r.get("model", "king") == "king"] or several
     surface = lambda r: [n_of(r) ** (2 / 3), r["R"] - 1]
-    beta, beta_rms = least_squares(several, surface, lambda r: r["bytes_sent"] / r["R"] / r["computations"])
+
+    def fit(value):
+        per_process = least_squares(surrounded, surface, value)[0][1]
+        c, rms = least_squares(king_several, lambda r: [n_of(r) ** (2 / 3)], lambda r: value(r) - per_process * (r["R"] - 1))
+        return [c[0], per_process], rms
+
+    beta, beta_rms = fit(lambda r: r["bytes_sent"] / r["R"] / r["computations"])
     # The CPU column is already the mean over processes.
-    k, k_rms = least_squares(several, surface, lambda r: r["exchange_cpu_s"] / r["computations"])
+    k, k_rms = fit(lambda r: r["exchange_cpu_s"] / r["computations"])
 
     def extra(n_total, R):  # the fit, never below 0 (the split itself does not save work)
         n = n_total / R
@@ -93,7 +111,7 @@ def main():
 
     def T(n_total, R):
         compute = t * interactions_one(n_total) * (1 + extra(n_total, R)) / R + exchange_cpu(n_total, R)
-        return compute, bytes_sent(n_total, R) / a.bandwidth + 3 * (R - 1) * a.latency
+        return compute, bytes_sent(n_total, R) / a.bandwidth + 5 * (R - 1) * a.latency
 
     def efficiency(n_total, R):
         c1, _ = T(n_total, 1)
@@ -101,21 +119,26 @@ def main():
         return c1 / (R * (c + m))
 
     print("measured, per process and force computation (every particle active):")
-    print("  N        R   bytes sent   imported particles   extra interactions   exchange CPU s   communication s")
+    print("  model  N        R   bytes sent   imported particles   extra interactions   exchange CPU s   communication s")
     for r in several:
-        extra_work = "%.3f" % (r["interactions"] / one[r["N"]]["interactions"] - 1) if r["N"] in one else "-"
-        print("  %-8.3g %-3d %-12.3g %-20.3g %-20s %-16.3g %.3g" % (
-            r["N"], r["R"], r["bytes_sent"] / r["R"] / r["computations"],
+        extra_work = "%.3f" % (r["interactions"] / one[r["N"]]["interactions"] - 1) if r in split else "-"
+        print("  %-6s %-8.3g %-3d %-12.3g %-20.3g %-20s %-16.3g %.3g" % (
+            r.get("model", "king"), r["N"], r["R"], r["bytes_sent"] / r["R"] / r["computations"],
             r["imported_particles"] / r["R"] / r["computations"], extra_work,
             r["exchange_cpu_s"] / r["computations"], r["communication_s"] / r["computations"]))
     print("fits: t_int = %.3g s per interaction (%s); interactions per particle %.0f + %.0f ln(N / %.3g)" % (
         t, ", ".join("%.3g at N = %.3g" % (t_int[n], n) for n in sizes), per_particle[-1], slope, sizes[-1]))
     print("      extra work w = %.3g n^(-1/3) + %.3g (R - 1) (residual rms %.3f)" % (
         g[0], g[1], g_rms))
-    print("      bytes b = %.3g n^(2/3) + %.3g (R - 1) (residual rms %.2g of the mean)" % (
+    print("      bytes b = %.3g n^(2/3) (King models) + %.3g (R - 1) (uniform cubes, R >= 8); residual rms %.2g of the mean" % (
         beta[0], beta[1], beta_rms))
-    print("      exchange CPU x = %.3g n^(2/3) + %.3g (R - 1) s (residual rms %.2g of the mean)" % (
+    print("      exchange CPU x = %.3g n^(2/3) (King models) + %.3g (R - 1) s (uniform cubes, R >= 8); residual rms %.2g of the mean" % (
         k[0], k[1], k_rms))
+    print("check, the King models: bytes and exchange CPU per process and computation, model / measured")
+    for r in split:
+        print("  N = %-8.3g R = %-3d bytes %.3g / %.3g   exchange CPU %.3g / %.3g s" % (
+            r["N"], r["R"], bytes_sent(r["N"], r["R"]), r["bytes_sent"] / r["R"] / r["computations"],
+            exchange_cpu(r["N"], r["R"]), r["exchange_cpu_s"] / r["computations"]))
     for r in split:
         if r["R"] == 2:
             c, m = T(r["N"], 2)
@@ -136,8 +159,13 @@ def main():
 
 
 def read_table(path):
+    def value(v):
+        try:
+            return float(v)
+        except ValueError:
+            return v  # a name (the mass model)
     with open(path) as f:
-        return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+        return [{k: value(v) for k, v in r.items()} for r in csv.DictReader(f)]
 
 
 def least_squares(rows, columns, value, relative=True):

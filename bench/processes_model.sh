@@ -16,8 +16,12 @@
 # bytes the halo sends, the ghosts it copies and the CPU seconds of its exchange, and the SPH
 # passes' time per particle on one process.
 # A third series of each keeps WEAK particles a process (default 25000; N = WEAK R, no
-# one-process run): what grows with R there is what every other process costs.
-# Usage: [STEP=...] [WEAK=...] bench/processes_model.sh [N1] [N2] [MAX_PROCESSES] [G1] [G2]
+# one-process run): for gravity in a uniform cube (a King model's particles placed by
+# bench/uniform_cube.py), whose domains have the same shape at any R, so that what grows
+# with R there is what the other processes cost and, until the domains are surrounded, the
+# surface they share (a King model's domains change shape as R grows: the halo's become
+# shells); for SPH Evrard spheres.
+# Usage: [STEP=...] [WEAK=...] [WEAK_MAX=...] bench/processes_model.sh [N1] [N2] [MAX_PROCESSES] [G1] [G2]
 source "$(dirname "$0")/lib.sh"
 n1=${1:-250000}
 n2=${2:-1000000}
@@ -38,19 +42,27 @@ run_steps() {
 }
 processes=$(for r in 1 2 4 8 16; do [ "$r" -gt "$max_r" ] || echo "$r"; done)
 weak=${WEAK:-25000}
-# Each series: "N R" pairs, the two sizes on every R, then WEAK particles a process.
-series=$(for n in "$n1" "$n2"; do for r in $processes; do echo "$n $r"; done; done
-  for r in $processes; do [ "$r" -eq 1 ] || echo "$((weak * r)) $r"; done)
+# The uniform cube goes on to WEAK_MAX processes (default 64; 1.6e6 particles, 45 MB a
+# process): the per-process terms are fitted where other domains surround a domain.
+weak_processes=$(for r in 2 4 8 16 32 64; do [ "$r" -gt "${WEAK_MAX:-64}" ] || echo "$r"; done)
+# Each series: "N R" pairs, the two sizes on every R, then WEAK particles a process (gravity:
+# "N R cube").
+series=$(for n in "$n1" "$n2"; do for r in $processes; do echo "$n $r king"; done; done
+  for r in $weak_processes; do echo "$((weak * r)) $r cube"; done)
 gas_series=$(for n in "$g1" "$g2"; do for r in $processes; do echo "$n $r"; done; done
   for r in $processes; do [ "$r" -eq 1 ] || echo "$((weak * r)) $r"; done)
-echo "N,R,computations,gravity_walk_s,communication_s,bytes_sent,imported_particles,interactions,exchange_cpu_s" > measured.csv
-while read -r n r; do
-  [ -f "king_$n.hdf5" ] || "$bin/protogal-ics" king -q -o "king_$n.hdf5" -P King:N="$n"
+echo "N,R,model,computations,gravity_walk_s,communication_s,bytes_sent,imported_particles,interactions,exchange_cpu_s" > measured.csv
+while read -r n r model; do
+  ics=${model}_$n.hdf5
+  if [ ! -f "$ics" ]; then
+    "$bin/protogal-ics" king -q -o "$ics" -P King:N="$n"
+    [ "$model" = king ] || /usr/bin/python3 "$root/bench/uniform_cube.py" "$ics"
+  fi
   {
-    run_steps "$r" "$root/pipelines/king/sim.yml" "king_$n.hdf5" "run_${n}_$r" -P Gravity:theta=0.5
-    t=run_${n}_$r/timing.csv
+    run_steps "$r" "$root/pipelines/king/sim.yml" "$ics" "run_${model}_${n}_$r" -P Gravity:theta=0.5
+    t=run_${model}_${n}_$r/timing.csv
     interactions=$(sed -n 's/^# interactions[^:]*: //p' "$t")
-    echo "$n,$r,$computations,$(col "$t" gravity_walk_s),$(col "$t" communication_s),$(col "$t" bytes_sent),$(col "$t" imported_particles),$interactions,$(col "$t" gravity_exchange_cpu_s)" >> measured.csv
+    echo "$n,$r,$model,$computations,$(col "$t" gravity_walk_s),$(col "$t" communication_s),$(col "$t" bytes_sent),$(col "$t" imported_particles),$interactions,$(col "$t" gravity_exchange_cpu_s)" >> measured.csv
   }
 done <<<"$series"
 echo "N,R,computations,sph_s,communication_s,sph_bytes_sent,ghosts_received,sph_exchange_cpu_s" > measured_sph.csv
