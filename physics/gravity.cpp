@@ -694,9 +694,9 @@ void Gravity::add_long_range(ParticleStore& p, const std::vector<uint32_t>& acti
 
 namespace {
 
-/// A box around this process's active groups in one cell of its tree, sent to every other
-/// process, which returns the part of its tree that groups inside can open: bounds on
-/// everything judge() reads of a group.
+/// A box around this process's active groups in one cell of its tree, sent to the processes
+/// whose top leaves it may open, which return the part of their subtrees that groups inside
+/// can open: bounds on everything judge() reads of a group.
 struct ImportBox {
   float lo[3], hi[3];
   float hmax, hmin;  ///< the groups' largest and smallest softening supports
@@ -1090,7 +1090,7 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
     b.geometric |= uint8_t(!rel);
     b.relative |= uint8_t(rel);
   }
-  std::vector<std::pair<uint32_t, uint32_t>> opened_leaves;  // (top leaf, cell)
+  std::vector<std::pair<uint32_t, uint32_t>> opened_leaves;  // (top leaf, cell): the cell's box may open it
   for (uint32_t c = 0; c < uint32_t(cells.size()); ++c) {
     if (!boxes[c].geometric && !boxes[c].relative) continue;  // no active group
     for (uint32_t i = 0; i < n_top;) {

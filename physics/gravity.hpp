@@ -136,6 +136,7 @@ class Gravity {
   GravityTargets groups_of(const ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active) const;
   /// Sets acc and pot of the groups' targets from the lists build(g, L) makes for each group
   /// (false: it had to open a node an import left out), and keeps each group's list length.
+  /// The one loop of both walks (defined in gravity.cpp, the only place that calls it).
   template <class Build>
   GravityStats sum_groups(ParticleStore& p, const Octree& tree, GravityTargets& own, Build&& build) const;
   /// TreePM: the mesh's long-range part added to the active particles (of all processes).
