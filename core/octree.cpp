@@ -322,14 +322,7 @@ void Octree::compute_moments() {
     nd.max_sph_support = 0;
     w.has_sph = 0;
     auto add_point = [&](double weight, double dx, double dy, double dz) {
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      s.second_moment += weight * r2;
-      s.quad[0] += weight * (3 * dx * dx - r2);
-      s.quad[1] += weight * (3 * dx * dy);
-      s.quad[2] += weight * (3 * dx * dz);
-      s.quad[3] += weight * (3 * dy * dy - r2);
-      s.quad[4] += weight * (3 * dy * dz);
-      s.quad[5] += weight * (3 * dz * dz - r2);
+      add_point_moments(weight, dx, dy, dz, s.quad, s.second_moment);
     };
     if (w.leaf) {
       for (uint32_t k = nd.begin; k < nd.end(); ++k) {

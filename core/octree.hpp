@@ -67,6 +67,20 @@ struct alignas(64) OctreeNode {
 };
 static_assert(sizeof(OctreeNode) == 128, "two cache lines a node");
 
+/// Adds mass m at offset (dx, dy, dz) from a centre to the traceless quadrupole (xx xy xz yy
+/// yz zz) and second moment about that centre: a particle's terms, or a child node's
+/// parallel-axis terms (the tree's moments and the top tree of several processes').
+inline void add_point_moments(double m, double dx, double dy, double dz, double quad[6], double& second) {
+  const double r2 = dx * dx + dy * dy + dz * dz;
+  second += m * r2;
+  quad[0] += m * (3 * dx * dx - r2);
+  quad[1] += m * (3 * dx * dy);
+  quad[2] += m * (3 * dx * dz);
+  quad[3] += m * (3 * dy * dy - r2);
+  quad[4] += m * (3 * dy * dz);
+  quad[5] += m * (3 * dz * dz - r2);
+}
+
 class Octree {
  public:
   /// Builds the tree. `softening_support[i]` is particle i's softening support radius

@@ -938,16 +938,9 @@ void sum_children(std::vector<TopNode>& t, uint32_t i, float side2) {
   for (int d = 0; d < 3; ++d) c[d] = mass > 0 ? c[d] / mass : 0.5 * (double(w.lo[d]) + w.hi[d]);
   for (uint32_t ch = i + 1; ch < w.skip; ch = t[ch].node.walk.skip) {
     const ImportedNode& cn = t[ch].node;
-    const double m = cn.walk.mass, dx = cn.com[0] - c[0], dy = cn.com[1] - c[1], dz = cn.com[2] - c[2];
-    const double r2 = dx * dx + dy * dy + dz * dz;
     for (int q = 0; q < 6; ++q) quad[q] += cn.quad[q];
-    second += cn.second_moment + m * r2;
-    quad[0] += m * (3 * dx * dx - r2);
-    quad[1] += m * (3 * dx * dy);
-    quad[2] += m * (3 * dx * dz);
-    quad[3] += m * (3 * dy * dy - r2);
-    quad[4] += m * (3 * dy * dz);
-    quad[5] += m * (3 * dz * dz - r2);
+    second += cn.second_moment;
+    add_point_moments(cn.walk.mass, cn.com[0] - c[0], cn.com[1] - c[1], cn.com[2] - c[2], quad, second);
   }
   for (int d = 0; d < 3; ++d) {
     nd.com[d] = c[d];
