@@ -127,8 +127,9 @@ class Gravity {
   const std::vector<Vec3>& long_range_change() const { return long_change_; }
   /// Frees the change once the integrator has applied it (24 bytes a particle).
   void release_long_range_change() { std::vector<Vec3>().swap(long_change_); }
-  /// After a compute() on several processes: each active particle's interactions on all
-  /// processes' trees (0 for the others), the work the domains are balanced by.
+  /// After a compute() on several processes: each active particle's interactions (its
+  /// group's list on the top tree and the subtrees it opened; 0 for the others), the work
+  /// the domains are balanced by.
   const std::vector<uint32_t>& cost() const { return cost_; }
 
  private:
