@@ -74,9 +74,10 @@ run_seconds = time.time() - t0
 checkpoint = os.path.join("killed", "restart", "restart.hdf5")
 
 
-def temporaries(kind):
+def temporaries(kind, pid):
+    """The temporaries the run `pid` is writing (an earlier kill's are left until a run clears them)."""
     where = os.path.join("killed", "restart") if kind == "checkpoint" else "killed"
-    pattern = "restart.hdf5.tmp.*" if kind == "checkpoint" else "snap_*.hdf5.tmp.*"
+    pattern = f"restart.hdf5.tmp.{pid}" if kind == "checkpoint" else f"snap_*.hdf5.tmp.{pid}"
     return glob.glob(os.path.join(where, pattern))
 
 
@@ -88,8 +89,14 @@ def start():
 
 def check_after_kill(label):
     """Every file complete, the last completed checkpoint kept; once, the newest damaged."""
-    global had_checkpoint, truncated_once
+    global had_checkpoint, truncated_once, damaged_by_hand, fell_back
     bad = outputs_complete.problems("killed")
+    if damaged_by_hand:
+        # Until a run resumes and sets it aside as .damaged, the checkpoint is the one damaged here.
+        if os.path.exists(checkpoint + ".damaged"):
+            damaged_by_hand, fell_back = False, True
+        else:
+            bad = [b for b in bad if not b.startswith(checkpoint + ":")]
     if had_checkpoint and not os.path.exists(checkpoint):
         bad.append("the completed checkpoint is gone")
     if bad:
@@ -99,7 +106,20 @@ def check_after_kill(label):
         # A newest checkpoint damaged after it was written: the previous one must carry on.
         with open(checkpoint, "r+b") as f:
             f.truncate(os.path.getsize(checkpoint) // 2)
-        truncated_once = True
+        truncated_once = damaged_by_hand = True
+
+
+def start_over():
+    """A fresh run; a damage not yet set aside by a resumption is to be made again."""
+    global had_checkpoint, truncated_once, damaged_by_hand, fell_back
+    if damaged_by_hand:
+        if os.path.exists(checkpoint + ".damaged"):
+            fell_back = True
+        else:
+            truncated_once = False
+        damaged_by_hand = False
+    subprocess.run(["rm", "-rf", "killed"], check=True)
+    had_checkpoint = False
 
 
 kinds = ["step", "snapshot", "checkpoint"]
@@ -107,6 +127,8 @@ landed = {k: 0 for k in kinds}
 tried = {k: 0 for k in kinds}
 had_checkpoint = False
 truncated_once = False
+damaged_by_hand = False
+fell_back = False
 survived = 0
 attempt = 0
 while survived < kills:
@@ -115,13 +137,15 @@ while survived < kills:
         sys.exit(f"FAIL the runs kept finishing before the kill ({survived} kills in {attempt - 1} starts)")
     k = survived
     kind = kinds[k % 3]
+    fresh = not os.path.exists(checkpoint)
+    started = time.time()
     proc = start()
     if kind == "step":
         deadline = time.time() + rng.uniform(0.0, run_seconds)
         while time.time() < deadline and proc.poll() is None:
             time.sleep(0.001)
     else:
-        while proc.poll() is None and not temporaries(kind):
+        while proc.poll() is None and not temporaries(kind, proc.pid):
             time.sleep(0.0002)
     finished = proc.poll() is not None
     if not finished:
@@ -131,13 +155,16 @@ while survived < kills:
     if finished:
         if rc != 0:
             sys.exit(f"FAIL kill {k + 1}: the run stopped with status {rc}: {err}")
-        # The run ended before the kill: begin a fresh one so every kill counts.
+        # The run ended before the kill: begin a fresh one so every kill counts. The uninterrupted
+        # run may have been timed while other jobs slowed it; a whole run that took less time is
+        # the better measure of when to kill.
+        if fresh:
+            run_seconds = min(run_seconds, time.time() - started)
         print(f"     before kill {k + 1} ({kind}) the run had finished: starting it over")
-        subprocess.run(["rm", "-rf", "killed"], check=True)
-        had_checkpoint = False
+        start_over()
         continue
     tried[kind] += 1
-    if kind == "step" or temporaries(kind):
+    if kind == "step" or temporaries(kind, proc.pid):
         landed[kind] += 1
     check_after_kill(f"kill {k + 1} ({kind})")
     survived += 1
@@ -158,14 +185,15 @@ while not truncated_once:
         continue
     if proc.wait() != 0:
         sys.exit(f"FAIL the run stopped with status {proc.returncode}: {proc.stderr.read().decode()}")
-    subprocess.run(["rm", "-rf", "killed"], check=True)  # it finished first: start over
-    had_checkpoint = False
+    start_over()  # it finished first
 
 proc = start()
 _, err = proc.communicate()
 if proc.returncode != 0:
     sys.exit(f"FAIL the last resumption (status {proc.returncode}): {err.decode()}")
 left = outputs_complete.problems("killed", temporaries_allowed=False)
+if not (fell_back or os.path.exists(checkpoint + ".damaged")):
+    left.append("the damaged checkpoint was never set aside for the previous one")
 if left:
     sys.exit("FAIL after the last resumption: " + "; ".join(left))
 
