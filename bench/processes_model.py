@@ -26,7 +26,9 @@ Per process and force computation with every particle active, on R processes of 
   the leaves asked for, the nodes and the particles sent back), each with R - 1 partners.
 
 Efficiency E = T(N, 1) / (R T(N, R)). Prints the fits, the model against the measured times
-of 2 processes, and the predictions for 64 and 512 processes; never asserts.
+of 2 processes, and the predictions for 64 and 512 processes; never asserts. Beside them, a
+concentrated system's: x and b with both terms fitted over the King models alone, whose
+domains cut the core (their exchange does not fall with n^(2/3) up to 64 processes).
 
 With --sph (the Evrard spheres of bench/processes_model.sh), the SPH passes of a run whose
 particles are all gas add, per process and computation,
@@ -95,28 +97,39 @@ def main():
         c, rms = least_squares(king_several, lambda r: [n_of(r) ** (2 / 3)], lambda r: value(r) - per_process * (r["R"] - 1))
         return [c[0], per_process], rms
 
-    beta, beta_rms = fit(lambda r: r["bytes_sent"] / r["R"] / r["computations"])
-    # The CPU column is already the mean over processes.
-    k, k_rms = fit(lambda r: r["exchange_cpu_s"] / r["computations"])
+    bytes_of = lambda r: r["bytes_sent"] / r["R"] / r["computations"]
+    cpu_of = lambda r: r["exchange_cpu_s"] / r["computations"]  # already the mean over processes
+    beta, beta_rms = fit(bytes_of)
+    k, k_rms = fit(cpu_of)
+    # A concentrated system: both terms fitted over the King models alone, whose domains cut
+    # the core, so that their surface does not shrink as n^(2/3) until they are far smaller.
+    beta_c, beta_c_rms = least_squares(king_several, surface, bytes_of)
+    k_c, k_c_rms = least_squares(king_several, surface, cpu_of)
 
     def extra(n_total, R):  # the fit, never below 0 (the split itself does not save work)
         n = n_total / R
         return max(0.0, g[0] * n ** (-1 / 3) + g[1] * (R - 1)) if R > 1 else 0.0
 
-    def exchange_cpu(n_total, R):
-        return max(0.0, k[0] * (n_total / R) ** (2 / 3) + k[1] * (R - 1)) if R > 1 else 0.0
+    def surface_terms(c, n_total, R):
+        return max(0.0, c[0] * (n_total / R) ** (2 / 3) + c[1] * (R - 1)) if R > 1 else 0.0
 
-    def bytes_sent(n_total, R):
-        return beta[0] * (n_total / R) ** (2 / 3) + beta[1] * (R - 1) if R > 1 else 0.0
+    def exchange_cpu(n_total, R, cpu=k):
+        return surface_terms(cpu, n_total, R)
 
-    def T(n_total, R):
-        compute = t * interactions_one(n_total) * (1 + extra(n_total, R)) / R + exchange_cpu(n_total, R)
-        return compute, bytes_sent(n_total, R) / a.bandwidth + 5 * (R - 1) * a.latency
+    def bytes_sent(n_total, R, sent=beta):
+        return surface_terms(sent, n_total, R)
 
-    def efficiency(n_total, R):
+    def T(n_total, R, cpu=k, sent=beta):
+        compute = t * interactions_one(n_total) * (1 + extra(n_total, R)) / R + exchange_cpu(n_total, R, cpu)
+        return compute, bytes_sent(n_total, R, sent) / a.bandwidth + 5 * (R - 1) * a.latency
+
+    def efficiency(n_total, R, cpu=k, sent=beta):
         c1, _ = T(n_total, 1)
-        c, m = T(n_total, R)
+        c, m = T(n_total, R, cpu, sent)
         return c1 / (R * (c + m))
+
+    def falls_below(n_total, cpu=k, sent=beta):
+        return next((R for R in (2 ** e for e in range(1, 17)) if efficiency(n_total, R, cpu, sent) < 0.8), None)
 
     print("measured, per process and force computation (every particle active):")
     print("  model  N        R   bytes sent   imported particles   extra interactions   exchange CPU s   communication s")
@@ -134,6 +147,9 @@ def main():
         beta[0], beta[1], beta_rms))
     print("      exchange CPU x = %.3g n^(2/3) (King models) + %.3g (R - 1) s (uniform cubes, R >= 8); residual rms %.2g of the mean" % (
         k[0], k[1], k_rms))
+    print("      a concentrated system, both terms over the King models alone: bytes %.3g n^(2/3) + %.3g (R - 1), "
+          "exchange CPU %.3g n^(2/3) + %.3g (R - 1) s; residual rms %.2g and %.2g of the mean" % (
+              beta_c[0], beta_c[1], k_c[0], k_c[1], beta_c_rms, k_c_rms))
     print("check, the King models: bytes and exchange CPU per process and computation, model / measured")
     for r in split:
         print("  N = %-8.3g R = %-3d bytes %.3g / %.3g   exchange CPU %.3g / %.3g s" % (
@@ -146,14 +162,16 @@ def main():
                   "(rank 0's gravity walk, %.2f s of it in calls between the processes)" % (
                       r["N"], c + m, r["gravity_walk_s"] / r["computations"], r["communication_s"] / r["computations"]))
     print("predicted (bandwidth %.3g B/s per process, latency %.3g s):" % (a.bandwidth, a.latency))
-    print("  N        R     particles/process  compute s  exchange s  network s  efficiency")
+    print("  N        R     particles/process  compute s  exchange s  network s  efficiency  concentrated")
+    never = lambda R: R if R else "> 65536"
     for n_total in (1e6, 1e7, 1e8):
         for R in (2, 8, 64, 512):
             c, m = T(n_total, R)
-            print("  %-8.3g %-5d %-18.3g %-10.3g %-11.3g %-10.3g %.2f" % (
-                n_total, R, n_total / R, c, exchange_cpu(n_total, R), m, efficiency(n_total, R)))
-        below = next((R for R in (2 ** k for k in range(1, 17)) if efficiency(n_total, R) < 0.8), None)
-        print("  N = %.3g: efficiency falls below 0.8 at R = %s" % (n_total, below if below else "> 65536"))
+            print("  %-8.3g %-5d %-18.3g %-10.3g %-11.3g %-10.3g %-11.2f %.2f" % (
+                n_total, R, n_total / R, c, exchange_cpu(n_total, R), m, efficiency(n_total, R),
+                efficiency(n_total, R, k_c, beta_c)))
+        print("  N = %.3g: efficiency falls below 0.8 at R = %s (a concentrated system: R = %s)" % (
+            n_total, never(falls_below(n_total)), never(falls_below(n_total, k_c, beta_c))))
     if a.sph:
         sph_model(read_table(a.sph), T, a)
 
@@ -243,7 +261,7 @@ def sph_model(rows, T_gravity, a):
             print("  %-8.3g %-5d %-18.3g %-10.3g %-16.3g %-10.3g %-11.2f %.2f" % (
                 n_total, R, n_total / R, c, halo(n_total, R)[0], m, efficiency(n_total, R, both),
                 efficiency(n_total, R, T_gravity)))
-        below = next((R for R in (2 ** k for k in range(1, 17)) if efficiency(n_total, R, both) < 0.8), None)
+        below = next((R for R in (2 ** e for e in range(1, 17)) if efficiency(n_total, R, both) < 0.8), None)
         print("  N = %.3g, gas: efficiency falls below 0.8 at R = %s" % (n_total, below if below else "> 65536"))
 
 

@@ -3,18 +3,19 @@
 # model's predictions for 64 and 512 processes (bench/processes_model.py).
 #
 # protogal-sim on King models of N1 and N2 particles (default 2.5e5 and 1e6; theta = 0.5,
-# every particle active: a constant step, the first forces and two steps) on 1, 2, 4, 8 and
-# 16 processes of one thread each. On this 2-core machine the runs of more than 2 processes
-# share the cores, so their times are not used; what is used of them are the counts, which
-# do not depend on timing: the bytes each process sends per force computation, the other
-# processes' particles its gravity imports, the interactions of all processes and the CPU
-# seconds of the exchange's own work. The time per interaction comes from the one-process run. Prints the measured table, then the model.
+# every particle active: a constant step, the first forces and two steps) on 1, 2, 4, ... 64
+# processes (MAX_PROCESSES) of one thread each. On this 2-core machine the runs of more than
+# 2 processes share the cores, so their times are not used; what is used of them are the
+# counts, which do not depend on timing: the bytes each process sends per force computation,
+# the other processes' particles its gravity imports, the interactions of all processes and
+# the CPU seconds of the exchange's own work. The time per interaction comes from the
+# one-process run. Prints the measured table, then the model.
 # STEP (default 0.01) is the constant step: the particles drift across the domains' boundaries
 # between cuts, which adds work (docs/scaling.md); STEP=1e-6 measures the split without it.
 # The SPH halo's terms come from Evrard spheres of G1 and G2 gas particles (default 10^5 and
 # 10^6; self-gravitating, a constant step, every particle active) on the same processes: the
 # bytes the halo sends, the ghosts it copies and the CPU seconds of its exchange, and the SPH
-# passes' time per particle on one process.
+# passes' time per particle on one process, on up to 16 processes.
 # A third series of each keeps WEAK particles a process (default 25000; N = WEAK R, no
 # one-process run): for gravity in a uniform cube (a King model's particles placed by
 # bench/uniform_cube.py), whose domains have the same shape at any R, so that what grows
@@ -25,7 +26,7 @@
 source "$(dirname "$0")/lib.sh"
 n1=${1:-250000}
 n2=${2:-1000000}
-max_r=${3:-16}
+max_r=${3:-64}
 g1=${4:-100000}
 g2=${5:-1000000}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
@@ -40,7 +41,8 @@ run_steps() {
     -P TimeIntegration:time_end="$(awk -v s="$step" 'BEGIN {print 2 * s}')" -P Output:delta_time=1 \
     -P Output:directory="$dir" "$@" > /dev/null < /dev/null  # not the series the loop reads
 }
-processes=$(for r in 1 2 4 8 16; do [ "$r" -gt "$max_r" ] || echo "$r"; done)
+processes=$(for r in 1 2 4 8 16 32 64; do [ "$r" -gt "$max_r" ] || echo "$r"; done)
+gas_processes=$(for r in $processes; do [ "$r" -gt 16 ] || echo "$r"; done)
 weak=${WEAK:-25000}
 # The uniform cube goes on to WEAK_MAX processes (default 64; 1.6e6 particles, 45 MB a
 # process): the per-process terms are fitted where other domains surround a domain.
@@ -49,8 +51,8 @@ weak_processes=$(for r in 2 4 8 16 32 64; do [ "$r" -gt "${WEAK_MAX:-64}" ] || e
 # "N R cube").
 series=$(for n in "$n1" "$n2"; do for r in $processes; do echo "$n $r king"; done; done
   for r in $weak_processes; do echo "$((weak * r)) $r cube"; done)
-gas_series=$(for n in "$g1" "$g2"; do for r in $processes; do echo "$n $r"; done; done
-  for r in $processes; do [ "$r" -eq 1 ] || echo "$((weak * r)) $r"; done)
+gas_series=$(for n in "$g1" "$g2"; do for r in $gas_processes; do echo "$n $r"; done; done
+  for r in $gas_processes; do [ "$r" -eq 1 ] || echo "$((weak * r)) $r"; done)
 echo "N,R,model,computations,gravity_walk_s,communication_s,bytes_sent,imported_particles,interactions,exchange_cpu_s" > measured.csv
 while read -r n r model; do
   ics=${model}_$n.hdf5
