@@ -220,14 +220,16 @@ void Simulation::start() {
   open_steps(all);
   const std::string cooling = has_gas_ ? cooling_.description() : "none";
   const size_t outputs = line_.sync_times().size() - 1;
-  log::info(log::format("protogal-sim: %zu particles, %s, %zu outputs, top step %g, cooling: %s, %d threads%s",
+  const int threads = thread_count();
+  const std::string workers =
+      log::format("%d thread%s", threads, threads == 1 ? "" : "s") +
+      (processes_.size() > 1 ? log::format(" on each of %d processes", processes_.size()) : std::string());
+  log::info(log::format("protogal-sim: %zu particles, %s, %zu outputs, top step %g, cooling: %s, %s",
                         total_particles(), line_.span(line_.sync_times().front()).c_str(), outputs,
-                        line_.position().dt_top, cooling.c_str(), thread_count(),
-                        processes_.size() > 1 ? log::format(" on each of %d processes", processes_.size()).c_str()
-                                              : ""));
-  outputs_.progress().start(log::format("start: %zu particles (%zu gas), %s, %zu outputs, cooling: %s, %d threads",
+                        line_.position().dt_top, cooling.c_str(), workers.c_str()));
+  outputs_.progress().start(log::format("start: %zu particles (%zu gas), %s, %zu outputs, cooling: %s, %s",
                                         total_particles(), size_t(processes_.sum(uint64_t(ng))), line_.span(line_.sync_times().front()).c_str(), outputs,
-                                        cooling.c_str(), thread_count()));
+                                        cooling.c_str(), workers.c_str()));
 }
 
 }  // namespace protogal

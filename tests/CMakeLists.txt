@@ -59,10 +59,13 @@ if(PROTOGAL_MPI)
   # protogal-fof on 1, 2 and 4 processes: identical catalogues, the groups of brute force.
   add_test(NAME mpi_fof COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_fof.sh ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(mpi_fof PROPERTIES TIMEOUT 300)
+  # The galaxy pipeline's chain through make with MPIRUN: the simulator and FoF on 2 processes.
+  add_test(NAME pipeline_galaxy_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_galaxy.sh ${CMAKE_BINARY_DIR}/bin 2)
+  set_tests_properties(pipeline_galaxy_mpi PROPERTIES TIMEOUT 900)
   # Processes that meet at every step wait a time slice at each meeting when another test
   # holds a core: the galaxy's 2-process run took 8 s alone and 50 s beside two busy loops
   # (its 4-process run 13 and 141 s). So the MPI tests take both of CI's cores.
-  set_tests_properties(mpi_processes mpi_unit mpi_sim mpi_gas mpi_galaxy mpi_cosmo mpi_fof PROPERTIES PROCESSORS 2)
+  set_tests_properties(mpi_processes mpi_unit mpi_sim mpi_gas mpi_galaxy mpi_cosmo mpi_fof pipeline_galaxy_mpi PROPERTIES PROCESSORS 2)
 endif()
 add_test(NAME box_gas COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/box_gas.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(box_gas PROPERTIES TIMEOUT 300)

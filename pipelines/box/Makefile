@@ -47,7 +47,7 @@ $(OUT)/ics.hdf5: $(BIN)/protogal-ics
 
 $(OUT)/run/.done: $(OUT)/ics.hdf5 $(SIM_YML) $(OUTPUTS) $(BIN)/protogal-sim
 	rm -rf $(OUT)/run
-	@$(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/run \
+	@$(MPIRUN) $(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/run \
 	  -P Output:output_list=$(OUTPUTS) -P Gravity:softening_type0=$(SOFT) -P Gravity:softening_type1=$(SOFT) \
 	  -P Gravity:pm_mesh=$(MESH)
 	touch $@
@@ -64,7 +64,7 @@ $(OUT)/power.done: $(OUT)/run/.done $(BIN)/protogal-power
 
 $(OUT)/fof/.done: $(OUT)/run/.done $(BIN)/protogal-fof
 	rm -rf $(OUT)/fof
-	$(BIN)/protogal-fof -q $$(ls $(OUT)/run/snap_*.hdf5 | tail -1) -o $(OUT)/fof -P FoF:b=0.2
+	$(MPIRUN) $(BIN)/protogal-fof -q $$(ls $(OUT)/run/snap_*.hdf5 | tail -1) -o $(OUT)/fof -P FoF:b=0.2
 	touch $@
 
 $(OUT)/fig_power.png $(OUT)/growth.csv: $(OUT)/power.done $(HERE)plot_box.py

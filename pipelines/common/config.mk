@@ -8,3 +8,6 @@ BIN    ?= $(abspath $(dir $(firstword $(wildcard $(COMMON)../../build/bin/protog
 # Debian's interpreter has numpy, h5py, matplotlib, yt and astropy (a pyenv python may not).
 PYTHON ?= $(shell [ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
 PY     := PYTHONPATH=$(COMMON) $(PYTHON)
+# A launcher put before protogal-sim and protogal-fof (the MPI build), for runs on several
+# processes: make small MPIRUN="mpirun -np 4". Empty: one process, threads as OMP_NUM_THREADS.
+MPIRUN ?=

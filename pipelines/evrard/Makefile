@@ -37,7 +37,7 @@ $(OUT)/N%/ics_random.hdf5: $(BIN)/protogal-ics
 
 $(OUT)/N%/run/.done: $(OUT)/N%/ics.hdf5 $(SIM_YML) $(BIN)/protogal-sim
 	rm -rf $(OUT)/N$*/run
-	@$(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/N$*/run
+	@$(MPIRUN) $(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/N$*/run
 	touch $@
 
 $(OUT)/N%/table2_sampling_grid.csv: $(OUT)/N%/ics.hdf5 $(BIN)/protogal-sampling

@@ -66,13 +66,13 @@ $(OUT)/ics_c.hdf5: $(BIN)/protogal-ics
 .SECONDEXPANSION:
 $(OUT)/%/.done: $(OUT)/$$(ICS_$$*) $(SIM_YML) $(OUTPUTS) $(BIN)/protogal-sim
 	rm -rf $(OUT)/$*
-	@$(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/$* \
+	@$(MPIRUN) $(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/$* \
 	  -P Output:output_list=$(OUTPUTS) -P TimeIntegration:time_end=$(A_END) $(COOLING) $(OPTS_$*)
 	touch $@
 
 $(OUT)/%/fof/largest.csv: $(OUT)/%/.done $(BIN)/protogal-fof
 	rm -rf $(OUT)/$*/fof
-	$(BIN)/protogal-fof -q $(OUT)/$*/snap_*.hdf5 -o $(OUT)/$*/fof $(FOF)
+	$(MPIRUN) $(BIN)/protogal-fof -q $(OUT)/$*/snap_*.hdf5 -o $(OUT)/$*/fof $(FOF)
 $(OUT)/%/hotgas.csv: $(OUT)/%/.done $(BIN)/protogal-hotgas
 	$(BIN)/protogal-hotgas -q $(OUT)/$*/snap_*.hdf5 -o $@ $(HOTGAS_TABLE)
 $(OUT)/%/vc.csv: $(OUT)/%/.done $(BIN)/protogal-rotcurve

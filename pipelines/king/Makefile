@@ -34,7 +34,7 @@ $(OUT)/ics_%.hdf5: $(BIN)/protogal-ics
 # run_sim RUN ICS EXTRA-OVERRIDES: one simulation, stamped on success.
 define run_sim
 	rm -rf $(OUT)/$(1) && mkdir -p $(OUT)/$(1)
-	@$(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$(2) -P Output:directory=$(OUT)/$(1) \
+	@$(MPIRUN) $(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$(2) -P Output:directory=$(OUT)/$(1) \
 	  -P TimeIntegration:time_end=$(T_END) $(3)
 	touch $(OUT)/$(1)/.done
 endef

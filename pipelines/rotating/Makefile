@@ -41,7 +41,7 @@ $(OUT)/ics.hdf5: $(BIN)/protogal-ics
 
 $(OUT)/%/.done: $(OUT)/ics.hdf5 $(SIM_YML) $(BIN)/protogal-sim
 	rm -rf $(OUT)/$*
-	@$(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/$* \
+	@$(MPIRUN) $(BIN)/protogal-sim -q --progress $(SIM_YML) -P InitialConditions:file=$< -P Output:directory=$(OUT)/$* \
 	  -P TimeIntegration:time_end=$(T_END) $(COOLING) $(OPTS_$*)
 	touch $@
 
