@@ -1035,6 +1035,171 @@ std::vector<TopNode> top_tree(std::vector<TopLeaf> leaves) {
   return t;
 }
 
+/// A box around the active groups in each cell (bounds on everything judge() reads of them);
+/// a cell with no active group gets an empty box with neither criterion.
+std::vector<ImportBox> cell_boxes(const Octree& tree, const std::vector<uint32_t>& cells, const GravityTargets& own,
+                                  bool relative) {
+  const auto& nodes = tree.nodes();
+  std::vector<ImportBox> boxes(cells.size(), ImportBox{{HUGE_VALF, HUGE_VALF, HUGE_VALF},
+                                                       {-HUGE_VALF, -HUGE_VALF, -HUGE_VALF}, 0, HUGE_VALF, HUGE_VALF, 0, 0});
+  for (size_t gg = 0, c = 0; gg < own.geometry.size(); ++gg) {
+    while (nodes[cells[c]].walk.skip <= own.node[gg]) ++c;
+    const GroupGeometry& g = own.geometry[gg];
+    ImportBox& b = boxes[c];
+    const bool rel = relative && g.amin > 0;
+    for (int d = 0; d < 3; ++d) {
+      b.lo[d] = std::min(b.lo[d], g.lo[d]);
+      b.hi[d] = std::max(b.hi[d], g.hi[d]);
+    }
+    b.hmax = std::max(b.hmax, g.hmax);
+    b.hmin = std::min(b.hmin, g.hmin);
+    if (rel) b.amin = std::min(b.amin, g.amin);
+    b.geometric |= uint8_t(!rel);
+    b.relative |= uint8_t(rel);
+  }
+  return boxes;
+}
+
+/// (top leaf, cell) for every other process's top leaf that a cell's box does not close:
+/// every leaf that one of its groups opens, since the test is conservative. Sorted by the
+/// leaf's process and node, then by cell.
+std::vector<std::pair<uint32_t, uint32_t>> leaves_boxes_open(const std::vector<TopNode>& top,
+                                                             const std::vector<ImportBox>& boxes, int me, float theta2,
+                                                             float GoverAlpha, const Periodic& per) {
+  std::vector<std::pair<uint32_t, uint32_t>> opened;
+  const uint32_t n_top = uint32_t(top.size());
+  for (uint32_t c = 0; c < uint32_t(boxes.size()); ++c) {
+    if (!boxes[c].geometric && !boxes[c].relative) continue;  // no active group
+    for (uint32_t i = 0; i < n_top;) {
+      const WalkNode& w = top[i].node.walk;
+      if (top[i].owner == me || closed_for_box(w, boxes[c], theta2, GoverAlpha, per)) {
+        i = w.skip;
+        continue;
+      }
+      if (w.leaf) opened.emplace_back(i, c);
+      i = w.leaf ? w.skip : i + 1;
+    }
+  }
+  std::sort(opened.begin(), opened.end(), [&](const auto& a, const auto& b) {
+    const TopNode &x = top[a.first], &y = top[b.first];
+    if (x.owner != y.owner) return x.owner < y.owner;
+    if (x.owner_node != y.owner_node) return x.owner_node < y.owner_node;
+    return a.second < b.second;
+  });
+  return opened;
+}
+
+constexpr size_t box_words = sizeof(ImportBox) / sizeof(uint32_t);
+static_assert(sizeof(ImportBox) % sizeof(uint32_t) == 0, "a box is whole words");
+
+/// To each process, for each box that asks it anything (in the cells' order), the box and
+/// the nodes of the leaves it asks for, in one message of words: [box][count][nodes...].
+std::vector<std::vector<uint32_t>> leaf_requests(const std::vector<TopNode>& top, const std::vector<ImportBox>& boxes,
+                                                 const std::vector<std::pair<uint32_t, uint32_t>>& opened, int R) {
+  std::vector<std::vector<uint32_t>> requests_to(static_cast<size_t>(R));
+  std::vector<std::tuple<int, uint32_t, uint32_t>> by_box;  // (owner, cell, node)
+  for (const auto& [i, c] : opened) by_box.emplace_back(top[i].owner, c, top[i].owner_node);
+  std::sort(by_box.begin(), by_box.end());
+  for (size_t e = 0; e < by_box.size();) {
+    const auto [r, cell, node] = by_box[e];
+    std::vector<uint32_t>& out = requests_to[size_t(r)];
+    const size_t at = out.size();
+    out.resize(at + box_words + 1);
+    std::memcpy(out.data() + at, &boxes[cell], sizeof(ImportBox));
+    for (; e < by_box.size() && std::get<0>(by_box[e]) == r && std::get<1>(by_box[e]) == cell; ++e)
+      out.push_back(std::get<2>(by_box[e]));
+    out[at + box_words] = uint32_t(out.size() - at - box_words - 1);
+  }
+  return requests_to;
+}
+
+/// What this process sends back: for each other process in rank order, the part of the
+/// subtrees it asked for that its boxes can open.
+struct TreeExport {
+  std::vector<ImportedNode> nodes;
+  std::vector<ImportedParticle> particles;
+  std::vector<size_t> nodes_to, particles_to;  ///< by process
+};
+
+/// The answer to the requests `asked` (requests_from[r] words from process r).
+TreeExport answer_requests(const Octree& tree, const std::vector<uint32_t>& asked,
+                           const std::vector<size_t>& requests_from, float theta2, float GoverAlpha,
+                           const Periodic& per) {
+  const size_t R = requests_from.size();
+  struct Task {
+    uint32_t node;                 // a top leaf of this process, in its tree
+    std::vector<ImportBox> boxes;  // the asking process's boxes that ask for it
+    std::vector<uint32_t> opened;
+  };
+  std::vector<Task> tasks;
+  std::vector<size_t> tasks_of(R + 1, 0);
+  for (size_t r = 0, at = 0; r < R; at += requests_from[r], ++r) {
+    std::vector<std::pair<uint32_t, ImportBox>> pairs;  // (node, box)
+    for (size_t w = at; w < at + requests_from[r];) {
+      ImportBox box;
+      std::memcpy(&box, asked.data() + w, sizeof(ImportBox));
+      const uint32_t count = asked[w + box_words];
+      for (uint32_t k = 0; k < count; ++k) pairs.emplace_back(asked[w + box_words + 1 + k], box);
+      w += box_words + 1 + count;
+    }
+    std::stable_sort(pairs.begin(), pairs.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (size_t a = 0; a < pairs.size();) {
+      Task& t = tasks.emplace_back();
+      t.node = pairs[a].first;
+      for (; a < pairs.size() && pairs[a].first == t.node; ++a) t.boxes.push_back(pairs[a].second);
+    }
+    tasks_of[r + 1] = tasks.size();
+  }
+#pragma omp parallel for schedule(dynamic, 1)
+  for (size_t k = 0; k < tasks.size(); ++k)
+    tasks[k].opened = nodes_opened(tree, tasks[k].node, tasks[k].boxes.data(), tasks[k].boxes.size(), theta2,
+                                   GoverAlpha, per);
+  // Every import counted before any is written, so that the arrays are made once at their
+  // size: grown for each process in turn, they were copied into fresh pages R - 1 times.
+  TreeExport out;
+  std::vector<TreeImport> imports(R);
+  out.nodes_to.assign(R, 0);
+  out.particles_to.assign(R, 0);
+  for (size_t r = 0; r < R; ++r) {
+    std::vector<uint32_t> roots, opened;
+    for (size_t k = tasks_of[r]; k < tasks_of[r + 1]; ++k) {
+      roots.push_back(tasks[k].node);
+      opened.insert(opened.end(), tasks[k].opened.begin(), tasks[k].opened.end());
+    }
+    if (roots.empty()) continue;
+    imports[r] = tree_import(tree, roots, opened);
+    out.nodes_to[r] = imports[r].nodes.size();
+    out.particles_to[r] = imports[r].particles;
+  }
+  std::vector<Task>().swap(tasks);
+  out.nodes.reserve(std::accumulate(out.nodes_to.begin(), out.nodes_to.end(), size_t(0)));
+  out.particles.reserve(std::accumulate(out.particles_to.begin(), out.particles_to.end(), size_t(0)));
+  for (const TreeImport& im : imports) write_import(tree, im, out.nodes, out.particles);
+  return out;
+}
+
+/// Where each opened top leaf's subtree starts in what its process sent (UINT32_MAX for the
+/// leaves no box opened): the subtrees come in the order of the requests' nodes, each ending
+/// at its root's skip.
+std::vector<uint32_t> import_roots(const std::vector<TopNode>& top,
+                                   const std::vector<std::pair<uint32_t, uint32_t>>& opened,
+                                   const std::vector<ImportedTree>& remote) {
+  std::vector<uint32_t> root(top.size(), UINT32_MAX);
+  std::vector<uint32_t> at(remote.size(), 0);
+  for (size_t k = 0; k < opened.size(); ++k) {
+    const uint32_t i = opened[k].first;
+    if (k > 0 && opened[k - 1].first == i) continue;  // the same leaf for another cell
+    const ImportedTree& t = remote[size_t(top[i].owner)];
+    uint32_t& pos = at[size_t(top[i].owner)];
+    if (pos >= t.size()) throw std::logic_error("Gravity::compute: another process sent fewer subtrees than asked");
+    root[i] = pos;
+    pos = t.nodes[pos].walk.skip;
+  }
+  for (size_t r = 0; r < remote.size(); ++r)
+    if (at[r] != remote[r].size()) throw std::logic_error("Gravity::compute: another process sent more than was asked");
+  return root;
+}
+
 }  // namespace
 
 GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::vector<uint32_t>& active,
@@ -1061,161 +1226,37 @@ GravityStats Gravity::compute(ParticleStore& p, const Octree& tree, const std::v
   const uint32_t n_top = uint32_t(top.size());
 
   // 2. The groups in each cell of this tree (a node of at most 1/64 of its particles, and at
-  //    least a group), a box around them (bounds on everything judge() reads of them), and
-  //    the other processes' top leaves that the box does not close: every leaf that one of
-  //    its groups opens, since the test is conservative.
+  //    least a group), a box around them, and the other processes' top leaves that the box
+  //    does not close, asked of their processes.
   const std::vector<uint32_t> cells =
       nodes.empty() ? std::vector<uint32_t>{} : tree.groups(std::max(params_.group_size, int(tree.size() / 64)));
-  std::vector<ImportBox> boxes(cells.size(), ImportBox{{HUGE_VALF, HUGE_VALF, HUGE_VALF},
-                                                       {-HUGE_VALF, -HUGE_VALF, -HUGE_VALF}, 0, HUGE_VALF, HUGE_VALF, 0, 0});
-  for (size_t gg = 0, c = 0; gg < n_groups; ++gg) {
-    while (nodes[cells[c]].walk.skip <= own.node[gg]) ++c;
-    const GroupGeometry& g = own.geometry[gg];
-    ImportBox& b = boxes[c];
-    const bool rel = relative && g.amin > 0;
-    for (int d = 0; d < 3; ++d) {
-      b.lo[d] = std::min(b.lo[d], g.lo[d]);
-      b.hi[d] = std::max(b.hi[d], g.hi[d]);
-    }
-    b.hmax = std::max(b.hmax, g.hmax);
-    b.hmin = std::min(b.hmin, g.hmin);
-    if (rel) b.amin = std::min(b.amin, g.amin);
-    b.geometric |= uint8_t(!rel);
-    b.relative |= uint8_t(rel);
-  }
-  std::vector<std::pair<uint32_t, uint32_t>> opened_leaves;  // (top leaf, cell): the cell's box may open it
-  for (uint32_t c = 0; c < uint32_t(cells.size()); ++c) {
-    if (!boxes[c].geometric && !boxes[c].relative) continue;  // no active group
-    for (uint32_t i = 0; i < n_top;) {
-      const WalkNode& w = top[i].node.walk;
-      if (top[i].owner == me || closed_for_box(w, boxes[c], theta2, GoverAlpha, per)) {
-        i = w.skip;
-        continue;
-      }
-      if (w.leaf && top[i].owner != me) opened_leaves.emplace_back(i, c);
-      i = w.leaf ? w.skip : i + 1;
-    }
-  }
-  // The leaves asked of each process, by its leaf's node. To each process, for each box that
-  // asks it anything (in the cells' order), the box and the nodes of the leaves it asks for,
-  // in one message of words: [box][count][nodes...].
-  std::sort(opened_leaves.begin(), opened_leaves.end(), [&](const auto& a, const auto& b) {
-    const TopNode &x = top[a.first], &y = top[b.first];
-    if (x.owner != y.owner) return x.owner < y.owner;
-    if (x.owner_node != y.owner_node) return x.owner_node < y.owner_node;
-    return a.second < b.second;
-  });
-  constexpr size_t box_words = sizeof(ImportBox) / sizeof(uint32_t);
-  static_assert(sizeof(ImportBox) % sizeof(uint32_t) == 0, "a box is whole words");
-  std::vector<std::vector<uint32_t>> requests_to(static_cast<size_t>(R));
-  {
-    std::vector<std::tuple<int, uint32_t, uint32_t>> by_box;  // (owner, cell, node)
-    for (const auto& [i, c] : opened_leaves) by_box.emplace_back(top[i].owner, c, top[i].owner_node);
-    std::sort(by_box.begin(), by_box.end());
-    for (size_t e = 0; e < by_box.size();) {
-      const auto [r, cell, node] = by_box[e];
-      std::vector<uint32_t>& out = requests_to[size_t(r)];
-      const size_t at = out.size();
-      out.resize(at + box_words + 1);
-      std::memcpy(out.data() + at, &boxes[cell], sizeof(ImportBox));
-      for (; e < by_box.size() && std::get<0>(by_box[e]) == r && std::get<1>(by_box[e]) == cell; ++e)
-        out.push_back(std::get<2>(by_box[e]));
-      out[at + box_words] = uint32_t(out.size() - at - box_words - 1);
-    }
-  }
+  const std::vector<ImportBox> boxes = cell_boxes(tree, cells, own, relative);
+  const auto opened_leaves = leaves_boxes_open(top, boxes, me, theta2, GoverAlpha, per);
+  const std::vector<std::vector<uint32_t>> requests_to = leaf_requests(top, boxes, opened_leaves, R);
   uint64_t request_bytes = 0;
   for (const auto& words : requests_to) request_bytes += words.size() * sizeof(uint32_t);
   exchange_cpu += process_cpu_seconds() - cpu_start;
   std::vector<size_t> requests_from;
   const std::vector<uint32_t> asked = processes.all_to_all(requests_to, &requests_from);
 
-  // 3. For each other process's requests, the part of the subtrees it asked for that its
-  //    boxes can open, one process after another in rank order in one array of each kind.
+  // 3. The answers both ways: what the others asked of this process's subtrees, and what
+  //    they sent of theirs.
   cpu_start = process_cpu_seconds();
-  struct Task {
-    uint32_t node;                 // a top leaf of this process, in its tree
-    std::vector<ImportBox> boxes;  // the asking process's boxes that ask for it
-    std::vector<uint32_t> opened;
-  };
-  std::vector<Task> tasks;
-  std::vector<size_t> tasks_of(size_t(R) + 1, 0);
-  for (size_t r = 0, at = 0; r < size_t(R); at += requests_from[r], ++r) {
-    std::vector<std::pair<uint32_t, ImportBox>> pairs;  // (node, box)
-    for (size_t w = at; w < at + requests_from[r];) {
-      ImportBox box;
-      std::memcpy(&box, asked.data() + w, sizeof(ImportBox));
-      const uint32_t count = asked[w + box_words];
-      for (uint32_t k = 0; k < count; ++k) pairs.emplace_back(asked[w + box_words + 1 + k], box);
-      w += box_words + 1 + count;
-    }
-    std::stable_sort(pairs.begin(), pairs.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    for (size_t a = 0; a < pairs.size();) {
-      Task& t = tasks.emplace_back();
-      t.node = pairs[a].first;
-      for (; a < pairs.size() && pairs[a].first == t.node; ++a) t.boxes.push_back(pairs[a].second);
-    }
-    tasks_of[r + 1] = tasks.size();
-  }
-#pragma omp parallel for schedule(dynamic, 1)
-  for (size_t k = 0; k < tasks.size(); ++k)
-    tasks[k].opened = nodes_opened(tree, tasks[k].node, tasks[k].boxes.data(), tasks[k].boxes.size(), theta2,
-                                   GoverAlpha, per);
-  // Every import counted before any is written, so that the arrays are made once at their
-  // size: grown for each process in turn, they were copied into fresh pages R - 1 times.
-  std::vector<TreeImport> imports(static_cast<size_t>(R));
-  std::vector<size_t> nodes_to(static_cast<size_t>(R), 0), particles_to(static_cast<size_t>(R), 0);
-  for (size_t r = 0; r < size_t(R); ++r) {
-    std::vector<uint32_t> roots, opened;
-    for (size_t k = tasks_of[r]; k < tasks_of[r + 1]; ++k) {
-      roots.push_back(tasks[k].node);
-      opened.insert(opened.end(), tasks[k].opened.begin(), tasks[k].opened.end());
-    }
-    if (roots.empty()) continue;
-    imports[r] = tree_import(tree, roots, opened);
-    nodes_to[r] = imports[r].nodes.size();
-    particles_to[r] = imports[r].particles;
-  }
-  std::vector<Task>().swap(tasks);
-  std::vector<ImportedNode> export_nodes;
-  std::vector<ImportedParticle> export_particles;
-  export_nodes.reserve(std::accumulate(nodes_to.begin(), nodes_to.end(), size_t(0)));
-  export_particles.reserve(std::accumulate(particles_to.begin(), particles_to.end(), size_t(0)));
-  for (const TreeImport& im : imports) write_import(tree, im, export_nodes, export_particles);
-  std::vector<TreeImport>().swap(imports);
+  TreeExport out = answer_requests(tree, asked, requests_from, theta2, GoverAlpha, per);
   exchange_cpu += process_cpu_seconds() - cpu_start;
   std::vector<size_t> nodes_from, particles_from;
-  const std::vector<ImportedNode> imported_nodes = processes.all_to_all(export_nodes, nodes_to, &nodes_from);
+  const std::vector<ImportedNode> imported_nodes = processes.all_to_all(out.nodes, out.nodes_to, &nodes_from);
   const std::vector<ImportedParticle> imported_particles =
-      processes.all_to_all(export_particles, particles_to, &particles_from);
+      processes.all_to_all(out.particles, out.particles_to, &particles_from);
   const uint64_t bytes = mine.size() * sizeof(TopLeaf) * uint64_t(R - 1) + request_bytes +
-                         export_nodes.size() * sizeof(ImportedNode) + export_particles.size() * sizeof(ImportedParticle);
-  std::vector<ImportedNode>().swap(export_nodes);
-  std::vector<ImportedParticle>().swap(export_particles);
-
-  // Where each opened leaf's subtree starts in what its process sent: the subtrees in the
-  // order of the requests' nodes, each ending at its root's skip.
+                         out.nodes.size() * sizeof(ImportedNode) + out.particles.size() * sizeof(ImportedParticle);
+  out = TreeExport{};
   std::vector<ImportedTree> remote(static_cast<size_t>(R));
   for (size_t r = 0, node_at = 0, particle_at = 0; r < size_t(R);
        node_at += nodes_from[r], particle_at += particles_from[r], ++r)
     remote[r] = ImportedTree{imported_nodes.data() + node_at, uint32_t(nodes_from[r]),
                              imported_particles.data() + particle_at};
-  std::vector<uint32_t> import_root(n_top, UINT32_MAX);
-  {
-    std::vector<uint32_t> leaves;  // in the order of the requests
-    for (const auto& [i, c] : opened_leaves)
-      if (leaves.empty() || leaves.back() != i) leaves.push_back(i);
-    std::vector<uint32_t> at(size_t(R), 0);
-    for (uint32_t i : leaves) {
-      const ImportedTree& t = remote[size_t(top[i].owner)];
-      uint32_t& pos = at[size_t(top[i].owner)];
-      if (pos >= t.size()) throw std::logic_error("Gravity::compute: another process sent fewer subtrees than asked");
-      import_root[i] = pos;
-      pos = t.nodes[pos].walk.skip;
-    }
-    for (size_t r = 0; r < size_t(R); ++r)
-      if (at[r] != remote[r].size())
-        throw std::logic_error("Gravity::compute: another process sent more than was asked");
-  }
+  const std::vector<uint32_t> import_root = import_roots(top, opened_leaves, remote);
 
   // 4. Every group walks the top tree as the one tree; where it opens a top leaf, it walks
   //    the leaf's subtree, in its own tree or in what the leaf's process sent.
