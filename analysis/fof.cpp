@@ -349,6 +349,218 @@ std::array<bool, num_types> parse_types(const std::string& s, const char* key) {
   return out;
 }
 
+/// What FoF links on this process and how far: the primary particles (of the gas, those
+/// above the density threshold where one is set), the linking length, and the catalogue's
+/// description of the choice.
+struct LinkSelection {
+  std::vector<uint32_t> linked;  ///< in this share's store
+  uint64_t n_linked = 0;         ///< on all processes
+  double l = 0;                  ///< internal length (comoving)
+  std::string description;
+};
+
+LinkSelection select_linked(const SnapshotShare& share, const FofOptions& opt, const ProcessGroup& processes) {
+  const ParticleStore& p = share.snap.particles;
+  const SnapshotHeader& h = share.snap.header;
+  const double box = h.box_size;
+  const bool density_cut = opt.overdensity > 0 || opt.density_min > 0;
+  LinkSelection out;
+  for (int t = 0; t < num_types; ++t)
+    if (opt.primary[t] && t != type_gas && density_cut)
+      throw InputError("FoF: the density selection uses the gas's SPH Density; link gas alone (FoF:primary_types 0) "
+                       "or drop FoF:overdensity and FoF:density_min");
+  // The cosmic mean density of the linked species (comoving, internal units), when known.
+  double species_density = 0;
+  if (h.has_cosmology && h.cosmology.omega0 > 0) {
+    UnitSystem u = h.units;
+    if (!(u.G > 0)) u.G = u.G_from_units();
+    const double rho_crit = 3 * std::pow(hubble_100_internal(u), 2) / (8 * M_PI * u.G);
+    const bool gas_only = opt.primary[type_gas] && std::count(opt.primary.begin(), opt.primary.end(), true) == 1;
+    const bool no_gas = !opt.primary[type_gas];
+    const double omega_b = h.cosmology.omega_baryon;
+    species_density = rho_crit * (gas_only ? omega_b : no_gas ? h.cosmology.omega0 - omega_b : h.cosmology.omega0);
+  }
+  std::vector<uint32_t> candidates, linked;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (opt.primary[p.type[i]]) candidates.push_back(uint32_t(i));
+  const uint64_t n_candidates = processes.sum(uint64_t(candidates.size()));
+  if (n_candidates == 0) throw InputError("FoF: the snapshot holds no particles of the primary types");
+  // Summed in the order of the whole store (type by type, each through the processes in
+  // turn), so the linking length has the bits of a one-process run.
+  double mean_mass = 0;
+  for (int t = 0; t < num_types; ++t)
+    if (opt.primary[t] && share.total[t] > 0)
+      mean_mass = processes.in_rank_order(mean_mass, [&](double v) {
+        for (uint32_t i : candidates)
+          if (p.type[i] == t) v += p.mass[i] / double(n_candidates);
+        return v;
+      });
+  double rho_select = opt.density_min;
+  if (opt.overdensity > 0) {
+    if (!(species_density > 0))
+      throw InputError("FoF:overdensity needs the cosmology (Omega0, OmegaBaryon, HubbleParam) in the snapshot; "
+                       "this one has none: use FoF:density_min instead");
+    rho_select = std::max(rho_select, opt.overdensity * species_density);
+  }
+  const size_t ng = size_t(std::count(p.type.begin(), p.type.end(), uint8_t(type_gas)));
+  for (uint32_t i : candidates)
+    if (!density_cut || (i < ng && p.density[i] > rho_select)) linked.push_back(i);
+  // Linking length.
+  double l = opt.linking_length;
+  if (!(l > 0)) {
+    double sep = 0;
+    if (species_density > 0) sep = std::cbrt(mean_mass / species_density);
+    else if (box > 0) sep = box / std::cbrt(double(n_candidates));
+    else
+      throw InputError("FoF:b needs a mean interparticle separation, which an isolated run without a cosmology does "
+                       "not define: give FoF:linking_length");
+    l = opt.b * sep;
+  }
+  if (box > 0 && l >= 0.5 * box) throw InputError("friends-of-friends: the linking length must be below half the box");
+  out.l = l;
+  out.n_linked = processes.sum(uint64_t(linked.size()));
+  std::string types;
+  for (int t = 0; t < num_types; ++t)
+    if (opt.primary[t]) {
+      if (!types.empty()) types += ',';
+      types += std::to_string(t);
+    }
+  out.description = log::format("types %s%s, linking length %g (internal length)", types.c_str(),
+                                density_cut ? log::format(", gas with density > %g", rho_select).c_str() : "", l);
+  out.linked = std::move(linked);
+  return out;
+}
+
+/// Step 1 of find_groups: every linked particle and every secondary goes to the process that
+/// owns its place on the curve; each process then holds its particles in store order. What
+/// is copied of the snapshot is its IDs, masses, positions, velocities and types (FoF's own
+/// copy); the share's particles are dropped on the way, its other fields first.
+std::vector<FofParticle> own_particles(SnapshotShare& share, const FofOptions& opt, std::vector<uint32_t> linked,
+                                       const ProcessGroup& processes) {
+  const ParticleStore& p = share.snap.particles;
+  const double box = share.snap.header.box_size;
+  {
+    ParticleStore& store = share.snap.particles;
+    std::vector<Vec3>().swap(store.acc);
+    std::vector<double>().swap(store.pot);
+    std::vector<uint8_t>().swap(store.softening_class);
+    std::vector<int8_t>().swap(store.time_bin);
+    for (std::vector<double>* gas_field : store.gas_arrays()) std::vector<double>().swap(*gas_field);
+  }
+  std::vector<uint8_t> role(p.size(), 0);  // 1: linked, 2: secondary
+  for (uint32_t i : linked) role[i] = 1;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (opt.secondary[p.type[i]] && !opt.primary[p.type[i]]) role[i] = 2;
+  std::vector<FofParticle> mine;
+  mine.reserve(p.size() - size_t(std::count(role.begin(), role.end(), uint8_t(0))));
+  for (size_t i = 0; i < p.size(); ++i) {  // in store order, so in whole-store order
+    if (!role[i]) continue;
+    FofParticle q{};
+    q.index = share.whole_index(i);
+    q.id = p.id[i];
+    q.mass = p.mass[i];
+    for (int d = 0; d < 3; ++d) {
+      q.pos[d] = p.pos[i][d];
+      q.vel[d] = p.vel[i][d];
+    }
+    q.type = p.type[i];
+    q.primary = role[i] == 1;
+    mine.push_back(q);
+  }
+  // What is left is FoF's own copy: the snapshot's particles, with every field the file
+  // had, would be the largest array of the rest.
+  std::vector<uint8_t>().swap(role);
+  std::vector<uint32_t>().swap(linked);
+  share.snap.particles = ParticleStore{};
+  std::vector<double>().swap(share.snap.electron_abundance);
+  std::vector<FofParticle> own;
+  {
+    std::vector<Vec3> wpos(mine.size());
+    for (size_t k = 0; k < mine.size(); ++k)
+      for (int d = 0; d < 3; ++d) wpos[k][d] = into_box(mine[k].pos[d], box);
+    const KeyCube cube = KeyCube::around(wpos, box, processes);
+    std::vector<uint64_t> keys(mine.size());
+    for (size_t k = 0; k < mine.size(); ++k) keys[k] = cube.key(wpos[k]);
+    const Domain domain = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), processes);
+    std::vector<int> dest(keys.size());
+    for (size_t k = 0; k < keys.size(); ++k) dest[k] = domain.owner(keys[k]);
+    std::vector<size_t> from;
+    own = send_to_owners(std::move(mine), dest, processes, &from);
+    merge_runs(own, from, [](const FofParticle& a, const FofParticle& b) { return a.index < b.index; });
+  }
+  return own;
+}
+
+/// The groups one process measures, without their member lists' gathering.
+struct MeasuredGroups {
+  std::vector<GroupSummary> summaries;
+  std::vector<uint64_t> indices, ids;  ///< the members of each group in turn
+};
+
+/// Steps 2 to 5: each own particle's group (link_groups), then the groups measured where
+/// their members meet: on several processes a group's members go to process group % R. The
+/// linking's arrays (the positions, the trees, the labels) are gone again before that.
+MeasuredGroups measure_own_groups(std::vector<FofParticle> own, double l, double box, size_t min_length,
+                                  const ProcessGroup& processes) {
+  const int R = processes.size();
+  std::vector<uint64_t> group = link_groups(own, l, box, processes);
+  MeasuredGroups out;
+  if (R > 1) {
+    // Made in the order of their destinations, at their number, and measured where they
+    // arrive: a copy grown member by member, sorted again for the send and copied back
+    // into `own` held the members three times at the peak of a run.
+    std::vector<size_t> counts(size_t(R), 0), next(size_t(R), 0);
+    for (uint64_t g : group)
+      if (g != kNoGroup) ++counts[g % uint64_t(R)];
+    for (size_t r = 1; r < size_t(R); ++r) next[r] = next[r - 1] + counts[r - 1];
+    std::vector<Member> members(next.back() + counts.back());
+    for (size_t k = 0; k < own.size(); ++k)
+      if (group[k] != kNoGroup) members[next[group[k] % uint64_t(R)]++] = Member{group[k], own[k]};
+    std::vector<FofParticle>().swap(own);
+    std::vector<uint64_t>().swap(group);
+    members = processes.all_to_all(members, counts);
+    measure_groups(
+        members.size(), [&](size_t k) -> const FofParticle& { return members[k].p; },
+        [&](size_t k) { return members[k].group; }, min_length, box, out.summaries, out.indices, out.ids);
+  } else {
+    measure_groups(
+        own.size(), [&](size_t k) -> const FofParticle& { return own[k]; }, [&](size_t k) { return group[k]; },
+        min_length, box, out.summaries, out.indices, out.ids);
+  }
+  std::vector<FofParticle>().swap(own);  // a parameter may live on to the end of the caller's expression
+  return out;
+}
+
+/// Step 6: the catalogue's groups on rank 0, ordered by decreasing length, then mass, then
+/// smallest member ID.
+std::vector<FofGroup> gathered_groups(const MeasuredGroups& measured, const ProcessGroup& processes) {
+  std::vector<FofGroup> groups;
+  const std::vector<GroupSummary> all_summaries = processes.gather(measured.summaries);
+  const std::vector<uint64_t> all_indices = processes.gather(measured.indices), all_ids = processes.gather(measured.ids);
+  size_t at = 0;
+  for (const GroupSummary& s : all_summaries) {
+    FofGroup g;
+    g.len = s.len;
+    g.mass = s.mass;
+    g.pos = vec(s.pos);
+    g.vel = vec(s.vel);
+    for (int t = 0; t < num_types; ++t) {
+      g.len_type[t] = s.len_type[t];
+      g.mass_type[t] = s.mass_type[t];
+    }
+    g.members.assign(all_indices.begin() + long(at), all_indices.begin() + long(at + s.len));
+    g.ids.assign(all_ids.begin() + long(at), all_ids.begin() + long(at + s.len));
+    at += s.len;
+    groups.push_back(std::move(g));
+  }
+  std::sort(groups.begin(), groups.end(), [](const FofGroup& a, const FofGroup& b) {
+    if (a.len != b.len) return a.len > b.len;
+    if (a.mass != b.mass) return a.mass > b.mass;
+    return a.ids.front() < b.ids.front();
+  });
+  return groups;
+}
+
 }  // namespace
 
 void FofOptions::declare(Parameters& p) {
@@ -412,183 +624,16 @@ FofCatalogue find_groups(const Snapshot& snap, const FofOptions& opt) {
 }
 
 FofCatalogue find_groups(SnapshotShare share, const FofOptions& opt, const ProcessGroup& processes) {
-  const ParticleStore& p = share.snap.particles;  // emptied once FoF's own copy is made (step 1)
-  const SnapshotHeader& h = share.snap.header;
-  const double box = h.box_size;
-  const int R = processes.size();
-  const bool density_cut = opt.overdensity > 0 || opt.density_min > 0;
+  const double box = share.snap.header.box_size;
+  LinkSelection selection = select_linked(share, opt, processes);
   FofCatalogue cat;
-  for (int t = 0; t < num_types; ++t)
-    if (opt.primary[t] && t != type_gas && density_cut)
-      throw InputError("FoF: the density selection uses the gas's SPH Density; link gas alone (FoF:primary_types 0) "
-                       "or drop FoF:overdensity and FoF:density_min");
-  // The cosmic mean density of the linked species (comoving, internal units), when known.
-  double species_density = 0;
-  if (h.has_cosmology && h.cosmology.omega0 > 0) {
-    UnitSystem u = h.units;
-    if (!(u.G > 0)) u.G = u.G_from_units();
-    const double rho_crit = 3 * std::pow(hubble_100_internal(u), 2) / (8 * M_PI * u.G);
-    const bool gas_only = opt.primary[type_gas] && std::count(opt.primary.begin(), opt.primary.end(), true) == 1;
-    const bool no_gas = !opt.primary[type_gas];
-    const double omega_b = h.cosmology.omega_baryon;
-    species_density = rho_crit * (gas_only ? omega_b : no_gas ? h.cosmology.omega0 - omega_b : h.cosmology.omega0);
-  }
-  std::vector<uint32_t> candidates, linked;
-  for (size_t i = 0; i < p.size(); ++i)
-    if (opt.primary[p.type[i]]) candidates.push_back(uint32_t(i));
-  const uint64_t n_candidates = processes.sum(uint64_t(candidates.size()));
-  if (n_candidates == 0) throw InputError("FoF: the snapshot holds no particles of the primary types");
-  // Summed in the order of the whole store (type by type, each through the processes in
-  // turn), so the linking length has the bits of a one-process run.
-  double mean_mass = 0;
-  for (int t = 0; t < num_types; ++t)
-    if (opt.primary[t] && share.total[t] > 0)
-      mean_mass = processes.in_rank_order(mean_mass, [&](double v) {
-        for (uint32_t i : candidates)
-          if (p.type[i] == t) v += p.mass[i] / double(n_candidates);
-        return v;
-      });
-  double rho_select = opt.density_min;
-  if (opt.overdensity > 0) {
-    if (!(species_density > 0))
-      throw InputError("FoF:overdensity needs the cosmology (Omega0, OmegaBaryon, HubbleParam) in the snapshot; "
-                       "this one has none: use FoF:density_min instead");
-    rho_select = std::max(rho_select, opt.overdensity * species_density);
-  }
-  const size_t ng = size_t(std::count(p.type.begin(), p.type.end(), uint8_t(type_gas)));
-  for (uint32_t i : candidates)
-    if (!density_cut || (i < ng && p.density[i] > rho_select)) linked.push_back(i);
-  // Linking length.
-  double l = opt.linking_length;
-  if (!(l > 0)) {
-    double sep = 0;
-    if (species_density > 0) sep = std::cbrt(mean_mass / species_density);
-    else if (box > 0) sep = box / std::cbrt(double(n_candidates));
-    else
-      throw InputError("FoF:b needs a mean interparticle separation, which an isolated run without a cosmology does "
-                       "not define: give FoF:linking_length");
-    l = opt.b * sep;
-  }
-  if (box > 0 && l >= 0.5 * box) throw InputError("friends-of-friends: the linking length must be below half the box");
-  cat.linking_length = l;
-  cat.linked = processes.sum(uint64_t(linked.size()));
-  std::string types;
-  for (int t = 0; t < num_types; ++t)
-    if (opt.primary[t]) {
-      if (!types.empty()) types += ',';
-      types += std::to_string(t);
-    }
-  cat.selection = log::format("types %s%s, linking length %g (internal length)", types.c_str(),
-                              density_cut ? log::format(", gas with density > %g", rho_select).c_str() : "", l);
+  cat.linking_length = selection.l;
+  cat.linked = selection.n_linked;
+  cat.selection = selection.description;
   if (cat.linked == 0) return cat;
-
-  // 1. Every linked particle and every secondary goes to the process that owns its place on
-  //    the curve; each process then holds its particles in store order. What is copied of
-  //    the snapshot is its IDs, masses, positions, velocities and types: its other fields
-  //    go first.
-  {
-    ParticleStore& store = share.snap.particles;
-    std::vector<Vec3>().swap(store.acc);
-    std::vector<double>().swap(store.pot);
-    std::vector<uint8_t>().swap(store.softening_class);
-    std::vector<int8_t>().swap(store.time_bin);
-    for (std::vector<double>* gas_field : store.gas_arrays()) std::vector<double>().swap(*gas_field);
-  }
-  std::vector<uint8_t> role(p.size(), 0);  // 1: linked, 2: secondary
-  for (uint32_t i : linked) role[i] = 1;
-  for (size_t i = 0; i < p.size(); ++i)
-    if (opt.secondary[p.type[i]] && !opt.primary[p.type[i]]) role[i] = 2;
-  std::vector<FofParticle> mine;
-  mine.reserve(p.size() - size_t(std::count(role.begin(), role.end(), uint8_t(0))));
-  for (size_t i = 0; i < p.size(); ++i) {  // in store order, so in whole-store order
-    if (!role[i]) continue;
-    FofParticle q{};
-    q.index = share.whole_index(i);
-    q.id = p.id[i];
-    q.mass = p.mass[i];
-    for (int d = 0; d < 3; ++d) {
-      q.pos[d] = p.pos[i][d];
-      q.vel[d] = p.vel[i][d];
-    }
-    q.type = p.type[i];
-    q.primary = role[i] == 1;
-    mine.push_back(q);
-  }
-  // What is left is FoF's own copy: the snapshot's particles, with every field the file
-  // had, would be the largest array of the rest.
-  std::vector<uint8_t>().swap(role);
-  std::vector<uint32_t>().swap(candidates);
-  std::vector<uint32_t>().swap(linked);
-  share.snap.particles = ParticleStore{};
-  std::vector<double>().swap(share.snap.electron_abundance);
-  std::vector<FofParticle> own;
-  {
-    std::vector<Vec3> wpos(mine.size());
-    for (size_t k = 0; k < mine.size(); ++k)
-      for (int d = 0; d < 3; ++d) wpos[k][d] = into_box(mine[k].pos[d], box);
-    const KeyCube cube = KeyCube::around(wpos, box, processes);
-    std::vector<uint64_t> keys(mine.size());
-    for (size_t k = 0; k < mine.size(); ++k) keys[k] = cube.key(wpos[k]);
-    const Domain domain = Domain::balanced(cube, keys, std::vector<uint64_t>(keys.size(), 1), processes);
-    std::vector<int> dest(keys.size());
-    for (size_t k = 0; k < keys.size(); ++k) dest[k] = domain.owner(keys[k]);
-    std::vector<size_t> from;
-    own = send_to_owners(std::move(mine), dest, processes, &from);
-    merge_runs(own, from, [](const FofParticle& a, const FofParticle& b) { return a.index < b.index; });
-  }
-  // 2.-5. Each own particle's group; the linking's arrays (the positions, the trees, the
-  // labels) are gone again before the groups are measured.
-  std::vector<uint64_t> group = link_groups(own, l, box, processes);
-  std::vector<GroupSummary> summaries;
-  std::vector<uint64_t> indices, ids;
-  if (R > 1) {
-    // Made in the order of their destinations, at their number, and measured where they
-    // arrive: a copy grown member by member, sorted again for the send and copied back
-    // into `own` held the members three times at the peak of a run.
-    std::vector<size_t> counts(size_t(R), 0), next(size_t(R), 0);
-    for (uint64_t g : group)
-      if (g != kNoGroup) ++counts[g % uint64_t(R)];
-    for (size_t r = 1; r < size_t(R); ++r) next[r] = next[r - 1] + counts[r - 1];
-    std::vector<Member> members(next.back() + counts.back());
-    for (size_t k = 0; k < own.size(); ++k)
-      if (group[k] != kNoGroup) members[next[group[k] % uint64_t(R)]++] = Member{group[k], own[k]};
-    std::vector<FofParticle>().swap(own);
-    std::vector<uint64_t>().swap(group);
-    members = processes.all_to_all(members, counts);
-    measure_groups(
-        members.size(), [&](size_t k) -> const FofParticle& { return members[k].p; },
-        [&](size_t k) { return members[k].group; }, opt.min_length, box, summaries, indices, ids);
-  } else {
-    measure_groups(
-        own.size(), [&](size_t k) -> const FofParticle& { return own[k]; }, [&](size_t k) { return group[k]; },
-        opt.min_length, box, summaries, indices, ids);
-  }
-  std::vector<FofParticle>().swap(own);
-
-  // 6. The catalogue on rank 0, ordered by decreasing length, then mass, then smallest member ID.
-  const std::vector<GroupSummary> all_summaries = processes.gather(summaries);
-  const std::vector<uint64_t> all_indices = processes.gather(indices), all_ids = processes.gather(ids);
-  size_t at = 0;
-  for (const GroupSummary& s : all_summaries) {
-    FofGroup g;
-    g.len = s.len;
-    g.mass = s.mass;
-    g.pos = vec(s.pos);
-    g.vel = vec(s.vel);
-    for (int t = 0; t < num_types; ++t) {
-      g.len_type[t] = s.len_type[t];
-      g.mass_type[t] = s.mass_type[t];
-    }
-    g.members.assign(all_indices.begin() + long(at), all_indices.begin() + long(at + s.len));
-    g.ids.assign(all_ids.begin() + long(at), all_ids.begin() + long(at + s.len));
-    at += s.len;
-    cat.groups.push_back(std::move(g));
-  }
-  std::sort(cat.groups.begin(), cat.groups.end(), [](const FofGroup& a, const FofGroup& b) {
-    if (a.len != b.len) return a.len > b.len;
-    if (a.mass != b.mass) return a.mass > b.mass;
-    return a.ids.front() < b.ids.front();
-  });
+  std::vector<FofParticle> own = own_particles(share, opt, std::move(selection.linked), processes);
+  const MeasuredGroups measured = measure_own_groups(std::move(own), selection.l, box, opt.min_length, processes);
+  cat.groups = gathered_groups(measured, processes);
   return cat;
 }
 
