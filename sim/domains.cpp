@@ -383,6 +383,59 @@ void Simulation::rebalance_if_needed() {
 namespace {
 /// The halo's boxes: tree nodes of at most this many particles (and at least a group's).
 int halo_box_particles(size_t n) { return std::max(32, int(n / 256)); }
+
+/// Merging: for each other process, this process's candidates within reach of its own
+/// (`boxes`: each process's box around its candidates and their largest 4h, 7 values a
+/// process, 0 reach for none); `copied_origins` the origins of those copied anywhere, in
+/// origin order.
+std::vector<std::vector<ParticleRecord>> copies_within_reach(const std::vector<ParticleRecord>& mine,
+                                                             const std::vector<double>& boxes, int me, double box,
+                                                             std::vector<uint64_t>& copied_origins) {
+  const size_t R = boxes.size() / 7;
+  std::vector<std::vector<ParticleRecord>> copies(R);
+  std::vector<uint8_t> copied(mine.size(), 0);
+  for (size_t q = 0; q < R; ++q) {
+    const double* b = &boxes[7 * q];
+    if (int(q) == me || !(b[6] > 0)) continue;
+    for (size_t m = 0; m < mine.size(); ++m) {
+      const ParticleRecord& r = mine[m];
+      double g2 = 0;
+      for (int d = 0; d < 3; ++d) {
+        const double c = 0.5 * (b[d] + b[3 + d]), half = 0.5 * (b[3 + d] - b[d]);
+        const double g = std::max(0.0, std::fabs(nearest_image(r.pos[d] - c, box)) - half);
+        g2 += g * g;
+      }
+      if (g2 < b[6] * b[6]) {
+        copies[q].push_back(r);
+        copied[m] = 1;
+      }
+    }
+  }
+  copied_origins.clear();
+  for (size_t m = 0; m < mine.size(); ++m)
+    if (copied[m]) copied_origins.push_back(mine[m].origin);
+  return copies;
+}
+
+/// Every process's pairs on rank 0 in the order one process makes them, that of their
+/// searches (by the proposer's h, then origin): merges.csv's order.
+std::vector<MergeRecord> in_one_process_order(const std::vector<MergeRecord>& made,
+                                              const std::vector<uint32_t>& proposer, const std::vector<double>& h,
+                                              const std::vector<uint64_t>& origin, const ProcessGroup& processes) {
+  struct Keyed {
+    double h;
+    uint64_t origin;
+    MergeRecord record;
+  };
+  std::vector<Keyed> keyed;
+  for (size_t m = 0; m < made.size(); ++m) keyed.push_back({h[proposer[m]], origin[proposer[m]], made[m]});
+  std::vector<Keyed> every = processes.gather(keyed);
+  std::sort(every.begin(), every.end(),
+            [](const Keyed& x, const Keyed& y) { return x.h < y.h || (x.h == y.h && x.origin < y.origin); });
+  std::vector<MergeRecord> records;
+  for (const Keyed& k : every) records.push_back(k.record);
+  return records;
+}
 }  // namespace
 
 HydroStats Simulation::density_on_processes(const std::vector<uint32_t>& gas) {
@@ -510,29 +563,9 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
       reach_box[6] = std::max(reach_box[6], 4 * p.smoothing_length[i]);
     }
   if (!processes_.any(!mine.empty())) return {};
-  const std::vector<double> boxes = processes_.all_gather(reach_box);  // 7 values a process
-  std::vector<std::vector<ParticleRecord>> copies(static_cast<size_t>(R));
-  std::vector<uint8_t> copied(mine.size(), 0);
-  for (int q = 0; q < R; ++q) {
-    const double* b = &boxes[7 * size_t(q)];
-    if (q == me || !(b[6] > 0)) continue;
-    for (size_t m = 0; m < mine.size(); ++m) {
-      const ParticleRecord& r = mine[m];
-      double g2 = 0;
-      for (int d = 0; d < 3; ++d) {
-        const double c = 0.5 * (b[d] + b[3 + d]), half = 0.5 * (b[3 + d] - b[d]);
-        const double g = std::max(0.0, std::fabs(nearest_image(r.pos[d] - c, box)) - half);
-        g2 += g * g;
-      }
-      if (g2 < b[6] * b[6]) {
-        copies[size_t(q)].push_back(r);
-        copied[m] = 1;
-      }
-    }
-  }
   std::vector<uint64_t> copied_origins;  // this process's candidates that others hold, in origin order
-  for (size_t m = 0; m < mine.size(); ++m)
-    if (copied[m]) copied_origins.push_back(mine[m].origin);
+  std::vector<std::vector<ParticleRecord>> copies =
+      copies_within_reach(mine, processes_.all_gather(reach_box), me, box, copied_origins);
   std::vector<size_t> from;
   std::vector<ParticleRecord> all = processes_.all_to_all(copies, &from);
   copies.clear();
@@ -599,20 +632,7 @@ std::vector<MergeRecord> Simulation::merge_on_processes(std::vector<uint8_t>& dr
   auto local = [&](uint64_t o) { return size_t(std::lower_bound(origin_.begin(), origin_.end(), o) - origin_.begin()); };
   for (uint64_t o : processes_.all_to_all(absorbed)) drop[local(o)] = 1;
   for (const ParticleRecord& r : processes_.all_to_all(survivors)) put_record(r, p, local(r.origin));
-  // merges.csv lists the pairs in the order one process makes them, that of their searches.
-  struct Keyed {
-    double h;
-    uint64_t origin;
-    MergeRecord record;
-  };
-  std::vector<Keyed> keyed;
-  for (size_t m = 0; m < made.size(); ++m) keyed.push_back({h[proposer[m]], origin[proposer[m]], made[m]});
-  std::vector<Keyed> every = processes_.gather(keyed);
-  std::sort(every.begin(), every.end(),
-            [](const Keyed& x, const Keyed& y) { return x.h < y.h || (x.h == y.h && x.origin < y.origin); });
-  std::vector<MergeRecord> records;
-  for (const Keyed& k : every) records.push_back(k.record);
-  return records;
+  return in_one_process_order(made, proposer, h, origin, processes_);
 }
 
 }  // namespace protogal
