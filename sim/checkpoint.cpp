@@ -235,6 +235,7 @@ void Simulation::write_checkpoint() {
   else write_checkpoint_rows(nullptr, processes_);
   if (processes_.is_root()) remove_unnamed_pieces(path);
   timers_.io += wall_seconds() - t0;
+  longest_write_ = std::max(longest_write_, wall_seconds() - t0);
   if (processes_.is_root()) log::info(log::format("t = %.6g: checkpoint %s", time(), path.c_str()));
 }
 

@@ -50,6 +50,11 @@ void Simulation::declare(Parameters& p) {
              .doc = "several processes: each writes its own rows of a checkpoint (restart/pieces.K/piece.R.hdf5, "
                     "restart.hdf5 then holds the state and names them), instead of rank 0 writing them all to one "
                     "file; any number of processes resumes from either"});
+  p.declare({.section = "Restart", .key = "wall_limit_s", .type = ParamType::real, .default_value = "0", .unit = "s",
+             .doc = "stop with a checkpoint (exit status 3) before this much wall-clock time from the start has "
+                    "passed: once the time so far, twice the longest step and twice the longest snapshot or checkpoint "
+                    "write of this run would pass it (a batch job's time limit, as GADGET's TimeLimitCPU; 0: none)",
+             .min = 0.0});
   p.declare({.section = "Restart", .key = "stop_after_steps", .type = ParamType::integer, .default_value = "0",
              .doc = "write a checkpoint and stop after this many steps (0: never); for tests and job limits",
              .min = 0.0});
@@ -75,6 +80,7 @@ Simulation::Simulation(const Parameters& params, const ProcessGroup& processes)
   stat_interval_ = params.real("Statistics", "delta_time");
   checkpoint_interval_ = params.real("Restart", "wall_interval_s");
   stop_after_steps_ = params.integer("Restart", "stop_after_steps");
+  wall_limit_ = params.real("Restart", "wall_limit_s");
   imbalance_limit_ = params.real("Processes", "imbalance");
   records_per_round_ = size_t(params.integer("Processes", "records_per_round"));
   file_per_process_ = params.boolean("Output", "file_per_process");

@@ -462,6 +462,7 @@ void Simulation::write_state(const std::string& path, const SnapshotSet* set) {
 
 void Simulation::write_output() {
   ScopedTimer t(timers_.io);
+  const double started = now_seconds();
   const std::string base = log::format("%s/%s_%04d", out_dir_.c_str(), basename_.c_str(), st_.next_snapshot);
   if (processes_.size() > 1 && file_per_process_) {
     // Each process its own particles, in the order of the whole store: one piece of a
@@ -479,6 +480,7 @@ void Simulation::write_output() {
     write_state(base + ".hdf5");
     log::info(line_.when(time()) + ": wrote " + base + ".hdf5");
   }
+  longest_write_ = std::max(longest_write_, now_seconds() - started);
   ++st_.next_snapshot;
 }
 
@@ -545,8 +547,11 @@ RunCounts Simulation::counts() const {
 }
 
 int Simulation::run() {
+  double longest_step = 0;
   while (true) {
+    const double step_start = now_seconds();
     const bool more = do_step();
+    longest_step = std::max(longest_step, now_seconds() - step_start);
     if (processes_.any(!fault_.empty())) return stop_on_fault();
     if (!guard_stop_.empty()) {
       if (processes_.is_root()) log::error(guard_stop_ + "; stopping");  // every process judged alike
@@ -563,13 +568,22 @@ int Simulation::run() {
     const bool periodic = processes_.any(processes_.is_root() && checkpoint_interval_ > 0 &&
                                          now_seconds() - last_checkpoint_wall_ > checkpoint_interval_);
     const bool requested = processes_.any(g_checkpoint_signal.exchange(0) != 0);
-    if (signalled || stop_now || periodic || requested) {
+    // A job's time limit: the next step and a checkpoint after it must still fit, with room
+    // for steps and writes longer than any so far.
+    const bool out_of_time =
+        processes_.any(processes_.is_root() && wall_limit_ > 0 &&
+                       now_seconds() - wall_start_ + 2 * longest_step + 2 * longest_write_ > wall_limit_);
+    if (signalled || stop_now || periodic || requested || out_of_time) {
       write_checkpoint();
       last_checkpoint_wall_ = now_seconds();
-      if (signalled || stop_now) {
+      if (signalled || stop_now || out_of_time) {
+        const std::string why = signalled   ? " (signal)"
+                                : stop_file ? " (STOP file)"
+                                : out_of_time && !stop_now
+                                    ? log::format(" (Restart:wall_limit_s = %g s)", wall_limit_)
+                                    : std::string();
         log::info(log::format("stopped at t = %.6g after step %llu%s; resume with --restart", time(),
-                              static_cast<unsigned long long>(st_.step),
-                              signalled ? " (signal)" : stop_file ? " (STOP file)" : ""));
+                              static_cast<unsigned long long>(st_.step), why.c_str()));
         outputs_.timing(timers_, wall_seconds(), cpu_seconds(), counts());
         return 3;
       }

@@ -270,6 +270,8 @@ class Simulation {
   double stat_interval_ = 0;
   double checkpoint_interval_ = 0;
   int64_t stop_after_steps_ = 0;
+  double wall_limit_ = 0;     ///< Restart:wall_limit_s, from this process's start
+  double longest_write_ = 0;  ///< of a snapshot or checkpoint in this process's run, s
   double wall_start_ = 0, cpu_start_ = 0, last_checkpoint_wall_ = 0;
   uint64_t interactions_ = 0;
   uint64_t bytes_sent_ = 0;  ///< what this process's gravity exchange sent so far (this run, not checkpointed); the halo counts its own

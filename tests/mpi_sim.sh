@@ -6,7 +6,8 @@
 #    order along the domains' curve that each process's store is sorted into at the start;
 #  - 2 and 4 processes: every row of energy.csv within 1e-4 of |E_tot| of one process, also
 #    with the domains cut afresh by measured work at every synchronisation point;
-#  - a run stopped and resumed on as many processes: the bits of the uninterrupted run;
+#  - a run stopped and resumed on as many processes: the bits of the uninterrupted run, also
+#    when its wall-clock limit (Restart:wall_limit_s) stopped it;
 #  - the particles that change process sent in rounds of 50 (Processes:records_per_round):
 #    the bits of the run that sends them at once;
 #  - 4 -> 2, 2 -> 4 and 4 -> 1 processes across a checkpoint: energies within 1e-4 of one
@@ -62,6 +63,20 @@ mpi 2 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=pieces42 --restart
 mpi_stopped 4 15 lost44 "${sim[@]}" "${pieces[@]}" && mpi_stopped 4 25 lost44 "${sim[@]}" "${pieces[@]}" --restart
 rm lost44/restart/pieces.2/piece.2.hdf5
 mpi 4 "$bin/protogal-sim" "${sim[@]}" -P Output:directory=lost44 --restart 2> lost44.log
+# A batch job's time limit: a longer run (about 3 s on 2 processes here) stopped by
+# Restart:wall_limit_s, the processes deciding together, and resumed on 2.
+long=(-q "$here/../pipelines/king/sim.yml" -P InitialConditions:file=ics.hdf5 -P TimeIntegration:time_end=20
+      -P Gravity:theta=0.5 -P Output:delta_time=5)
+mpi 2 "$bin/protogal-sim" "${long[@]}" -P Output:directory=long2
+rc=0
+mpi 2 "$bin/protogal-sim" "${long[@]:1}" -P Output:directory=wall2 -P Restart:wall_limit_s=0.5 > wall2.log 2>&1 ||
+  rc=$?  # without -q, for the line that says why it stopped
+if [ "$rc" -eq 3 ] && grep -q "Restart:wall_limit_s = 0.5 s" wall2.log && [ ! -f wall2/snap_0004.hdf5 ]; then
+  echo "ok   2 processes stopped by Restart:wall_limit_s with a checkpoint (status 3): $(grep -m1 stopped wall2.log)"
+else
+  echo "FAIL Restart:wall_limit_s on 2 processes: status $rc, $(cat wall2.log)"; exit 1
+fi
+mpi 2 "$bin/protogal-sim" "${long[@]}" -P Output:directory=wall2 --restart
 # A checkpoint whose domain cut has lost a key: refused, naming the file and the attributes.
 mpi_stopped 4 25 badcut44 "${sim[@]}"
 "$py" -c 'import h5py, sys; a = h5py.File(sys.argv[1], "r+")["Particles"].attrs; a["domain_starts"] = a["domain_starts"][:-1]' \
@@ -117,6 +132,8 @@ for d in ("np2", "np4", "recut4", "resume42", "resume24", "resume41"):
     check(f"{d}: every row of energy.csv within 1e-4 of one process (E_tot {de:.1e}, E_kin {dk:.1e} of |E_tot|)",
           ok and de <= 1e-4 and dk <= 1e-4)
 check("4 processes stopped and resumed on 4: the bits of the uninterrupted run", same_bits("np4", "resume44"))
+check("2 processes stopped by their wall-clock limit and resumed: the bits of the uninterrupted run",
+      same_bits("long2", "wall2"))
 # The first cut moves about 375 of each process's 500 particles: 8 rounds of 50.
 check("4 processes sending the particles that change process in rounds of 50: the bits of sending them at once",
       same_bits("np4", "rounds4"))
