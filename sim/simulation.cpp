@@ -577,11 +577,10 @@ int Simulation::run() {
       write_checkpoint();
       last_checkpoint_wall_ = now_seconds();
       if (signalled || stop_now || out_of_time) {
-        const std::string why = signalled   ? " (signal)"
-                                : stop_file ? " (STOP file)"
-                                : out_of_time && !stop_now
-                                    ? log::format(" (Restart:wall_limit_s = %g s)", wall_limit_)
-                                    : std::string();
+        const std::string why = signalled     ? " (signal)"
+                                : stop_file   ? " (STOP file)"
+                                : out_of_time ? log::format(" (Restart:wall_limit_s = %g s)", wall_limit_)
+                                              : std::string();
         log::info(log::format("stopped at t = %.6g after step %llu%s; resume with --restart", time(),
                               static_cast<unsigned long long>(st_.step), why.c_str()));
         outputs_.timing(timers_, wall_seconds(), cpu_seconds(), counts());
