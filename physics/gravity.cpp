@@ -12,6 +12,7 @@
 
 #include "clock.hpp"
 #include "error.hpp"
+#include "log.hpp"
 #include "periodic.hpp"
 #include "softening.hpp"
 
@@ -107,8 +108,20 @@ void Gravity::check_softening(const ParticleStore& p) const {
 void Gravity::set_periodic(double box) {
   box_ = box;
   pm_.reset();
-  if (box > 0)
-    pm_.emplace(params_.pm_mesh, box, params_.G, params_.pm_split_cells * box / params_.pm_mesh);
+  if (!(box > 0)) return;
+  // The tree's short-range force takes each pair at its nearest image only, so it must
+  // vanish within half a box: beyond, the other images' short-range forces would be lost.
+  const double cutoff_cells = params_.pm_cutoff * params_.pm_split_cells;
+  if (cutoff_cells >= 0.5 * params_.pm_mesh) {
+    int smallest = int(std::floor(2 * cutoff_cells)) + 1;  // the smallest even mesh above 2 cutoff_cells
+    smallest += smallest % 2;
+    throw InputError(log::format("Gravity:pm_mesh = %d with Gravity:pm_split = %g and Gravity:pm_cutoff = %g puts "
+                                 "the tree's cut-off at %.3g of the box, beyond the half box its nearest images "
+                                 "reach: take Gravity:pm_mesh >= %d, or a smaller pm_split or pm_cutoff",
+                                 params_.pm_mesh, params_.pm_split_cells, params_.pm_cutoff,
+                                 cutoff_cells / params_.pm_mesh, smallest));
+  }
+  pm_.emplace(params_.pm_mesh, box, params_.G, params_.pm_split_cells * box / params_.pm_mesh);
 }
 
 void Gravity::build_tree(Octree& tree, const ParticleStore& p, const Frame& frame) {

@@ -56,6 +56,12 @@ expect_failure "bad override syntax" ics.hdf5 "must have the form Section:key=va
 sim_yml() {  # sim_yml ICS OUTDIR
   printf 'InitialConditions:\n  file: %s\nUnits:\n  GravityConstantInternal: 1\nGravity:\n  softening_type1: 0.02\nTimeIntegration:\n  time_end: 0.1\n  max_step: 0.05\nOutput:\n  directory: %s\n' "$1" "$2"
 }
+# A TreePM mesh so coarse that the tree's short-range cut-off passes half the box, where the
+# nearest image ends: refused, naming the keys and the smallest mesh that works.
+"$bin/protogal-ics" cdm-box -q -o coarse_box.hdf5 -P Box:N=8 -P Box:size=50
+printf 'InitialConditions: {file: coarse_box.hdf5}\nGravity: {softening_type1: 100.0, pm_mesh: 8}\nTimeIntegration: {time_end: 0.1, max_step: 0.05}\nOutput: {directory: out_coarse}\n' > coarse.yml
+expect_failure "sim: TreePM mesh too coarse for its cut-off" out_coarse/snap_0000.hdf5 "take Gravity:pm_mesh >= 14" -- \
+  "$bin/protogal-sim" -q coarse.yml
 head -c 3000 good.hdf5 > truncated.hdf5
 sim_yml truncated.hdf5 out_trunc > trunc.yml
 expect_failure "truncated HDF5" out_trunc/snap_0000.hdf5 "truncated.hdf5" -- "$bin/protogal-sim" trunc.yml

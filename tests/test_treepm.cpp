@@ -18,14 +18,12 @@ namespace {
 
 constexpr double kBox = 1.0;
 
-/// Ewald's periodic acceleration (G = 1) of every particle, alpha = 2.5 / L: the real-space
-/// sum over the nearest image and its 26 neighbours (the next lie 1.5 L away: erfc(3.75) =
-/// 1e-7) and the Fourier sum over |h_i| <= 5 (exp(-k^2 / 4 alpha^2) < 1e-17 beyond).
-std::vector<Vec3> ewald(const ParticleStore& p) {
-  const double alpha = 2.5 / kBox, L = kBox;
-  const size_t n = p.size();
-  std::vector<Vec3> acc(n, Vec3::Zero());
-  // Fourier part from the structure factors S(k) = sum_j m_j exp(i k.x_j).
+/// Ewald's Fourier sum over |h_i| <= 5 (exp(-k^2 / 4 alpha^2) < 1e-17 beyond): for each mode
+/// f(k, 4 pi / L^3 exp(-k^2 / 4 alpha^2) / k^2, C, S), with the structure factors C and S the
+/// sums of m_j cos(k.x_j) and m_j sin(k.x_j).
+template <class F>
+void ewald_modes(const ParticleStore& p, double alpha, F&& f) {
+  const double L = kBox;
   for (int hx = -5; hx <= 5; ++hx)
     for (int hy = -5; hy <= 5; ++hy)
       for (int hz = -5; hz <= 5; ++hz) {
@@ -33,16 +31,28 @@ std::vector<Vec3> ewald(const ParticleStore& p) {
         const Vec3 k = 2 * M_PI / L * Vec3(hx, hy, hz);
         const double fac = 4 * M_PI / (L * L * L) * std::exp(-k.squaredNorm() / (4 * alpha * alpha)) / k.squaredNorm();
         double sc = 0, ss = 0;
-        for (size_t j = 0; j < n; ++j) {
+        for (size_t j = 0; j < p.size(); ++j) {
           sc += p.mass[j] * std::cos(k.dot(p.pos[j]));
           ss += p.mass[j] * std::sin(k.dot(p.pos[j]));
         }
-        // sum_j m_j sin(k.(x_i - x_j)) = sin(k.x_i) C - cos(k.x_i) S
-        for (size_t i = 0; i < n; ++i) {
-          const double ph = k.dot(p.pos[i]);
-          acc[i] -= fac * (std::sin(ph) * sc - std::cos(ph) * ss) * k;
-        }
+        f(k, fac, sc, ss);
       }
+}
+
+/// Ewald's periodic acceleration (G = 1) of every particle, alpha = 2.5 / L: the real-space
+/// sum over the nearest image and its 26 neighbours (the next lie 1.5 L away: erfc(3.75) =
+/// 1e-7) and the Fourier sum over |h_i| <= 5 (exp(-k^2 / 4 alpha^2) < 1e-17 beyond).
+std::vector<Vec3> ewald(const ParticleStore& p) {
+  const double alpha = 2.5 / kBox, L = kBox;
+  const size_t n = p.size();
+  std::vector<Vec3> acc(n, Vec3::Zero());
+  ewald_modes(p, alpha, [&](const Vec3& k, double fac, double sc, double ss) {
+    // sum_j m_j sin(k.(x_i - x_j)) = sin(k.x_i) C - cos(k.x_i) S
+    for (size_t i = 0; i < n; ++i) {
+      const double ph = k.dot(p.pos[i]);
+      acc[i] -= fac * (std::sin(ph) * sc - std::cos(ph) * ss) * k;
+    }
+  });
 #pragma omp parallel for schedule(dynamic, 8)
   for (size_t i = 0; i < n; ++i) {
     Vec3 a = Vec3::Zero();
@@ -63,6 +73,44 @@ std::vector<Vec3> ewald(const ParticleStore& p) {
     acc[i] += a;
   }
   return acc;
+}
+
+/// Ewald's periodic potential (G = 1) of every particle in the neutralising background, the
+/// particle's own images in and its own point-mass term out, as the simulator reports it:
+/// psi(r) = sum_n erfc(alpha |r + nL|) / |r + nL| + (4 pi / L^3) sum_k exp(-k^2 / 4 alpha^2)
+/// cos(k.r) / k^2 - pi / (alpha^2 L^3), phi_i = -sum_j m_j psi(r_ij), and for j = i the
+/// n = 0 term replaced by -2 alpha / sqrt(pi). Its mean over the box is zero.
+std::vector<double> ewald_potential(const ParticleStore& p) {
+  const double alpha = 2.5 / kBox, L = kBox;
+  const size_t n = p.size();
+  double total_mass = 0;
+  for (double m : p.mass) total_mass += m;
+  std::vector<double> psi_sum(n, -M_PI / (alpha * alpha * L * L * L) * total_mass);
+  ewald_modes(p, alpha, [&](const Vec3& k, double fac, double sc, double ss) {
+    // sum_j m_j cos(k.(x_i - x_j)) = cos(k.x_i) C + sin(k.x_i) S
+    for (size_t i = 0; i < n; ++i) {
+      const double ph = k.dot(p.pos[i]);
+      psi_sum[i] += fac * (std::cos(ph) * sc + std::sin(ph) * ss);
+    }
+  });
+  std::vector<double> phi(n);
+#pragma omp parallel for schedule(dynamic, 8)
+  for (size_t i = 0; i < n; ++i) {
+    double s = psi_sum[i] - 2 * alpha / std::sqrt(M_PI) * p.mass[i];
+    for (size_t j = 0; j < n; ++j) {
+      Vec3 d0 = p.pos[i] - p.pos[j];
+      for (int d = 0; d < 3; ++d) d0[d] -= L * std::nearbyint(d0[d] / L);
+      for (int nx = -1; nx <= 1; ++nx)
+        for (int ny = -1; ny <= 1; ++ny)
+          for (int nz = -1; nz <= 1; ++nz) {
+            if (j == i && nx == 0 && ny == 0 && nz == 0) continue;
+            const double r = (d0 + L * Vec3(nx, ny, nz)).norm();
+            s += p.mass[j] * std::erfc(alpha * r) / r;
+          }
+    }
+    phi[i] = -s;
+  }
+  return phi;
 }
 
 ParticleStore random_box(size_t n, unsigned long seed, double clustered_fraction) {
@@ -89,8 +137,8 @@ ParticleStore random_box(size_t n, unsigned long seed, double clustered_fraction
 }
 
 /// Percentiles of |a - a_ewald| / |a_ewald| for TreePM at the default settings.
-std::pair<double, double> treepm_errors(ParticleStore p, const std::vector<Vec3>& ref, int mesh, double theta = 0.5,
-                                       double split = GravityParams{}.pm_split_cells) {
+/// TreePM accelerations and potentials (G = 1) of every particle of p.
+void treepm(ParticleStore& p, int mesh, double theta = 0.5, double split = GravityParams{}.pm_split_cells) {
   GravityParams gp;
   gp.pm_split_cells = split;
   gp.G = 1;
@@ -104,6 +152,11 @@ std::pair<double, double> treepm_errors(ParticleStore p, const std::vector<Vec3>
   std::vector<uint32_t> all(p.size());
   std::iota(all.begin(), all.end(), 0u);
   g.compute(p, tree, all, false);
+}
+
+std::pair<double, double> treepm_errors(ParticleStore p, const std::vector<Vec3>& ref, int mesh, double theta = 0.5,
+                                       double split = GravityParams{}.pm_split_cells) {
+  treepm(p, mesh, theta, split);
   std::vector<double> err(p.size());
   for (size_t i = 0; i < p.size(); ++i) err[i] = (p.acc[i] - ref[i]).norm() / ref[i].norm();
   std::sort(err.begin(), err.end());
@@ -129,6 +182,33 @@ TEST(TreePm, RandomAndClusteredBoxesAgainstEwald) {
           std::printf("  mesh %d split %.2f cells: median %.3g, p99 %.3g\n", mesh, split, m2, p2);
         }
     EXPECT_LT(p99, 5e-3) << "clustered fraction " << clustered;
+  }
+}
+
+TEST(TreePm, PotentialAgainstEwaldWhateverTheMesh) {
+  // The potential in Ewald's convention (zero mean over the box). Without the neutralising
+  // background's term 4 pi G rho_mean r_s^2 it was off by that constant, which grows as the
+  // mesh coarsens: mean offsets of -1.5e-3 (mesh 64) and -5.9e-3 (mesh 32) of the rms of
+  // phi_Ewald. Measured with it, |phi - phi_Ewald| over that rms: p99 3.3e-4 and 3.4e-4,
+  // mean offsets -4.6e-6 and 5e-7.
+  ParticleStore p = random_box(1000, 11, 0.5);
+  const std::vector<double> ref = ewald_potential(p);
+  double rms = 0;
+  for (double v : ref) rms += v * v;
+  rms = std::sqrt(rms / double(ref.size()));
+  for (int mesh : {32, 64}) {
+    treepm(p, mesh);
+    std::vector<double> err(p.size());
+    double offset = 0;
+    for (size_t i = 0; i < p.size(); ++i) {
+      err[i] = std::fabs(p.pot[i] - ref[i]) / rms;
+      offset += (p.pot[i] - ref[i]) / rms / double(p.size());
+    }
+    std::sort(err.begin(), err.end());
+    const double p99 = err[size_t(0.99 * double(err.size()))];
+    std::printf("mesh %d: potential p99 %.3g, mean offset %.3g of the rms %.4g\n", mesh, p99, offset, rms);
+    EXPECT_LT(p99, 2e-3) << "mesh " << mesh;
+    EXPECT_LT(std::fabs(offset), 1e-3) << "mesh " << mesh;
   }
 }
 
