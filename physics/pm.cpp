@@ -202,18 +202,16 @@ void ParticleMesh::add_long_range(const ParticleStore& p, const std::vector<uint
   // -rho_mean times the integral of -G erfc(r / 2 r_s) / r over all space, 4 pi G rho_mean
   // r_s^2. With it the potential has Ewald's zero mean over the box whatever the mesh.
   const double background = 4 * M_PI * G_ * mean_density * split_ * split_;
-  if (!several) {
-    for (uint32_t i : which) pot[i] += background;
-    return;
-  }
-  const std::vector<MeshValues> back = processes.all_to_all(parts, arrived_counts);
-  std::vector<uint8_t> wanted(p.size(), 0);
-  for (uint32_t i : which) wanted[i] = 1;
-  for (size_t k = 0; k < back.size(); ++k) {
-    const uint32_t i = sent[k];
-    if (!wanted[i]) continue;
-    for (int d = 0; d < 3; ++d) acc[i][d] += back[k].v[d];
-    pot[i] += back[k].v[3];
+  if (several) {
+    const std::vector<MeshValues> back = processes.all_to_all(parts, arrived_counts);
+    std::vector<uint8_t> wanted(p.size(), 0);
+    for (uint32_t i : which) wanted[i] = 1;
+    for (size_t k = 0; k < back.size(); ++k) {
+      const uint32_t i = sent[k];
+      if (!wanted[i]) continue;
+      for (int d = 0; d < 3; ++d) acc[i][d] += back[k].v[d];
+      pot[i] += back[k].v[3];
+    }
   }
   for (uint32_t i : which) pot[i] += background;
 }

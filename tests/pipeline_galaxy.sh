@@ -11,7 +11,8 @@ if [ -n "${2:-}" ]; then
   export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
   $mk MPIRUN="mpirun --oversubscribe -np $2" tiny > "$work/log.txt" < /dev/null
   for run in A B C; do
-    processes=$(awk -F, '/^#/ {next} !c {for (i = 1; i <= NF; i++) if ($i == "processes") c = i; next} {v = $c} END {print v}'       "$work/out/$run/timing.csv")
+    processes=$("$py" -c 'import sys; sys.path.insert(0, sys.argv[1]); from sim_outputs import table
+print(int(table(sys.argv[2], "timing.csv")["processes"][-1]))' "$here" "$work/out/$run")
     [ "$processes" = "$2" ] || { echo "FAIL run $run went on '$processes' processes, not $2"; exit 1; }
   done
   echo "ok   runs A, B and C on $2 processes (timing.csv)"
